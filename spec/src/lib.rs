@@ -1,0 +1,109 @@
+//! hydrac-spec: the manipulator description language.
+//!
+//! [`parse`] is the single entry point from YAML text to a typed [`Spec`]; it
+//! runs the structural pass (every unknown key, type and unit problem at once)
+//! and then serde. [`check`] adds the engineering validation and returns a
+//! [`Checked`] spec with its resolved kinematic tree. [`load`] does the same
+//! from a file, reading any URDF the spec names. File I/O lives only in
+//! [`load`] so tests and the proc-macro can feed text directly.
+
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod diag;
+pub mod located;
+pub mod node;
+pub mod reference;
+pub mod resolve;
+pub mod schema;
+pub mod structure;
+pub mod summary;
+pub mod units;
+pub mod urdf;
+pub mod validate;
+
+use std::path::Path;
+
+pub use diag::{Diagnostic, Diagnostics, Severity, Sources};
+pub use located::{Loc, Located, Q};
+pub use schema::Spec;
+
+/// Parses spec text into a typed [`Spec`]; on failure every structural
+/// problem found is returned.
+pub fn parse(file: &str, text: &str) -> Result<Spec, Diagnostics> {
+    let mut diags = Diagnostics::default();
+    let tree = match node::parse_tree(text, file) {
+        Ok(tree) => tree,
+        Err(d) => {
+            diags.push(d);
+            return Err(diags);
+        }
+    };
+    let mut found = Vec::new();
+    structure::check(&tree, &schema::json_schema(), &mut found);
+    if !found.is_empty() {
+        diags.items = found;
+        diags.sort();
+        return Err(diags);
+    }
+    match node::parse_typed::<Spec>(text, file) {
+        Ok(spec) => Ok(spec),
+        Err(d) => {
+            diags.push(d);
+            Err(diags)
+        }
+    }
+}
+
+/// A spec that passed validation, with its resolved joints (from `joints` or
+/// the URDF) and any warnings.
+#[derive(Debug, Clone)]
+pub struct Checked {
+    /// The typed spec.
+    pub spec: Spec,
+    /// The kinematic tree in topological order (parents before children).
+    pub joints: Vec<schema::Joint>,
+    /// Warnings (no errors).
+    pub warnings: Diagnostics,
+}
+
+/// The result of checking: the sources read (for rendering) and either the
+/// checked spec or the diagnostics.
+#[derive(Debug)]
+pub struct Outcome {
+    /// Every file read: the spec and any URDF.
+    pub sources: Sources,
+    /// The checked spec, or all findings.
+    pub result: Result<Checked, Diagnostics>,
+}
+
+/// Reads extra files a spec names (URDF); the CLI reads from disk, tests may
+/// serve text from memory.
+pub trait FileReader {
+    /// Returns the file's text or an error message.
+    fn read(&self, path: &str) -> Result<String, String>;
+}
+
+/// Reads files relative to a directory.
+pub struct DirReader<'a>(pub &'a Path);
+
+impl FileReader for DirReader<'_> {
+    fn read(&self, path: &str) -> Result<String, String> {
+        std::fs::read_to_string(self.0.join(path)).map_err(|e| e.to_string())
+    }
+}
+
+/// Parses and validates spec text; `files` resolves paths the spec names.
+pub fn check(file: &str, text: &str, files: &dyn FileReader) -> Outcome {
+    let mut sources = Sources::new(file, text);
+    let result = parse(file, text).and_then(|spec| validate::validate(spec, &mut sources, files));
+    Outcome { sources, result }
+}
+
+/// Reads a spec file and checks it. I/O errors are reported as diagnostics
+/// without location.
+pub fn load(path: &Path) -> Result<Outcome, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    Ok(check(&path.display().to_string(), &text, &DirReader(dir)))
+}

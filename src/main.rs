@@ -11,7 +11,11 @@ use serde_json::json;
 use hydrac_spec::{reference, schema, summary};
 
 #[derive(Parser)]
-#[command(name = "hydrac", version, about = "Compiler for hydraulic manipulator controllers")]
+#[command(
+    name = "hydrac",
+    version,
+    about = "Compiler for hydraulic manipulator controllers"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -40,7 +44,11 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => {
             let _ = e.print();
-            return if e.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
         }
     };
     match cli.command {
@@ -50,7 +58,10 @@ fn main() -> ExitCode {
             if markdown {
                 emit(&reference::markdown(&schema));
             } else {
-                emit(&format!("{}\n", serde_json::to_string_pretty(&schema).unwrap_or_default()));
+                emit(&format!(
+                    "{}\n",
+                    serde_json::to_string_pretty(&schema).unwrap_or_default()
+                ));
             }
             ExitCode::SUCCESS
         }
@@ -80,7 +91,10 @@ fn check(path: &std::path::Path, as_json: bool) -> ExitCode {
                     "diagnostics": checked.warnings.to_json(&outcome.sources),
                     "joints": summary::to_json(&rows),
                 });
-                emit(&format!("{}\n", serde_json::to_string_pretty(&out).unwrap_or_default()));
+                emit(&format!(
+                    "{}\n",
+                    serde_json::to_string_pretty(&out).unwrap_or_default()
+                ));
             } else {
                 if !checked.warnings.items.is_empty() {
                     eprint!("{}", checked.warnings.render_with(&outcome.sources, color));
@@ -93,7 +107,10 @@ fn check(path: &std::path::Path, as_json: bool) -> ExitCode {
         Err(diags) => {
             if as_json {
                 let out = json!({ "valid": false, "diagnostics": diags.to_json(&outcome.sources) });
-                emit(&format!("{}\n", serde_json::to_string_pretty(&out).unwrap_or_default()));
+                emit(&format!(
+                    "{}\n",
+                    serde_json::to_string_pretty(&out).unwrap_or_default()
+                ));
             } else {
                 eprint!("{}", diags.render_with(&outcome.sources, color));
             }

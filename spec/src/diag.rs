@@ -125,8 +125,18 @@ impl Diagnostics {
     /// and drops exact repeats.
     pub fn sort(&mut self) {
         self.items.sort_by(|a, b| {
-            (a.source, a.loc.line, a.loc.col, std::cmp::Reverse(a.severity))
-                .cmp(&(b.source, b.loc.line, b.loc.col, std::cmp::Reverse(b.severity)))
+            (
+                a.source,
+                a.loc.line,
+                a.loc.col,
+                std::cmp::Reverse(a.severity),
+            )
+                .cmp(&(
+                    b.source,
+                    b.loc.line,
+                    b.loc.col,
+                    std::cmp::Reverse(b.severity),
+                ))
         });
         self.items.dedup();
     }
@@ -171,7 +181,8 @@ impl Diagnostics {
                 let len = d.loc.len.min(text.len() - d.loc.offset);
                 md = md.with_label(LabeledSpan::at(d.loc.offset..d.loc.offset + len, "here"));
             }
-            let report = miette::Report::new(md).with_source_code(NamedSource::new(name.clone(), text));
+            let report =
+                miette::Report::new(md).with_source_code(NamedSource::new(name.clone(), text));
             let mut buf = String::new();
             if handler.render_report(&mut buf, report.as_ref()).is_err() {
                 buf = format!("{name}:{}:{}: {}\n", d.loc.line, d.loc.col, d.message);

@@ -239,10 +239,7 @@ pub fn read_quantity(
         && !accepts.contains(&dim)
     {
         return Err(QuantityProblem {
-            message: format!(
-                "`{text}` is a {}, but this field is a {name}",
-                dim.name()
-            ),
+            message: format!("`{text}` is a {}, but this field is a {name}", dim.name()),
             hint: units_hint(),
         });
     }

@@ -189,10 +189,7 @@ pub fn yaml_error(e: &serde_saphyr::Error, text: &str) -> Diagnostic {
     // serde-saphyr's Display renders its own snippet; keep the first line only.
     let full = e.to_string();
     let first = full.lines().next().unwrap_or("invalid YAML").trim();
-    let first = first
-        .strip_prefix("error: ")
-        .unwrap_or(first)
-        .to_string();
+    let first = first.strip_prefix("error: ").unwrap_or(first).to_string();
     let hint = if first.contains("budget") || first.contains("limit") || first.contains("depth") {
         "the document exceeds hydrac's size, depth or alias limits; a spec needs none of that"
     } else {
@@ -208,8 +205,11 @@ pub fn parse_tree(text: &str, file: &str) -> Result<Node, Diagnostic> {
         serde_saphyr::from_str_with_options(text, options()).map_err(|e| yaml_error(&e, text))?;
     let node = to_node(root);
     if depth(&node) > MAX_DEPTH {
-        return Err(Diagnostic::error("", node.loc, "the document is nested too deeply")
-            .hint(format!("a spec needs at most {MAX_DEPTH} levels of nesting")));
+        return Err(
+            Diagnostic::error("", node.loc, "the document is nested too deeply").hint(format!(
+                "a spec needs at most {MAX_DEPTH} levels of nesting"
+            )),
+        );
     }
     Ok(node)
 }

@@ -41,8 +41,13 @@ fn section(name: &str, def: &Value, root: &Value) -> String {
             s.push_str(&format!(
                 "| `{key}` | {} | {} | {} |\n",
                 type_of(p, root),
-                if required.contains(&key.as_str()) { "yes" } else { "no" },
-                one_line(p.get("description").and_then(Value::as_str).unwrap_or("")).replace('|', "\\|")
+                if required.contains(&key.as_str()) {
+                    "yes"
+                } else {
+                    "no"
+                },
+                one_line(p.get("description").and_then(Value::as_str).unwrap_or(""))
+                    .replace('|', "\\|")
             ));
         }
         s.push('\n');
@@ -64,7 +69,11 @@ fn section(name: &str, def: &Value, root: &Value) -> String {
         }
         s.push('\n');
     } else if let Some(names) = def.get("enum").and_then(Value::as_array) {
-        let list: Vec<String> = names.iter().filter_map(Value::as_str).map(|n| format!("`{n}`")).collect();
+        let list: Vec<String> = names
+            .iter()
+            .filter_map(Value::as_str)
+            .map(|n| format!("`{n}`"))
+            .collect();
         s.push_str(&format!("One of {}.\n\n", list.join(", ")));
     }
     s
@@ -94,7 +103,9 @@ fn type_of(p: &Value, root: &Value) -> String {
     }
     match p.get("type") {
         Some(Value::String(t)) if t == "array" => {
-            let item = p.get("items").map_or("value".to_string(), |i| type_of(i, root));
+            let item = p
+                .get("items")
+                .map_or("value".to_string(), |i| type_of(i, root));
             match (p.get("minItems"), p.get("maxItems")) {
                 (Some(a), Some(b)) if a == b => format!("[{item}; {a}]"),
                 _ => format!("list of {item}"),

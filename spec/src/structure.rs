@@ -24,10 +24,18 @@ pub fn check(root: &Node, schema: &Value, out: &mut Vec<Diagnostic>) {
 }
 
 /// Picks the closest candidate for a misspelt name.
-pub fn did_you_mean<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+pub fn did_you_mean<'a>(
+    name: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<&'a str> {
     candidates
         .into_iter()
-        .map(|c| (strsim::jaro_winkler(&name.to_lowercase(), &c.to_lowercase()), c))
+        .map(|c| {
+            (
+                strsim::jaro_winkler(&name.to_lowercase(), &c.to_lowercase()),
+                c,
+            )
+        })
         .filter(|(score, _)| *score >= 0.8)
         .max_by(|a, b| a.0.total_cmp(&b.0))
         .map(|(_, c)| c)
@@ -211,7 +219,11 @@ impl<'a> Walker<'a> {
                         path,
                         node.loc,
                         format!("missing key `{name}`"),
-                        Some(format!("add `{name}:` here. {description}").trim().to_string()),
+                        Some(
+                            format!("add `{name}:` here. {description}")
+                                .trim()
+                                .to_string(),
+                        ),
                     );
                 }
             }
@@ -294,7 +306,8 @@ impl<'a> Walker<'a> {
     }
 
     fn any_of(&mut self, node: &Node, branches: &'a [Value], path: &str) {
-        let is_null = |b: &Value| self.resolve(b).get("type") == Some(&Value::String("null".into()));
+        let is_null =
+            |b: &Value| self.resolve(b).get("type") == Some(&Value::String("null".into()));
         if matches!(node.kind, NodeKind::Null) && branches.iter().any(is_null) {
             return;
         }
@@ -339,7 +352,12 @@ impl<'a> Walker<'a> {
             .map(String::as_str)
             .chain(data_variants.iter().map(|(k, _)| k.as_str()))
             .collect();
-        let listing = || all.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ");
+        let listing = || {
+            all.iter()
+                .map(|n| format!("`{n}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
         match &node.kind {
             NodeKind::Str(s) if unit_names.contains(s) => {}
             NodeKind::Str(s) if data_variants.iter().any(|(k, _)| k == s) => self.error(
@@ -394,7 +412,11 @@ impl<'a> Walker<'a> {
 
     fn string_enum(&mut self, node: &Node, values: &[Value], path: &str) {
         let names: Vec<&str> = values.iter().filter_map(Value::as_str).collect();
-        let listing = names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ");
+        let listing = names
+            .iter()
+            .map(|n| format!("`{n}`"))
+            .collect::<Vec<_>>()
+            .join(", ");
         match &node.kind {
             NodeKind::Str(s) if names.contains(&s.as_str()) => {}
             NodeKind::Str(s) => {

@@ -6,10 +6,10 @@ use hydrac_core::hydraulics::{max_extend_force, max_retract_force, orifice_coeff
 use hydrac_core::sweep;
 use serde_json::{Value, json};
 
-use crate::resolve;
-use crate::schema::{JointKind, Trajectory, Segment};
-use crate::validate::RANGE_SAMPLES;
 use crate::Checked;
+use crate::resolve;
+use crate::schema::{JointKind, Segment, Trajectory};
+use crate::validate::RANGE_SAMPLES;
 
 /// One joint's summary line.
 #[derive(Debug, Clone)]
@@ -53,7 +53,14 @@ pub fn summarize(checked: &Checked) -> Vec<JointSummary> {
     let tank = spec.hydraulics.tank.si;
     let mut out = Vec::new();
     for j in &checked.joints {
-        let Some(c) = spec.cylinders.value.iter().find(|c| c.joint.value == j.name.value) else { continue };
+        let Some(c) = spec
+            .cylinders
+            .value
+            .iter()
+            .find(|c| c.joint.value == j.name.value)
+        else {
+            continue;
+        };
         let g = resolve::geometry(c);
         let m = resolve::mounting(&c.mounting.value);
         let [lo, hi] = [j.limits.value[0].si, j.limits.value[1].si];
@@ -82,7 +89,10 @@ pub fn summarize(checked: &Checked) -> Vec<JointSummary> {
             head_area: g.head_area(),
             rod_area: g.rod_side_area(),
             length: [s.min_length, s.max_length],
-            piston: [s.min_length - g.retracted_length, s.max_length - g.retracted_length],
+            piston: [
+                s.min_length - g.retracted_length,
+                s.max_length - g.retracted_length,
+            ],
             stroke: g.stroke,
             jacobian: [s.jacobian_min, s.jacobian_max],
             force: [push, pull],
@@ -132,15 +142,50 @@ pub fn render(checked: &Checked, rows: &[JointSummary]) -> String {
     ));
     for r in rows {
         let rot = r.kind == JointKind::Revolute;
-        let (qu, ju, tu) = if rot { ("deg", "mm/rad", "N·m") } else { ("mm", "mm/mm", "N") };
+        let (qu, ju, tu) = if rot {
+            ("deg", "mm/rad", "N·m")
+        } else {
+            ("mm", "mm/mm", "N")
+        };
         let qs = |q: f64| if rot { q.to_degrees() } else { q * 1e3 };
-        s.push_str(&format!("joint {} ({})\n", r.joint, if rot { "revolute" } else { "prismatic" }));
-        s.push_str(&format!("  range        {:8.1} … {:.1} {qu}\n", qs(r.limits[0]), qs(r.limits[1])));
-        s.push_str(&format!("  areas        A_i {:.1} cm², A_o {:.1} cm² (ratio {:.2})\n", r.head_area * 1e4, r.rod_area * 1e4, r.rod_area / r.head_area));
-        s.push_str(&format!("  length x(q)  {:8.1} … {:.1} mm; piston {:.1} … {:.1} of {:.1} mm stroke\n", r.length[0] * 1e3, r.length[1] * 1e3, r.piston[0] * 1e3, r.piston[1] * 1e3, r.stroke * 1e3));
-        s.push_str(&format!("  J_h          {:8.1} … {:.1} {ju}\n", r.jacobian[0] * 1e3, r.jacobian[1] * 1e3));
-        s.push_str(&format!("  force        push {:.1} kN, pull {:.1} kN at supply\n", r.force[0] / 1e3, r.force[1] / 1e3));
-        s.push_str(&format!("  joint torque up to {:.0} / {:.0} {tu} (push / pull, at max |J_h|)\n", r.torque[0], r.torque[1]));
+        s.push_str(&format!(
+            "joint {} ({})\n",
+            r.joint,
+            if rot { "revolute" } else { "prismatic" }
+        ));
+        s.push_str(&format!(
+            "  range        {:8.1} … {:.1} {qu}\n",
+            qs(r.limits[0]),
+            qs(r.limits[1])
+        ));
+        s.push_str(&format!(
+            "  areas        A_i {:.1} cm², A_o {:.1} cm² (ratio {:.2})\n",
+            r.head_area * 1e4,
+            r.rod_area * 1e4,
+            r.rod_area / r.head_area
+        ));
+        s.push_str(&format!(
+            "  length x(q)  {:8.1} … {:.1} mm; piston {:.1} … {:.1} of {:.1} mm stroke\n",
+            r.length[0] * 1e3,
+            r.length[1] * 1e3,
+            r.piston[0] * 1e3,
+            r.piston[1] * 1e3,
+            r.stroke * 1e3
+        ));
+        s.push_str(&format!(
+            "  J_h          {:8.1} … {:.1} {ju}\n",
+            r.jacobian[0] * 1e3,
+            r.jacobian[1] * 1e3
+        ));
+        s.push_str(&format!(
+            "  force        push {:.1} kN, pull {:.1} kN at supply\n",
+            r.force[0] / 1e3,
+            r.force[1] / 1e3
+        ));
+        s.push_str(&format!(
+            "  joint torque up to {:.0} / {:.0} {tu} (push / pull, at max |J_h|)\n",
+            r.torque[0], r.torque[1]
+        ));
         match (&r.peak_velocity, r.flow_needed) {
             (Some((v, e)), Some(q)) => s.push_str(&format!(
                 "  valve flow   {:.1} L/min needed at {:.3} {}/s ({e}); {:.1} L/min available at half supply drop, rated {:.1} L/min\n",

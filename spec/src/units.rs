@@ -103,7 +103,12 @@ impl Dimension {
 impl fmt::Debug for Dimension {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let mut parts = Vec::new();
-        for (sym, e) in [("kg", self.kg), ("m", self.m), ("s", self.s), ("rad", self.rad)] {
+        for (sym, e) in [
+            ("kg", self.kg),
+            ("m", self.m),
+            ("s", self.s),
+            ("rad", self.rad),
+        ] {
             match e {
                 0 => {}
                 1 => parts.push(sym.to_string()),
@@ -152,7 +157,11 @@ struct Unit {
 }
 
 const fn u(symbol: &'static str, factor: f64, dim: Dimension) -> Unit {
-    Unit { symbol, factor, dim }
+    Unit {
+        symbol,
+        factor,
+        dim,
+    }
 }
 
 const PI: f64 = core::f64::consts::PI;
@@ -232,7 +241,11 @@ fn lookup(symbol: &str) -> Result<&'static Unit, UnitError> {
 /// Parses a unit expression into its SI factor and dimension.
 pub fn parse_unit(expr: &str) -> Result<(f64, Dimension), UnitError> {
     let tokens = tokenize(expr)?;
-    let mut parser = UnitParser { tokens, pos: 0, src: expr };
+    let mut parser = UnitParser {
+        tokens,
+        pos: 0,
+        src: expr,
+    };
     let result = parser.product()?;
     if parser.pos != parser.tokens.len() {
         return Err(UnitError::BadExpression(expr.to_string()));
@@ -410,7 +423,10 @@ pub fn parse_quantity(text: &str) -> Result<Parsed, UnitError> {
     let value = parse_number(num).ok_or_else(|| UnitError::BadNumber(text.to_string()))?;
     let rest = rest.trim();
     if rest.is_empty() {
-        return Ok(Parsed { si: value, dim: None });
+        return Ok(Parsed {
+            si: value,
+            dim: None,
+        });
     }
     let (factor, dim) = parse_unit(rest)?;
     Ok(Parsed {
@@ -534,10 +550,7 @@ mod tests {
 
     #[test]
     fn errors() {
-        assert!(matches!(
-            parse_quantity("mm"),
-            Err(UnitError::BadNumber(_))
-        ));
+        assert!(matches!(parse_quantity("mm"), Err(UnitError::BadNumber(_))));
         match parse_quantity("10 Mpa") {
             Err(UnitError::UnknownUnit { suggestion, .. }) => assert_eq!(suggestion, Some("MPa")),
             other => panic!("{other:?}"),
@@ -546,6 +559,9 @@ mod tests {
             parse_quantity("10 m/(s"),
             Err(UnitError::BadExpression(_))
         ));
-        assert!(matches!(parse_quantity("1e999 m"), Err(UnitError::BadNumber(_))));
+        assert!(matches!(
+            parse_quantity("1e999 m"),
+            Err(UnitError::BadNumber(_))
+        ));
     }
 }

@@ -63,33 +63,66 @@ fn deg(rad: f64) -> f64 {
 }
 
 impl Validator {
-    fn err(&mut self, path: impl Into<String>, loc: Loc, msg: impl Into<String>, hint: impl Into<String>) {
+    fn err(
+        &mut self,
+        path: impl Into<String>,
+        loc: Loc,
+        msg: impl Into<String>,
+        hint: impl Into<String>,
+    ) {
         self.out.push(Diagnostic::error(path, loc, msg).hint(hint));
     }
 
-    fn warn(&mut self, path: impl Into<String>, loc: Loc, msg: impl Into<String>, hint: impl Into<String>) {
-        self.out.push(Diagnostic::warning(path, loc, msg).hint(hint));
+    fn warn(
+        &mut self,
+        path: impl Into<String>,
+        loc: Loc,
+        msg: impl Into<String>,
+        hint: impl Into<String>,
+    ) {
+        self.out
+            .push(Diagnostic::warning(path, loc, msg).hint(hint));
     }
 
     /// value > 0 (or ≥ 0 with `allow_zero`).
-    fn positive<K: QuantityKind>(&mut self, q: &Q<K>, path: &str, what: &str, allow_zero: bool) -> bool {
+    fn positive<K: QuantityKind>(
+        &mut self,
+        q: &Q<K>,
+        path: &str,
+        what: &str,
+        allow_zero: bool,
+    ) -> bool {
         let ok = if allow_zero { q.si >= 0.0 } else { q.si > 0.0 };
         if !ok {
-            let rel = if allow_zero { "negative" } else { "not positive" };
+            let rel = if allow_zero {
+                "negative"
+            } else {
+                "not positive"
+            };
             self.err(
                 path,
                 q.loc,
                 format!("{what} is {rel} ({})", q.si),
                 format!(
                     "a {what} must be {}; check the sign and the unit",
-                    if allow_zero { "zero or positive" } else { "positive" }
+                    if allow_zero {
+                        "zero or positive"
+                    } else {
+                        "positive"
+                    }
                 ),
             );
         }
         ok
     }
 
-    fn opt_positive<K: QuantityKind>(&mut self, q: &Option<Q<K>>, path: &str, what: &str, allow_zero: bool) {
+    fn opt_positive<K: QuantityKind>(
+        &mut self,
+        q: &Option<Q<K>>,
+        path: &str,
+        what: &str,
+        allow_zero: bool,
+    ) {
         if let Some(q) = q {
             self.positive(q, path, what, allow_zero);
         }
@@ -116,12 +149,19 @@ impl Validator {
                     want.name(),
                     dim.name()
                 ),
-                format!("use units of {}", crate::units::symbols_for(want).join(", ")),
+                format!(
+                    "use units of {}",
+                    crate::units::symbols_for(want).join(", ")
+                ),
             );
         }
     }
 
-    fn joint_ref(&mut self, name: &crate::Located<String>, path: &str) -> Option<(usize, JointKind)> {
+    fn joint_ref(
+        &mut self,
+        name: &crate::Located<String>,
+        path: &str,
+    ) -> Option<(usize, JointKind)> {
         if let Some(&entry) = self.index.get(&name.value) {
             return Some(entry);
         }
@@ -134,13 +174,23 @@ impl Validator {
                 format!("joints are: {}", sorted.join(", "))
             }
         };
-        self.err(path, name.loc, format!("no joint named `{}`", name.value), hint);
+        self.err(
+            path,
+            name.loc,
+            format!("no joint named `{}`", name.value),
+            hint,
+        );
         None
     }
 
     // ---------------------------------------------------------------- joints
 
-    fn resolve_joints(&mut self, spec: &Spec, sources: &mut Sources, files: &dyn FileReader) -> Option<Vec<Joint>> {
+    fn resolve_joints(
+        &mut self,
+        spec: &Spec,
+        sources: &mut Sources,
+        files: &dyn FileReader,
+    ) -> Option<Vec<Joint>> {
         let joints: Vec<Joint> = match (&spec.joints, &spec.urdf) {
             (Some(j), None) => j.value.clone(),
             (None, Some(u)) => match crate::urdf::load(u, sources, files) {
@@ -155,7 +205,10 @@ impl Validator {
                     "urdf",
                     u.file.loc,
                     "both `joints` and `urdf` are given",
-                    format!("keep one: the URDF or the joints list at line {}", j.loc.line),
+                    format!(
+                        "keep one: the URDF or the joints list at line {}",
+                        j.loc.line
+                    ),
                 );
                 return None;
             }
@@ -171,7 +224,12 @@ impl Validator {
         };
         if joints.is_empty() {
             let loc = spec.joints.as_ref().map(|j| j.loc).unwrap_or_default();
-            self.err("joints", loc, "no joints", "a manipulator needs at least one joint");
+            self.err(
+                "joints",
+                loc,
+                "no joints",
+                "a manipulator needs at least one joint",
+            );
             return None;
         }
         if joints.len() > 12 {
@@ -202,7 +260,12 @@ impl Validator {
                 ok = false;
             }
             if j.name.value == "base" {
-                self.err(&path, j.name.loc, "`base` is reserved for the fixed base", "rename the joint");
+                self.err(
+                    &path,
+                    j.name.loc,
+                    "`base` is reserved for the fixed base",
+                    "rename the joint",
+                );
                 ok = false;
             }
             if let Some(&first) = seen.get(j.name.value.as_str()) {
@@ -210,7 +273,10 @@ impl Validator {
                     &path,
                     j.name.loc,
                     format!("duplicate joint name `{}`", j.name.value),
-                    format!("joint names must be unique; the first is at line {}", joints[first].name.loc.line),
+                    format!(
+                        "joint names must be unique; the first is at line {}",
+                        joints[first].name.loc.line
+                    ),
                 );
                 ok = false;
             } else {
@@ -224,17 +290,31 @@ impl Validator {
                 .and_then(|p| seen.get(p.value.as_str()).copied())
         };
         for (i, j) in joints.iter().enumerate() {
-            let Some(p) = j.parent.as_ref().filter(|p| p.value != "base") else { continue };
+            let Some(p) = j.parent.as_ref().filter(|p| p.value != "base") else {
+                continue;
+            };
             let path = format!("joints[{i}].parent");
             if p.value == j.name.value {
-                self.err(&path, p.loc, format!("joint `{}` is its own parent", p.value), "name the joint it is mounted on, or omit `parent` for the base");
+                self.err(
+                    &path,
+                    p.loc,
+                    format!("joint `{}` is its own parent", p.value),
+                    "name the joint it is mounted on, or omit `parent` for the base",
+                );
                 ok = false;
             } else if !seen.contains_key(p.value.as_str()) {
                 let hint = match did_you_mean(&p.value, seen.keys().copied()) {
                     Some(s) => format!("did you mean `{s}`?"),
-                    None => "name an existing joint, or omit `parent` for a joint on the base".into(),
+                    None => {
+                        "name an existing joint, or omit `parent` for a joint on the base".into()
+                    }
                 };
-                self.err(&path, p.loc, format!("parent `{}` is not a joint", p.value), hint);
+                self.err(
+                    &path,
+                    p.loc,
+                    format!("parent `{}` is not a joint", p.value),
+                    hint,
+                );
                 ok = false;
             }
         }
@@ -254,7 +334,10 @@ impl Validator {
                     self.err(
                         format!("joints[{i}].parent"),
                         p,
-                        format!("joint `{}` is part of a parent cycle; the joints do not form a tree", j.name.value),
+                        format!(
+                            "joint `{}` is part of a parent cycle; the joints do not form a tree",
+                            j.name.value
+                        ),
                         "every chain of parents must end at the base",
                     );
                     return None;
@@ -277,7 +360,13 @@ impl Validator {
 
     // ----------------------------------------------------------------- rules
 
-    fn rules(&mut self, spec: &Spec, joints: &[Joint], sources: &Sources, files: &dyn FileReader) {
+    fn rules(
+        &mut self,
+        spec: &Spec,
+        joints: &[Joint],
+        sources: &mut Sources,
+        files: &dyn FileReader,
+    ) {
         if !valid_name(&spec.name.value) {
             self.err(
                 "name",
@@ -298,9 +387,8 @@ impl Validator {
         self.controller(spec, joints);
         self.experiments(spec, joints, files);
         if let Some(rig) = &spec.rig {
-            self.rig(spec, rig, joints, files);
+            self.rig(spec, rig, joints, sources, files);
         }
-        let _ = sources;
     }
 
     fn control(&mut self, spec: &Spec) {
@@ -309,7 +397,12 @@ impl Validator {
             if rate.si < 50.0 {
                 self.warn("control.rate", rate.loc, format!("control rate {} Hz is low for hydraulic motion control", rate.si), "the paper runs at 300 Hz; below ~100 Hz the valve and pressure loops are hard to close");
             } else if rate.si > 10_000.0 {
-                self.warn("control.rate", rate.loc, format!("control rate {} Hz is unusually high", rate.si), "CAN bus load and sensor update rates rarely allow more than a few kHz");
+                self.warn(
+                    "control.rate",
+                    rate.loc,
+                    format!("control rate {} Hz is unusually high", rate.si),
+                    "CAN bus load and sensor update rates rarely allow more than a few kHz",
+                );
             }
         }
         if let Some(g) = &spec.gravity {
@@ -326,17 +419,37 @@ impl Validator {
         let axis = j.axis.value;
         let norm = axis.iter().map(|a| a * a).sum::<f64>().sqrt();
         if !(norm > 1e-9) {
-            self.err(format!("{p}.axis"), j.axis.loc, "joint axis is zero", "give a direction, e.g. [0, 0, 1]");
+            self.err(
+                format!("{p}.axis"),
+                j.axis.loc,
+                "joint axis is zero",
+                "give a direction, e.g. [0, 0, 1]",
+            );
         } else if (norm - 1.0).abs() > 1e-6 {
-            self.warn(format!("{p}.axis"), j.axis.loc, format!("axis has length {norm:.4}; it is normalized"), "write a unit vector to make the intent clear");
+            self.warn(
+                format!("{p}.axis"),
+                j.axis.loc,
+                format!("axis has length {norm:.4}; it is normalized"),
+                "write a unit vector to make the intent clear",
+            );
         }
         let [lo, hi] = &j.limits.value;
         self.joint_unit(lo, kind, &format!("{p}.limits[0]"));
         self.joint_unit(hi, kind, &format!("{p}.limits[1]"));
         if lo.si >= hi.si {
-            self.err(format!("{p}.limits"), j.limits.loc, format!("lower limit {} ≥ upper limit {}", lo.si, hi.si), "write limits as [min, max]");
+            self.err(
+                format!("{p}.limits"),
+                j.limits.loc,
+                format!("lower limit {} ≥ upper limit {}", lo.si, hi.si),
+                "write limits as [min, max]",
+            );
         } else if kind == JointKind::Revolute && hi.si - lo.si > 2.0 * std::f64::consts::PI {
-            self.warn(format!("{p}.limits"), j.limits.loc, "revolute range exceeds one turn", "a cylinder-driven joint rarely turns more than ~180°; check for a missing `deg`");
+            self.warn(
+                format!("{p}.limits"),
+                j.limits.loc,
+                "revolute range exceeds one turn",
+                "a cylinder-driven joint rarely turns more than ~180°; check for a missing `deg`",
+            );
         }
         if let Some(v) = &j.velocity_limit {
             self.joint_unit(v, kind, &format!("{p}.velocity_limit"));
@@ -367,19 +480,37 @@ impl Validator {
         let mut names: HashMap<String, usize> = HashMap::new();
         for (ci, c) in cyls.iter().enumerate() {
             let p = format!("cylinders[{ci}]");
-            let name = c.name.as_ref().map_or(c.joint.value.clone(), |n| n.value.clone());
+            let name = c
+                .name
+                .as_ref()
+                .map_or(c.joint.value.clone(), |n| n.value.clone());
             let name_loc = c.name.as_ref().map_or(c.joint.loc, |n| n.loc);
             if let Some(first) = names.insert(name.clone(), ci) {
-                self.err(format!("{p}.name"), name_loc, format!("duplicate cylinder name `{name}`"), format!("cylinder {first} already uses it; give each cylinder its own name"));
+                self.err(
+                    format!("{p}.name"),
+                    name_loc,
+                    format!("duplicate cylinder name `{name}`"),
+                    format!("cylinder {first} already uses it; give each cylinder its own name"),
+                );
             }
-            let Some((ji, kind)) = self.joint_ref(&c.joint, &format!("{p}.joint")) else { continue };
+            let Some((ji, kind)) = self.joint_ref(&c.joint, &format!("{p}.joint")) else {
+                continue;
+            };
             per_joint.entry(ji).or_default().push(ci);
             self.cylinder(spec, &p, c, &joints[ji], kind);
         }
         for (ji, j) in joints.iter().enumerate() {
             let count = per_joint.get(&ji).map_or(0, Vec::len);
             if j.actuated && count == 0 {
-                self.err("cylinders", j.name.loc, format!("actuated joint `{}` has no cylinder", j.name.value), format!("add a cylinder with `joint: {}`, or set `actuated: false` on the joint", j.name.value));
+                self.err(
+                    "cylinders",
+                    j.name.loc,
+                    format!("actuated joint `{}` has no cylinder", j.name.value),
+                    format!(
+                        "add a cylinder with `joint: {}`, or set `actuated: false` on the joint",
+                        j.name.value
+                    ),
+                );
             }
             if count > 1 {
                 let ci = per_joint[&ji][1];
@@ -387,7 +518,15 @@ impl Validator {
             }
             if !j.actuated && count > 0 {
                 let ci = per_joint[&ji][0];
-                self.err(format!("cylinders[{ci}].joint"), cyls[ci].joint.loc, format!("joint `{}` is marked `actuated: false` but has a cylinder", j.name.value), "remove the cylinder or the `actuated: false`");
+                self.err(
+                    format!("cylinders[{ci}].joint"),
+                    cyls[ci].joint.loc,
+                    format!(
+                        "joint `{}` is marked `actuated: false` but has a cylinder",
+                        j.name.value
+                    ),
+                    "remove the cylinder or the `actuated: false`",
+                );
             }
         }
     }
@@ -396,27 +535,71 @@ impl Validator {
         let mut ok = self.positive(&c.bore, &format!("{p}.bore"), "bore", false);
         ok &= self.positive(&c.rod, &format!("{p}.rod"), "rod diameter", false);
         ok &= self.positive(&c.stroke, &format!("{p}.stroke"), "stroke", false);
-        ok &= self.positive(&c.dead_volume.head, &format!("{p}.dead_volume.head"), "head dead volume", false);
-        ok &= self.positive(&c.dead_volume.rod, &format!("{p}.dead_volume.rod"), "rod dead volume", false);
-        self.opt_positive(&c.leakage, &format!("{p}.leakage"), "leakage coefficient", true);
+        ok &= self.positive(
+            &c.dead_volume.head,
+            &format!("{p}.dead_volume.head"),
+            "head dead volume",
+            false,
+        );
+        ok &= self.positive(
+            &c.dead_volume.rod,
+            &format!("{p}.dead_volume.rod"),
+            "rod dead volume",
+            false,
+        );
+        self.opt_positive(
+            &c.leakage,
+            &format!("{p}.leakage"),
+            "leakage coefficient",
+            true,
+        );
         if c.rod.si >= c.bore.si && c.bore.si > 0.0 {
-            self.err(format!("{p}.rod"), c.rod.loc, format!("rod diameter {:.1} mm is not smaller than the bore {:.1} mm", c.rod.si * 1e3, c.bore.si * 1e3), "the rod-side annulus would have no area; swap the values or check the units");
+            self.err(
+                format!("{p}.rod"),
+                c.rod.loc,
+                format!(
+                    "rod diameter {:.1} mm is not smaller than the bore {:.1} mm",
+                    c.rod.si * 1e3,
+                    c.bore.si * 1e3
+                ),
+                "the rod-side annulus would have no area; swap the values or check the units",
+            );
             ok = false;
         } else if c.rod.si > 0.85 * c.bore.si {
-            self.warn(format!("{p}.rod"), c.rod.loc, "rod is more than 85 % of the bore", "a very thin annulus makes the rod side weak and its pressure hard to control");
+            self.warn(
+                format!("{p}.rod"),
+                c.rod.loc,
+                "rod is more than 85 % of the bore",
+                "a very thin annulus makes the rod side weak and its pressure hard to control",
+            );
         }
         if let Some(v) = &c.valves {
             self.valve(v, &format!("{p}.valves"));
         }
         let m = &c.mounting.value;
         let mp = format!("{p}.mounting");
-        let needs_retracted = matches!(m, crate::schema::Mounting::Triangle(_) | crate::schema::Mounting::FourBar(_));
+        let needs_retracted = matches!(
+            m,
+            crate::schema::Mounting::Triangle(_) | crate::schema::Mounting::FourBar(_)
+        );
         match (&c.retracted_length, needs_retracted) {
             (None, true) => {
-                self.err(p, c.mounting.loc, "`retracted_length` is required for this mounting", "give the pin-to-pin length at full retraction from the cylinder datasheet");
+                self.err(
+                    p,
+                    c.mounting.loc,
+                    "`retracted_length` is required for this mounting",
+                    "give the pin-to-pin length at full retraction from the cylinder datasheet",
+                );
                 ok = false;
             }
-            (Some(r), _) => ok &= self.positive(r, &format!("{p}.retracted_length"), "retracted length", !needs_retracted),
+            (Some(r), _) => {
+                ok &= self.positive(
+                    r,
+                    &format!("{p}.retracted_length"),
+                    "retracted length",
+                    !needs_retracted,
+                )
+            }
             _ => {}
         }
         match (m, kind) {
@@ -424,8 +607,18 @@ impl Validator {
                 self.err(&mp, c.mounting.loc, format!("`direct` mounting on revolute joint `{}`", j.name.value), "`direct` drives a prismatic joint; use `triangle`, `linear`, `rack_pinion` or `four_bar` for a revolute joint");
                 ok = false;
             }
-            (crate::schema::Mounting::Triangle(_) | crate::schema::Mounting::FourBar(_) | crate::schema::Mounting::RackPinion(_), JointKind::Prismatic) => {
-                self.err(&mp, c.mounting.loc, format!("rotary mounting on prismatic joint `{}`", j.name.value), "use `direct` (or `linear`) for a prismatic joint");
+            (
+                crate::schema::Mounting::Triangle(_)
+                | crate::schema::Mounting::FourBar(_)
+                | crate::schema::Mounting::RackPinion(_),
+                JointKind::Prismatic,
+            ) => {
+                self.err(
+                    &mp,
+                    c.mounting.loc,
+                    format!("rotary mounting on prismatic joint `{}`", j.name.value),
+                    "use `direct` (or `linear`) for a prismatic joint",
+                );
                 ok = false;
             }
             _ => {}
@@ -437,20 +630,35 @@ impl Validator {
             }
             crate::schema::Mounting::Linear(l) | crate::schema::Mounting::RackPinion(l) => {
                 if l.radius.si == 0.0 {
-                    self.err(format!("{mp}.radius"), l.radius.loc, "transmission radius is zero", "the cylinder would not move the joint; give the lever or pitch radius");
+                    self.err(
+                        format!("{mp}.radius"),
+                        l.radius.loc,
+                        "transmission radius is zero",
+                        "the cylinder would not move the joint; give the lever or pitch radius",
+                    );
                     ok = false;
                 }
             }
             crate::schema::Mounting::FourBar(f) => {
                 let fp = format!("{mp}.four_bar");
                 ok &= self.positive(&f.rocker, &format!("{fp}.rocker"), "rocker length", false);
-                ok &= self.positive(&f.coupler, &format!("{fp}.coupler"), "coupler length", false);
+                ok &= self.positive(
+                    &f.coupler,
+                    &format!("{fp}.coupler"),
+                    "coupler length",
+                    false,
+                );
                 ok &= self.positive(&f.crank, &format!("{fp}.crank"), "crank radius", false);
                 if let Some(b) = &f.branch
                     && b.value != 1
                     && b.value != -1
                 {
-                    self.err(format!("{fp}.branch"), b.loc, format!("branch is {}", b.value), "write 1 or -1");
+                    self.err(
+                        format!("{fp}.branch"),
+                        b.loc,
+                        format!("branch is {}", b.value),
+                        "write 1 or -1",
+                    );
                     ok = false;
                 }
             }
@@ -463,14 +671,23 @@ impl Validator {
         let mounting = resolve::mounting(m);
         if let Mounting::FourBar { .. } = mounting {
             let n = RANGE_SAMPLES;
-            if let Some(q) = (0..n).map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64).find(|q| !mounting.four_bar_assembles(*q)) {
+            if let Some(q) = (0..n)
+                .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)
+                .find(|q| !mounting.four_bar_assembles(*q))
+            {
                 self.err(&mp, c.mounting.loc, format!("the four-bar linkage cannot be assembled at q = {:.1}° (rocker and coupler do not meet)", deg(q)), "check the link lengths and pivots, or narrow the joint limits");
                 return;
             }
         }
         let geometry = resolve::geometry(c);
         let s = sweep(&mounting, lo, hi, RANGE_SAMPLES);
-        let unit = |q: f64| if kind == JointKind::Revolute { format!("{:.1}°", deg(q)) } else { format!("{:.1} mm", q * 1e3) };
+        let unit = |q: f64| {
+            if kind == JointKind::Revolute {
+                format!("{:.1}°", deg(q))
+            } else {
+                format!("{:.1} mm", q * 1e3)
+            }
+        };
         let retracted = geometry.retracted_length;
         let extended = retracted + geometry.stroke;
         let limit_loc = j.limits.loc;
@@ -486,8 +703,19 @@ impl Validator {
             let used = (s.max_length - s.min_length) / geometry.stroke.max(1e-12);
             let margin_lo = s.min_length - retracted;
             let margin_hi = extended - s.max_length;
-            if (margin_lo.min(margin_hi) < 0.002) && s.min_length >= retracted - STROKE_TOLERANCE && s.max_length <= extended + STROKE_TOLERANCE {
-                self.warn(&mp, c.mounting.loc, format!("the joint limits bring the piston within {:.1} mm of an end stop", margin_lo.min(margin_hi) * 1e3), "leave a few millimetres so the end cushions are not hit at the joint limits");
+            if (margin_lo.min(margin_hi) < 0.002)
+                && s.min_length >= retracted - STROKE_TOLERANCE
+                && s.max_length <= extended + STROKE_TOLERANCE
+            {
+                self.warn(
+                    &mp,
+                    c.mounting.loc,
+                    format!(
+                        "the joint limits bring the piston within {:.1} mm of an end stop",
+                        margin_lo.min(margin_hi) * 1e3
+                    ),
+                    "leave a few millimetres so the end cushions are not hit at the joint limits",
+                );
             }
             let jmin = s.jacobian_min.abs().min(s.jacobian_max.abs());
             let jmax = s.jacobian_min.abs().max(s.jacobian_max.abs());
@@ -503,25 +731,67 @@ impl Validator {
     // ------------------------------------------------------------- hydraulics
 
     fn valve(&mut self, v: &Valve, p: &str) {
-        self.positive(&v.rated_flow, &format!("{p}.rated_flow"), "rated flow", false);
-        self.positive(&v.rated_drop, &format!("{p}.rated_drop"), "rated pressure drop", false);
-        self.positive(&v.bandwidth, &format!("{p}.bandwidth"), "spool bandwidth", false);
-        if self.positive(&v.damping, &format!("{p}.damping"), "spool damping", false) && v.damping.si > 2.0 {
-            self.warn(format!("{p}.damping"), v.damping.loc, format!("spool damping {} is unusually high", v.damping.si), "proportional valve spools have ζ ≈ 0.5–1.0");
+        self.positive(
+            &v.rated_flow,
+            &format!("{p}.rated_flow"),
+            "rated flow",
+            false,
+        );
+        self.positive(
+            &v.rated_drop,
+            &format!("{p}.rated_drop"),
+            "rated pressure drop",
+            false,
+        );
+        self.positive(
+            &v.bandwidth,
+            &format!("{p}.bandwidth"),
+            "spool bandwidth",
+            false,
+        );
+        if self.positive(&v.damping, &format!("{p}.damping"), "spool damping", false)
+            && v.damping.si > 2.0
+        {
+            self.warn(
+                format!("{p}.damping"),
+                v.damping.loc,
+                format!("spool damping {} is unusually high", v.damping.si),
+                "proportional valve spools have ζ ≈ 0.5–1.0",
+            );
         }
         if let Some(s) = &v.saturation
             && !(s.si > 0.0 && s.si <= 1.0)
         {
-            self.err(format!("{p}.saturation"), s.loc, format!("saturation {} is outside (0, 1]", s.si), "saturation is the largest spool opening as a fraction of full stroke");
+            self.err(
+                format!("{p}.saturation"),
+                s.loc,
+                format!("saturation {} is outside (0, 1]", s.si),
+                "saturation is the largest spool opening as a fraction of full stroke",
+            );
         }
         if let Some(d) = &v.deadband
             && !(0.0..0.5).contains(&d.si)
         {
-            self.err(format!("{p}.deadband"), d.loc, format!("deadband {} is outside [0, 0.5)", d.si), "deadband is the spool overlap as a fraction of full stroke");
+            self.err(
+                format!("{p}.deadband"),
+                d.loc,
+                format!("deadband {} is outside [0, 0.5)", d.si),
+                "deadband is the spool overlap as a fraction of full stroke",
+            );
         }
-        self.opt_positive(&v.laminar_drop, &format!("{p}.laminar_drop"), "laminar pressure drop", false);
+        self.opt_positive(
+            &v.laminar_drop,
+            &format!("{p}.laminar_drop"),
+            "laminar pressure drop",
+            false,
+        );
         if v.rated_drop.si > 0.0 && (v.rated_drop.si < 1e5 || v.rated_drop.si > 1e7) {
-            self.warn(format!("{p}.rated_drop"), v.rated_drop.loc, format!("rated drop {:.1} bar is unusual", v.rated_drop.si / 1e5), "valves are rated at 5 bar per edge, 35 bar or 70 bar; check the unit");
+            self.warn(
+                format!("{p}.rated_drop"),
+                v.rated_drop.loc,
+                format!("rated drop {:.1} bar is unusual", v.rated_drop.si / 1e5),
+                "valves are rated at 5 bar per edge, 35 bar or 70 bar; check the unit",
+            );
         }
     }
 
@@ -531,22 +801,75 @@ impl Validator {
         self.positive(tank, "hydraulics.tank", "tank pressure", true);
         match &h.supply.value {
             Supply::ConstantPressure(p) => {
-                if self.positive(p, "hydraulics.supply.constant_pressure", "supply pressure", false) && p.si <= tank.si {
-                    self.err("hydraulics.supply.constant_pressure", p.loc, format!("supply {:.2} MPa is not above tank {:.2} MPa", p.si / 1e6, tank.si / 1e6), "the supply must exceed the tank pressure for oil to flow");
+                if self.positive(
+                    p,
+                    "hydraulics.supply.constant_pressure",
+                    "supply pressure",
+                    false,
+                ) && p.si <= tank.si
+                {
+                    self.err(
+                        "hydraulics.supply.constant_pressure",
+                        p.loc,
+                        format!(
+                            "supply {:.2} MPa is not above tank {:.2} MPa",
+                            p.si / 1e6,
+                            tank.si / 1e6
+                        ),
+                        "the supply must exceed the tank pressure for oil to flow",
+                    );
                 }
                 if p.si > 45e6 {
-                    self.warn("hydraulics.supply.constant_pressure", p.loc, format!("supply {:.0} bar exceeds common component ratings", p.si / 1e5), "check the unit (bar vs MPa)");
+                    self.warn(
+                        "hydraulics.supply.constant_pressure",
+                        p.loc,
+                        format!(
+                            "supply {:.0} bar exceeds common component ratings",
+                            p.si / 1e5
+                        ),
+                        "check the unit (bar vs MPa)",
+                    );
                 }
             }
             Supply::LoadSensing(ls) => {
-                self.positive(&ls.margin, "hydraulics.supply.load_sensing.margin", "load-sensing margin", false);
-                if self.positive(&ls.max_pressure, "hydraulics.supply.load_sensing.max_pressure", "maximum pressure", false) && ls.max_pressure.si <= tank.si + ls.margin.si {
-                    self.err("hydraulics.supply.load_sensing.max_pressure", ls.max_pressure.loc, "maximum pressure is not above tank + margin", "the relief setting must exceed tank pressure plus the margin");
+                self.positive(
+                    &ls.margin,
+                    "hydraulics.supply.load_sensing.margin",
+                    "load-sensing margin",
+                    false,
+                );
+                if self.positive(
+                    &ls.max_pressure,
+                    "hydraulics.supply.load_sensing.max_pressure",
+                    "maximum pressure",
+                    false,
+                ) && ls.max_pressure.si <= tank.si + ls.margin.si
+                {
+                    self.err(
+                        "hydraulics.supply.load_sensing.max_pressure",
+                        ls.max_pressure.loc,
+                        "maximum pressure is not above tank + margin",
+                        "the relief setting must exceed tank pressure plus the margin",
+                    );
                 }
             }
         }
-        if self.positive(&h.bulk_modulus, "hydraulics.bulk_modulus", "bulk modulus", false) && !(0.2e9..=2.2e9).contains(&h.bulk_modulus.si) {
-            self.warn("hydraulics.bulk_modulus", h.bulk_modulus.loc, format!("bulk modulus {:.2} GPa is outside 0.2–2.2 GPa", h.bulk_modulus.si / 1e9), "effective β of mineral oil with hoses is about 0.7–1.4 GPa; check the unit");
+        if self.positive(
+            &h.bulk_modulus,
+            "hydraulics.bulk_modulus",
+            "bulk modulus",
+            false,
+        ) && !(0.2e9..=2.2e9).contains(&h.bulk_modulus.si)
+        {
+            self.warn(
+                "hydraulics.bulk_modulus",
+                h.bulk_modulus.loc,
+                format!(
+                    "bulk modulus {:.2} GPa is outside 0.2–2.2 GPa",
+                    h.bulk_modulus.si / 1e9
+                ),
+                "effective β of mineral oil with hoses is about 0.7–1.4 GPa; check the unit",
+            );
         }
         self.valve(&h.valves, "hydraulics.valves");
     }
@@ -556,7 +879,9 @@ impl Validator {
     fn friction(&mut self, spec: &Spec) {
         for (name, f) in spec.friction.iter() {
             let p = format!("friction.{}", name.value);
-            let Some((_, kind)) = self.joint_ref(name, &p) else { continue };
+            let Some((_, kind)) = self.joint_ref(name, &p) else {
+                continue;
+            };
             match f {
                 Friction::Lugre(l) => {
                     let lp = format!("{p}.lugre");
@@ -566,29 +891,79 @@ impl Validator {
                     self.joint_unit(&l.static_friction, kind, &format!("{lp}.static"));
                     self.joint_unit(&l.coulomb, kind, &format!("{lp}.coulomb"));
                     self.joint_unit(&l.stribeck, kind, &format!("{lp}.stribeck"));
-                    self.positive(&l.sigma0, &format!("{lp}.sigma0"), "bristle stiffness σ0", false);
-                    self.positive(&l.sigma1, &format!("{lp}.sigma1"), "bristle damping σ1", true);
-                    self.positive(&l.sigma2, &format!("{lp}.sigma2"), "viscous coefficient σ2", true);
-                    let s_ok = self.positive(&l.static_friction, &format!("{lp}.static"), "static friction", false);
-                    let c_ok = self.positive(&l.coulomb, &format!("{lp}.coulomb"), "Coulomb friction", false);
+                    self.positive(
+                        &l.sigma0,
+                        &format!("{lp}.sigma0"),
+                        "bristle stiffness σ0",
+                        false,
+                    );
+                    self.positive(
+                        &l.sigma1,
+                        &format!("{lp}.sigma1"),
+                        "bristle damping σ1",
+                        true,
+                    );
+                    self.positive(
+                        &l.sigma2,
+                        &format!("{lp}.sigma2"),
+                        "viscous coefficient σ2",
+                        true,
+                    );
+                    let s_ok = self.positive(
+                        &l.static_friction,
+                        &format!("{lp}.static"),
+                        "static friction",
+                        false,
+                    );
+                    let c_ok = self.positive(
+                        &l.coulomb,
+                        &format!("{lp}.coulomb"),
+                        "Coulomb friction",
+                        false,
+                    );
                     if s_ok && c_ok && l.coulomb.si > l.static_friction.si {
                         self.err(format!("{lp}.coulomb"), l.coulomb.loc, format!("Coulomb friction {} exceeds static friction {}", l.coulomb.si, l.static_friction.si), "the Stribeck curve falls from static to Coulomb friction: static ≥ coulomb");
                     }
-                    self.positive(&l.stribeck, &format!("{lp}.stribeck"), "Stribeck velocity", false);
+                    self.positive(
+                        &l.stribeck,
+                        &format!("{lp}.stribeck"),
+                        "Stribeck velocity",
+                        false,
+                    );
                     if let Some(vd) = &l.micro_damping_velocity {
                         self.joint_unit(vd, kind, &format!("{lp}.micro_damping_velocity"));
-                        self.positive(vd, &format!("{lp}.micro_damping_velocity"), "micro-damping velocity", false);
+                        self.positive(
+                            vd,
+                            &format!("{lp}.micro_damping_velocity"),
+                            "micro-damping velocity",
+                            false,
+                        );
                     }
                 }
                 Friction::CoulombViscous(cv) => {
                     let cp = format!("{p}.coulomb_viscous");
                     self.joint_unit(&cv.coulomb, kind, &format!("{cp}.coulomb"));
                     self.joint_unit(&cv.viscous, kind, &format!("{cp}.viscous"));
-                    self.positive(&cv.coulomb, &format!("{cp}.coulomb"), "Coulomb friction", true);
-                    self.positive(&cv.viscous, &format!("{cp}.viscous"), "viscous coefficient", true);
+                    self.positive(
+                        &cv.coulomb,
+                        &format!("{cp}.coulomb"),
+                        "Coulomb friction",
+                        true,
+                    );
+                    self.positive(
+                        &cv.viscous,
+                        &format!("{cp}.viscous"),
+                        "viscous coefficient",
+                        true,
+                    );
                     if let Some(e) = &cv.smoothing_velocity {
                         self.joint_unit(e, kind, &format!("{cp}.smoothing_velocity"));
-                        self.positive(e, &format!("{cp}.smoothing_velocity"), "smoothing velocity", false);
+                        self.positive(
+                            e,
+                            &format!("{cp}.smoothing_velocity"),
+                            "smoothing velocity",
+                            false,
+                        );
                     }
                 }
             }
@@ -597,28 +972,64 @@ impl Validator {
 
     fn sensors(&mut self, spec: &Spec, joints: &[Joint]) {
         let s = &spec.sensors;
-        self.opt_positive(&s.encoder_noise, "sensors.encoder_noise", "encoder noise", true);
-        self.opt_positive(&s.encoder_resolution, "sensors.encoder_resolution", "encoder resolution", false);
-        self.opt_positive(&s.pressure_noise, "sensors.pressure_noise", "pressure noise", true);
+        self.opt_positive(
+            &s.encoder_noise,
+            "sensors.encoder_noise",
+            "encoder noise",
+            true,
+        );
+        self.opt_positive(
+            &s.encoder_resolution,
+            "sensors.encoder_resolution",
+            "encoder resolution",
+            false,
+        );
+        self.opt_positive(
+            &s.pressure_noise,
+            "sensors.pressure_noise",
+            "pressure noise",
+            true,
+        );
         if let Some(n) = &s.encoder_noise
             && n.si > 0.01
             && joints.iter().any(|j| j.kind.value == JointKind::Revolute)
         {
-            self.warn("sensors.encoder_noise", n.loc, format!("encoder noise {} rad is large", n.si), "the paper's rig has 1e-4 rad; check the unit");
+            self.warn(
+                "sensors.encoder_noise",
+                n.loc,
+                format!("encoder noise {} rad is large", n.si),
+                "the paper's rig has 1e-4 rad; check the unit",
+            );
         }
     }
 
     // ------------------------------------------------------------ uncertainty
 
-    fn bound<K: QuantityKind>(&mut self, b: &Option<Bound<K>>, model: Option<f64>, p: &str, what: &str, kind: JointKind, nonneg: bool) {
+    fn bound<K: QuantityKind>(
+        &mut self,
+        b: &Option<Bound<K>>,
+        model: Option<f64>,
+        p: &str,
+        what: &str,
+        kind: JointKind,
+        nonneg: bool,
+    ) {
         let Some(b) = b else { return };
-        for q in [Some(&b.min), b.nominal.as_ref(), Some(&b.max)].into_iter().flatten() {
+        for q in [Some(&b.min), b.nominal.as_ref(), Some(&b.max)]
+            .into_iter()
+            .flatten()
+        {
             if K::ACCEPTS.len() == 2 {
                 self.joint_unit(q, kind, p);
             }
         }
         if b.min.si > b.max.si {
-            self.err(format!("{p}.min"), b.min.loc, format!("{what}: min {} > max {}", b.min.si, b.max.si), "write the box as min ≤ nominal ≤ max");
+            self.err(
+                format!("{p}.min"),
+                b.min.loc,
+                format!("{what}: min {} > max {}", b.min.si, b.max.si),
+                "write the box as min ≤ nominal ≤ max",
+            );
             return;
         }
         if nonneg && b.min.si < 0.0 {
@@ -630,9 +1041,19 @@ impl Validator {
             (None, None) => (0.0, b.min.loc, "default nominal 0"),
         };
         if nominal < b.min.si {
-            self.err(format!("{p}.min"), loc, format!("{what}: min {} > {source} {}", b.min.si, nominal), "the nominal value must lie inside [min, max]");
+            self.err(
+                format!("{p}.min"),
+                loc,
+                format!("{what}: min {} > {source} {}", b.min.si, nominal),
+                "the nominal value must lie inside [min, max]",
+            );
         } else if nominal > b.max.si {
-            self.err(format!("{p}.max"), b.max.loc, format!("{what}: {source} {} > max {}", nominal, b.max.si), "the nominal value must lie inside [min, max]");
+            self.err(
+                format!("{p}.max"),
+                b.max.loc,
+                format!("{what}: {source} {} > max {}", nominal, b.max.si),
+                "the nominal value must lie inside [min, max]",
+            );
         }
     }
 
@@ -641,7 +1062,9 @@ impl Validator {
         let beta = spec.hydraulics.bulk_modulus.si;
         for (name, b) in u.joints.iter() {
             let p = format!("uncertainty.joints.{}", name.value);
-            let Some((_, kind)) = self.joint_ref(name, &p) else { continue };
+            let Some((_, kind)) = self.joint_ref(name, &p) else {
+                continue;
+            };
             let friction = spec.friction.get(&name.value);
             let lugre = match friction {
                 Some(Friction::Lugre(l)) => Some(l),
@@ -651,43 +1074,145 @@ impl Validator {
                 Some(Friction::CoulombViscous(c)) => Some(c),
                 _ => None,
             };
-            self.bound(&b.sigma0, lugre.map(|l| l.sigma0.si), &format!("{p}.sigma0"), "σ0", kind, true);
-            self.bound(&b.sigma1, lugre.map(|l| l.sigma1.si), &format!("{p}.sigma1"), "σ1", kind, true);
-            self.bound(&b.sigma2, lugre.map(|l| l.sigma2.si), &format!("{p}.sigma2"), "σ2", kind, true);
-            self.bound(&b.coulomb, cv.map(|c| c.coulomb.si).or(lugre.map(|l| l.coulomb.si)), &format!("{p}.coulomb"), "Coulomb coefficient", kind, true);
-            self.bound(&b.viscous, cv.map(|c| c.viscous.si).or(lugre.map(|l| l.sigma2.si)), &format!("{p}.viscous"), "viscous coefficient", kind, true);
-            self.bound(&b.disturbance, None, &format!("{p}.disturbance"), "joint disturbance", kind, false);
-            self.bound(&b.bulk_modulus_head, Some(beta), &format!("{p}.bulk_modulus_head"), "head bulk modulus", kind, true);
-            self.bound(&b.bulk_modulus_rod, Some(beta), &format!("{p}.bulk_modulus_rod"), "rod bulk modulus", kind, true);
-            for (bm, key) in [(&b.bulk_modulus_head, "bulk_modulus_head"), (&b.bulk_modulus_rod, "bulk_modulus_rod")] {
+            self.bound(
+                &b.sigma0,
+                lugre.map(|l| l.sigma0.si),
+                &format!("{p}.sigma0"),
+                "σ0",
+                kind,
+                true,
+            );
+            self.bound(
+                &b.sigma1,
+                lugre.map(|l| l.sigma1.si),
+                &format!("{p}.sigma1"),
+                "σ1",
+                kind,
+                true,
+            );
+            self.bound(
+                &b.sigma2,
+                lugre.map(|l| l.sigma2.si),
+                &format!("{p}.sigma2"),
+                "σ2",
+                kind,
+                true,
+            );
+            self.bound(
+                &b.coulomb,
+                cv.map(|c| c.coulomb.si).or(lugre.map(|l| l.coulomb.si)),
+                &format!("{p}.coulomb"),
+                "Coulomb coefficient",
+                kind,
+                true,
+            );
+            self.bound(
+                &b.viscous,
+                cv.map(|c| c.viscous.si).or(lugre.map(|l| l.sigma2.si)),
+                &format!("{p}.viscous"),
+                "viscous coefficient",
+                kind,
+                true,
+            );
+            self.bound(
+                &b.disturbance,
+                None,
+                &format!("{p}.disturbance"),
+                "joint disturbance",
+                kind,
+                false,
+            );
+            self.bound(
+                &b.bulk_modulus_head,
+                Some(beta),
+                &format!("{p}.bulk_modulus_head"),
+                "head bulk modulus",
+                kind,
+                true,
+            );
+            self.bound(
+                &b.bulk_modulus_rod,
+                Some(beta),
+                &format!("{p}.bulk_modulus_rod"),
+                "rod bulk modulus",
+                kind,
+                true,
+            );
+            for (bm, key) in [
+                (&b.bulk_modulus_head, "bulk_modulus_head"),
+                (&b.bulk_modulus_rod, "bulk_modulus_rod"),
+            ] {
                 if let Some(bm) = bm
                     && bm.min.si <= 0.0
                 {
-                    self.err(format!("{p}.{key}.min"), bm.min.loc, "bulk modulus bound must be positive", "the estimator adapts 1/β, which needs β_min > 0");
+                    self.err(
+                        format!("{p}.{key}.min"),
+                        bm.min.loc,
+                        "bulk modulus bound must be positive",
+                        "the estimator adapts 1/β, which needs β_min > 0",
+                    );
                 }
             }
-            self.bound(&b.flow_disturbance_head, None, &format!("{p}.flow_disturbance_head"), "head flow disturbance", kind, false);
-            self.bound(&b.flow_disturbance_rod, None, &format!("{p}.flow_disturbance_rod"), "rod flow disturbance", kind, false);
+            self.bound(
+                &b.flow_disturbance_head,
+                None,
+                &format!("{p}.flow_disturbance_head"),
+                "head flow disturbance",
+                kind,
+                false,
+            );
+            self.bound(
+                &b.flow_disturbance_rod,
+                None,
+                &format!("{p}.flow_disturbance_rod"),
+                "rod flow disturbance",
+                kind,
+                false,
+            );
             if let Some(d) = &b.delta_force {
                 self.joint_unit(d, kind, &format!("{p}.delta_force"));
                 self.positive(d, &format!("{p}.delta_force"), "disturbance bound δ", true);
             }
-            self.opt_positive(&b.delta_flow, &format!("{p}.delta_flow"), "flow disturbance bound", true);
+            self.opt_positive(
+                &b.delta_flow,
+                &format!("{p}.delta_flow"),
+                "flow disturbance bound",
+                true,
+            );
         }
         let plant = &u.plant;
         if let Some(pl) = &plant.payload {
             self.joint_ref(&pl.joint, "uncertainty.plant.payload.joint");
-            self.positive(&pl.mass, "uncertainty.plant.payload.mass", "payload mass", false);
+            self.positive(
+                &pl.mass,
+                "uncertainty.plant.payload.mass",
+                "payload mass",
+                false,
+            );
         }
-        for (q, key) in [(&plant.bulk_modulus_scale, "bulk_modulus_scale"), (&plant.friction_scale, "friction_scale"), (&plant.mass_scale, "mass_scale")] {
+        for (q, key) in [
+            (&plant.bulk_modulus_scale, "bulk_modulus_scale"),
+            (&plant.friction_scale, "friction_scale"),
+            (&plant.mass_scale, "mass_scale"),
+        ] {
             if let Some(q) = q
-                && self.positive(q, &format!("uncertainty.plant.{key}"), key, key == "friction_scale")
+                && self.positive(
+                    q,
+                    &format!("uncertainty.plant.{key}"),
+                    key,
+                    key == "friction_scale",
+                )
                 && !(0.2..=5.0).contains(&q.si)
             {
                 self.warn(format!("uncertainty.plant.{key}"), q.loc, format!("{key} {} is far from 1", q.si), "plant deviations are factors on the nominal value; 0.5–2 is already a large deviation");
             }
         }
-        self.opt_positive(&plant.extra_leakage, "uncertainty.plant.extra_leakage", "extra leakage", true);
+        self.opt_positive(
+            &plant.extra_leakage,
+            "uncertainty.plant.extra_leakage",
+            "extra leakage",
+            true,
+        );
         for (name, q) in plant.disturbance.iter() {
             let p = format!("uncertainty.plant.disturbance.{}", name.value);
             if let Some((_, kind)) = self.joint_ref(name, &p) {
@@ -708,15 +1233,35 @@ impl Validator {
         self.gain_sign(&g.k2, "controller.gains.k2", "k2", false);
         self.gain_sign(&g.k2s, "controller.gains.k2s", "k2s", true);
         self.gain_sign(&g.k_force, "controller.gains.k_force", "k_force", false);
-        self.gain_sign(&g.k_pressure, "controller.gains.k_pressure", "k_pressure", false);
-        for (q, key) in [(&g.gamma1, "gamma1"), (&g.gamma2, "gamma2"), (&g.gamma_force, "gamma_force"), (&g.gamma_pressure, "gamma_pressure"), (&g.gamma_mismatch, "gamma_mismatch")] {
+        self.gain_sign(
+            &g.k_pressure,
+            "controller.gains.k_pressure",
+            "k_pressure",
+            false,
+        );
+        for (q, key) in [
+            (&g.gamma1, "gamma1"),
+            (&g.gamma2, "gamma2"),
+            (&g.gamma_force, "gamma_force"),
+            (&g.gamma_pressure, "gamma_pressure"),
+            (&g.gamma_mismatch, "gamma_mismatch"),
+        ] {
             self.gain_sign(q, &format!("controller.gains.{key}"), key, true);
         }
-        self.gain_sign(&g.coupling_weight, "controller.gains.coupling_weight", "coupling_weight", false);
+        self.gain_sign(
+            &g.coupling_weight,
+            "controller.gains.coupling_weight",
+            "coupling_weight",
+            false,
+        );
         for (name, o) in c.joint_gains.iter() {
             let p = format!("controller.joint_gains.{}", name.value);
             self.joint_ref(name, &p);
-            for (q, key, zero) in [(&o.k1, "k1", false), (&o.k_force, "k_force", false), (&o.k_pressure, "k_pressure", false)] {
+            for (q, key, zero) in [
+                (&o.k1, "k1", false),
+                (&o.k_force, "k_force", false),
+                (&o.k_pressure, "k_pressure", false),
+            ] {
                 if let Some(q) = q {
                     self.gain_sign(q, &format!("{p}.{key}"), key, zero);
                 }
@@ -726,7 +1271,14 @@ impl Validator {
                     self.gain_sign(q, &format!("{p}.{key}"), key, zero);
                 }
             }
-            for (q, key) in [(&o.gamma1, "gamma1"), (&o.gamma2, "gamma2"), (&o.gamma_force, "gamma_force"), (&o.gamma_pressure, "gamma_pressure"), (&o.gamma_mismatch, "gamma_mismatch"), (&o.coupling_weight, "coupling_weight")] {
+            for (q, key) in [
+                (&o.gamma1, "gamma1"),
+                (&o.gamma2, "gamma2"),
+                (&o.gamma_force, "gamma_force"),
+                (&o.gamma_pressure, "gamma_pressure"),
+                (&o.gamma_mismatch, "gamma_mismatch"),
+                (&o.coupling_weight, "coupling_weight"),
+            ] {
                 if let Some(q) = q {
                     self.gain_sign(q, &format!("{p}.{key}"), key, key != "coupling_weight");
                 }
@@ -741,27 +1293,82 @@ impl Validator {
         let supply = resolve::supply_pressure(&spec.hydraulics);
         let pc = &c.offside_pressure;
         if !(pc.si > tank && pc.si < supply) {
-            self.err("controller.offside_pressure", pc.loc, format!("p_c = {:.2} MPa is not between tank {:.2} MPa and supply {:.2} MPa", pc.si / 1e6, tank / 1e6, supply / 1e6), "the offside chamber is regulated between tank and supply; typical p_c is 1–2 MPa");
+            self.err(
+                "controller.offside_pressure",
+                pc.loc,
+                format!(
+                    "p_c = {:.2} MPa is not between tank {:.2} MPa and supply {:.2} MPa",
+                    pc.si / 1e6,
+                    tank / 1e6,
+                    supply / 1e6
+                ),
+                "the offside chamber is regulated between tank and supply; typical p_c is 1–2 MPa",
+            );
         } else if pc.si > 0.5 * supply {
             self.warn("controller.offside_pressure", pc.loc, format!("p_c = {:.2} MPa is more than half the supply", pc.si / 1e6), "a high offside pressure wastes the energy independent metering saves and costs force");
         }
         let h = &c.mode_hysteresis;
         if h.si < 0.0 {
-            self.err("controller.mode_hysteresis", h.loc, format!("mode hysteresis is negative ({} N)", h.si), "ΔF is a band width on the desired load force; it must be ≥ 0");
+            self.err(
+                "controller.mode_hysteresis",
+                h.loc,
+                format!("mode hysteresis is negative ({} N)", h.si),
+                "ΔF is a band width on the desired load force; it must be ≥ 0",
+            );
         } else if h.si == 0.0 {
-            self.warn("controller.mode_hysteresis", h.loc, "mode hysteresis is zero", "without hysteresis the working mode can chatter when F_Ld is near (A_i − A_o)·p_c");
+            self.warn(
+                "controller.mode_hysteresis",
+                h.loc,
+                "mode hysteresis is zero",
+                "without hysteresis the working mode can chatter when F_Ld is near (A_i − A_o)·p_c",
+            );
         }
-        self.opt_positive(&c.mode_dwell, "controller.mode_dwell", "mode dwell time", true);
-        self.opt_positive(&c.min_pressure_drop, "controller.min_pressure_drop", "minimum pressure drop", false);
+        self.opt_positive(
+            &c.mode_dwell,
+            "controller.mode_dwell",
+            "mode dwell time",
+            true,
+        );
+        self.opt_positive(
+            &c.min_pressure_drop,
+            "controller.min_pressure_drop",
+            "minimum pressure drop",
+            false,
+        );
         let ve = &c.velocity_estimator;
-        if self.positive(&ve.bandwidth, "controller.velocity_estimator.bandwidth", "estimator bandwidth", false) && rate > 0.0 {
+        if self.positive(
+            &ve.bandwidth,
+            "controller.velocity_estimator.bandwidth",
+            "estimator bandwidth",
+            false,
+        ) && rate > 0.0
+        {
             if ve.bandwidth.si >= rate / 2.0 {
-                self.err("controller.velocity_estimator.bandwidth", ve.bandwidth.loc, format!("estimator bandwidth {} Hz is not below the Nyquist frequency {} Hz", ve.bandwidth.si, rate / 2.0), "choose a bandwidth well below half the control rate");
+                self.err(
+                    "controller.velocity_estimator.bandwidth",
+                    ve.bandwidth.loc,
+                    format!(
+                        "estimator bandwidth {} Hz is not below the Nyquist frequency {} Hz",
+                        ve.bandwidth.si,
+                        rate / 2.0
+                    ),
+                    "choose a bandwidth well below half the control rate",
+                );
             } else if ve.bandwidth.si > rate / 6.0 {
-                self.warn("controller.velocity_estimator.bandwidth", ve.bandwidth.loc, format!("estimator bandwidth {} Hz is above rate/6", ve.bandwidth.si), "encoder noise is amplified by ω²; the paper-style rig uses 20–40 Hz at 300 Hz");
+                self.warn(
+                    "controller.velocity_estimator.bandwidth",
+                    ve.bandwidth.loc,
+                    format!("estimator bandwidth {} Hz is above rate/6", ve.bandwidth.si),
+                    "encoder noise is amplified by ω²; the paper-style rig uses 20–40 Hz at 300 Hz",
+                );
             }
         }
-        self.opt_positive(&ve.damping, "controller.velocity_estimator.damping", "estimator damping", false);
+        self.opt_positive(
+            &ve.damping,
+            "controller.velocity_estimator.damping",
+            "estimator damping",
+            false,
+        );
         let variant = c.variant.value;
         if variant == Variant::C1Lugre {
             for j in joints.iter().filter(|j| j.actuated) {
@@ -784,30 +1391,86 @@ impl Validator {
 
     fn adaptation(&mut self, spec: &Spec, a: &Adaptation, joints: &[Joint], rate: f64) {
         let p = "controller.adaptation";
-        self.positive(&a.initial_covariance, &format!("{p}.initial_covariance"), "initial covariance", false);
+        self.positive(
+            &a.initial_covariance,
+            &format!("{p}.initial_covariance"),
+            "initial covariance",
+            false,
+        );
         if !(a.forgetting.si > 0.0 && a.forgetting.si <= 1.0) {
-            self.err(format!("{p}.forgetting"), a.forgetting.loc, format!("forgetting factor {} is outside (0, 1]", a.forgetting.si), "λ = 1 means no forgetting; typical values are 0.99–0.999");
+            self.err(
+                format!("{p}.forgetting"),
+                a.forgetting.loc,
+                format!("forgetting factor {} is outside (0, 1]", a.forgetting.si),
+                "λ = 1 means no forgetting; typical values are 0.99–0.999",
+            );
         } else if a.forgetting.si < 0.9 {
-            self.warn(format!("{p}.forgetting"), a.forgetting.loc, format!("forgetting factor {} forgets within {:.0} samples", a.forgetting.si, 1.0 / (1.0 - a.forgetting.si)), "such fast forgetting makes the estimates noisy; typical values are 0.99–0.999");
+            self.warn(
+                format!("{p}.forgetting"),
+                a.forgetting.loc,
+                format!(
+                    "forgetting factor {} forgets within {:.0} samples",
+                    a.forgetting.si,
+                    1.0 / (1.0 - a.forgetting.si)
+                ),
+                "such fast forgetting makes the estimates noisy; typical values are 0.99–0.999",
+            );
         }
         if a.covariance_bound.si <= a.initial_covariance.si {
-            self.err(format!("{p}.covariance_bound"), a.covariance_bound.loc, format!("covariance bound ρ_M = {} does not exceed Γ0 = {}", a.covariance_bound.si, a.initial_covariance.si), "adaptation would freeze at once; choose ρ_M > initial_covariance");
+            self.err(
+                format!("{p}.covariance_bound"),
+                a.covariance_bound.loc,
+                format!(
+                    "covariance bound ρ_M = {} does not exceed Γ0 = {}",
+                    a.covariance_bound.si, a.initial_covariance.si
+                ),
+                "adaptation would freeze at once; choose ρ_M > initial_covariance",
+            );
         }
-        if self.positive(&a.regressor_filter, &format!("{p}.regressor_filter"), "regressor filter bandwidth", false) && rate > 0.0 && a.regressor_filter.si >= rate / 2.0 {
-            self.err(format!("{p}.regressor_filter"), a.regressor_filter.loc, format!("regressor filter {} Hz is not below Nyquist {} Hz", a.regressor_filter.si, rate / 2.0), "choose ω_f well below half the control rate");
+        if self.positive(
+            &a.regressor_filter,
+            &format!("{p}.regressor_filter"),
+            "regressor filter bandwidth",
+            false,
+        ) && rate > 0.0
+            && a.regressor_filter.si >= rate / 2.0
+        {
+            self.err(
+                format!("{p}.regressor_filter"),
+                a.regressor_filter.loc,
+                format!(
+                    "regressor filter {} Hz is not below Nyquist {} Hz",
+                    a.regressor_filter.si,
+                    rate / 2.0
+                ),
+                "choose ω_f well below half the control rate",
+            );
         }
         let mut seen = Vec::new();
         for (i, param) in a.parameters.iter().enumerate() {
             let pp = format!("{p}.parameters[{i}]");
             if seen.contains(&param.value) {
-                self.err(&pp, param.loc, format!("`{}` is listed twice", param.value.key()), "list each adapted parameter once");
+                self.err(
+                    &pp,
+                    param.loc,
+                    format!("`{}` is listed twice", param.value.key()),
+                    "list each adapted parameter once",
+                );
                 continue;
             }
             seen.push(param.value);
-            let lugre_param = matches!(param.value, AdaptedParameter::Sigma0 | AdaptedParameter::Sigma1 | AdaptedParameter::Sigma2);
-            let cv_param = matches!(param.value, AdaptedParameter::Coulomb | AdaptedParameter::Viscous);
+            let lugre_param = matches!(
+                param.value,
+                AdaptedParameter::Sigma0 | AdaptedParameter::Sigma1 | AdaptedParameter::Sigma2
+            );
+            let cv_param = matches!(
+                param.value,
+                AdaptedParameter::Coulomb | AdaptedParameter::Viscous
+            );
             let variant = spec.controller.variant.value;
-            if (lugre_param && variant != Variant::C1Lugre) || (cv_param && variant != Variant::C2CoulombViscous) {
+            if (lugre_param && variant != Variant::C1Lugre)
+                || (cv_param && variant != Variant::C2CoulombViscous)
+            {
                 self.warn(&pp, param.loc, format!("`{}` is not a parameter of the `{}` controller", param.value.key(), variant_name(variant)), "it is ignored by this variant (other variants generated from the same spec use it)");
             }
             for j in joints.iter().filter(|j| j.actuated) {
@@ -839,7 +1502,9 @@ impl Validator {
             self.positive(&e.duration, &format!("{ep}.duration"), "duration", false);
             for (jname, t) in e.joints.iter() {
                 let tp = format!("{ep}.joints.{}", jname.value);
-                let Some((ji, kind)) = self.joint_ref(jname, &tp) else { continue };
+                let Some((ji, kind)) = self.joint_ref(jname, &tp) else {
+                    continue;
+                };
                 let j = &joints[ji];
                 let peak = self.trajectory(t, j, kind, &tp, files);
                 if let Some((v, loc)) = peak {
@@ -849,20 +1514,60 @@ impl Validator {
         }
     }
 
-    fn in_limits<K: QuantityKind>(&mut self, q: &Q<K>, j: &Joint, kind: JointKind, path: &str, what: &str) {
+    fn in_limits<K: QuantityKind>(
+        &mut self,
+        q: &Q<K>,
+        j: &Joint,
+        kind: JointKind,
+        path: &str,
+        what: &str,
+    ) {
         self.joint_unit(q, kind, path);
         let [lo, hi] = [j.limits.value[0].si, j.limits.value[1].si];
         if q.si < lo - 1e-12 || q.si > hi + 1e-12 {
-            let show = |x: f64| if kind == JointKind::Revolute { format!("{x:.4} rad ({:.1}°)", deg(x)) } else { format!("{:.1} mm", x * 1e3) };
-            self.err(path, q.loc, format!("{what} {} leaves the limits of `{}` [{} … {}]", show(q.si), j.name.value, show(lo), show(hi)), format!("keep the trajectory inside the joint limits (line {})", j.limits.loc.line));
+            let show = |x: f64| {
+                if kind == JointKind::Revolute {
+                    format!("{x:.4} rad ({:.1}°)", deg(x))
+                } else {
+                    format!("{:.1} mm", x * 1e3)
+                }
+            };
+            self.err(
+                path,
+                q.loc,
+                format!(
+                    "{what} {} leaves the limits of `{}` [{} … {}]",
+                    show(q.si),
+                    j.name.value,
+                    show(lo),
+                    show(hi)
+                ),
+                format!(
+                    "keep the trajectory inside the joint limits (line {})",
+                    j.limits.loc.line
+                ),
+            );
         }
     }
 
     /// Checks one trajectory; returns its peak velocity and where it was set.
-    fn trajectory(&mut self, t: &Trajectory, j: &Joint, kind: JointKind, p: &str, files: &dyn FileReader) -> Option<(f64, Loc)> {
+    fn trajectory(
+        &mut self,
+        t: &Trajectory,
+        j: &Joint,
+        kind: JointKind,
+        p: &str,
+        files: &dyn FileReader,
+    ) -> Option<(f64, Loc)> {
         match t {
             Trajectory::Hold(h) => {
-                self.in_limits(&h.position, j, kind, &format!("{p}.hold.position"), "hold position");
+                self.in_limits(
+                    &h.position,
+                    j,
+                    kind,
+                    &format!("{p}.hold.position"),
+                    "hold position",
+                );
                 None
             }
             Trajectory::PointToPoint(pp) => {
@@ -882,13 +1587,32 @@ impl Validator {
                 self.joint_unit(&s.center, kind, &format!("{b}.center"));
                 self.joint_unit(&s.amplitude, kind, &format!("{b}.amplitude"));
                 self.positive(&s.amplitude, &format!("{b}.amplitude"), "amplitude", true);
-                let w_ok = self.positive(&s.omega, &format!("{b}.omega"), "angular frequency", false);
+                let w_ok =
+                    self.positive(&s.omega, &format!("{b}.omega"), "angular frequency", false);
                 self.opt_positive(&s.ramp_in, &format!("{b}.ramp_in"), "ramp-in time", true);
                 let a = s.amplitude.si.abs();
                 let [lo, hi] = [j.limits.value[0].si, j.limits.value[1].si];
                 if s.center.si - a < lo - 1e-12 || s.center.si + a > hi + 1e-12 {
-                    let show = |x: f64| if kind == JointKind::Revolute { format!("{:.1}°", deg(x)) } else { format!("{:.1} mm", x * 1e3) };
-                    self.err(format!("{b}.amplitude"), s.amplitude.loc, format!("the sine spans {} … {}, outside the limits of `{}` [{} … {}]", show(s.center.si - a), show(s.center.si + a), j.name.value, show(lo), show(hi)), "reduce the amplitude or move the centre");
+                    let show = |x: f64| {
+                        if kind == JointKind::Revolute {
+                            format!("{:.1}°", deg(x))
+                        } else {
+                            format!("{:.1} mm", x * 1e3)
+                        }
+                    };
+                    self.err(
+                        format!("{b}.amplitude"),
+                        s.amplitude.loc,
+                        format!(
+                            "the sine spans {} … {}, outside the limits of `{}` [{} … {}]",
+                            show(s.center.si - a),
+                            show(s.center.si + a),
+                            j.name.value,
+                            show(lo),
+                            show(hi)
+                        ),
+                        "reduce the amplitude or move the centre",
+                    );
                 }
                 let v = a * s.omega.si;
                 if let Some(vl) = &j.velocity_limit
@@ -909,7 +1633,9 @@ impl Validator {
                             self.in_limits(&m.to, j, kind, &format!("{sp}.move.to"), "target");
                             self.joint_unit(&m.v_max, kind, &format!("{sp}.move.v_max"));
                             self.joint_unit(&m.a_max, kind, &format!("{sp}.move.a_max"));
-                            if self.positive(&m.v_max, &format!("{sp}.move.v_max"), "v_max", false) && peak.is_none_or(|(v, _)| m.v_max.si > v) {
+                            if self.positive(&m.v_max, &format!("{sp}.move.v_max"), "v_max", false)
+                                && peak.is_none_or(|(v, _)| m.v_max.si > v)
+                            {
                                 peak = Some((m.v_max.si, m.v_max.loc));
                             }
                             self.positive(&m.a_max, &format!("{sp}.move.a_max"), "a_max", false);
@@ -921,7 +1647,12 @@ impl Validator {
                     }
                 }
                 if seg.steps.is_empty() {
-                    self.err(&b, seg.start.loc, "no segments", "add `steps:` with `move` and `dwell` entries");
+                    self.err(
+                        &b,
+                        seg.start.loc,
+                        "no segments",
+                        "add `steps:` with `move` and `dwell` entries",
+                    );
                 }
                 peak
             }
@@ -933,25 +1664,61 @@ impl Validator {
         if let Some(vl) = &j.velocity_limit
             && v.si > vl.si
         {
-            self.err(path, v.loc, format!("v_max {} exceeds the velocity limit {} of `{}`", v.si, vl.si, j.name.value), "lower v_max or raise the joint's velocity_limit");
+            self.err(
+                path,
+                v.loc,
+                format!(
+                    "v_max {} exceeds the velocity limit {} of `{}`",
+                    v.si, vl.si, j.name.value
+                ),
+                "lower v_max or raise the joint's velocity_limit",
+            );
         }
     }
 
-    fn csv_trajectory(&mut self, c: &CsvTrajectory, j: &Joint, kind: JointKind, p: &str, files: &dyn FileReader) -> Option<(f64, Loc)> {
+    fn csv_trajectory(
+        &mut self,
+        c: &CsvTrajectory,
+        j: &Joint,
+        kind: JointKind,
+        p: &str,
+        files: &dyn FileReader,
+    ) -> Option<(f64, Loc)> {
         let text = match files.read(&c.file.value) {
             Ok(t) => t,
             Err(e) => {
-                self.err(format!("{p}.file"), c.file.loc, format!("cannot read `{}`: {e}", c.file.value), "the path is relative to the spec file");
+                self.err(
+                    format!("{p}.file"),
+                    c.file.loc,
+                    format!("cannot read `{}`: {e}", c.file.value),
+                    "the path is relative to the spec file",
+                );
                 return None;
             }
         };
-        let mut lines = text.lines().filter(|l| !l.trim().is_empty() && !l.starts_with('#'));
-        let header: Vec<&str> = lines.next().unwrap_or("").split(',').map(str::trim).collect();
+        let mut lines = text
+            .lines()
+            .filter(|l| !l.trim().is_empty() && !l.starts_with('#'));
+        let header: Vec<&str> = lines
+            .next()
+            .unwrap_or("")
+            .split(',')
+            .map(str::trim)
+            .collect();
         let tcol_name = c.time_column.as_deref().unwrap_or("t");
         let find = |name: &str| header.iter().position(|h| *h == name);
         let (Some(tcol), Some(qcol)) = (find(tcol_name), find(&c.column.value)) else {
-            let missing = if find(tcol_name).is_none() { tcol_name } else { c.column.value.as_str() };
-            self.err(format!("{p}.column"), c.column.loc, format!("column `{missing}` is not in `{}`", c.file.value), format!("the header has: {}", header.join(", ")));
+            let missing = if find(tcol_name).is_none() {
+                tcol_name
+            } else {
+                c.column.value.as_str()
+            };
+            self.err(
+                format!("{p}.column"),
+                c.column.loc,
+                format!("column `{missing}` is not in `{}`", c.file.value),
+                format!("the header has: {}", header.join(", ")),
+            );
             return None;
         };
         let [lo, hi] = [j.limits.value[0].si, j.limits.value[1].si];
@@ -959,18 +1726,53 @@ impl Validator {
         let mut peak = 0.0f64;
         for (n, line) in lines.enumerate() {
             let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-            let parse = |i: usize| cells.get(i).and_then(|s| s.parse::<f64>().ok()).filter(|v| v.is_finite());
+            let parse = |i: usize| {
+                cells
+                    .get(i)
+                    .and_then(|s| s.parse::<f64>().ok())
+                    .filter(|v| v.is_finite())
+            };
             let (Some(t), Some(q)) = (parse(tcol), parse(qcol)) else {
-                self.err(format!("{p}.file"), c.file.loc, format!("row {} of `{}` has no numeric `{tcol_name}` and `{}`", n + 2, c.file.value, c.column.value), "every data row needs numbers in both columns");
+                self.err(
+                    format!("{p}.file"),
+                    c.file.loc,
+                    format!(
+                        "row {} of `{}` has no numeric `{tcol_name}` and `{}`",
+                        n + 2,
+                        c.file.value,
+                        c.column.value
+                    ),
+                    "every data row needs numbers in both columns",
+                );
                 return None;
             };
             if q < lo || q > hi {
-                self.err(format!("{p}.file"), c.file.loc, format!("row {} of `{}` has {} = {q}, outside the limits of `{}` [{lo}, {hi}]", n + 2, c.file.value, c.column.value, j.name.value), "keep the trajectory inside the joint limits");
+                self.err(
+                    format!("{p}.file"),
+                    c.file.loc,
+                    format!(
+                        "row {} of `{}` has {} = {q}, outside the limits of `{}` [{lo}, {hi}]",
+                        n + 2,
+                        c.file.value,
+                        c.column.value,
+                        j.name.value
+                    ),
+                    "keep the trajectory inside the joint limits",
+                );
                 return None;
             }
             if let Some((t0, q0)) = prev {
                 if t <= t0 {
-                    self.err(format!("{p}.file"), c.file.loc, format!("time does not increase at row {} of `{}`", n + 2, c.file.value), "sort the samples by time; duplicate times are not allowed");
+                    self.err(
+                        format!("{p}.file"),
+                        c.file.loc,
+                        format!(
+                            "time does not increase at row {} of `{}`",
+                            n + 2,
+                            c.file.value
+                        ),
+                        "sort the samples by time; duplicate times are not allowed",
+                    );
                     return None;
                 }
                 peak = peak.max(((q - q0) / (t - t0)).abs());
@@ -983,8 +1785,23 @@ impl Validator {
 
     /// The flow a trajectory's peak velocity needs against what the valve can
     /// deliver at full opening.
-    fn valve_capacity(&mut self, spec: &Spec, j: &Joint, v_peak: f64, loc: Loc, p: &str, kind: JointKind) {
-        let Some(c) = spec.cylinders.value.iter().find(|c| c.joint.value == j.name.value) else { return };
+    fn valve_capacity(
+        &mut self,
+        spec: &Spec,
+        j: &Joint,
+        v_peak: f64,
+        loc: Loc,
+        p: &str,
+        kind: JointKind,
+    ) {
+        let Some(c) = spec
+            .cylinders
+            .value
+            .iter()
+            .find(|c| c.joint.value == j.name.value)
+        else {
+            return;
+        };
         let geometry = resolve::geometry(c);
         let valve = resolve::valve(c, &spec.hydraulics);
         let [lo, hi] = [j.limits.value[0].si, j.limits.value[1].si];
@@ -996,12 +1813,17 @@ impl Validator {
         let needed = geometry.head_area() * j_max * v_peak;
         let supply = resolve::supply_pressure(&spec.hydraulics);
         let drop = (supply - spec.hydraulics.tank.si).max(0.0);
-        let k = hydrac_core::hydraulics::orifice_coefficient(valve.rated_flow.si, valve.rated_drop.si);
+        let k =
+            hydrac_core::hydraulics::orifice_coefficient(valve.rated_flow.si, valve.rated_drop.si);
         let saturation = valve.saturation.map_or(1.0, |s| s.si);
         let best = saturation * k * drop.sqrt();
         let typical = saturation * k * (drop / 2.0).sqrt();
         let lpm = |q: f64| q * 60_000.0;
-        let unit = if kind == JointKind::Revolute { "rad/s" } else { "m/s" };
+        let unit = if kind == JointKind::Revolute {
+            "rad/s"
+        } else {
+            "m/s"
+        };
         if needed > best {
             self.err(p, loc, format!("`{}` needs {:.1} L/min at {v_peak:.3} {unit}, but its valve delivers at most {:.1} L/min with the whole supply drop across one edge", j.name.value, lpm(needed), lpm(best)), format!("lower the trajectory's peak velocity below {:.3} {unit}, or choose a larger valve (rated {:.1} L/min at {:.0} bar now)", v_peak * best / needed, lpm(valve.rated_flow.si), valve.rated_drop.si / 1e5));
         } else if needed > typical {
@@ -1011,38 +1833,98 @@ impl Validator {
 
     // -------------------------------------------------------------------- rig
 
-    fn rig(&mut self, spec: &Spec, rig: &Rig, joints: &[Joint], files: &dyn FileReader) {
+    fn rig(
+        &mut self,
+        spec: &Spec,
+        rig: &Rig,
+        joints: &[Joint],
+        sources: &mut Sources,
+        files: &dyn FileReader,
+    ) {
         let iface = &rig.interface;
         if iface.value.is_empty() || iface.value.len() > 15 || iface.value.contains(['/', ' ']) {
-            self.err("rig.interface", iface.loc, format!("`{}` is not a valid network interface name", iface.value), "Linux interface names have 1–15 characters without `/` or spaces, e.g. can0");
+            self.err(
+                "rig.interface",
+                iface.loc,
+                format!("`{}` is not a valid network interface name", iface.value),
+                "Linux interface names have 1–15 characters without `/` or spaces, e.g. can0",
+            );
         }
         let period = 1.0 / spec.control.rate.si.max(1e-9);
-        if self.positive(&rig.sensor_timeout, "rig.sensor_timeout", "sensor timeout", false) && rig.sensor_timeout.si < period {
-            self.err("rig.sensor_timeout", rig.sensor_timeout.loc, format!("sensor timeout {:.2} ms is shorter than one control period {:.2} ms", rig.sensor_timeout.si * 1e3, period * 1e3), "every period would see stale sensors; use 2–5 periods");
+        if self.positive(
+            &rig.sensor_timeout,
+            "rig.sensor_timeout",
+            "sensor timeout",
+            false,
+        ) && rig.sensor_timeout.si < period
+        {
+            self.err(
+                "rig.sensor_timeout",
+                rig.sensor_timeout.loc,
+                format!(
+                    "sensor timeout {:.2} ms is shorter than one control period {:.2} ms",
+                    rig.sensor_timeout.si * 1e3,
+                    period * 1e3
+                ),
+                "every period would see stale sensors; use 2–5 periods",
+            );
         }
         let supply = resolve::supply_pressure(&spec.hydraulics);
-        if self.positive(&rig.limits.max_pressure, "rig.limits.max_pressure", "pressure limit", false) && rig.limits.max_pressure.si < supply {
-            self.warn("rig.limits.max_pressure", rig.limits.max_pressure.loc, format!("pressure limit {:.1} MPa is below the supply {:.1} MPa", rig.limits.max_pressure.si / 1e6, supply / 1e6), "a chamber can reach supply pressure in normal operation; the rig would trip");
+        if self.positive(
+            &rig.limits.max_pressure,
+            "rig.limits.max_pressure",
+            "pressure limit",
+            false,
+        ) && rig.limits.max_pressure.si < supply
+        {
+            self.warn(
+                "rig.limits.max_pressure",
+                rig.limits.max_pressure.loc,
+                format!(
+                    "pressure limit {:.1} MPa is below the supply {:.1} MPa",
+                    rig.limits.max_pressure.si / 1e6,
+                    supply / 1e6
+                ),
+                "a chamber can reach supply pressure in normal operation; the rig would trip",
+            );
         }
         if let Some(m) = &rig.limits.joint_margin {
             self.positive(m, "rig.limits.joint_margin", "joint margin", true);
         }
         match (&rig.frames, &rig.dbc) {
             (Some(frames), None) => self.frames(frames, joints),
-            (None, Some(dbc)) => self.dbc(dbc, joints, files),
-            (Some(_), Some(dbc)) => self.err("rig.dbc", dbc.file.loc, "both `frames` and `dbc` are given", "describe the CAN map once: inline `frames` or a DBC file"),
-            (None, None) => self.err("rig", iface.loc, "the rig has no CAN map", "add `frames:` or `dbc: { file: ..., bindings: ... }`"),
+            (None, Some(dbc)) => self.dbc(dbc, joints, sources, files),
+            (Some(_), Some(dbc)) => self.err(
+                "rig.dbc",
+                dbc.file.loc,
+                "both `frames` and `dbc` are given",
+                "describe the CAN map once: inline `frames` or a DBC file",
+            ),
+            (None, None) => self.err(
+                "rig",
+                iface.loc,
+                "the rig has no CAN map",
+                "add `frames:` or `dbc: { file: ..., bindings: ... }`",
+            ),
         }
     }
 
-    fn binding(&mut self, b: &crate::Located<String>, path: &str, direction: Option<Direction>) -> Option<Binding> {
+    fn binding(
+        &mut self,
+        b: &crate::Located<String>,
+        path: &str,
+        direction: Option<Direction>,
+    ) -> Option<Binding> {
         let parsed = parse_binding(&b.value);
         let Some(binding) = parsed else {
             self.err(path, b.loc, format!("`{}` is not a rig quantity", b.value), "write `<joint>.position`, `<joint>.head_pressure`, `<joint>.rod_pressure`, `<joint>.head_valve`, `<joint>.rod_valve`, `operator.stop` or `rig.heartbeat`");
             return None;
         };
         if let Some(joint) = &binding.joint {
-            let name = crate::Located { value: joint.clone(), loc: b.loc };
+            let name = crate::Located {
+                value: joint.clone(),
+                loc: b.loc,
+            };
             self.joint_ref(&name, path)?;
         }
         if let Some(d) = direction
@@ -1052,15 +1934,29 @@ impl Validator {
                 Direction::Rx => ("an `rx` (sensor) frame", "tx"),
                 Direction::Tx => ("a `tx` (command) frame", "rx"),
             };
-            self.err(path, b.loc, format!("`{}` belongs in {want}, but this frame is `{got}`", b.value), "sensors come from the rig (rx); valve commands go to it (tx)");
+            self.err(
+                path,
+                b.loc,
+                format!("`{}` belongs in {want}, but this frame is `{got}`", b.value),
+                "sensors come from the rig (rx); valve commands go to it (tx)",
+            );
         }
         Some(binding)
     }
 
     fn required_bindings(&mut self, bound: &[Binding], joints: &[Joint], loc: Loc, path: &str) {
         for j in joints.iter().filter(|j| j.actuated) {
-            for q in ["position", "head_pressure", "rod_pressure", "head_valve", "rod_valve"] {
-                if !bound.iter().any(|b| b.joint.as_deref() == Some(&j.name.value) && b.quantity == q) {
+            for q in [
+                "position",
+                "head_pressure",
+                "rod_pressure",
+                "head_valve",
+                "rod_valve",
+            ] {
+                if !bound
+                    .iter()
+                    .any(|b| b.joint.as_deref() == Some(&j.name.value) && b.quantity == q)
+                {
                     self.err(path, loc, format!("no signal carries `{}.{q}`", j.name.value), "the controller needs every joint's position and pressures and commands both valves");
                 }
             }
@@ -1075,18 +1971,50 @@ impl Validator {
         for (fi, f) in frames.iter().enumerate() {
             let fp = format!("rig.frames[{fi}]");
             if let Some(first) = names.insert(&f.name.value, fi) {
-                self.err(format!("{fp}.name"), f.name.loc, format!("duplicate frame name `{}`", f.name.value), format!("frame {first} already uses it"));
+                self.err(
+                    format!("{fp}.name"),
+                    f.name.loc,
+                    format!("duplicate frame name `{}`", f.name.value),
+                    format!("frame {first} already uses it"),
+                );
             }
             let max_id = if f.extended { 0x1FFF_FFFF } else { 0x7FF };
             if f.id.value > max_id {
-                self.err(format!("{fp}.id"), f.id.loc, format!("id {:#X} does not fit {} bits", f.id.value, if f.extended { 29 } else { 11 }), if f.extended { "extended ids are at most 0x1FFFFFFF".to_string() } else { "standard ids are at most 0x7FF; set `extended: true` for 29-bit ids".to_string() });
+                self.err(
+                    format!("{fp}.id"),
+                    f.id.loc,
+                    format!(
+                        "id {:#X} does not fit {} bits",
+                        f.id.value,
+                        if f.extended { 29 } else { 11 }
+                    ),
+                    if f.extended {
+                        "extended ids are at most 0x1FFFFFFF".to_string()
+                    } else {
+                        "standard ids are at most 0x7FF; set `extended: true` for 29-bit ids"
+                            .to_string()
+                    },
+                );
             } else if let Some(first) = ids.insert((f.id.value, f.extended), fi) {
-                self.err(format!("{fp}.id"), f.id.loc, format!("id {:#X} is used by frame `{}` too", f.id.value, frames[first].name.value), "every frame needs its own identifier");
+                self.err(
+                    format!("{fp}.id"),
+                    f.id.loc,
+                    format!(
+                        "id {:#X} is used by frame `{}` too",
+                        f.id.value, frames[first].name.value
+                    ),
+                    "every frame needs its own identifier",
+                );
             }
             let dlc = f.dlc.as_ref().map_or(8, |d| d.value);
             if dlc > 8 {
                 if let Some(d) = &f.dlc {
-                    self.err(format!("{fp}.dlc"), d.loc, format!("DLC {dlc} exceeds 8 bytes"), "classic CAN frames carry 0–8 bytes");
+                    self.err(
+                        format!("{fp}.dlc"),
+                        d.loc,
+                        format!("DLC {dlc} exceeds 8 bytes"),
+                        "classic CAN frames carry 0–8 bytes",
+                    );
                 }
                 continue;
             }
@@ -1096,16 +2024,31 @@ impl Validator {
                 if let Some(b) = self.binding(&s.binds, &format!("{sp}.binds"), Some(f.direction)) {
                     let key = b.to_string();
                     if let Some(line) = bound_at.insert(key.clone(), s.binds.loc.line) {
-                        self.err(format!("{sp}.binds"), s.binds.loc, format!("`{key}` is already carried by a signal at line {line}"), "bind each quantity to one signal");
+                        self.err(
+                            format!("{sp}.binds"),
+                            s.binds.loc,
+                            format!("`{key}` is already carried by a signal at line {line}"),
+                            "bind each quantity to one signal",
+                        );
                     }
                     bound.push(b);
                 }
                 if s.scale == Some(0.0) {
-                    self.err(format!("{sp}.scale"), s.binds.loc, "scale is zero", "physical = raw·scale + offset; a zero scale loses the value");
+                    self.err(
+                        format!("{sp}.scale"),
+                        s.binds.loc,
+                        "scale is zero",
+                        "physical = raw·scale + offset; a zero scale loses the value",
+                    );
                 }
                 let len = s.length.value;
                 if len == 0 || len > 64 {
-                    self.err(format!("{sp}.length"), s.length.loc, format!("signal length {len} bits is outside 1..=64"), "give the signal's width in bits");
+                    self.err(
+                        format!("{sp}.length"),
+                        s.length.loc,
+                        format!("signal length {len} bits is outside 1..=64"),
+                        "give the signal's width in bits",
+                    );
                     continue;
                 }
                 let order = s.byte_order.unwrap_or(ByteOrder::LittleEndian);
@@ -1126,28 +2069,65 @@ impl Validator {
         self.required_bindings(&bound, joints, loc, "rig.frames");
     }
 
-    fn dbc(&mut self, dbc: &DbcMap, joints: &[Joint], files: &dyn FileReader) {
+    fn dbc(
+        &mut self,
+        dbc: &DbcMap,
+        joints: &[Joint],
+        sources: &mut Sources,
+        files: &dyn FileReader,
+    ) {
         let text = match files.read(&dbc.file.value) {
             Ok(t) => t,
             Err(e) => {
-                self.err("rig.dbc.file", dbc.file.loc, format!("cannot read `{}`: {e}", dbc.file.value), "the path is relative to the spec file");
+                self.err(
+                    "rig.dbc.file",
+                    dbc.file.loc,
+                    format!("cannot read `{}`: {e}", dbc.file.value),
+                    "the path is relative to the spec file",
+                );
                 return;
             }
         };
-        // Message and signal names from `BO_ <id> <name>:` and `SG_ <name> :` lines.
-        let mut messages: HashMap<String, Vec<String>> = HashMap::new();
-        let mut current: Option<String> = None;
-        for line in text.lines() {
-            let t = line.trim_start();
-            if let Some(rest) = t.strip_prefix("BO_ ") {
-                current = rest.split_whitespace().nth(1).map(|n| n.trim_end_matches(':').to_string());
-                if let Some(m) = &current {
-                    messages.entry(m.clone()).or_default();
-                }
-            } else if let Some(rest) = t.strip_prefix("SG_ ")
-                && let (Some(m), Some(sig)) = (&current, rest.split_whitespace().next())
-            {
-                messages.entry(m.clone()).or_default().push(sig.to_string());
+        let source = sources.add(dbc.file.value.clone(), text.clone());
+        let parsed = match can_dbc::Dbc::try_from(text.as_str()) {
+            Ok(d) => d,
+            Err(e) => {
+                let loc = match &e {
+                    can_dbc::DbcError::Pest(p) => {
+                        let (line, col) = match p.line_col {
+                            pest_position::Pos(pos) | pest_position::Span(pos, _) => pos,
+                        };
+                        line_col_loc(&text, line, col, source)
+                    }
+                    _ => Loc {
+                        source,
+                        ..dbc.file.loc
+                    },
+                };
+                let first = match &e {
+                    can_dbc::DbcError::Pest(p) => p.variant.message().to_string(),
+                    other => other.to_string(),
+                };
+                self.err("rig.dbc.file", loc, format!("`{}` is not a valid DBC file: {first}", dbc.file.value), "fix the DBC syntax (BO_ <id> <name>: <size> <node>, SG_ <name> : <start>|<len>@<order><sign> (<factor>,<offset>) ...)");
+                return;
+            }
+        };
+        let mut ids: HashMap<u32, &str> = HashMap::new();
+        for m in &parsed.messages {
+            if let Some(first) = ids.insert(m.id.raw(), &m.name) {
+                self.err(
+                    "rig.dbc.file",
+                    Loc {
+                        source,
+                        ..dbc.file.loc
+                    },
+                    format!(
+                        "messages `{first}` and `{}` share id {:#X}",
+                        m.name,
+                        m.id.raw() & 0x1FFF_FFFF
+                    ),
+                    "every frame needs its own identifier",
+                );
             }
         }
         let mut bound = Vec::new();
@@ -1156,14 +2136,62 @@ impl Validator {
             if let Some(b) = self.binding(q, &p, None) {
                 bound.push(b);
             }
-            let found = target.value.split_once('.').is_some_and(|(m, s)| messages.get(m).is_some_and(|sigs| sigs.iter().any(|x| x == s)));
-            if !found {
-                let all: Vec<String> = messages.iter().flat_map(|(m, sigs)| sigs.iter().map(move |s| format!("{m}.{s}"))).collect();
-                let hint = match did_you_mean(&target.value, all.iter().map(String::as_str)) {
-                    Some(s) => format!("did you mean `{s}`?"),
-                    None => format!("write `Message.Signal` as named in `{}`", dbc.file.value),
-                };
-                self.err(&p, target.loc, format!("`{}` is not a signal of `{}`", target.value, dbc.file.value), hint);
+            let found = target.value.split_once('.').and_then(|(m, s)| {
+                let msg = parsed.messages.iter().find(|x| x.name == m)?;
+                Some((msg, msg.signals.iter().find(|x| x.name == s)?))
+            });
+            match found {
+                Some((msg, sig)) => {
+                    let order = match sig.byte_order {
+                        can_dbc::ByteOrder::LittleEndian => ByteOrder::LittleEndian,
+                        can_dbc::ByteOrder::BigEndian => ByteOrder::BigEndian,
+                    };
+                    let fits = u16::try_from(sig.start_bit)
+                        .ok()
+                        .zip(u16::try_from(sig.size).ok())
+                        .zip(u8::try_from(msg.size).ok().filter(|s| *s <= 8));
+                    let result = match fits {
+                        Some(((start, len), dlc)) if (1..=64).contains(&len) => {
+                            signal_bits(start, len, order, dlc).map(|_| ())
+                        }
+                        _ => Err(format!(
+                            "start {} length {} in a {}-byte message",
+                            sig.start_bit, sig.size, msg.size
+                        )),
+                    };
+                    if let Err(why) = result {
+                        self.err(
+                            &p,
+                            target.loc,
+                            format!(
+                                "DBC signal `{}` does not fit message `{}`: {why}",
+                                sig.name, msg.name
+                            ),
+                            "fix the signal layout in the DBC file",
+                        );
+                    }
+                }
+                None => {
+                    let all: Vec<String> = parsed
+                        .messages
+                        .iter()
+                        .flat_map(|m| {
+                            m.signals
+                                .iter()
+                                .map(move |s| format!("{}.{}", m.name, s.name))
+                        })
+                        .collect();
+                    let hint = match did_you_mean(&target.value, all.iter().map(String::as_str)) {
+                        Some(s) => format!("did you mean `{s}`?"),
+                        None => format!("write `Message.Signal` as named in `{}`", dbc.file.value),
+                    };
+                    self.err(
+                        &p,
+                        target.loc,
+                        format!("`{}` is not a signal of `{}`", target.value, dbc.file.value),
+                        hint,
+                    );
+                }
             }
         }
         self.required_bindings(&bound, joints, dbc.file.loc, "rig.dbc.bindings");
@@ -1202,14 +2230,30 @@ impl std::fmt::Display for Binding {
 /// Parses `<joint>.<quantity>`, `operator.stop` or `rig.heartbeat`.
 pub fn parse_binding(s: &str) -> Option<Binding> {
     match s {
-        "operator.stop" => return Some(Binding { joint: None, quantity: "stop" }),
-        "rig.heartbeat" => return Some(Binding { joint: None, quantity: "heartbeat" }),
+        "operator.stop" => {
+            return Some(Binding {
+                joint: None,
+                quantity: "stop",
+            });
+        }
+        "rig.heartbeat" => {
+            return Some(Binding {
+                joint: None,
+                quantity: "heartbeat",
+            });
+        }
         _ => {}
     }
     let (joint, q) = s.split_once('.')?;
-    let quantity = ["position", "head_pressure", "rod_pressure", "head_valve", "rod_valve"]
-        .into_iter()
-        .find(|k| *k == q)?;
+    let quantity = [
+        "position",
+        "head_pressure",
+        "rod_pressure",
+        "head_valve",
+        "rod_valve",
+    ]
+    .into_iter()
+    .find(|k| *k == q)?;
     Some(Binding {
         joint: Some(joint.to_string()),
         quantity,
@@ -1234,7 +2278,10 @@ pub fn signal_bits(start: u16, length: u16, order: ByteOrder, dlc: u8) -> Result
             let mut pos = i32::from(start);
             for _ in 0..length {
                 if pos < 0 || pos >= i32::from(size) {
-                    return Err(format!("big-endian signal from bit {start} runs past byte {}", dlc.max(1) - 1));
+                    return Err(format!(
+                        "big-endian signal from bit {start} runs past byte {}",
+                        dlc.max(1) - 1
+                    ));
                 }
                 bits.push(pos as u16);
                 pos = if pos % 8 == 0 { pos + 15 } else { pos - 1 };
@@ -1246,12 +2293,14 @@ pub fn signal_bits(start: u16, length: u16, order: ByteOrder, dlc: u8) -> Result
 
 fn valid_identifier(s: &str) -> bool {
     let mut chars = s.chars();
-    chars.next().is_some_and(|c| c.is_ascii_alphabetic()) && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+    chars.next().is_some_and(|c| c.is_ascii_alphabetic())
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
 fn valid_name(s: &str) -> bool {
     let mut chars = s.chars();
-    chars.next().is_some_and(|c| c.is_ascii_alphabetic()) && chars.all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    chars.next().is_some_and(|c| c.is_ascii_alphabetic())
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
 }
 
 /// The spec spelling of a variant.
@@ -1286,9 +2335,44 @@ mod tests {
 
     #[test]
     fn bindings_parse() {
-        assert_eq!(parse_binding("boom.head_pressure").unwrap().direction(), Direction::Rx);
-        assert_eq!(parse_binding("boom.rod_valve").unwrap().direction(), Direction::Tx);
+        assert_eq!(
+            parse_binding("boom.head_pressure").unwrap().direction(),
+            Direction::Rx
+        );
+        assert_eq!(
+            parse_binding("boom.rod_valve").unwrap().direction(),
+            Direction::Tx
+        );
         assert!(parse_binding("boom.speed").is_none());
-        assert_eq!(parse_binding("operator.stop").unwrap().to_string(), "operator.stop");
+        assert_eq!(
+            parse_binding("operator.stop").unwrap().to_string(),
+            "operator.stop"
+        );
+    }
+}
+
+use pest::error::LineColLocation as pest_position;
+
+/// A location from a 1-based line and column in `text`.
+fn line_col_loc(text: &str, line: usize, col: usize, source: usize) -> Loc {
+    let offset: usize = text
+        .split_inclusive('\n')
+        .take(line.saturating_sub(1))
+        .map(str::len)
+        .sum::<usize>()
+        + text
+            .split_inclusive('\n')
+            .nth(line.saturating_sub(1))
+            .map_or(0, |l| {
+                l.char_indices()
+                    .nth(col.saturating_sub(1))
+                    .map_or(l.len(), |(i, _)| i)
+            });
+    Loc {
+        line: line as u32,
+        col: col as u32,
+        offset: offset.min(text.len()),
+        len: 1,
+        source,
     }
 }

@@ -1,0 +1,151 @@
+# planar2 — the smallest useful manipulator: a two-link arm moving in the
+# vertical x-z plane (shoulder and elbow both about +y), each joint driven by
+# one cylinder on a triangle mounting with independent metering. It is the
+# quick example and test case: everything the law needs, nothing more.
+#
+# Link data match tests/fixtures/urdf/planar2.urdf (upper arm 1.0 m / 20 kg,
+# forearm 0.8 m / 12 kg plus a 2 kg tool at its tip, merged here), so
+# planar2 and the URDF-based fixture describe the same arm. The joint limits
+# are narrower than the URDF's: a triangle-mounted cylinder cannot sweep
+# 180° or more (q + φ must stay inside (0°, 180°)).
+#
+# Sign convention: axis +y, so by the right-hand rule a positive angle turns a
+# link that points along +x downwards (q = 0: both links horizontal).
+name: planar2
+description: Two-link planar hydraulic arm (shoulder, elbow), triangle-mounted cylinders.
+
+control:
+  rate: 300 Hz                    # as the paper's rig
+
+gravity: [0, 0, -9.81]
+
+joints:
+  - name: shoulder
+    kind: revolute
+    axis: [0, 1, 0]
+    origin: { xyz: [0, 0, 0.5 m] }   # shoulder pin 0.5 m above the base (as the URDF)
+    limits: [-55 deg, 55 deg]     # chosen so that a 300 mm stroke covers it with a triangle mounting
+    velocity_limit: 1.0 rad/s     # as the URDF
+    link:                         # upper arm: uniform 1.0 m rod, 20 kg (as the URDF)
+      mass: 20 kg
+      com: [0.5 m, 0, 0]
+      inertia: { ixx: 0.05 kg*m^2, iyy: 1.6667 kg*m^2, izz: 1.6667 kg*m^2 }   # m·L²/12 = 1.6667
+
+  - name: elbow
+    parent: shoulder
+    kind: revolute
+    axis: [0, 1, 0]
+    origin: { xyz: [1.0 m, 0, 0] }   # end of the 1.0 m upper arm
+    limits: [0 deg, 110 deg]      # chosen: the forearm folds downwards only; fits a 250 mm stroke
+    velocity_limit: 1.2 rad/s     # as the URDF
+    link:                         # forearm 0.8 m rod, 12 kg, + 2 kg tool at 0.85 m, merged:
+      mass: 14 kg                 # 12 + 2
+      com: [0.4643 m, 0, 0]       # (12·0.4 + 2·0.85)/14
+      inertia:                    # parallel-axis sum about the merged COM
+        ixx: 0.022 kg*m^2         # 0.02 + 0.002
+        iyy: 0.990 kg*m^2         # 0.64 + 12·0.0643² + 0.003 + 2·0.3857²
+        izz: 0.990 kg*m^2
+
+cylinders:
+  - joint: shoulder
+    bore: 40 mm                   # datasheet class: 40/22 mill-type cylinder
+    rod: 22 mm
+    stroke: 300 mm
+    retracted_length: 503 mm      # = stroke + 203 mm dead length (clevises, piston, gland)
+    dead_volume: { head: 0.08 L, rod: 0.07 L }   # ~0.5 m of 3/8" hose + block + end volume
+    # Base pivot 0.67 m from the shoulder pin, rod pivot on the upper arm 0.17 m
+    # from it, φ = 76°: q + φ = 21° … 131°, x = 514.9 … 792.0 mm,
+    # y = 11.9 … 289.0 mm (≈ 11.5 mm margin at both ends), J_h = 0.079 … 0.170 m/rad.
+    mounting: { triangle: { a: 0.67 m, b: 0.17 m, phi: 76 deg } }
+    leakage: 1e-13 m^3/(s*Pa)     # textbook order for a sealed piston
+
+  - joint: elbow
+    bore: 32 mm                   # datasheet class: 32/18
+    rod: 18 mm
+    stroke: 250 mm
+    retracted_length: 380 mm      # = stroke + 130 mm dead length
+    dead_volume: { head: 0.07 L, rod: 0.06 L }   # hose along the upper arm
+    # Base pivot on the upper arm 0.49 m from the elbow pin, rod pivot on the
+    # forearm 0.145 m from it, φ = 40°: q + φ = 40° … 150°, x = 390.2 … 619.8 mm,
+    # y = 10.2 … 239.8 mm (10.2 mm margin at both ends), J_h = 0.057 … 0.145 m/rad.
+    mounting: { triangle: { a: 0.49 m, b: 0.145 m, phi: 40 deg } }
+    leakage: 1e-13 m^3/(s*Pa)
+
+hydraulics:
+  supply: { constant_pressure: 10 MPa }   # as the paper's rig
+  tank: 0.2 MPa                  # return filter back pressure
+  bulk_modulus: 0.8 GPa          # effective β of mineral oil with hoses (textbook 0.7–1.0 GPa)
+  valves:
+    rated_flow: 12 L/min         # datasheet class: NG6 proportional valve, 12 L/min at 35 bar
+    rated_drop: 35 bar
+    bandwidth: 60 Hz             # datasheet class: NG6 proportional valve
+    damping: 0.7
+
+# Coulomb + viscous friction in joint space: seal friction of a 40 mm
+# (32 mm) cylinder, ~250 N (~180 N) Coulomb and ~3e3 N·s/m (~2e3 N·s/m)
+# viscous, mapped with J_h (forces) and J_h² (viscous) at mid-range leverage
+# (≈ 0.13 and 0.10 m/rad).
+friction:
+  shoulder:
+    coulomb_viscous: { coulomb: 32 N*m, viscous: 50 N*m*s/rad, smoothing_velocity: 0.01 rad/s }
+  elbow:
+    coulomb_viscous: { coulomb: 18 N*m, viscous: 20 N*m*s/rad, smoothing_velocity: 0.01 rad/s }
+
+sensors:
+  encoder_noise: 1e-4 rad         # as the paper's rig
+
+uncertainty:
+  joints:
+    shoulder:
+      coulomb: { min: 10 N*m, max: 80 N*m }                   # 0.3×–2.5× nominal
+      viscous: { min: 15 N*m*s/rad, max: 125 N*m*s/rad }
+      disturbance: { min: -100 N*m, nominal: 0 N*m, max: 100 N*m }   # ≈ 1/3 of the 300 N·m gravity torque
+      delta_force: 15 N*m
+    elbow:
+      coulomb: { min: 5 N*m, max: 45 N*m }
+      viscous: { min: 6 N*m*s/rad, max: 50 N*m*s/rad }
+      disturbance: { min: -40 N*m, nominal: 0 N*m, max: 40 N*m }     # ≈ 2/3 of the 64 N·m gravity torque
+      delta_force: 8 N*m
+  plant:
+    payload: { joint: elbow, mass: 3 kg, com: [0.8 m, 0, 0] }   # an unmodelled 3 kg at the tool
+    friction_scale: 1.2           # seals 20 % stiffer than identified
+
+controller:
+  variant: c2_coulomb_viscous     # the paper's C2 law: matches the friction model given here
+  gains:
+    k1: 15 1/s                    # ~2.4 Hz position loop
+    k2: 800 N*m*s/rad             # ≈ 25 × the shoulder's M_ii (≈ 12–38 kg·m²)
+    k2s: 200 N*m*s/rad            # ≈ 25 % of k2
+    k_force: 100 1/s              # ~16 Hz force loop, below the 60 Hz valves
+    k_pressure: 40 1/s            # ~6 Hz offside-pressure loop
+    gamma1: 0                     # LuGre observers unused by C2
+    gamma2: 0
+    gamma_force: 1500             # γ_F (N·m/rad): PI zero γ_F/k2 ≈ 2 rad/s, below K1
+    gamma_pressure: 400           # PI zero γ_p/k_p = 10 rad/s
+    gamma_mismatch: 1000          # PI zero γ_m/k_F = 10 rad/s
+    coupling_weight: 1e4          # w1/w2 (N/m): small cross term
+  joint_gains:
+    elbow:                        # M_ii ≈ 3–4 kg·m²
+      k2: 100 N*m*s/rad
+      k2s: 25 N*m*s/rad
+      gamma_force: 200
+  offside_pressure: 1.5 MPa       # p_c between tank (0.2 MPa) and supply (10 MPa)
+  mode_hysteresis: 200 N          # ≈ 35–55 % of F0 = (A_i − A_o)·p_c = 380 N (shoulder), 254 N (elbow)
+  velocity_estimator:
+    bandwidth: 25 Hz              # as rig4
+  adaptation:
+    parameters: [coulomb, viscous, disturbance]
+    initial_covariance: 10
+    forgetting: 0.998             # ≈ 1.7 s memory at 300 Hz
+    covariance_bound: 1000
+    regressor_filter: 10 Hz
+
+experiments:
+  set1:
+    description: Both joints point-to-point, back and forth, at the same time.
+    duration: 20 s
+    joints:
+      shoulder:
+        point_to_point: { from: -0.5 rad, to: 0.5 rad, v_max: 0.4 rad/s, a_max: 0.8 rad/s^2, dwell: 1 s }
+      elbow:
+        point_to_point: { from: 0.4 rad, to: 1.4 rad, v_max: 0.5 rad/s, a_max: 1.0 rad/s^2, dwell: 1 s }

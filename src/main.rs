@@ -56,11 +56,11 @@ fn main() -> ExitCode {
         Command::Schema { markdown } => {
             let schema = schema::json_schema();
             if markdown {
-                emit(&reference::markdown(&schema));
+                emit(&reference::markdown(schema));
             } else {
                 emit(&format!(
                     "{}\n",
-                    serde_json::to_string_pretty(&schema).unwrap_or_default()
+                    serde_json::to_string_pretty(schema).unwrap_or_default()
                 ));
             }
             ExitCode::SUCCESS

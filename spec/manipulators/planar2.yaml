@@ -53,10 +53,10 @@ cylinders:
     stroke: 300 mm
     retracted_length: 503 mm      # = stroke + 203 mm dead length (clevises, piston, gland)
     dead_volume: { head: 0.08 L, rod: 0.07 L }   # ~0.5 m of 3/8" hose + block + end volume
-    # Base pivot 0.67 m from the shoulder pin, rod pivot on the upper arm 0.17 m
-    # from it, φ = 76°: q + φ = 21° … 131°, x = 514.9 … 792.0 mm,
+    # Base pivot on the pedestal 0.17 m from the shoulder pin, rod pivot on the
+    # upper arm 0.67 m out, φ = 76°: q + φ = 21° … 131°, x = 514.9 … 792.0 mm,
     # y = 11.9 … 289.0 mm (≈ 11.5 mm margin at both ends), J_h = 0.079 … 0.170 m/rad.
-    mounting: { triangle: { a: 0.67 m, b: 0.17 m, phi: 76 deg } }
+    mounting: { triangle: { a: 0.17 m, b: 0.67 m, phi: 76 deg } }
     leakage: 1e-13 m^3/(s*Pa)     # textbook order for a sealed piston
 
   - joint: elbow
@@ -113,8 +113,9 @@ uncertainty:
 controller:
   variant: c2_coulomb_viscous     # the paper's C2 law: matches the friction model given here
   gains:
-    k1: 15 1/s                    # ~2.4 Hz position loop
-    k2: 800 N*m*s/rad             # ≈ 25 × the shoulder's M_ii (≈ 12–38 kg·m²)
+    k1: 15 1/s                    # ~2.4 Hz position loop, below the hydraulic natural
+                                  # frequencies (shoulder 11–17 Hz, elbow 19–24 Hz)
+    k2: 800 N*m*s/rad             # shoulder M_ii ≈ 20–47 kg·m² (with payload): k2/M ≈ 17–40 1/s
     k2s: 200 N*m*s/rad            # ≈ 25 % of k2
     k_force: 100 1/s              # ~16 Hz force loop, below the 60 Hz valves
     k_pressure: 40 1/s            # ~6 Hz offside-pressure loop
@@ -125,7 +126,7 @@ controller:
     gamma_mismatch: 1000          # PI zero γ_m/k_F = 10 rad/s
     coupling_weight: 1e4          # w1/w2 (N/m): small cross term
   joint_gains:
-    elbow:                        # M_ii ≈ 3–4 kg·m²
+    elbow:                        # M_ii ≈ 4–6 kg·m²: k2/M ≈ 17–25 1/s
       k2: 100 N*m*s/rad
       k2s: 25 N*m*s/rad
       gamma_force: 200

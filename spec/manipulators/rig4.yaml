@@ -36,7 +36,7 @@ joints:
                                   # Set 2 (0.5 rad ± 20°) fit with ≥ 0.15 rad to spare
     velocity_limit: 0.8 rad/s     # chosen: ~1.5× the fastest experiment (0.52 rad/s in set2)
     link:                         # turret with the valve block: a 0.45 × 0.40 × 0.35 m box
-      mass: 60 kg                 # chosen (brief: link masses 10–80 kg)
+      mass: 60 kg                 # chosen: steel turret of a lab-scale rig (links 10–80 kg)
       com: [0.05 m, 0, 0.15 m]
       inertia:                    # solid box m(b²+c²)/12 about the COM
         ixx: 1.41 kg*m^2          # 60·(0.40² + 0.35²)/12
@@ -52,7 +52,7 @@ joints:
     limits: [-20 deg, 60 deg]     # chosen: typical lab-excavator boom range
     velocity_limit: 0.6 rad/s     # chosen: ~2× the set1 boom move
     link:                         # 1.2 m box-section boom, 0.10 × 0.15 m section
-      mass: 45 kg                 # chosen (brief: 10–80 kg)
+      mass: 45 kg                 # chosen: lab-scale rig (links 10–80 kg)
       com: [0.55 m, 0, 0.03 m]    # slightly towards the foot (cylinder lugs, foot casting)
       inertia:                    # slender box m(L²+h²)/12 etc.
         ixx: 0.122 kg*m^2         # 45·(0.10² + 0.15²)/12
@@ -68,7 +68,7 @@ joints:
     limits: [-110 deg, -20 deg]   # chosen: arm hangs below the boom line, 90° range
     velocity_limit: 0.6 rad/s     # chosen: ~2× the set1 arm move
     link:                         # 0.9 m arm (stick), 0.08 × 0.12 m section
-      mass: 25 kg                 # chosen (brief: 10–80 kg)
+      mass: 25 kg                 # chosen: lab-scale rig (links 10–80 kg)
       com: [0.40 m, 0, 0.02 m]
       inertia:
         ixx: 0.0433 kg*m^2        # 25·(0.08² + 0.12²)/12
@@ -84,7 +84,7 @@ joints:
     limits: [-90 deg, 30 deg]     # chosen: 120° bucket range, reachable by the four-bar below
     velocity_limit: 0.8 rad/s     # chosen: ~2× the fastest bucket experiment
     link:                         # small bucket, 0.30 × 0.35 × 0.25 m box
-      mass: 12 kg                 # chosen (brief: 10–80 kg)
+      mass: 12 kg                 # chosen: lab-scale rig (links 10–80 kg)
       com: [0.15 m, 0, -0.08 m]
       inertia:
         ixx: 0.185 kg*m^2         # 12·(0.35² + 0.25²)/12
@@ -115,11 +115,11 @@ cylinders:
     stroke: 360 mm
     retracted_length: 515 mm      # = stroke + 155 mm dead length (clevises, piston, gland): plausible
     dead_volume: { head: 0.15 L, rod: 0.12 L }   # ~1 m of 1/2" hose + block + end volume
-    # Base pivot on the turret 0.75 m from the boom foot pin, rod pivot on the boom
-    # 0.26 m from it, angle 46.5° at q = 0: q + φ = 26.5° … 106.5° over the limits,
+    # Base pivot low on the turret 0.26 m from the boom foot pin, rod pivot on the
+    # boom 0.75 m out along it, angle 46.5° between the two arms at q = 0: q + φ = 26.5° … 106.5° over the limits,
     # x = 530.2 … 860.7 mm, piston y = 15.2 … 345.7 mm (14 mm margin at both ends),
     # J_h = 0.164 … 0.260 m/rad, no dead point.
-    mounting: { triangle: { a: 0.75 m, b: 0.26 m, phi: 46.5 deg } }
+    mounting: { triangle: { a: 0.26 m, b: 0.75 m, phi: 46.5 deg } }
     leakage: 1e-13 m^3/(s*Pa)
 
   - joint: arm
@@ -168,7 +168,7 @@ cylinders:
 
 hydraulics:
   supply: { constant_pressure: 10 MPa }   # paper: "supply pressure of 10 MPa"
-  tank: 0.2 MPa                  # return-line back pressure through the return filter (brief: 0.1–0.3 MPa)
+  tank: 0.2 MPa                  # return-line back pressure through the return filter (typ. 0.1–0.3 MPa)
   bulk_modulus: 0.8 GPa          # effective β of mineral oil with rubber hoses and a little
                                  # entrained air (textbook 0.7–1.0 GPa; pure oil ~1.5 GPa)
   valves:                        # per metering edge, two edges per cylinder
@@ -278,7 +278,7 @@ uncertainty:
   plant:                          # the simulated "true" rig differs from the model:
     payload:                      # an unmodelled load in the bucket
       joint: bucket
-      mass: 8 kg                  # chosen (brief: 5–10 kg)
+      mass: 8 kg                  # chosen: a bucket of soil or a test mass (5–10 kg)
       com: [0.25 m, 0, -0.05 m]   # inside the bucket, beyond its COM
     bulk_modulus_scale: 0.85      # true β = 0.68 GPa: warmer oil / more air than assumed
     friction_scale: 1.2           # seals 20 % stiffer than identified
@@ -323,7 +323,7 @@ controller:
       gamma_force: 30
       k_force: 150 1/s            # stiffer small cylinder: faster force loop possible
   offside_pressure: 1.5 MPa       # p_c: enough back-pressure to avoid cavitation on overrunning
-                                  # loads, low enough to save energy (brief: 1–2 MPa)
+                                  # loads, low enough to save energy (typ. 1–2 MPa)
   mode_hysteresis: 300 N          # ΔF: ≈ 20–50 % of F0 = (A_i − A_o)·p_c (570 N bucket … 1440 N boom)
   mode_dwell: 0.05 s              # ≈ 15 control periods between mode switches
   min_pressure_drop: 0.5 MPa      # Δp_min of the flow-to-spool inversion (DESIGN §6.5 default)

@@ -40,7 +40,7 @@ pub fn parse(file: &str, text: &str) -> Result<Spec, Diagnostics> {
         }
     };
     let mut found = Vec::new();
-    structure::check(&tree, &schema::json_schema(), &mut found);
+    structure::check(&tree, schema::json_schema(), &mut found);
     if !found.is_empty() {
         diags.items = found;
         diags.sort();
@@ -103,7 +103,8 @@ pub fn check(file: &str, text: &str, files: &dyn FileReader) -> Outcome {
 /// Reads a spec file and checks it. I/O errors are reported as diagnostics
 /// without location.
 pub fn load(path: &Path) -> Result<Outcome, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let dir = path.parent().unwrap_or(Path::new("."));
     Ok(check(&path.display().to_string(), &text, &DirReader(dir)))
 }

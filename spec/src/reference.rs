@@ -13,18 +13,18 @@ pub fn markdown(schema: &Value) -> String {
          `40 L/min`, `20 deg`, `300 Hz`). Defaults are stated in each description.\n\
          Editors with a YAML language server can use `hydrac schema > hydrac.schema.json`.\n\n",
     );
-    out.push_str(&section("Spec (top level)", schema, schema));
+    out.push_str(&section("Spec (top level)", schema));
     if let Some(defs) = schema.get("$defs").and_then(Value::as_object) {
         let mut names: Vec<&String> = defs.keys().collect();
         names.sort();
         for name in names {
-            out.push_str(&section(name, &defs[name], schema));
+            out.push_str(&section(name, &defs[name]));
         }
     }
     out
 }
 
-fn section(name: &str, def: &Value, root: &Value) -> String {
+fn section(name: &str, def: &Value) -> String {
     let mut s = format!("## {name}\n\n");
     if let Some(d) = def.get("description").and_then(Value::as_str) {
         s.push_str(&one_line(d));
@@ -40,7 +40,7 @@ fn section(name: &str, def: &Value, root: &Value) -> String {
         for (key, p) in props {
             s.push_str(&format!(
                 "| `{key}` | {} | {} | {} |\n",
-                type_of(p, root),
+                type_of(p),
                 if required.contains(&key.as_str()) {
                     "yes"
                 } else {
@@ -63,7 +63,7 @@ fn section(name: &str, def: &Value, root: &Value) -> String {
                 s.push_str(&format!("- `{c}` — {desc}\n"));
             } else if let Some(props) = v.get("properties").and_then(Value::as_object) {
                 for (k, pv) in props {
-                    s.push_str(&format!("- `{k}: ...` ({}) — {desc}\n", type_of(pv, root)));
+                    s.push_str(&format!("- `{k}: ...` ({}) — {desc}\n", type_of(pv)));
                 }
             }
         }
@@ -83,7 +83,7 @@ fn one_line(s: &str) -> String {
     s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
-fn type_of(p: &Value, root: &Value) -> String {
+fn type_of(p: &Value) -> String {
     if let Some(r) = p.get("$ref").and_then(Value::as_str) {
         let name = r.rsplit('/').next().unwrap_or(r);
         return format!("[{name}](#{})", name.to_lowercase());
@@ -97,22 +97,20 @@ fn type_of(p: &Value, root: &Value) -> String {
         let parts: Vec<String> = any
             .iter()
             .filter(|a| a.get("type") != Some(&Value::String("null".into())))
-            .map(|a| type_of(a, root))
+            .map(type_of)
             .collect();
         return parts.join(" or ");
     }
     match p.get("type") {
         Some(Value::String(t)) if t == "array" => {
-            let item = p
-                .get("items")
-                .map_or("value".to_string(), |i| type_of(i, root));
+            let item = p.get("items").map_or("value".to_string(), type_of);
             match (p.get("minItems"), p.get("maxItems")) {
                 (Some(a), Some(b)) if a == b => format!("[{item}; {a}]"),
                 _ => format!("list of {item}"),
             }
         }
         Some(Value::String(t)) if t == "object" => match p.get("additionalProperties") {
-            Some(v) if v.is_object() => format!("map name → {}", type_of(v, root)),
+            Some(v) if v.is_object() => format!("map name → {}", type_of(v)),
             _ => "mapping".into(),
         },
         Some(Value::String(t)) => t.clone(),

@@ -183,9 +183,10 @@ pub struct Cylinder {
     pub rod: Q<Length>,
     /// Stroke.
     pub stroke: Q<Length>,
-    /// Pin-to-pin length when fully retracted. Required for `triangle` and
-    /// `four_bar`; for `linear` and `direct` the piston position is measured
-    /// from `x0` and this defaults to 0.
+    /// Pin-to-pin length when fully retracted; the piston position is
+    /// y = x(q) − retracted_length and must stay within [0, stroke]. Required
+    /// for `triangle` and `four_bar`. Default 0 for `linear`, `rack_pinion`
+    /// and `direct`, where x = x0 + r·q then is the piston position itself.
     #[serde(default)]
     pub retracted_length: Option<Q<Length>>,
     /// Dead volumes at the ends of the stroke, hoses included.
@@ -211,6 +212,8 @@ pub struct DeadVolume {
 }
 
 /// Cylinder mounting geometry.
+// A spec holds a handful of these; boxing the four-bar would only complicate matching.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Mounting {
@@ -992,8 +995,8 @@ impl<T: JsonSchema> JsonSchema for NamedMap<T> {
     }
 }
 
-/// The JSON Schema (draft 2020-12) of the language.
-pub fn json_schema() -> serde_json::Value {
-    let schema = schemars::schema_for!(Spec);
-    serde_json::to_value(&schema).unwrap_or_default()
+/// The JSON Schema (draft 2020-12) of the language, built once per process.
+pub fn json_schema() -> &'static serde_json::Value {
+    static SCHEMA: std::sync::OnceLock<serde_json::Value> = std::sync::OnceLock::new();
+    SCHEMA.get_or_init(|| serde_json::to_value(schemars::schema_for!(Spec)).unwrap_or_default())
 }

@@ -209,6 +209,8 @@ struct RawLink {
     loc: Loc,
     path: String,
     inertial: Option<RawInertial>,
+    /// The `<inertial>` was malformed (already reported).
+    inertial_error: bool,
 }
 
 const INERTIA_ATTRS: [&str; 6] = ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"];
@@ -567,12 +569,14 @@ fn convert(text: &str, source: usize, passive: &[Passive]) -> Result<Vec<Joint>,
             );
             continue;
         }
-        let inertial = child(node, "inertial").and_then(|i| r.inertial(i, &path));
+        let inertial_node = child(node, "inertial");
+        let inertial = inertial_node.and_then(|i| r.inertial(i, &path));
         link_index.insert(name.to_string(), links.len());
         links.push(RawLink {
             name: name.to_string(),
             loc,
             path,
+            inertial_error: inertial_node.is_some() && inertial.is_none(),
             inertial,
         });
     }
@@ -793,6 +797,7 @@ fn convert(text: &str, source: usize, passive: &[Passive]) -> Result<Vec<Joint>,
     for (j, joint) in joints.iter().enumerate() {
         match parent_joint[joint.child] {
             Some(first) => {
+                broken = true;
                 let link = &links[joint.child].name;
                 r.error(
                     &format!("{}.child", joint.path),
@@ -811,10 +816,11 @@ fn convert(text: &str, source: usize, passive: &[Passive]) -> Result<Vec<Joint>,
         }
     }
     let mut result = Vec::new();
-    if !broken && r.diags.is_empty() {
-        if let Some(root) = find_root(&mut r, &links, &joints, &parent_joint, &children, robot) {
-            result = walk(&mut r, &links, &joints, &children, root, passive);
-        }
+    // Only a complete graph is walked, so that one mistake is reported once.
+    if !broken
+        && let Some(root) = find_root(&mut r, &links, &joints, &parent_joint, &children, robot)
+    {
+        result = walk(&mut r, &links, &joints, &children, root, passive);
     }
     if r.diags.is_empty() {
         Ok(result)
@@ -1061,6 +1067,9 @@ fn merged_link(
     while let Some((l, tf)) = stack.pop() {
         if std::mem::replace(&mut seen[l], true) {
             continue;
+        }
+        if links[l].inertial_error {
+            return None;
         }
         if let Some(inertial) = &links[l].inertial {
             parts.push((inertial, tf));
@@ -1318,6 +1327,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::approx_constant)] // the fixture's limits are ±1.5708 rad as written
     fn planar_two_link_with_tool_merged() {
         let joints = ok(PLANAR2);
         assert_eq!(joints.len(), 2);
@@ -1339,7 +1349,7 @@ mod tests {
         let mass = shoulder.link.mass.loc;
         assert_eq!((mass.line, mass.col, mass.source), (21, 20, 1));
         let z = xyz[2].loc;
-        assert_eq!((z.line, z.col, z.len), (13, 21, 3));
+        assert_eq!((z.line, z.col, z.len), (13, 22, 3));
         assert!(xyz.iter().all(|q| q.written_dim.is_none()));
 
         assert_eq!(elbow.name.value, "elbow");
@@ -1416,7 +1426,7 @@ mod tests {
         // Continuous → revolute with ±π, no velocity limit.
         assert_eq!(a.kind.value, JointKind::Revolute);
         assert_eq!(a.limits.value.map(|q| q.si), [-PI, PI]);
-        assert_eq!((a.limits.loc.line, a.limits.loc.col), (3, 27));
+        assert_eq!((a.limits.loc.line, a.limits.loc.col), (3, 25));
         assert!(a.velocity_limit.is_none());
         assert!(a.origin.xyz.is_none() && a.origin.rpy.is_none());
 
@@ -1531,7 +1541,7 @@ mod tests {
         let d = errs(&with_joint(&format!(
             "  <joint name=\"j\" type=\"revolute\"><parent/><child link=\"arm\"/>{LIMIT}</joint>"
         )));
-        at(&d, "`<parent>` of joint `j` has no `link`", 3, 36);
+        at(&d, "`<parent>` of joint `j` has no `link`", 3, 35);
     }
 
     #[test]
@@ -1539,13 +1549,13 @@ mod tests {
         let d = errs(&with_joint(
             "  <joint name=\"j\" type=\"revolut\"><parent link=\"base\"/><child link=\"arm\"/></joint>",
         ));
-        let e = at(&d, "unknown joint type `revolut`", 3, 26);
+        let e = at(&d, "unknown joint type `revolut`", 3, 25);
         assert!(e.hint.unwrap().contains("did you mean `revolute`"));
 
         let d = errs(&with_joint(
             "  <joint name=\"j\" type=\"floating\"><parent link=\"base\"/><child link=\"arm\"/></joint>",
         ));
-        let e = at(&d, "`floating` joints are not supported", 3, 26);
+        let e = at(&d, "`floating` joints are not supported", 3, 25);
         assert!(
             e.hint
                 .unwrap()
@@ -1558,7 +1568,7 @@ mod tests {
         let d = errs(&with_joint(&format!(
             "  <joint name=\"j\" type=\"revolute\"><parent link=\"bas\"/><child link=\"forearm\"/>{LIMIT}</joint>"
         )));
-        let e = at(&d, "parent link `bas` of joint `j` is not declared", 3, 50);
+        let e = at(&d, "parent link `bas` of joint `j` is not declared", 3, 49);
         assert!(e.hint.unwrap().contains("did you mean `base`"));
         at(
             &d,
@@ -1578,7 +1588,7 @@ mod tests {
         let d = errs(&with_joint(
             "  <joint name=\"j\" type=\"prismatic\"><parent link=\"base\"/><child link=\"arm\"/><limit upper=\"1\"/></joint>",
         ));
-        at(&d, "has no `lower`", 3, 80);
+        at(&d, "has no `lower`", 3, 76);
     }
 
     const TREE_HEAD: &str = "<robot name=\"r\">\n  <link name=\"base\"/>\n  <link name=\"a\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>\n";
@@ -1589,7 +1599,7 @@ mod tests {
             "{TREE_HEAD}  <link name=\"b\"/>\n  <joint name=\"j1\" type=\"fixed\"><parent link=\"base\"/><child link=\"b\"/></joint>\n  <joint name=\"j2\" type=\"continuous\"><parent link=\"base\"/><child link=\"a\"/></joint>\n  <joint name=\"j3\" type=\"continuous\"><parent link=\"b\"/><child link=\"a\"/></joint>\n</robot>\n"
         );
         let d = errs(&text);
-        at(&d, "link `a` has two parent joints, `j2` and `j3`", 7, 67);
+        at(&d, "link `a` has two parent joints, `j2` and `j3`", 7, 69);
     }
 
     #[test]
@@ -1623,23 +1633,33 @@ mod tests {
             "  <joint name=\"j\" type=\"revolute\"><origin xyz=\"0 0\" rpy=\"0 x 0\"/><axis xyz=\"0 1 0 0\"/><parent link=\"base\"/><child link=\"arm\"/>{LIMIT}</joint>"
         )));
         at(&d, "`xyz` needs 3 numbers, found 2 in `0 0`", 3, 48);
-        at(&d, "`x` in `rpy` is not a number", 3, 61);
-        at(&d, "found 4 in `0 1 0 0`", 3, 80);
+        at(&d, "`x` in `rpy` is not a number", 3, 60);
+        at(&d, "found 4 in `0 1 0 0`", 3, 77);
 
-        let text = "<robot name=\"r\">\n  <link name=\"base\"/>\n  <link name=\"arm\">\n    <inertial>\n      <mass value=\"heavy\"/>\n      <inertia ixx=\"1,0\" ixy=\"0\" ixz=\"0\" iyy=\"${i}\" iyz=\"0\" izz=\"1\"/>\n    </inertial>\n  </link>\n</robot>\n";
+        let text = "<robot name=\"r\">\n  <link name=\"arm\">\n    <inertial>\n      <mass value=\"heavy\"/>\n      <inertia ixx=\"1,0\" ixy=\"0\" ixz=\"0\" iyy=\"${i}\" iyz=\"0\" izz=\"1\"/>\n    </inertial>\n  </link>\n</robot>\n";
         let d = errs(text);
-        at(&d, "`heavy` in `value` is not a number", 5, 20);
-        at(&d, "`1,0` in `ixx` is not a number", 6, 21);
-        let e = at(&d, "`${i}` in `iyy` is not a number", 6, 52);
+        at(&d, "`heavy` in `value` is not a number", 4, 20);
+        at(&d, "`1,0` in `ixx` is not a number", 5, 21);
+        let e = at(&d, "`${i}` in `iyy` is not a number", 5, 47);
         assert!(e.hint.unwrap().contains("xacro"));
         assert_eq!(d.len(), 3);
     }
 
     #[test]
-    fn missing_inertia_attribute() {
-        let text = "<robot name=\"r\">\n  <link name=\"base\"/>\n  <link name=\"arm\">\n    <inertial>\n      <mass value=\"1\"/>\n      <inertia ixx=\"1\" iyy=\"1\" izz=\"1\"/>\n    </inertial>\n  </link>\n</robot>\n";
+    fn all_problems_are_reported_together() {
+        let text = "<robot name=\"r\">\n  <link name=\"base\"/>\n  <joint name=\"j\" type=\"continuous\"><parent link=\"base\"/><child link=\"arm\"/><origin xyz=\"0 0 q\"/></joint>\n  <link name=\"arm\"><inertial><mass value=\"-\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>\n  <link name=\"hand\"/>\n  <joint name=\"k\" type=\"continuous\"><parent link=\"arm\"/><child link=\"hand\"/></joint>\n</robot>\n";
         let d = errs(text);
-        at(&d, "has no `ixy`", 6, 7);
+        at(&d, "`q` in `xyz`", 3, 94);
+        at(&d, "`-` in `value`", 4, 43);
+        at(&d, "link `hand`, moved by joint `k`, has no mass", 5, 3);
+        assert_eq!(d.len(), 3, "no follow-up error for `arm`: {d:#?}");
+    }
+
+    #[test]
+    fn missing_inertia_attribute() {
+        let text = "<robot name=\"r\">\n  <link name=\"arm\">\n    <inertial>\n      <mass value=\"1\"/>\n      <inertia ixx=\"1\" iyy=\"1\" izz=\"1\"/>\n    </inertial>\n  </link>\n</robot>\n";
+        let d = errs(text);
+        at(&d, "has no `ixy`", 5, 7);
         assert_eq!(d.len(), 3);
     }
 

@@ -418,7 +418,7 @@ impl Validator {
         let kind = j.kind.value;
         let axis = j.axis.value;
         let norm = axis.iter().map(|a| a * a).sum::<f64>().sqrt();
-        if !(norm > 1e-9) {
+        if norm.is_nan() || norm <= 1e-9 {
             self.err(
                 format!("{p}.axis"),
                 j.axis.loc,
@@ -2318,6 +2318,32 @@ fn dimension_is(q: Option<Dimension>, d: Dimension) -> bool {
     q == Some(d)
 }
 
+use pest::error::LineColLocation as pest_position;
+
+/// A location from a 1-based line and column in `text`.
+fn line_col_loc(text: &str, line: usize, col: usize, source: usize) -> Loc {
+    let offset: usize = text
+        .split_inclusive('\n')
+        .take(line.saturating_sub(1))
+        .map(str::len)
+        .sum::<usize>()
+        + text
+            .split_inclusive('\n')
+            .nth(line.saturating_sub(1))
+            .map_or(0, |l| {
+                l.char_indices()
+                    .nth(col.saturating_sub(1))
+                    .map_or(l.len(), |(i, _)| i)
+            });
+    Loc {
+        line: line as u32,
+        col: col as u32,
+        offset: offset.min(text.len()),
+        len: 1,
+        source,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -2348,31 +2374,5 @@ mod tests {
             parse_binding("operator.stop").unwrap().to_string(),
             "operator.stop"
         );
-    }
-}
-
-use pest::error::LineColLocation as pest_position;
-
-/// A location from a 1-based line and column in `text`.
-fn line_col_loc(text: &str, line: usize, col: usize, source: usize) -> Loc {
-    let offset: usize = text
-        .split_inclusive('\n')
-        .take(line.saturating_sub(1))
-        .map(str::len)
-        .sum::<usize>()
-        + text
-            .split_inclusive('\n')
-            .nth(line.saturating_sub(1))
-            .map_or(0, |l| {
-                l.char_indices()
-                    .nth(col.saturating_sub(1))
-                    .map_or(l.len(), |(i, _)| i)
-            });
-    Loc {
-        line: line as u32,
-        col: col as u32,
-        offset: offset.min(text.len()),
-        len: 1,
-        source,
     }
 }

@@ -41,8 +41,8 @@ impl Diagnostic {
             severity: Severity::Error,
             source: loc.source,
             loc,
-            path: path.into(),
-            message: message.into(),
+            path: clip_text(path.into()),
+            message: clip_text(message.into()),
             hint: None,
         }
     }
@@ -57,7 +57,7 @@ impl Diagnostic {
 
     /// Adds a hint.
     pub fn hint(mut self, hint: impl Into<String>) -> Self {
-        self.hint = Some(hint.into());
+        self.hint = Some(clip_text(hint.into()));
         self
     }
 
@@ -67,6 +67,20 @@ impl Diagnostic {
         self
     }
 }
+
+/// Messages quote user text; a pathological input must not make a
+/// pathological message.
+fn clip_text(text: String) -> String {
+    const MAX: usize = 400;
+    match text.char_indices().nth(MAX) {
+        Some((i, _)) => format!("{}…", &text[..i]),
+        None => text,
+    }
+}
+
+/// How many findings are rendered with source excerpts; the rest get one
+/// line each (excerpts cost a scan of the file each).
+pub const MAX_RENDERED: usize = 50;
 
 /// The files a spec was read from: the spec and any URDF/DBC/CSV it names.
 #[derive(Debug, Clone, Default)]
@@ -158,7 +172,26 @@ impl Diagnostics {
             .with_context_lines(1)
             .with_width(100);
         let mut out = String::new();
-        for d in &self.items {
+        for (n, d) in self.items.iter().enumerate() {
+            if n >= MAX_RENDERED {
+                let name = sources
+                    .files
+                    .get(d.source)
+                    .map_or("<unknown>", |f| f.0.as_str());
+                let _ = writeln!(
+                    out,
+                    "{}: {name}:{}:{}: {}: {}",
+                    match d.severity {
+                        Severity::Error => "error",
+                        Severity::Warning => "warning",
+                    },
+                    d.loc.line,
+                    d.loc.col,
+                    d.path,
+                    d.message
+                );
+                continue;
+            }
             let (name, text) = sources
                 .files
                 .get(d.source)

@@ -100,11 +100,51 @@ pub fn check(file: &str, text: &str, files: &dyn FileReader) -> Outcome {
     Outcome { sources, result }
 }
 
-/// Reads a spec file and checks it. I/O errors are reported as diagnostics
-/// without location.
+/// Reads a spec file and checks it. Returns `Err` only when the file cannot
+/// be read (missing, unreadable); an oversized or non-UTF-8 file is an
+/// [`Outcome`] with a located diagnostic like any other bad spec.
 pub fn load(path: &Path) -> Result<Outcome, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let name = path.display().to_string();
+    let refuse = |d: Diagnostic| Outcome {
+        sources: Sources::new(name.clone(), String::new()),
+        result: Err(Diagnostics { items: vec![d] }),
+    };
+    let size = std::fs::metadata(path)
+        .map_err(|e| format!("cannot read {name}: {e}"))?
+        .len();
+    if size > node::MAX_INPUT_BYTES as u64 {
+        return Ok(refuse(
+            Diagnostic::error(
+                "",
+                Loc::default(),
+                format!(
+                    "{name} is {size} bytes; a manipulator spec must be at most {} bytes",
+                    node::MAX_INPUT_BYTES
+                ),
+            )
+            .hint("check that the path names the spec and not a log or data file"),
+        ));
+    }
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {name}: {e}"))?;
+    let text = match String::from_utf8(bytes) {
+        Ok(t) => t,
+        Err(e) => {
+            let valid = e.utf8_error().valid_up_to();
+            let good = String::from_utf8_lossy(&e.as_bytes()[..valid]).into_owned();
+            let line = good.matches('\n').count() + 1;
+            let col = good.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            let loc = Loc::at_line_col(&good, line, col, 0);
+            return Ok(Outcome {
+                sources: Sources::new(name.clone(), good),
+                result: Err(Diagnostics {
+                    items: vec![
+                        Diagnostic::error("", loc, format!("byte {valid} is not valid UTF-8"))
+                            .hint("save the spec as UTF-8 text"),
+                    ],
+                }),
+            });
+        }
+    };
     let dir = path.parent().unwrap_or(Path::new("."));
-    Ok(check(&path.display().to_string(), &text, &DirReader(dir)))
+    Ok(check(&name, &text, &DirReader(dir)))
 }

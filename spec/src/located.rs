@@ -6,7 +6,7 @@ use core::marker::PhantomData;
 use schemars::{JsonSchema, Schema, SchemaGenerator, json_schema};
 use serde::de::{self, Deserialize, Deserializer, Visitor};
 
-use crate::units::{Dimension, parse_quantity, symbols_for};
+use crate::units::{Dimension, parse_quantity};
 
 /// A position in a source file (1-based line and column, byte range).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
@@ -33,6 +33,49 @@ impl Loc {
             offset: span.byte_offset().unwrap_or(span.offset()) as usize,
             len: span.byte_len().unwrap_or(span.len()).max(1) as usize,
             source: 0,
+        }
+    }
+
+    /// The location of a 1-based line and character column in `text`, with
+    /// the byte offset computed from them (clamped to the text).
+    pub fn at_line_col(text: &str, line: usize, col: usize, source: usize) -> Loc {
+        // Line starts under YAML's line breaks: `\n`, `\r\n` and a lone `\r`.
+        let bytes = text.as_bytes();
+        let mut start = 0;
+        let mut current = 1;
+        let mut i = 0;
+        while current < line && i < bytes.len() {
+            match bytes[i] {
+                b'\n' => {
+                    current += 1;
+                    start = i + 1;
+                }
+                b'\r' if bytes.get(i + 1) != Some(&b'\n') => {
+                    current += 1;
+                    start = i + 1;
+                }
+                _ => {}
+            }
+            i += 1;
+        }
+        if current < line {
+            start = text.len();
+        }
+        // A column past the end of the line stays on it (before the break).
+        let end = text[start..]
+            .find(['\n', '\r'])
+            .map_or(text.len(), |e| start + e);
+        let offset = text[start..end]
+            .char_indices()
+            .nth(col.saturating_sub(1))
+            .map_or(end, |(i, _)| start + i);
+        let len = text[offset..].chars().next().map_or(1, char::len_utf8);
+        Loc {
+            line: line as u32,
+            col: col as u32,
+            offset,
+            len,
+            source,
         }
     }
 
@@ -212,12 +255,19 @@ pub fn read_quantity(
     example: &str,
 ) -> Result<(f64, Option<Dimension>), QuantityProblem> {
     let units_hint = || {
-        let symbols: Vec<_> = accepts.iter().flat_map(|d| symbols_for(*d)).collect();
+        let symbols: Vec<_> = accepts
+            .iter()
+            .flat_map(|d| crate::units::unit_examples(*d))
+            .collect();
         if symbols.is_empty() {
-            format!("write a {name} like `{example}` or a bare SI number")
+            format!(
+                "write {} like `{example}` or a bare SI number",
+                crate::units::with_article(name)
+            )
         } else {
             format!(
-                "write a {name} like `{example}`; units: {}",
+                "write {} like `{example}`; units: {}",
+                crate::units::with_article(name),
                 symbols.join(", ")
             )
         }
@@ -231,7 +281,7 @@ pub fn read_quantity(
             _ => units_hint(),
         };
         QuantityProblem {
-            message: format!("{e} in {name} `{text}`"),
+            message: format!("{e} in {name} `{}`", crate::units::clip(text)),
             hint,
         }
     })?;

@@ -176,31 +176,170 @@ fn size_check(text: &str, file: &str) -> Result<(), Diagnostic> {
     Ok(())
 }
 
-/// Turns a serde-saphyr error into a located diagnostic.
+/// Turns a serde-saphyr error into a located diagnostic. The position is
+/// recomputed from line and column, because parser errors carry character
+/// offsets, not byte offsets.
 pub fn yaml_error(e: &serde_saphyr::Error, text: &str) -> Diagnostic {
     let loc = e
         .location()
-        .map(|l| Loc::from_saphyr(&l))
+        .map(|l| Loc::at_line_col(text, l.line() as usize, l.column() as usize, 0))
         .unwrap_or_default();
-    let loc = Loc {
-        len: loc.len.min(text.len().saturating_sub(loc.offset)).max(1),
-        ..loc
-    };
-    // serde-saphyr's Display renders its own snippet; keep the first line only.
+    // serde-saphyr's Display may render a snippet; keep the first line only.
     let full = e.to_string();
     let first = full.lines().next().unwrap_or("invalid YAML").trim();
-    let first = first.strip_prefix("error: ").unwrap_or(first).to_string();
-    let hint = if first.contains("budget") || first.contains("limit") || first.contains("depth") {
-        "the document exceeds hydrac's size, depth or alias limits; a spec needs none of that"
-    } else {
-        "fix the YAML syntax; indentation must use spaces and be consistent"
+    let first = first.strip_prefix("error: ").unwrap_or(first);
+    let (message, hint) = explain_yaml_error(first);
+    let syntax = hint.starts_with("check ");
+    if let Some(open) = unclosed_flow(text, loc.offset).filter(|_| syntax) {
+        let close = if text[open.offset..].starts_with('[') {
+            ']'
+        } else {
+            '}'
+        };
+        return Diagnostic::error(
+            "",
+            open,
+            format!(
+                "this `{}` is never closed",
+                &text[open.offset..open.offset + 1]
+            ),
+        )
+        .hint(format!(
+            "add the closing `{close}`; the parser gave up at line {}: {message}",
+            loc.line
+        ));
+    }
+    Diagnostic::error("", loc, message).hint(hint)
+}
+
+/// The innermost `[` or `{` opened before `before` and not closed by then,
+/// ignoring quoted text and comments. Parser errors from an unclosed flow
+/// collection surface far from it; this finds the real culprit.
+fn unclosed_flow(text: &str, before: usize) -> Option<Loc> {
+    let mut stack: Vec<usize> = Vec::new();
+    let mut quote: Option<char> = None;
+    let mut prev = ' ';
+    let mut chars = text.char_indices().peekable();
+    while let Some((i, c)) = chars.next() {
+        if i >= before {
+            break;
+        }
+        match quote {
+            Some(q) if c == q => quote = None,
+            Some(_) => {}
+            None => match c {
+                '\'' | '"' if prev.is_whitespace() || "[{,:".contains(prev) => quote = Some(c),
+                '#' if prev.is_whitespace() => {
+                    while chars.peek().is_some_and(|(_, n)| *n != '\n') {
+                        chars.next();
+                    }
+                }
+                '[' | '{' => stack.push(i),
+                ']' | '}' => {
+                    stack.pop();
+                }
+                _ => {}
+            },
+        }
+        prev = c;
+    }
+    let open = *stack.last()?;
+    let line = text[..open].matches('\n').count() + 1;
+    let col = text[..open]
+        .rsplit('\n')
+        .next()
+        .map_or(0, |l| l.chars().count())
+        + 1;
+    Some(Loc::at_line_col(text, line, col, 0))
+}
+
+/// Rewrites parser messages into hydrac's voice: no internal type names, no
+/// repeated position, a hint that fits the problem.
+fn explain_yaml_error(raw: &str) -> (String, String) {
+    // The position is shown by the diagnostic itself.
+    let msg = match raw.rfind(" at line ") {
+        Some(i) => &raw[..i],
+        None => raw,
     };
-    Diagnostic::error("", loc, first).hint(hint)
+    let msg = msg.trim_end_matches(',').trim();
+    if let Some(rest) = msg.strip_prefix("duplicate mapping key: ") {
+        let key = rest.split(',').next().unwrap_or(rest).trim();
+        return (
+            format!("duplicate key `{key}`"),
+            "each key may appear once in a mapping; delete or merge the repeated entry".into(),
+        );
+    }
+    if msg.contains("budget breached") || msg.contains("limit") {
+        let what = if msg.contains("Documents") {
+            "the file holds more than one YAML document"
+        } else if msg.contains("Depth") {
+            "the document is nested too deeply"
+        } else if msg.contains("Alias") || msg.contains("alias") || msg.contains("Anchor") {
+            "the document uses too many anchors or aliases"
+        } else {
+            "the document is too large"
+        };
+        return (
+            what.to_string(),
+            format!(
+                "a manipulator spec is one document of at most {MAX_DEPTH} levels with few aliases; hydrac refuses larger input"
+            ),
+        );
+    }
+    if msg.contains("null into string") {
+        return (
+            "a key is empty or null".into(),
+            "every mapping key needs a name".into(),
+        );
+    }
+    if msg.contains("tabs disallowed") {
+        return (
+            "a tab is used for indentation".into(),
+            "YAML indents with spaces only; replace the tab".into(),
+        );
+    }
+    let hint = if msg.contains("flow") || msg.contains("':'") {
+        "check for an unclosed `[` or `{` above this point, or a missing space after `:`"
+    } else {
+        "check the indentation above this point: nested keys need more spaces than their parent, siblings the same"
+    };
+    (msg.to_string(), hint.into())
+}
+
+/// The first tab in the indentation of any line: YAML forbids it, and the
+/// parser reports it one token late.
+fn tab_indentation(text: &str) -> Option<Diagnostic> {
+    let mut offset = 0;
+    for (i, line) in text.split_inclusive('\n').enumerate() {
+        let indent = line.len() - line.trim_start_matches([' ', '\t']).len();
+        if let Some(col) = line[..indent].find('\t') {
+            let rest = line[indent..].trim_end();
+            // Blank or comment lines do not indent anything.
+            if !rest.is_empty() && !rest.starts_with('#') {
+                let loc = Loc {
+                    line: (i + 1) as u32,
+                    col: (col + 1) as u32,
+                    offset: offset + col,
+                    len: 1,
+                    source: 0,
+                };
+                return Some(
+                    Diagnostic::error("", loc, "a tab is used for indentation")
+                        .hint("YAML indents with spaces only; replace the tab"),
+                );
+            }
+        }
+        offset += line.len();
+    }
+    None
 }
 
 /// Parses YAML text into a located tree.
 pub fn parse_tree(text: &str, file: &str) -> Result<Node, Diagnostic> {
     size_check(text, file)?;
+    if let Some(d) = tab_indentation(text) {
+        return Err(d);
+    }
     let root: Spanned<RawNode> =
         serde_saphyr::from_str_with_options(text, options()).map_err(|e| yaml_error(&e, text))?;
     let node = to_node(root);

@@ -186,6 +186,9 @@ impl<'a> Walker<'a> {
         let props = schema.get("properties").and_then(Value::as_object);
         let props = props.unwrap_or(self.defs_empty());
         let additional = schema.get("additionalProperties");
+        // A misspelt key is reported once, as unknown with its correction,
+        // not a second time as the missing key it was meant to be.
+        let mut suggested: Vec<&str> = Vec::new();
         for (key, value) in entries {
             let child = join(path, &key.name);
             if let Some(prop) = props.get(&key.name) {
@@ -194,7 +197,11 @@ impl<'a> Walker<'a> {
                 self.walk(value, add, &child);
             } else if additional == Some(&Value::Bool(false)) {
                 let known: Vec<&str> = props.keys().map(String::as_str).collect();
-                let hint = match did_you_mean(&key.name, known.iter().copied()) {
+                let suggestion = did_you_mean(&key.name, known.iter().copied());
+                if let Some(s) = suggestion {
+                    suggested.push(s);
+                }
+                let hint = match suggestion {
                     Some(s) => format!("did you mean `{s}`?"),
                     None => format!("known keys here: {}", known.join(", ")),
                 };
@@ -208,7 +215,7 @@ impl<'a> Walker<'a> {
         }
         if let Some(required) = schema.get("required").and_then(Value::as_array) {
             for name in required.iter().filter_map(Value::as_str) {
-                if !entries.iter().any(|(k, _)| k.name == name) {
+                if !entries.iter().any(|(k, _)| k.name == name) && !suggested.contains(&name) {
                     let description = props
                         .get(name)
                         .map(|p| self.resolve(p))

@@ -142,9 +142,9 @@ pub enum UnitError {
 impl fmt::Display for UnitError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            UnitError::BadNumber(s) => write!(f, "`{s}` does not start with a number"),
+            UnitError::BadNumber(s) => write!(f, "`{}` does not start with a number", clip(s)),
             UnitError::UnknownUnit { symbol, .. } => write!(f, "unknown unit `{symbol}`"),
-            UnitError::BadExpression(s) => write!(f, "malformed unit expression `{s}`"),
+            UnitError::BadExpression(s) => write!(f, "malformed unit expression `{}`", clip(s)),
         }
     }
 }
@@ -218,6 +218,13 @@ const UNITS: &[Unit] = &[
 fn lookup(symbol: &str) -> Result<&'static Unit, UnitError> {
     if let Some(unit) = UNITS.iter().find(|u| u.symbol == symbol) {
         return Ok(unit);
+    }
+    // Unit symbols are short; comparing a long word with all of them is waste.
+    if symbol.chars().count() > 12 {
+        return Err(UnitError::UnknownUnit {
+            symbol: clip(symbol),
+            suggestion: None,
+        });
     }
     let suggestion = UNITS
         .iter()
@@ -483,6 +490,48 @@ fn parse_number(num: &str) -> Option<f64> {
         None => clean.parse::<f64>().ok()?,
     };
     value.is_finite().then_some(value)
+}
+
+/// "a length", "an angle".
+pub fn with_article(noun: &str) -> String {
+    let vowel = noun.starts_with(['a', 'e', 'i', 'o', 'u']);
+    format!("{} {noun}", if vowel { "an" } else { "a" })
+}
+
+/// Ways to write a dimension, for hints: single symbols plus the usual
+/// compound units ("rad/s, deg/s, rpm").
+pub fn unit_examples(dim: Dimension) -> Vec<String> {
+    let compound: &[(Dimension, &[&str])] = &[
+        (Dimension::VELOCITY, &["m/s", "mm/s"]),
+        (Dimension::ANGULAR_VELOCITY, &["rad/s", "deg/s"]),
+        (Dimension::ACCELERATION, &["m/s^2", "mm/s^2"]),
+        (Dimension::ANGULAR_ACCELERATION, &["rad/s^2", "deg/s^2"]),
+        (Dimension::TORQUE, &["N*m"]),
+        (Dimension::FLOW, &["L/min", "m^3/s"]),
+        (Dimension::INERTIA, &["kg*m^2"]),
+        (Dimension::LEAKAGE, &["m^3/(s*Pa)"]),
+        (Dimension::new(1, 2, -2, -1), &["N*m/rad"]),
+        (Dimension::new(1, 0, -2, 0), &["N/m"]),
+        (Dimension::new(1, 2, -1, -1), &["N*m*s/rad"]),
+        (Dimension::new(1, 0, -1, 0), &["N*s/m"]),
+    ];
+    let mut out: Vec<String> = compound
+        .iter()
+        .filter(|(d, _)| *d == dim)
+        .flat_map(|(_, names)| names.iter().map(|n| n.to_string()))
+        .collect();
+    out.extend(symbols_for(dim).into_iter().map(str::to_string));
+    out
+}
+
+/// Shortens a value quoted in a message so a pathological input cannot
+/// produce a pathological message.
+pub fn clip(text: &str) -> String {
+    const MAX: usize = 40;
+    match text.char_indices().nth(MAX) {
+        Some((i, _)) => format!("{}…", &text[..i]),
+        None => text.to_string(),
+    }
 }
 
 /// The symbols accepted for a dimension, for hints ("use mm, m, in").

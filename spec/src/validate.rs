@@ -141,17 +141,17 @@ impl Validator {
                 path,
                 q.loc,
                 format!(
-                    "a {} joint needs a {} here, but the unit is a {}",
+                    "a {} joint needs {} here, but the unit is {}",
                     match kind {
                         JointKind::Revolute => "revolute",
                         JointKind::Prismatic => "prismatic",
                     },
-                    want.name(),
-                    dim.name()
+                    crate::units::with_article(&want.name()),
+                    crate::units::with_article(&dim.name())
                 ),
                 format!(
                     "use units of {}",
-                    crate::units::symbols_for(want).join(", ")
+                    crate::units::unit_examples(want).join(", ")
                 ),
             );
         }
@@ -206,7 +206,7 @@ impl Validator {
                     u.file.loc,
                     "both `joints` and `urdf` are given",
                     format!(
-                        "keep one: the URDF or the joints list at line {}",
+                        "keep one: the URDF or the `joints` entries starting at line {}",
                         j.loc.line
                     ),
                 );
@@ -565,7 +565,7 @@ impl Validator {
                 "the rod-side annulus would have no area; swap the values or check the units",
             );
             ok = false;
-        } else if c.rod.si > 0.85 * c.bore.si {
+        } else if c.bore.si > 0.0 && c.rod.si > 0.85 * c.bore.si {
             self.warn(
                 format!("{p}.rod"),
                 c.rod.loc,
@@ -1038,7 +1038,7 @@ impl Validator {
         let (nominal, loc, source) = match (&b.nominal, model) {
             (Some(n), _) => (n.si, n.loc, "nominal"),
             (None, Some(m)) => (m, b.min.loc, "model value"),
-            (None, None) => (0.0, b.min.loc, "default nominal 0"),
+            (None, None) => (0.0, b.min.loc, "default nominal"),
         };
         if nominal < b.min.si {
             self.err(
@@ -1669,7 +1669,9 @@ impl Validator {
                 v.loc,
                 format!(
                     "v_max {} exceeds the velocity limit {} of `{}`",
-                    v.si, vl.si, j.name.value
+                    speed(v.si, j.kind.value),
+                    speed(vl.si, j.kind.value),
+                    j.name.value
                 ),
                 "lower v_max or raise the joint's velocity_limit",
             );
@@ -1808,8 +1810,16 @@ impl Validator {
         if lo >= hi || valve.rated_drop.si <= 0.0 || geometry.bore <= 0.0 {
             return;
         }
-        let s = sweep(&resolve::mounting(&c.mounting.value), lo, hi, RANGE_SAMPLES);
+        let mounting = resolve::mounting(&c.mounting.value);
+        let s = sweep(&mounting, lo, hi, RANGE_SAMPLES);
         let j_max = s.jacobian_min.abs().max(s.jacobian_max.abs());
+        let assembles = (0..RANGE_SAMPLES).all(|k| {
+            mounting.four_bar_assembles(lo + (hi - lo) * k as f64 / (RANGE_SAMPLES - 1) as f64)
+        });
+        // A mounting that is already reported broken gives no meaningful flow.
+        if !assembles || !j_max.is_finite() {
+            return;
+        }
         let needed = geometry.head_area() * j_max * v_peak;
         let supply = resolve::supply_pressure(&spec.hydraulics);
         let drop = (supply - spec.hydraulics.tank.si).max(0.0);
@@ -2097,7 +2107,7 @@ impl Validator {
                         let (line, col) = match p.line_col {
                             pest_position::Pos(pos) | pest_position::Span(pos, _) => pos,
                         };
-                        line_col_loc(&text, line, col, source)
+                        Loc::at_line_col(&text, line, col, source)
                     }
                     _ => Loc {
                         source,
@@ -2303,6 +2313,14 @@ fn valid_name(s: &str) -> bool {
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
 }
 
+/// A joint velocity with its unit.
+fn speed(v: f64, kind: JointKind) -> String {
+    match kind {
+        JointKind::Revolute => format!("{v:.3} rad/s ({:.1}°/s)", v.to_degrees()),
+        JointKind::Prismatic => format!("{:.1} mm/s", v * 1e3),
+    }
+}
+
 /// The spec spelling of a variant.
 pub fn variant_name(v: Variant) -> &'static str {
     match v {
@@ -2319,30 +2337,6 @@ fn dimension_is(q: Option<Dimension>, d: Dimension) -> bool {
 }
 
 use pest::error::LineColLocation as pest_position;
-
-/// A location from a 1-based line and column in `text`.
-fn line_col_loc(text: &str, line: usize, col: usize, source: usize) -> Loc {
-    let offset: usize = text
-        .split_inclusive('\n')
-        .take(line.saturating_sub(1))
-        .map(str::len)
-        .sum::<usize>()
-        + text
-            .split_inclusive('\n')
-            .nth(line.saturating_sub(1))
-            .map_or(0, |l| {
-                l.char_indices()
-                    .nth(col.saturating_sub(1))
-                    .map_or(l.len(), |(i, _)| i)
-            });
-    Loc {
-        line: line as u32,
-        col: col as u32,
-        offset: offset.min(text.len()),
-        len: 1,
-        source,
-    }
-}
 
 #[cfg(test)]
 mod tests {

@@ -179,7 +179,6 @@ fn bad_specs_are_rejected_at_the_expected_location() {
 }
 
 #[test]
-#[ignore = "fails until the checker bugs named by `# known-bug:` headers are fixed"]
 fn known_bugs_are_fixed() {
     let mut failures = Vec::new();
     for case in corpus().into_iter().filter(|c| c.known_bug.is_some()) {

@@ -312,7 +312,6 @@ fn huge_number_of_keys() {
 /// the bound and 100 000 (a 1 MB file) take minutes: `hydrac check` appears
 /// to hang.
 #[test]
-#[ignore = "known bug: Diagnostics::render is quadratic and unbounded in the number of diagnostics"]
 fn rendering_many_diagnostics_is_not_quadratic() {
     let text: String = (0..20_000).map(|i| format!("k{i}: {i}\n")).collect();
     let rendered = timed("render 20 000 unknown keys", move || {

@@ -514,7 +514,6 @@ fn mutated_specs_never_panic_and_locate_inside_the_text() {
 }
 
 #[test]
-#[ignore = "known bug: YAML syntax errors carry a character index as byte offset (see yaml_error_offsets_are_byte_offsets)"]
 fn mutated_specs_locate_consistently() {
     run_mutations(true);
 }
@@ -523,7 +522,6 @@ fn mutated_specs_locate_consistently() {
 /// `Loc.offset` is a character index, not a byte offset, so the rendered
 /// caret lands before the reported line:col (here on line 1 or 2).
 #[test]
-#[ignore = "known bug: node::yaml_error takes serde-saphyr's character offset as a byte offset"]
 fn yaml_error_offsets_are_byte_offsets() {
     for text in [
         "# ééééé\nname: [x\nb: 1\n",

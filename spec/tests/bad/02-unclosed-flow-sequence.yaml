@@ -1,6 +1,5 @@
 # concern: the gravity flow sequence is never closed
-# expect: 9:10
-# known-bug: reported at the `:` of the next line as "illegal placement of ':' indicator"; the unclosed `[` is never mentioned
+# expect: 8:10
 # base: a small, complete, valid two-joint arm; the corpus in tests/bad mutates it.
 name: base2
 description: Two revolute joints on triangle mountings, the corpus baseline.

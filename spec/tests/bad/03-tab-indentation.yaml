@@ -1,6 +1,5 @@
 # concern: a key is indented with a tab
-# expect: 55:1
-# known-bug: the tab is at column 1 but the error (and its caret) is at column 2, the key after it
+# expect: 54:1
 # base: a small, complete, valid two-joint arm; the corpus in tests/bad mutates it.
 name: base2
 description: Two revolute joints on triangle mountings, the corpus baseline.

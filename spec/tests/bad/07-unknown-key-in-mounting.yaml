@@ -1,6 +1,5 @@
 # concern: `phi` misspelt `phii` in a triangle mounting
-# expect: 44:49
-# known-bug: a redundant "missing key `phi`" at the mapping is reported before the unknown `phii` whose hint already suggests `phi`
+# expect: 43:49
 # base: a small, complete, valid two-joint arm; the corpus in tests/bad mutates it.
 name: base2
 description: Two revolute joints on triangle mountings, the corpus baseline.

@@ -1,5 +1,5 @@
-//! The `hydrac` command line: check a manipulator spec, print the language's
-//! schema. Exit codes: 0 valid, 1 invalid spec, 2 usage or I/O error.
+//! The `hydrac` command line: check a manipulator spec, inspect its dynamics
+//! at a pose, print the language's schema. Exit codes: 0 valid, 1 invalid spec, 2 usage or I/O error.
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -31,6 +31,25 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Evaluate the model at one pose: cylinder lengths x, J_h, chamber
+    /// volumes, M(q), C(q,q̇)·q̇, G(q) and the RNEA torque.
+    Inspect {
+        /// The spec file (YAML).
+        spec: PathBuf,
+        /// Joint positions, comma-separated in joint order; units allowed
+        /// (`"20 deg, -0.3, 0.1 m"`). Default: mid-range.
+        #[arg(long, allow_hyphen_values = true)]
+        q: Option<String>,
+        /// Joint velocities (rad/s or m/s; units allowed). Default: 0.
+        #[arg(long, allow_hyphen_values = true)]
+        qd: Option<String>,
+        /// Joint accelerations (rad/s² or m/s²; units allowed). Default: 0.
+        #[arg(long, allow_hyphen_values = true)]
+        qdd: Option<String>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Print the JSON Schema of the spec language (for editors).
     Schema {
         /// Print the Markdown reference (docs/spec-reference.md) instead.
@@ -53,6 +72,13 @@ fn main() -> ExitCode {
     };
     match cli.command {
         Command::Check { spec, json } => check(&spec, json),
+        Command::Inspect {
+            spec,
+            q,
+            qd,
+            qdd,
+            json,
+        } => inspect(&spec, [q, qd, qdd], json),
         Command::Schema { markdown } => {
             let schema = schema::json_schema();
             if markdown {
@@ -117,6 +143,68 @@ fn check(path: &std::path::Path, as_json: bool) -> ExitCode {
             ExitCode::from(1)
         }
     }
+}
+
+/// `hydrac inspect`: exit 0, 1 for an invalid spec, 2 for I/O or argument errors.
+fn inspect(path: &std::path::Path, lists: [Option<String>; 3], as_json: bool) -> ExitCode {
+    use hydrac_spec::model::{JointQuantity, model_from_checked, parse_joint_values};
+    let outcome = match hydrac_spec::load(path) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let checked = match &outcome.result {
+        Ok(c) => c,
+        Err(diags) => {
+            let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+            eprint!("{}", diags.render_with(&outcome.sources, color));
+            return ExitCode::from(1);
+        }
+    };
+    let model = match model_from_checked(checked) {
+        Ok(m) => m,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let kinds: Vec<_> = checked.joints.iter().map(|j| j.kind.value).collect();
+    let mut values: Vec<Vec<f64>> = Vec::new();
+    let what = [
+        ("--q", JointQuantity::Position),
+        ("--qd", JointQuantity::Velocity),
+        ("--qdd", JointQuantity::Acceleration),
+    ];
+    for (list, (flag, quantity)) in lists.iter().zip(what) {
+        let v = match list {
+            Some(text) => match parse_joint_values(text, &kinds, quantity) {
+                Ok(v) => v,
+                Err(e) => {
+                    eprintln!("error: {flag}: {e}");
+                    return ExitCode::from(2);
+                }
+            },
+            None if quantity == JointQuantity::Position => {
+                model.mid_range()[..model.dof()].to_vec()
+            }
+            None => vec![0.0; model.dof()],
+        };
+        values.push(v);
+    }
+    let r = summary::inspect(checked, &model, &values[0], &values[1], &values[2]);
+    let name = &checked.spec.name.value;
+    if as_json {
+        let out = summary::inspection_json(name, &r);
+        emit(&format!(
+            "{}\n",
+            serde_json::to_string_pretty(&out).unwrap_or_default()
+        ));
+    } else {
+        emit(&summary::render_inspection(name, &r));
+    }
+    ExitCode::SUCCESS
 }
 
 /// Writes to stdout; a closed pipe (`hydrac schema | head`) is not an error.

@@ -3,15 +3,38 @@
 //! Everything here is `no_std`, allocation-free and generic over [`Scalar`], so the
 //! same code runs as the direct engine (`f64`), computes derivatives (`Dual<S>`),
 //! and can be traced into an expression graph by the code generator.
+//!
+//! - [`scalar`]: the [`Scalar`] trait, `f64` and [`Dual`].
+//! - [`spatial`]: 3-vectors, 3×3 matrices, spatial motion/force, inertias.
+//! - [`model`]: the resolved manipulator [`Model`] (joints, links, cylinders,
+//!   valves, friction, supply).
+//! - [`dynamics`]: RNEA, Slotine–Li RNEA, CRBA, Coriolis matrix, forward
+//!   dynamics, energies.
+//! - [`cylinder`], [`mounting`]: cylinder geometry and x(q), J_h.
+//! - [`hydraulics`]: chamber pressures, orifice flows, valves, supplies.
+//! - [`friction`]: LuGre and Coulomb + viscous.
+//! - [`plant`]: the whole plant derivative (DESIGN §5).
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod controller;
 pub mod cylinder;
+pub mod dynamics;
+pub mod friction;
 pub mod hydraulics;
+pub mod model;
 pub mod mounting;
+pub mod plant;
 pub mod scalar;
+pub mod spatial;
 
+pub use controller::{Command, Controller, Measurement, Reference, Telemetry};
 pub use cylinder::CylinderGeometry;
+pub use friction::{CoulombViscous, Friction, Lugre};
+pub use hydraulics::{Supply, Valve};
+pub use model::{
+    Actuator, HydraulicSupply, JointKind, JointModel, LinkInertia, MAX_DOF, Model, ModelError,
+};
 pub use mounting::{Mounting, RangeSummary, sweep};
 pub use scalar::{Dual, Scalar, derivative};

@@ -12,6 +12,7 @@
 
 pub mod diag;
 pub mod located;
+pub mod model;
 pub mod node;
 pub mod reference;
 pub mod resolve;

@@ -1,9 +1,14 @@
 //! The engineering summary `hydrac check` prints for a valid spec: per joint,
 //! cylinder areas, x(q) and J_h over the range, the largest force and torque
-//! at supply pressure, and the valve flow the experiments need against rating.
+//! at supply pressure, the valve flow the experiments need against rating,
+//! the worst-case gravity torque against what the cylinder can hold there,
+//! and the hydraulic natural frequency.
 
-use hydrac_core::hydraulics::{max_extend_force, max_retract_force, orifice_coefficient};
-use hydrac_core::sweep;
+use hydrac_core::dynamics::{gravity, mass_matrix};
+use hydrac_core::hydraulics::{
+    chamber_stiffness, max_extend_force, max_retract_force, orifice_coefficient,
+};
+use hydrac_core::{MAX_DOF, Model, sweep};
 use serde_json::{Value, json};
 
 use crate::Checked;
@@ -44,6 +49,209 @@ pub struct JointSummary {
     pub flow_available: f64,
     /// Rated flow of the valve, m³/s.
     pub flow_rated: f64,
+    /// Worst-case gravity load over the joint ranges (None if the model
+    /// could not be built).
+    pub gravity: Option<GravityLoad>,
+    /// Hydraulic natural frequency at mid-range (None if the model could
+    /// not be built).
+    pub hydraulic: Option<HydraulicFrequency>,
+}
+
+/// How the joint ranges were sampled for the gravity check.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GravitySampling {
+    /// Every combination of `points` evenly spaced positions per joint
+    /// (manipulators with at most [`GRID_MAX_DOF`] joints).
+    Grid {
+        /// Positions per joint, both limits included.
+        points: usize,
+    },
+    /// Each joint swept over `points` positions with the others at
+    /// mid-range, plus `random` quasi-random poses over all ranges.
+    Sweep {
+        /// Positions per sweep, both limits included.
+        points: usize,
+        /// Extra poses sampled over the whole joint box.
+        random: usize,
+    },
+}
+
+impl GravitySampling {
+    /// Short description for the summary ("grid 21³", "sweep ...").
+    pub fn describe(&self, dof: usize) -> String {
+        match *self {
+            GravitySampling::Grid { points } => format!("grid of {points}^{dof} poses"),
+            GravitySampling::Sweep { points, random } => format!(
+                "each joint swept over {points} points with the others at mid-range, plus {random} random poses"
+            ),
+        }
+    }
+}
+
+/// Largest dof sampled on a full grid.
+pub const GRID_MAX_DOF: usize = 3;
+/// Grid points per joint.
+pub const GRID_POINTS: usize = 21;
+/// Sweep points per joint (larger manipulators).
+pub const SWEEP_POINTS: usize = 181;
+/// Extra random poses (larger manipulators).
+pub const RANDOM_POSES: usize = 2000;
+
+/// The gravity torque of one joint over the sampled poses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GravityLoad {
+    /// Largest |G_k| found, N·m (or N).
+    pub torque: f64,
+    /// The pose where it occurs (all joints, SI).
+    pub pose: Vec<f64>,
+    /// Smallest ratio, over the samples, of the torque the cylinder can
+    /// exert against gravity at that pose (|J_h|·push or pull capacity at
+    /// supply pressure, whichever gravity needs) to |G_k|. `None` when
+    /// gravity exerts no torque on the joint.
+    pub margin: Option<f64>,
+    /// The pose with the smallest margin.
+    pub margin_pose: Vec<f64>,
+    /// How the poses were sampled.
+    pub sampling: GravitySampling,
+}
+
+/// Hydraulic natural frequency estimate of one joint at mid-range:
+/// `ω_h = √(K_h/J_eff)`, `K_h = J_h²·β·(A_i²/V_i + A_o²/V_o)` at mid-stroke,
+/// `J_eff = M_kk` with every joint at mid-range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HydraulicFrequency {
+    /// Joint-space hydraulic stiffness K_h, N·m/rad (or N/m).
+    pub stiffness: f64,
+    /// Effective inertia J_eff = M_kk, kg·m² (or kg).
+    pub inertia: f64,
+    /// ω_h, rad/s.
+    pub omega: f64,
+}
+
+/// Poses at which the gravity check samples `model` (see [`GravitySampling`]).
+pub fn gravity_poses<const N: usize>(model: &Model<N>) -> (Vec<[f64; N]>, GravitySampling) {
+    let n = model.dof();
+    let joints = model.joints();
+    let at =
+        |i: usize, t: f64| joints[i].limits[0] + t * (joints[i].limits[1] - joints[i].limits[0]);
+    let mut poses = Vec::new();
+    if n <= GRID_MAX_DOF {
+        let total = GRID_POINTS.pow(n as u32);
+        for mut idx in 0..total {
+            let mut q = [0.0; N];
+            for (i, qi) in q.iter_mut().enumerate().take(n) {
+                *qi = at(i, (idx % GRID_POINTS) as f64 / (GRID_POINTS - 1) as f64);
+                idx /= GRID_POINTS;
+            }
+            poses.push(q);
+        }
+        return (
+            poses,
+            GravitySampling::Grid {
+                points: GRID_POINTS,
+            },
+        );
+    }
+    let mid = model.mid_range();
+    for k in 0..n {
+        for s in 0..SWEEP_POINTS {
+            let mut q = mid;
+            q[k] = at(k, s as f64 / (SWEEP_POINTS - 1) as f64);
+            poses.push(q);
+        }
+    }
+    // Quasi-random (additive recurrence on irrational steps): deterministic.
+    let mut state = [0.5_f64; N];
+    for _ in 0..RANDOM_POSES {
+        let mut q = [0.0; N];
+        for i in 0..n {
+            let step = (((i + 2) as f64).sqrt()).fract();
+            state[i] = (state[i] + step).fract();
+            q[i] = at(i, state[i]);
+        }
+        poses.push(q);
+    }
+    (
+        poses,
+        GravitySampling::Sweep {
+            points: SWEEP_POINTS,
+            random: RANDOM_POSES,
+        },
+    )
+}
+
+/// The worst-case gravity load of every actuated joint (`None` for passive
+/// joints), with the margin of its cylinder at supply pressure.
+pub fn gravity_loads<const N: usize>(model: &Model<N>) -> Vec<Option<GravityLoad>> {
+    let n = model.dof();
+    let (poses, sampling) = gravity_poses(model);
+    let supply = model.hydraulics.supply.max_pressure();
+    let tank = model.hydraulics.tank;
+    let mut out: Vec<Option<GravityLoad>> = vec![None; n];
+    for (k, j) in model.joints().iter().enumerate() {
+        if j.actuator.is_some() {
+            out[k] = Some(GravityLoad {
+                torque: 0.0,
+                pose: model.mid_range()[..n].to_vec(),
+                margin: None,
+                margin_pose: model.mid_range()[..n].to_vec(),
+                sampling,
+            });
+        }
+    }
+    for q in &poses {
+        let g = gravity(model, q);
+        for (k, j) in model.joints().iter().enumerate() {
+            let (Some(a), Some(load)) = (&j.actuator, out[k].as_mut()) else {
+                continue;
+            };
+            let gk = g[k];
+            if gk.abs() > load.torque {
+                load.torque = gk.abs();
+                load.pose = q[..n].to_vec();
+            }
+            // Holding needs τ = G_k = J_h·F, so F = G_k/J_h: push or pull.
+            if gk.abs() <= 1e-9 * (1.0 + load.torque) {
+                continue;
+            }
+            let jh: f64 = a.jacobian(q[k]);
+            let push = jh * gk >= 0.0;
+            let capacity = if push {
+                max_extend_force(&a.geometry, supply, tank)
+            } else {
+                max_retract_force(&a.geometry, supply, tank)
+            };
+            let ratio = capacity * jh.abs() / gk.abs();
+            if load.margin.is_none_or(|m| ratio < m) {
+                load.margin = Some(ratio);
+                load.margin_pose = q[..n].to_vec();
+            }
+        }
+    }
+    out
+}
+
+/// Hydraulic natural frequency of joint `k` (None for a passive joint).
+pub fn hydraulic_frequency<const N: usize>(
+    model: &Model<N>,
+    k: usize,
+) -> Option<HydraulicFrequency> {
+    let j = model.joints().get(k)?;
+    let a = j.actuator.as_ref()?;
+    let q = model.mid_range();
+    let jh: f64 = a.jacobian(q[k]);
+    let kc = chamber_stiffness(
+        &a.geometry,
+        model.hydraulics.bulk_modulus,
+        0.5 * a.geometry.stroke,
+    );
+    let stiffness = jh * jh * kc;
+    let inertia = mass_matrix(model, &q)[k][k];
+    Some(HydraulicFrequency {
+        stiffness,
+        inertia,
+        omega: (stiffness / inertia).sqrt(),
+    })
 }
 
 /// Computes the summary of every actuated joint.
@@ -51,8 +259,10 @@ pub fn summarize(checked: &Checked) -> Vec<JointSummary> {
     let spec = &checked.spec;
     let supply = resolve::supply_pressure(&spec.hydraulics);
     let tank = spec.hydraulics.tank.si;
+    let model = crate::model::model_with_capacity::<MAX_DOF>(checked).ok();
+    let loads = model.as_ref().map(gravity_loads);
     let mut out = Vec::new();
-    for j in &checked.joints {
+    for (index, j) in checked.joints.iter().enumerate() {
         let Some(c) = spec
             .cylinders
             .value
@@ -101,6 +311,8 @@ pub fn summarize(checked: &Checked) -> Vec<JointSummary> {
             peak_velocity: peak,
             flow_available: sat * k * ((supply - tank).max(0.0) / 2.0).sqrt(),
             flow_rated: valve.rated_flow.si,
+            gravity: loads.as_ref().and_then(|l| l.get(index).cloned().flatten()),
+            hydraulic: model.as_ref().and_then(|m| hydraulic_frequency(m, index)),
         });
     }
     out
@@ -193,8 +405,63 @@ pub fn render(checked: &Checked, rows: &[JointSummary]) -> String {
             )),
             _ => s.push_str(&format!("  valve flow   no experiment moves this joint; rated {:.1} L/min\n", lpm(r.flow_rated))),
         }
+        if let Some(g) = &r.gravity {
+            s.push_str(&render_gravity(checked, g, tu));
+        }
+        if let Some(h) = &r.hydraulic {
+            let (ku, iu) = if rot {
+                ("N·m/rad", "kg·m²")
+            } else {
+                ("N/m", "kg")
+            };
+            s.push_str(&format!(
+                "  hydraulic    ω_h {:.0} rad/s ({:.1} Hz) from K_h {:.3e} {ku} at mid-stroke, J_eff {:.3} {iu} at mid-range\n",
+                h.omega,
+                h.omega / (2.0 * core::f64::consts::PI),
+                h.stiffness,
+                h.inertia
+            ));
+        }
+    }
+    if let Some(g) = rows.iter().find_map(|r| r.gravity.as_ref()) {
+        s.push_str(&format!(
+            "\ngravity check: {}; holding capacity at supply pressure, friction ignored\n",
+            g.sampling.describe(checked.joints.len())
+        ));
     }
     s
+}
+
+/// A pose as `[30.0°, 120.0 mm, ...]` (degrees for revolute joints, mm for
+/// prismatic ones).
+fn render_pose(checked: &Checked, q: &[f64]) -> String {
+    let parts: Vec<String> = checked
+        .joints
+        .iter()
+        .zip(q)
+        .map(|(j, &v)| match j.kind.value {
+            JointKind::Revolute => format!("{:.1}°", v.to_degrees()),
+            JointKind::Prismatic => format!("{:.1} mm", v * 1e3),
+        })
+        .collect();
+    format!("[{}]", parts.join(", "))
+}
+
+fn render_gravity(checked: &Checked, g: &GravityLoad, tu: &str) -> String {
+    match g.margin {
+        None => "  gravity      no gravity torque on this joint\n".to_string(),
+        Some(m) => format!(
+            "  gravity      |G| up to {:.0} {tu}; the cylinder holds {:.2}× gravity at the tightest pose {}{}\n",
+            g.torque,
+            m,
+            render_pose(checked, &g.margin_pose),
+            if m < 1.0 {
+                " — it cannot hold the load there"
+            } else {
+                ""
+            }
+        ),
+    }
 }
 
 /// The same as JSON.
@@ -218,8 +485,193 @@ pub fn to_json(rows: &[JointSummary]) -> Value {
                     "flow_needed_m3_s": r.flow_needed,
                     "flow_available_m3_s": r.flow_available,
                     "flow_rated_m3_s": r.flow_rated,
+                    "gravity": r.gravity.as_ref().map(|g| json!({
+                        "torque_max": g.torque,
+                        "pose": g.pose,
+                        "margin": g.margin,
+                        "margin_pose": g.margin_pose,
+                        "sampling": match g.sampling {
+                            GravitySampling::Grid { points } => json!({ "grid": points }),
+                            GravitySampling::Sweep { points, random } => json!({ "sweep": points, "random": random }),
+                        },
+                    })),
+                    "hydraulic_frequency": r.hydraulic.as_ref().map(|h| json!({
+                        "stiffness": h.stiffness,
+                        "inertia": h.inertia,
+                        "omega_rad_s": h.omega,
+                        "hz": h.omega / (2.0 * core::f64::consts::PI),
+                    })),
                 })
             })
             .collect(),
     )
+}
+
+/// Everything `hydrac inspect` reports for one pose.
+#[derive(Debug, Clone)]
+pub struct Inspection {
+    /// Joint names, topological order.
+    pub joints: Vec<String>,
+    /// Joint kinds.
+    pub kinds: Vec<JointKind>,
+    /// q, q̇, q̈.
+    pub q: Vec<f64>,
+    /// Joint velocities.
+    pub qd: Vec<f64>,
+    /// Joint accelerations.
+    pub qdd: Vec<f64>,
+    /// Per joint: the cylinder's length x, J_h, piston position y and
+    /// chamber volumes (V_i, V_o); `None` for passive joints.
+    pub cylinders: Vec<Option<CylinderAtPose>>,
+    /// M(q).
+    pub mass_matrix: Vec<Vec<f64>>,
+    /// C(q, q̇) (Slotine–Li / Christoffel factorisation).
+    pub coriolis_matrix: Vec<Vec<f64>>,
+    /// C(q, q̇)·q̇.
+    pub coriolis: Vec<f64>,
+    /// G(q).
+    pub gravity: Vec<f64>,
+    /// RNEA τ = M·q̈ + C·q̇ + G.
+    pub torque: Vec<f64>,
+    /// Kinetic energy, J.
+    pub kinetic_energy: f64,
+    /// Potential energy, J.
+    pub potential_energy: f64,
+}
+
+/// One cylinder at the inspected pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CylinderAtPose {
+    /// Pin-to-pin length x(q), m.
+    pub length: f64,
+    /// J_h = dx/dq.
+    pub jacobian: f64,
+    /// Piston position y, m.
+    pub piston: f64,
+    /// Head-chamber volume V_i, m³.
+    pub volume_head: f64,
+    /// Rod-chamber volume V_o, m³.
+    pub volume_rod: f64,
+}
+
+/// Evaluates the model at one pose. The slices hold one value per joint
+/// (missing entries are 0).
+pub fn inspect(checked: &Checked, model: &Model, q: &[f64], qd: &[f64], qdd: &[f64]) -> Inspection {
+    use hydrac_core::dynamics::{
+        coriolis_matrix, coriolis_torque, kinetic_energy, potential_energy, rnea,
+    };
+    let n = model.dof();
+    let arr = |v: &[f64]| -> [f64; MAX_DOF] {
+        let mut a = [0.0; MAX_DOF];
+        for (ai, vi) in a.iter_mut().zip(v) {
+            *ai = *vi;
+        }
+        a
+    };
+    let (q, qd, qdd) = (arr(q), arr(qd), arr(qdd));
+    let mat = |m: [[f64; MAX_DOF]; MAX_DOF]| -> Vec<Vec<f64>> {
+        m[..n].iter().map(|r| r[..n].to_vec()).collect()
+    };
+    let cylinders = model
+        .joints()
+        .iter()
+        .zip(q)
+        .map(|(j, qi)| {
+            j.actuator.as_ref().map(|a| {
+                let (vi, vo) = a.chamber_volumes(qi);
+                CylinderAtPose {
+                    length: a.length(qi),
+                    jacobian: a.jacobian(qi),
+                    piston: a.piston_position(qi),
+                    volume_head: vi,
+                    volume_rod: vo,
+                }
+            })
+        })
+        .collect();
+    Inspection {
+        joints: checked
+            .joints
+            .iter()
+            .map(|j| j.name.value.clone())
+            .collect(),
+        kinds: checked.joints.iter().map(|j| j.kind.value).collect(),
+        q: q[..n].to_vec(),
+        qd: qd[..n].to_vec(),
+        qdd: qdd[..n].to_vec(),
+        cylinders,
+        mass_matrix: mat(mass_matrix(model, &q)),
+        coriolis_matrix: mat(coriolis_matrix(model, &q, &qd)),
+        coriolis: coriolis_torque(model, &q, &qd)[..n].to_vec(),
+        gravity: gravity(model, &q)[..n].to_vec(),
+        torque: rnea(model, &q, &qd, &qdd)[..n].to_vec(),
+        kinetic_energy: kinetic_energy(model, &q, &qd),
+        potential_energy: potential_energy(model, &q),
+    }
+}
+
+/// `hydrac inspect` as text: a per-joint table and M(q).
+pub fn render_inspection(name: &str, r: &Inspection) -> String {
+    let mut s = format!(
+        "{name} at the given pose (SI; torques N·m for revolute, N for prismatic joints)\n\n"
+    );
+    s.push_str(&format!(
+        "{:<14} {:>12} {:>10} {:>10} {:>9} {:>11} {:>9} {:>9} {:>11} {:>11} {:>11}\n",
+        "joint", "q", "q̇", "q̈", "x [mm]", "J_h", "V_i [L]", "V_o [L]", "C·q̇", "G", "τ (RNEA)"
+    ));
+    for i in 0..r.joints.len() {
+        let qtext = match r.kinds[i] {
+            JointKind::Revolute => format!("{:.4} rad", r.q[i]),
+            JointKind::Prismatic => format!("{:.4} m", r.q[i]),
+        };
+        let cyl = match &r.cylinders[i] {
+            Some(c) => format!(
+                "{:>9.2} {:>11.5} {:>9.4} {:>9.4}",
+                c.length * 1e3,
+                c.jacobian,
+                c.volume_head * 1e3,
+                c.volume_rod * 1e3
+            ),
+            None => format!("{:>9} {:>11} {:>9} {:>9}", "-", "-", "-", "-"),
+        };
+        s.push_str(&format!(
+            "{:<14} {:>12} {:>10.4} {:>10.4} {cyl} {:>11.4} {:>11.4} {:>11.4}\n",
+            r.joints[i], qtext, r.qd[i], r.qdd[i], r.coriolis[i], r.gravity[i], r.torque[i]
+        ));
+    }
+    s.push_str("\nM(q) =\n");
+    for row in &r.mass_matrix {
+        let cells: Vec<String> = row.iter().map(|v| format!("{v:>12.5}")).collect();
+        s.push_str(&format!("  [{} ]\n", cells.join(" ")));
+    }
+    s.push_str(&format!(
+        "\nkinetic energy {:.6} J, potential energy {:.6} J\n",
+        r.kinetic_energy, r.potential_energy
+    ));
+    s
+}
+
+/// `hydrac inspect --json`.
+pub fn inspection_json(name: &str, r: &Inspection) -> Value {
+    json!({
+        "name": name,
+        "joints": r.joints,
+        "q": r.q,
+        "qd": r.qd,
+        "qdd": r.qdd,
+        "cylinders": r.cylinders.iter().map(|c| c.map(|c| json!({
+            "length_m": c.length,
+            "jacobian": c.jacobian,
+            "piston_m": c.piston,
+            "volume_head_m3": c.volume_head,
+            "volume_rod_m3": c.volume_rod,
+        }))).collect::<Vec<_>>(),
+        "mass_matrix": r.mass_matrix,
+        "coriolis_matrix": r.coriolis_matrix,
+        "coriolis_torque": r.coriolis,
+        "gravity": r.gravity,
+        "rnea_torque": r.torque,
+        "kinetic_energy_j": r.kinetic_energy,
+        "potential_energy_j": r.potential_energy,
+    })
 }

@@ -1,0 +1,213 @@
+//! Joint friction (joint space, as in the paper): the LuGre model with Stribeck
+//! effect and micro-damping shaping, and smooth Coulomb + viscous friction.
+//!
+//! LuGre (DESIGN §5): `ż = q̇ − |q̇|·z/g(q̇)`,
+//! `g(v) = α_c + (α_s − α_c)·exp(−(v/v_s)²)`, `h(v) = exp(−(v/v_d)²)` (h ≡ 1
+//! without micro-damping), `T_f = σ0·z + σ1·h(q̇)·ż + σ2·q̇`. The static
+//! (breakaway) torque is `σ0·α_s` and the Coulomb torque `σ0·α_c`. Torques in
+//! N·m (or N for prismatic joints), velocities in rad/s (or m/s).
+
+use crate::scalar::Scalar;
+
+/// LuGre parameters of one joint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lugre {
+    /// Bristle stiffness σ0 (N·m/rad or N/m).
+    pub sigma0: f64,
+    /// Bristle damping σ1 (N·m·s/rad or N·s/m).
+    pub sigma1: f64,
+    /// Viscous coefficient σ2 (N·m·s/rad or N·s/m).
+    pub sigma2: f64,
+    /// Static bristle deflection α_s = static torque / σ0 (rad or m).
+    pub alpha_s: f64,
+    /// Coulomb bristle deflection α_c = Coulomb torque / σ0 (rad or m).
+    pub alpha_c: f64,
+    /// Stribeck velocity v_s.
+    pub stribeck: f64,
+    /// Micro-damping velocity v_d of `h(v) = exp(−(v/v_d)²)`; `None` for h ≡ 1.
+    pub micro_damping: Option<f64>,
+}
+
+impl Lugre {
+    /// Parameters from the torques a datasheet or identification gives:
+    /// static (breakaway) torque `σ0·α_s` and Coulomb torque `σ0·α_c`.
+    pub fn from_torques(
+        sigma0: f64,
+        sigma1: f64,
+        sigma2: f64,
+        static_torque: f64,
+        coulomb_torque: f64,
+        stribeck: f64,
+        micro_damping: Option<f64>,
+    ) -> Self {
+        Lugre {
+            sigma0,
+            sigma1,
+            sigma2,
+            alpha_s: static_torque / sigma0,
+            alpha_c: coulomb_torque / sigma0,
+            stribeck,
+            micro_damping,
+        }
+    }
+
+    /// Stribeck curve `g(v) = α_c + (α_s − α_c)·exp(−(v/v_s)²)` (a bristle
+    /// deflection, rad or m).
+    #[inline]
+    pub fn g<S: Scalar>(&self, v: S) -> S {
+        let r = v / S::from_f64(self.stribeck);
+        S::from_f64(self.alpha_s - self.alpha_c)
+            .mul_add((-(r * r)).exp(), S::from_f64(self.alpha_c))
+    }
+
+    /// Micro-damping shaping `h(v) = exp(−(v/v_d)²)`, or 1.
+    #[inline]
+    pub fn h<S: Scalar>(&self, v: S) -> S {
+        match self.micro_damping {
+            Some(vd) => {
+                let r = v / S::from_f64(vd);
+                (-(r * r)).exp()
+            }
+            None => S::one(),
+        }
+    }
+
+    /// Bristle dynamics `ż = v − |v|·z/g(v)`.
+    #[inline]
+    pub fn z_rate<S: Scalar>(&self, v: S, z: S) -> S {
+        v - v.abs() * z / self.g(v)
+    }
+
+    /// Friction torque `σ0·z + σ1·h(v)·ż + σ2·v`.
+    #[inline]
+    pub fn torque<S: Scalar>(&self, v: S, z: S) -> S {
+        let zd = self.z_rate(v, z);
+        S::from_f64(self.sigma0) * z
+            + S::from_f64(self.sigma1) * self.h(v) * zd
+            + S::from_f64(self.sigma2) * v
+    }
+
+    /// Steady-state bristle deflection at constant velocity, `sgn(v)·g(v)`
+    /// (0 at v = 0).
+    #[inline]
+    pub fn steady_state_z<S: Scalar>(&self, v: S) -> S {
+        let g = self.g(v);
+        S::select_ge(v, S::zero(), S::select_ge(-v, S::zero(), S::zero(), g), -g)
+    }
+
+    /// Steady-state friction torque at constant velocity,
+    /// `σ0·sgn(v)·g(v) + σ2·v` (the Stribeck curve).
+    #[inline]
+    pub fn steady_state_torque<S: Scalar>(&self, v: S) -> S {
+        S::from_f64(self.sigma0) * self.steady_state_z(v) + S::from_f64(self.sigma2) * v
+    }
+}
+
+/// Smooth Coulomb + viscous friction `T = coulomb·tanh(v/ε) + viscous·v`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CoulombViscous {
+    /// Coulomb torque (N·m or N).
+    pub coulomb: f64,
+    /// Viscous coefficient (N·m·s/rad or N·s/m).
+    pub viscous: f64,
+    /// Smoothing velocity ε.
+    pub smoothing: f64,
+}
+
+impl CoulombViscous {
+    /// `coulomb·tanh(v/ε) + viscous·v`.
+    #[inline]
+    pub fn torque<S: Scalar>(&self, v: S) -> S {
+        S::from_f64(self.coulomb) * (v / S::from_f64(self.smoothing)).tanh()
+            + S::from_f64(self.viscous) * v
+    }
+}
+
+/// The friction model of one joint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Friction {
+    /// Frictionless.
+    None,
+    /// LuGre with bristle state z.
+    Lugre(Lugre),
+    /// Smooth Coulomb + viscous (stateless).
+    CoulombViscous(CoulombViscous),
+}
+
+impl Friction {
+    /// Friction torque at velocity `v` and bristle state `z` (`z` is ignored
+    /// by the stateless models).
+    #[inline]
+    pub fn torque<S: Scalar>(&self, v: S, z: S) -> S {
+        match self {
+            Friction::None => S::zero(),
+            Friction::Lugre(l) => l.torque(v, z),
+            Friction::CoulombViscous(c) => c.torque(v),
+        }
+    }
+
+    /// Rate of the bristle state (0 for the stateless models).
+    #[inline]
+    pub fn z_rate<S: Scalar>(&self, v: S, z: S) -> S {
+        match self {
+            Friction::Lugre(l) => l.z_rate(v, z),
+            Friction::None | Friction::CoulombViscous(_) => S::zero(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper() -> Lugre {
+        Lugre::from_torques(4.0e4, 250.0, 60.0, 55.0, 40.0, 0.02, None)
+    }
+
+    #[test]
+    fn stribeck_curve_limits() {
+        let l = paper();
+        // g(0) = α_s, g(∞) = α_c; torque at rest with z = α_s is the static torque.
+        assert!((l.g(0.0) * l.sigma0 - 55.0).abs() < 1e-12);
+        assert!((l.g(10.0) * l.sigma0 - 40.0).abs() < 1e-12);
+        assert!((l.torque(0.0, l.alpha_s) - 55.0).abs() < 1e-12);
+        // Steady state: ż = 0 at z = sgn(v)·g(v).
+        for v in [-0.3, -0.01, 0.004, 0.5] {
+            let z = l.steady_state_z(v);
+            assert!(l.z_rate(v, z).abs() < 1e-15, "v = {v}");
+            let t = l.torque(v, z);
+            assert!((t - l.steady_state_torque(v)).abs() < 1e-9);
+        }
+        // At high speed: Coulomb + viscous.
+        assert!((l.steady_state_torque(1.0) - (40.0 + 60.0)).abs() < 1e-9);
+        assert!((l.steady_state_torque(-1.0) + (40.0 + 60.0)).abs() < 1e-9);
+        assert_eq!(l.steady_state_z(0.0), 0.0);
+    }
+
+    #[test]
+    fn micro_damping_shapes_sigma1() {
+        let l = Lugre {
+            micro_damping: Some(0.01),
+            ..paper()
+        };
+        assert_eq!(l.h(0.0), 1.0);
+        assert!((l.h(0.01) - libm::exp(-1.0)).abs() < 1e-15);
+        assert_eq!(paper().h(3.0), 1.0);
+    }
+
+    #[test]
+    fn coulomb_viscous_is_odd_and_saturates() {
+        let c = CoulombViscous {
+            coulomb: 30.0,
+            viscous: 5.0,
+            smoothing: 0.01,
+        };
+        assert_eq!(c.torque(0.0), 0.0);
+        assert!((c.torque(1.0) - 35.0).abs() < 1e-9);
+        assert!((c.torque(-0.2) + c.torque(0.2)).abs() < 1e-12);
+        assert!((c.torque(0.01) - (30.0 * libm::tanh(1.0) + 0.05)).abs() < 1e-12);
+        let f = Friction::CoulombViscous(c);
+        assert_eq!(f.z_rate(1.0, 0.3), 0.0);
+        assert_eq!(Friction::None.torque(1.0, 0.3), 0.0);
+    }
+}

@@ -1,0 +1,113 @@
+//! `hydrac inspect`: the numbers it prints are the core's, and argument
+//! errors exit with 2.
+
+// Matrix code reads best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
+use std::process::Command;
+
+use hydrac_core::MAX_DOF;
+use hydrac_core::dynamics::{gravity, mass_matrix, rnea};
+
+fn hydrac(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_hydrac"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run hydrac")
+}
+
+const RIG4: &str = "spec/manipulators/rig4.yaml";
+
+#[test]
+fn json_matches_the_core() {
+    let out = hydrac(&[
+        "inspect",
+        RIG4,
+        "--q",
+        "0.5, 20 deg, -60 deg, -0.3",
+        "--qd",
+        "0.2,0.1,-0.3,0.4",
+        "--qdd",
+        "1, 0, -2 rad/s^2, 0",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let outcome = hydrac_spec::load(std::path::Path::new(RIG4)).unwrap();
+    let checked = outcome.result.unwrap();
+    let model = hydrac_spec::model::model_from_checked(&checked).unwrap();
+    let mut q = [0.0; MAX_DOF];
+    let mut qd = [0.0; MAX_DOF];
+    let mut qdd = [0.0; MAX_DOF];
+    q[..4].copy_from_slice(&[0.5, 20f64.to_radians(), -60f64.to_radians(), -0.3]);
+    qd[..4].copy_from_slice(&[0.2, 0.1, -0.3, 0.4]);
+    qdd[..4].copy_from_slice(&[1.0, 0.0, -2.0, 0.0]);
+    let tau = rnea(&model, &q, &qd, &qdd);
+    let g = gravity(&model, &q);
+    let m = mass_matrix(&model, &q);
+    // `20 deg` is parsed as 20·(π/180), which may differ from to_radians() in the last bit.
+    let close = |got: &serde_json::Value, want: f64| {
+        let got = got.as_f64().unwrap();
+        assert!(
+            (got - want).abs() <= 1e-13 * (1.0 + want.abs()),
+            "{got} vs {want}"
+        );
+    };
+    for i in 0..4 {
+        close(&v["rnea_torque"][i], tau[i]);
+        close(&v["gravity"][i], g[i]);
+        for j in 0..4 {
+            close(&v["mass_matrix"][i][j], m[i][j]);
+        }
+        let a = model.joints()[i].actuator.unwrap();
+        close(&v["cylinders"][i]["jacobian"], a.jacobian(q[i]));
+        close(&v["cylinders"][i]["length_m"], a.length(q[i]));
+        close(
+            &v["cylinders"][i]["volume_head_m3"],
+            a.chamber_volumes(q[i]).0,
+        );
+        close(
+            &v["cylinders"][i]["volume_rod_m3"],
+            a.chamber_volumes(q[i]).1,
+        );
+    }
+    // τ = M q̈ + C q̇ + G, from the printed parts.
+    for i in 0..4 {
+        let mq: f64 = (0..4).map(|j| m[i][j] * qdd[j]).sum();
+        let c = v["coriolis_torque"][i].as_f64().unwrap();
+        assert!((mq + c + g[i] - tau[i]).abs() < 1e-9 * (1.0 + tau[i].abs()));
+    }
+}
+
+#[test]
+fn text_output_defaults_to_mid_range() {
+    let out = hydrac(&["inspect", RIG4]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    for needle in ["swing", "bucket", "M(q) =", "τ (RNEA)", "kinetic energy"] {
+        assert!(text.contains(needle), "missing {needle} in\n{text}");
+    }
+}
+
+#[test]
+fn wrong_count_or_unit_exits_2() {
+    let out = hydrac(&["inspect", RIG4, "--q", "0.1, 0.2"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("expected 4 comma-separated values"));
+    let out = hydrac(&[
+        "inspect",
+        RIG4,
+        "--q",
+        "0, 0, 0, 0",
+        "--qd",
+        "1 m/s, 0, 0, 0",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = hydrac(&["inspect", "no/such/file.yaml"]);
+    assert_eq!(out.status.code(), Some(2));
+}

@@ -1,5 +1,7 @@
 //! The `hydrac` command line: check a manipulator spec, inspect its dynamics
-//! at a pose, print the language's schema. Exit codes: 0 valid, 1 invalid spec, 2 usage or I/O error.
+//! at a pose, generate its compiled crate, simulate an experiment, print the
+//! language's schema. Exit codes: 0 valid, 1 invalid spec, 2 usage or I/O
+//! error, 3 a simulation that diverged.
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -50,6 +52,48 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Compile a spec's model functions (RNEA, Slotine–Li, M, G, x, J_h)
+    /// into a `no_std` crate, `generated/<name>/` by default.
+    Generate {
+        /// The spec file (YAML).
+        spec: PathBuf,
+        /// Directory of the generated crate. Default: `generated/<spec name>`.
+        #[arg(short = 'o', long = "out", value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Write nothing; exit 1 when the crate in DIR differs from what
+        /// would be generated.
+        #[arg(long)]
+        check: bool,
+        /// Print operation counts per function: as traced (the direct
+        /// engine), after folding, after folding + CSE + DCE (emitted).
+        #[arg(long)]
+        stats: bool,
+    },
+    /// Simulate an experiment of the spec with a controller against the true
+    /// plant and print the metrics (per joint e_max, ITAE, RMS; energies).
+    Sim {
+        /// The spec file (YAML).
+        spec: PathBuf,
+        /// The experiment to run (e.g. `set1`); the spec's `experiments`.
+        #[arg(long)]
+        experiment: Option<String>,
+        /// The controller (`pid`).
+        #[arg(long, default_value = "pid")]
+        controller: String,
+        /// Write the CSV log, the figures (SVG) and the metrics (JSON) into
+        /// this directory (created if missing). Without it nothing is written.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print the metrics as JSON, keyed by experiment, controller and joint.
+        #[arg(long)]
+        json: bool,
+        /// Noise seed. Default: the experiment's `seed`.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Integration steps per control period.
+        #[arg(long, default_value_t = hydrac_runtime::sim::DEFAULT_SUBSTEPS)]
+        substeps: u32,
+    },
     /// Print the JSON Schema of the spec language (for editors).
     Schema {
         /// Print the Markdown reference (docs/spec-reference.md) instead.
@@ -79,6 +123,29 @@ fn main() -> ExitCode {
             qdd,
             json,
         } => inspect(&spec, [q, qd, qdd], json),
+        Command::Generate {
+            spec,
+            out,
+            check,
+            stats,
+        } => generate(&spec, out, check, stats),
+        Command::Sim {
+            spec,
+            experiment,
+            controller,
+            out,
+            json,
+            seed,
+            substeps,
+        } => sim(&SimArgs {
+            spec,
+            experiment,
+            controller,
+            out,
+            json,
+            seed,
+            substeps,
+        }),
         Command::Schema { markdown } => {
             let schema = schema::json_schema();
             if markdown {
@@ -205,6 +272,375 @@ fn inspect(path: &std::path::Path, lists: [Option<String>; 3], as_json: bool) ->
         emit(&summary::render_inspection(name, &r));
     }
     ExitCode::SUCCESS
+}
+
+/// `hydrac generate`: exit 0, 1 for an invalid spec or (with `--check`) a
+/// stale crate, 2 for I/O errors.
+fn generate(path: &std::path::Path, out: Option<PathBuf>, check: bool, stats: bool) -> ExitCode {
+    use hydrac_codegen::{CrateInput, generate_crate, krate::stats_all};
+    use hydrac_spec::model::model_from_checked;
+    let outcome = match hydrac_spec::load(path) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let checked = match &outcome.result {
+        Ok(c) => c,
+        Err(diags) => {
+            let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+            eprint!("{}", diags.render_with(&outcome.sources, color));
+            return ExitCode::from(1);
+        }
+    };
+    let model = match model_from_checked(checked) {
+        Ok(m) => m,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let name = checked.spec.name.value.as_str();
+    let default_dir = PathBuf::from("generated").join(name);
+    let dir = out.unwrap_or_else(|| default_dir.clone());
+    // The command as a user in this directory would type it, so the header
+    // does not depend on how the path was spelled.
+    let mut spec_arg = path.to_path_buf();
+    if let Ok(cwd) = std::env::current_dir()
+        && let Ok(rel) = path.strip_prefix(&cwd)
+    {
+        spec_arg = rel.to_path_buf();
+    }
+    let slash = |p: &std::path::Path| {
+        let mut s = String::new();
+        for c in p.components() {
+            match c {
+                std::path::Component::CurDir => {}
+                std::path::Component::RootDir => s.push('/'),
+                c => {
+                    if !s.is_empty() && !s.ends_with('/') {
+                        s.push('/');
+                    }
+                    s.push_str(&c.as_os_str().to_string_lossy());
+                }
+            }
+        }
+        s
+    };
+    let mut command = format!("hydrac generate {}", slash(&spec_arg));
+    if slash(&dir) != slash(&default_dir) {
+        command.push_str(&format!(" -o {}", slash(&dir)));
+    }
+    let joints: Vec<String> = checked
+        .joints
+        .iter()
+        .map(|j| j.name.value.clone())
+        .collect();
+    let input = CrateInput {
+        name,
+        description: checked.spec.description.as_deref(),
+        command: &command,
+        joints: &joints,
+    };
+    let krate = match generate_crate(&model, &input) {
+        Ok(k) => k,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    if stats {
+        let rows = match stats_all(&model) {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(1);
+            }
+        };
+        let mut text = format!(
+            "{name}: operations per function (traced = direct engine; folded = constants \
+             folded, snapped, simplified, no CSE; emitted = folded + CSE + DCE)\n\
+             {:<20} {:>7} {:>7} {:>7} | emitted: {:>5} {:>5} {:>5} {:>5} {:>5} {:>5}\n",
+            "function", "traced", "folded", "emitted", "add", "mul", "div", "sqrt", "trig", "other"
+        );
+        for r in &rows {
+            let e = r.emitted;
+            text.push_str(&format!(
+                "{:<20} {:>7} {:>7} {:>7} |          {:>5} {:>5} {:>5} {:>5} {:>5} {:>5}\n",
+                r.function.name(),
+                r.traced.total(),
+                r.folded.total(),
+                e.total(),
+                e.add,
+                e.mul,
+                e.div,
+                e.sqrt,
+                e.trig,
+                e.other
+            ));
+        }
+        emit(&text);
+    }
+    if check {
+        let stale: Vec<&str> = krate
+            .files
+            .iter()
+            .filter(|f| {
+                std::fs::read_to_string(dir.join(f.path)).ok().as_deref() != Some(&f.contents)
+            })
+            .map(|f| f.path)
+            .collect();
+        if stale.is_empty() {
+            emit(&format!("{}: up to date\n", dir.display()));
+            return ExitCode::SUCCESS;
+        }
+        eprintln!(
+            "error: {} is stale ({} differ): run `{command}` and commit",
+            dir.display(),
+            stale.join(", ")
+        );
+        return ExitCode::from(1);
+    }
+    for f in &krate.files {
+        let target = dir.join(f.path);
+        if std::fs::read_to_string(&target).ok().as_deref() == Some(&f.contents) {
+            continue;
+        }
+        let written = target
+            .parent()
+            .map_or(Ok(()), std::fs::create_dir_all)
+            .and_then(|()| std::fs::write(&target, &f.contents));
+        if let Err(e) = written {
+            eprintln!("error: cannot write {}: {e}", target.display());
+            return ExitCode::from(2);
+        }
+    }
+    emit(&format!(
+        "wrote {} (crate {}, {} functions)\n",
+        dir.display(),
+        krate.package,
+        krate.functions.len()
+    ));
+    ExitCode::SUCCESS
+}
+
+/// The arguments of `hydrac sim`.
+struct SimArgs {
+    spec: PathBuf,
+    experiment: Option<String>,
+    controller: String,
+    out: Option<PathBuf>,
+    json: bool,
+    seed: Option<u64>,
+    substeps: u32,
+}
+
+/// `hydrac sim`: exit 0, 1 for an invalid spec, 2 for usage or I/O errors
+/// (unknown experiment or controller included), 3 when the run diverged
+/// (the log written so far is flushed).
+fn sim(args: &SimArgs) -> ExitCode {
+    let outcome = match hydrac_spec::load(&args.spec) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let checked = match &outcome.result {
+        Ok(c) => c,
+        Err(diags) => {
+            let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+            eprint!("{}", diags.render_with(&outcome.sources, color));
+            return ExitCode::from(1);
+        }
+    };
+    // The model capacity N: the smallest of 2, 4, 6, 12 that holds the spec.
+    match checked.joints.len() {
+        0..=2 => sim_with::<2>(checked, args),
+        3..=4 => sim_with::<4>(checked, args),
+        5..=6 => sim_with::<6>(checked, args),
+        _ => sim_with::<{ hydrac_core::MAX_DOF }>(checked, args),
+    }
+}
+
+fn sim_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SimArgs) -> ExitCode {
+    use hydrac_runtime::controllers::{self, CONTROLLERS};
+    use hydrac_runtime::report::{RunInfo, figures, metrics_json, summary_table};
+    use hydrac_runtime::sim::{Progress, SetupError, SimError, SimOptions, SimSetup, simulate};
+    use hydrac_runtime::sim_log::{CsvLog, Traces};
+
+    let names: Vec<&str> = checked
+        .spec
+        .experiments
+        .iter()
+        .map(|(k, _)| k.value.as_str())
+        .collect();
+    let Some(experiment) = args.experiment.as_deref() else {
+        eprintln!(
+            "error: name the experiment with --experiment; the spec defines: {}",
+            if names.is_empty() {
+                "none".to_string()
+            } else {
+                names.join(", ")
+            }
+        );
+        return ExitCode::from(2);
+    };
+    let dir = args.spec.parent().unwrap_or(std::path::Path::new("."));
+    let setup = match SimSetup::<N>::from_checked(checked, experiment, dir) {
+        Ok(s) => s,
+        Err(
+            e @ SetupError::Experiment(hydrac_runtime::TrajectoryError::UnknownExperiment {
+                ..
+            }),
+        ) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let mut controller = match controllers::build::<N>(&args.controller, checked, &setup.nominal) {
+        Ok(c) => c,
+        Err(_) => {
+            eprintln!(
+                "error: no controller `{}`; available: {}",
+                args.controller,
+                CONTROLLERS.join(", ")
+            );
+            return ExitCode::from(2);
+        }
+    };
+    let stem = format!(
+        "{}_{experiment}_{}",
+        checked.spec.name.value, args.controller
+    );
+    let csv_path = args.out.as_ref().map(|d| d.join(format!("{stem}.csv")));
+    let log = match &csv_path {
+        Some(path) => {
+            let made = args
+                .out
+                .as_ref()
+                .map_or(Ok(()), std::fs::create_dir_all)
+                .and_then(|()| std::fs::File::create(path))
+                .and_then(|f| CsvLog::new(f, &setup.joint_names(), Default::default()));
+            match made {
+                Ok(l) => Some(l),
+                Err(e) => {
+                    eprintln!("error: cannot write {}: {e}", path.display());
+                    return ExitCode::from(2);
+                }
+            }
+        }
+        None => None,
+    };
+    let bar = if !args.json && std::io::stderr().is_terminal() {
+        let b = indicatif::ProgressBar::new(1000);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{spinner} simulating [{bar:40}] {percent:>3}% {elapsed_precise} (eta {eta})",
+        ) {
+            b.set_style(style.progress_chars("=> "));
+        }
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let mut last = u64::MAX;
+    let progress = Progress(|f: f64| {
+        let pos = (f * 1000.0) as u64;
+        if pos != last {
+            last = pos;
+            bar.set_position(pos);
+        }
+    });
+    let mut observers = (Traces::default(), (progress, log));
+    let options = SimOptions {
+        substeps: args.substeps.max(1),
+        seed: args.seed,
+        ..SimOptions::default()
+    };
+    let started = std::time::Instant::now();
+    let result = simulate(&setup, &mut *controller, &options, &mut observers);
+    let wall = started.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let (report, failure) = match result {
+        Ok(r) => (r, None),
+        Err(e @ SimError::Diverged { .. }) => {
+            let msg = e.to_string();
+            let SimError::Diverged { report, .. } = e else {
+                unreachable!()
+            };
+            (*report, Some(msg))
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let info = RunInfo {
+        spec: &checked.spec.name.value,
+        experiment,
+        controller: &args.controller,
+        joints: setup.joint_names(),
+        prismatic: setup.prismatic.clone(),
+        control_rate: setup.control_rate,
+        step: report.step,
+        substeps: options.substeps,
+        seed: args.seed.unwrap_or(setup.experiment.seed),
+        wall_time: wall,
+        end_stop_contacts: report.end_stop_contacts,
+        failure: failure.clone(),
+    };
+    let json = metrics_json(&info, &report.metrics);
+    let mut written = Vec::new();
+    if let Some(dir) = &args.out {
+        let p_c = checked.spec.controller.offside_pressure.si;
+        let mut files = vec![(
+            dir.join(format!("{stem}.json")),
+            serde_json::to_string_pretty(&json).unwrap_or_default() + "\n",
+        )];
+        match figures(&info, &observers.0, p_c) {
+            Ok((errors, pressures)) => {
+                files.push((dir.join(format!("{stem}_error.svg")), errors));
+                files.push((dir.join(format!("{stem}_pressure.svg")), pressures));
+            }
+            Err(e) => eprintln!("warning: {e}"),
+        }
+        for (path, text) in files {
+            if let Err(e) = std::fs::write(&path, text) {
+                eprintln!("error: cannot write {}: {e}", path.display());
+                return ExitCode::from(2);
+            }
+            written.push(path);
+        }
+        if let Some(p) = &csv_path {
+            written.insert(0, p.clone());
+        }
+    }
+    if args.json {
+        emit(&format!(
+            "{}\n",
+            serde_json::to_string_pretty(&json).unwrap_or_default()
+        ));
+    } else {
+        emit(&summary_table(&info, &report.metrics));
+        for p in &written {
+            emit(&format!("wrote {}\n", p.display()));
+        }
+    }
+    match failure {
+        Some(f) => {
+            eprintln!("error: {f}");
+            if let Some(p) = &csv_path {
+                eprintln!("the log up to the failure is in {}", p.display());
+            }
+            ExitCode::from(3)
+        }
+        None => ExitCode::SUCCESS,
+    }
 }
 
 /// Writes to stdout; a closed pipe (`hydrac schema | head`) is not an error.

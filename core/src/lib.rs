@@ -14,10 +14,12 @@
 //! - [`hydraulics`]: chamber pressures, orifice flows, valves, supplies.
 //! - [`friction`]: LuGre and Coulomb + viscous.
 //! - [`plant`]: the whole plant derivative (DESIGN §5).
+//! - [`arc`]: the adaptive robust control law (DESIGN §6) and its controller.
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod arc;
 pub mod controller;
 pub mod cylinder;
 pub mod dynamics;
@@ -25,6 +27,7 @@ pub mod friction;
 pub mod hydraulics;
 pub mod model;
 pub mod mounting;
+pub mod pid;
 pub mod plant;
 pub mod scalar;
 pub mod spatial;

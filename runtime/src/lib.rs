@@ -1,6 +1,7 @@
 //! hydrac-runtime: everything around a controller that runs on a computer
 //! with `std` — trajectories and experiments, run metrics, CSV logs and SVG
-//! figures. The plant simulator and the rig driver build on these.
+//! figures, and the plant simulator that runs a controller against them.
+//! The rig driver will build on the same pieces.
 //!
 //! - [`trajectory`]: spec trajectories with analytic derivatives up to jerk,
 //!   and [`Experiment`]s producing the controller's
@@ -9,15 +10,30 @@
 //!   accumulated by a [`MetricsRecorder`].
 //! - [`log`]: the per-run CSV log ([`RunLog`]).
 //! - [`figures`]: tracking-error and pressure figures as SVG.
+//! - [`plant`]: the simulated plant's true parameters (nominal +
+//!   `uncertainty.plant`).
+//! - [`sim`]: the plant simulator and the closed loop (integrator, sensors,
+//!   zero-order hold, end stops).
+//! - [`sim_log`]: the run's CSV log and the traces for figures.
+//! - [`controllers`]: the controllers available by name (`pid`).
+//! - [`noise`]: the seeded, portable Gaussian stream.
+//! - [`report`]: a run's summary table, JSON and figures.
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod controllers;
 pub mod figures;
 pub mod log;
 pub mod metrics;
+pub mod noise;
+pub mod plant;
+pub mod report;
+pub mod sim;
+pub mod sim_log;
 pub mod trajectory;
 
 pub use log::{FloatFormat, LogTable, RunLog};
 pub use metrics::{JointMetrics, Metrics, MetricsConfig, MetricsRecorder, OffsideStats, Sample};
+pub use sim::{Integrator, Method, Observer, SimError, SimOptions, SimSetup, simulate};
 pub use trajectory::{Experiment, JointPlan, JointTrajectory, TrajectoryError};

@@ -10,6 +10,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod controller_params;
 pub mod diag;
 pub mod located;
 pub mod model;

@@ -1,0 +1,235 @@
+//! The Rust emitter: a traced [`Graph`] becomes one straight-line function of
+//! `let` temporaries over `f64`, with libm for the transcendental calls and
+//! no operation that can panic (arguments are destructured, never indexed).
+
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::graph::{Graph, Node, NodeId, Op};
+use crate::krate::wrap;
+use crate::model_fns::{OutputShape, TracedFunction};
+
+/// The tokens of a constant: a float literal that reads back to exactly the
+/// same `f64` (shortest round-trip form), `f64::INFINITY`/`NAN` otherwise.
+pub fn float_literal(v: f64) -> TokenStream {
+    if v.is_nan() {
+        return quote!(f64::NAN);
+    }
+    if v.is_infinite() {
+        return if v > 0.0 {
+            quote!(f64::INFINITY)
+        } else {
+            quote!(f64::NEG_INFINITY)
+        };
+    }
+    let text = format!("{:?}", libm::fabs(v));
+    let lit = syn::LitFloat::new(&text, Span::call_site());
+    if v < 0.0 { quote!(-#lit) } else { quote!(#lit) }
+}
+
+/// Names of a graph's values: inputs `{arg}{i}`, operations `t{k}` numbered in
+/// emission order, constants inline.
+struct Names<'g> {
+    graph: &'g Graph,
+    temp: Vec<Option<usize>>,
+}
+
+impl<'g> Names<'g> {
+    fn new(graph: &'g Graph) -> Self {
+        let mut k = 0;
+        let temp = graph
+            .nodes
+            .iter()
+            .map(|n| match n {
+                Node::Op(..) => {
+                    k += 1;
+                    Some(k - 1)
+                }
+                _ => None,
+            })
+            .collect();
+        Names { graph, temp }
+    }
+
+    fn input(&self, arg: u32, index: u32) -> Ident {
+        format_ident!("{}{}", self.graph.args[arg as usize].name, index)
+    }
+
+    fn atom(&self, id: NodeId) -> TokenStream {
+        match self.graph.nodes[id.index()] {
+            Node::Const(bits) => float_literal(f64::from_bits(bits)),
+            Node::Input { arg, index } => {
+                let i = self.input(arg, index);
+                quote!(#i)
+            }
+            Node::Op(..) => {
+                let t = format_ident!("t{}", self.temp[id.index()].unwrap_or(0));
+                quote!(#t)
+            }
+        }
+    }
+}
+
+fn operation(names: &Names<'_>, op: Op, args: &[NodeId]) -> TokenStream {
+    let a: Vec<TokenStream> = args.iter().map(|&x| names.atom(x)).collect();
+    match op {
+        Op::Add => {
+            let (x, y) = (&a[0], &a[1]);
+            quote!(#x + #y)
+        }
+        Op::Sub => {
+            let (x, y) = (&a[0], &a[1]);
+            quote!(#x - #y)
+        }
+        Op::Mul => {
+            let (x, y) = (&a[0], &a[1]);
+            quote!(#x * #y)
+        }
+        Op::Div => {
+            let (x, y) = (&a[0], &a[1]);
+            quote!(#x / #y)
+        }
+        Op::Neg => {
+            let x = &a[0];
+            quote!(-#x)
+        }
+        Op::SelectGe => {
+            let (x, y, t, e) = (&a[0], &a[1], &a[2], &a[3]);
+            quote!(if #x >= #y { #t } else { #e })
+        }
+        _ => {
+            let f = format_ident!(
+                "{}",
+                match op {
+                    Op::Sqrt => "sqrt",
+                    Op::Sin => "sin",
+                    Op::Cos => "cos",
+                    Op::Exp => "exp",
+                    Op::Tanh => "tanh",
+                    Op::Abs => "fabs",
+                    Op::Min => "fmin",
+                    Op::Max => "fmax",
+                    _ => "atan2",
+                }
+            );
+            quote!(libm::#f(#(#a),*))
+        }
+    }
+}
+
+/// The body statements of `graph`: destructuring of the arguments, one `let`
+/// per operation, and the result expression.
+pub fn body(graph: &Graph, output: OutputShape) -> TokenStream {
+    let names = Names::new(graph);
+    let mut used = graph
+        .args
+        .iter()
+        .map(|a| vec![false; a.len])
+        .collect::<Vec<_>>();
+    for n in &graph.nodes {
+        if let Node::Input { arg, index } = *n {
+            used[arg as usize][index as usize] = true;
+        }
+    }
+    let destructure = graph
+        .args
+        .iter()
+        .zip(&used)
+        .enumerate()
+        .map(|(k, (arg, u))| {
+            let name = format_ident!("{}", arg.name);
+            let pats = u.iter().enumerate().map(|(i, &used)| {
+                if used {
+                    let id = names.input(k as u32, i as u32);
+                    quote!(#id)
+                } else {
+                    quote!(_)
+                }
+            });
+            quote!(let [#(#pats),*] = *#name;)
+        });
+    let lets = graph.nodes.iter().enumerate().filter_map(|(i, n)| match n {
+        Node::Op(op, _) => {
+            let t = names.atom(NodeId(i as u32));
+            let e = operation(&names, *op, n.operands());
+            Some(quote!(let #t = #e;))
+        }
+        _ => None,
+    });
+    let outs: Vec<TokenStream> = graph.outputs.iter().map(|&o| names.atom(o)).collect();
+    let result = match output {
+        OutputShape::Vector(_) => quote!([#(#outs),*]),
+        OutputShape::Matrix(n) => {
+            let rows = outs.chunks(n.max(1)).map(|r| quote!([#(#r),*]));
+            quote!([#(#rows),*])
+        }
+    };
+    quote! {
+        #(#destructure)*
+        #(#lets)*
+        #result
+    }
+}
+
+/// The whole `pub fn` of a traced model function for spec `spec`, with its
+/// doc comment.
+pub fn function_item(f: &TracedFunction, spec: &str) -> TokenStream {
+    let name = format_ident!("{}", f.function.name());
+    let n = Literal::usize_unsuffixed(match f.output {
+        OutputShape::Vector(n) | OutputShape::Matrix(n) => n,
+    });
+    let params = f.graph.args.iter().map(|a| {
+        let id = format_ident!("{}", a.name);
+        let len = Literal::usize_unsuffixed(a.len);
+        quote!(#id: &[f64; #len])
+    });
+    let ret = match f.output {
+        OutputShape::Vector(_) => quote!([f64; #n]),
+        OutputShape::Matrix(_) => quote!([[f64; #n]; #n]),
+    };
+    let counts = f.graph.counts();
+    let docs = [
+        f.function.summary().to_string(),
+        String::new(),
+        format!(
+            "Spec `{spec}`; traced from `{}`. {} operations after folding, \
+             CSE and DCE ({} add, {} mul, {} div, {} sqrt, {} trig, {} other); \
+             {} as traced.",
+            f.function.source(),
+            counts.total(),
+            counts.add,
+            counts.mul,
+            counts.div,
+            counts.sqrt,
+            counts.trig,
+            counts.other,
+            f.graph.traced.total()
+        ),
+    ];
+    let mut lines = Vec::new();
+    for d in &docs {
+        if d.is_empty() {
+            lines.push(String::new());
+        } else {
+            lines.extend(wrap(d, 96).into_iter().map(|l| format!(" {l}")));
+        }
+    }
+    let docs = lines.iter().map(|d| quote!(#[doc = #d]));
+    let body = body(&f.graph, f.output);
+    quote! {
+        #(#docs)*
+        #[must_use]
+        pub fn #name(#(#params),*) -> #ret {
+            #body
+        }
+    }
+}
+
+/// Formats a file's tokens with prettyplease.
+///
+/// # Panics
+/// When the tokens are not a valid Rust file (a generator bug).
+pub fn format_file(tokens: TokenStream) -> String {
+    let file: syn::File = syn::parse2(tokens).expect("the emitter produces a valid Rust file");
+    prettyplease::unparse(&file)
+}

@@ -1,0 +1,298 @@
+//! The expression graph a [`Trace`](crate::Trace) records: nodes, operations,
+//! the optimized (dead-code-free) [`Graph`] of one traced function, its
+//! operation counts and an interpreter that evaluates it exactly as the `f64`
+//! direct engine would.
+
+use core::fmt;
+
+/// Index of a node in a graph (children always have smaller indices than
+/// their users, so index order is a topological order).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct NodeId(pub u32);
+
+impl NodeId {
+    /// The index as `usize`.
+    #[inline]
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// An operation of the IR. Every one maps to one `f64` operation or libm call
+/// with the same semantics as `hydrac_core::Scalar for f64`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Op {
+    /// `a + b`.
+    Add,
+    /// `a - b`.
+    Sub,
+    /// `a * b`.
+    Mul,
+    /// `a / b`.
+    Div,
+    /// `-a`.
+    Neg,
+    /// `libm::sqrt(a)`.
+    Sqrt,
+    /// `libm::sin(a)`.
+    Sin,
+    /// `libm::cos(a)`.
+    Cos,
+    /// `libm::exp(a)`.
+    Exp,
+    /// `libm::tanh(a)`.
+    Tanh,
+    /// `libm::fabs(a)`.
+    Abs,
+    /// `libm::fmin(a, b)`.
+    Min,
+    /// `libm::fmax(a, b)`.
+    Max,
+    /// `libm::atan2(a, b)` (a is y).
+    Atan2,
+    /// `if a >= b { then } else { otherwise }`.
+    SelectGe,
+}
+
+impl Op {
+    /// Number of operands.
+    pub fn arity(self) -> usize {
+        match self {
+            Op::Neg | Op::Sqrt | Op::Sin | Op::Cos | Op::Exp | Op::Tanh | Op::Abs => 1,
+            Op::Add | Op::Sub | Op::Mul | Op::Div | Op::Min | Op::Max | Op::Atan2 => 2,
+            Op::SelectGe => 4,
+        }
+    }
+
+    /// Whether `a op b == b op a` for all finite operands (so the operands can
+    /// be put in a canonical order and `a·b`, `b·a` share one node).
+    pub fn is_commutative(self) -> bool {
+        matches!(self, Op::Add | Op::Mul | Op::Min | Op::Max)
+    }
+
+    /// The statistics class of the operation.
+    pub fn class(self) -> OpClass {
+        match self {
+            Op::Add | Op::Sub => OpClass::Add,
+            Op::Mul => OpClass::Mul,
+            Op::Div => OpClass::Div,
+            Op::Sqrt => OpClass::Sqrt,
+            Op::Sin | Op::Cos | Op::Atan2 | Op::Exp | Op::Tanh => OpClass::Trig,
+            Op::Neg | Op::Abs | Op::Min | Op::Max | Op::SelectGe => OpClass::Other,
+        }
+    }
+
+    /// Evaluates the operation on `f64` exactly as `hydrac_core`'s `f64`
+    /// implementation of `Scalar` does. `args` has [`Op::arity`] entries.
+    pub fn eval(self, args: &[f64]) -> f64 {
+        let a = args[0];
+        match self {
+            Op::Add => a + args[1],
+            Op::Sub => a - args[1],
+            Op::Mul => a * args[1],
+            Op::Div => a / args[1],
+            Op::Neg => -a,
+            Op::Sqrt => libm::sqrt(a),
+            Op::Sin => libm::sin(a),
+            Op::Cos => libm::cos(a),
+            Op::Exp => libm::exp(a),
+            Op::Tanh => libm::tanh(a),
+            Op::Abs => libm::fabs(a),
+            Op::Min => libm::fmin(a, args[1]),
+            Op::Max => libm::fmax(a, args[1]),
+            Op::Atan2 => libm::atan2(a, args[1]),
+            Op::SelectGe => {
+                if a >= args[1] {
+                    args[2]
+                } else {
+                    args[3]
+                }
+            }
+        }
+    }
+}
+
+/// The classes operations are counted in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OpClass {
+    /// Additions and subtractions.
+    Add,
+    /// Multiplications.
+    Mul,
+    /// Divisions.
+    Div,
+    /// Square roots.
+    Sqrt,
+    /// Transcendental libm calls: sin, cos, atan2, exp, tanh.
+    Trig,
+    /// Negation, abs, min, max, select.
+    Other,
+}
+
+/// Operation counts of a function, by class.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct OpCounts {
+    /// Additions and subtractions.
+    pub add: usize,
+    /// Multiplications.
+    pub mul: usize,
+    /// Divisions.
+    pub div: usize,
+    /// Square roots.
+    pub sqrt: usize,
+    /// sin, cos, atan2, exp, tanh calls.
+    pub trig: usize,
+    /// Negations, abs, min, max, selects.
+    pub other: usize,
+}
+
+impl OpCounts {
+    /// Counts one operation.
+    pub fn count(&mut self, op: Op) {
+        match op.class() {
+            OpClass::Add => self.add += 1,
+            OpClass::Mul => self.mul += 1,
+            OpClass::Div => self.div += 1,
+            OpClass::Sqrt => self.sqrt += 1,
+            OpClass::Trig => self.trig += 1,
+            OpClass::Other => self.other += 1,
+        }
+    }
+
+    /// All operations, trigonometric calls included.
+    pub fn total(&self) -> usize {
+        self.add + self.mul + self.div + self.sqrt + self.trig + self.other
+    }
+}
+
+impl fmt::Display for OpCounts {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} ops ({} add, {} mul, {} div, {} sqrt, {} trig, {} other)",
+            self.total(),
+            self.add,
+            self.mul,
+            self.div,
+            self.sqrt,
+            self.trig,
+            self.other
+        )
+    }
+}
+
+/// One node of the graph.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Node {
+    /// A constant, as the bits of its `f64` (never `-0.0`: zeros are
+    /// normalized to `+0.0` under the finite-value assumption).
+    Const(u64),
+    /// Element `index` of input argument `arg`.
+    Input {
+        /// Argument position.
+        arg: u32,
+        /// Element within the argument.
+        index: u32,
+    },
+    /// An operation on earlier nodes; unused operand slots hold `NodeId(0)`.
+    Op(Op, [NodeId; 4]),
+}
+
+impl Node {
+    /// The constant's value, if this is a constant.
+    #[inline]
+    pub fn constant(&self) -> Option<f64> {
+        match *self {
+            Node::Const(bits) => Some(f64::from_bits(bits)),
+            _ => None,
+        }
+    }
+
+    /// The operands of an operation (empty for constants and inputs).
+    #[inline]
+    pub fn operands(&self) -> &[NodeId] {
+        match self {
+            Node::Op(op, args) => &args[..op.arity()],
+            _ => &[],
+        }
+    }
+}
+
+/// A named input argument: an array of `len` numbers.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Arg {
+    /// Argument name (`q`, `qd`, ...); input element `i` is emitted as
+    /// `{name}{i}`.
+    pub name: String,
+    /// Array length.
+    pub len: usize,
+}
+
+/// A traced function after dead-code elimination: only the nodes reachable
+/// from the outputs, in topological order, densely renumbered.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Graph {
+    /// The input arguments, in signature order.
+    pub args: Vec<Arg>,
+    /// The nodes; a node's operands always have smaller ids.
+    pub nodes: Vec<Node>,
+    /// The outputs, flattened row-major.
+    pub outputs: Vec<NodeId>,
+    /// Operations requested while tracing (what the direct engine executes),
+    /// before any folding, CSE or DCE.
+    pub traced: OpCounts,
+    /// How many constants were snapped (a nonzero value within 1e-15 of 0,
+    /// or a value within 1e-15 of ±1 but not equal to it).
+    pub snapped: usize,
+}
+
+impl Graph {
+    /// Operation counts of the graph as emitted.
+    pub fn counts(&self) -> OpCounts {
+        let mut c = OpCounts::default();
+        for n in &self.nodes {
+            if let Node::Op(op, _) = n {
+                c.count(*op);
+            }
+        }
+        c
+    }
+
+    /// Evaluates the graph on `f64` inputs (`inputs[k]` is argument `k`;
+    /// missing elements read as 0) with the semantics of the `f64` engine.
+    pub fn eval(&self, inputs: &[&[f64]]) -> Vec<f64> {
+        let mut v = vec![0.0; self.nodes.len()];
+        for (i, n) in self.nodes.iter().enumerate() {
+            v[i] = match *n {
+                Node::Const(bits) => f64::from_bits(bits),
+                Node::Input { arg, index } => inputs
+                    .get(arg as usize)
+                    .and_then(|a| a.get(index as usize))
+                    .copied()
+                    .unwrap_or(0.0),
+                Node::Op(op, args) => {
+                    let mut x = [0.0; 4];
+                    for (xi, a) in x.iter_mut().zip(&args[..op.arity()]) {
+                        *xi = v[a.index()];
+                    }
+                    op.eval(&x[..op.arity()])
+                }
+            };
+        }
+        self.outputs.iter().map(|o| v[o.index()]).collect()
+    }
+
+    /// How many nodes use each node (outputs count as uses).
+    pub fn use_counts(&self) -> Vec<usize> {
+        let mut uses = vec![0; self.nodes.len()];
+        for n in &self.nodes {
+            for a in n.operands() {
+                uses[a.index()] += 1;
+            }
+        }
+        for o in &self.outputs {
+            uses[o.index()] += 1;
+        }
+        uses
+    }
+}

@@ -1,0 +1,32 @@
+//! hydrac-codegen: the compiler back end. It traces the generic equations of
+//! hydrac-core with a symbolic scalar, optimizes the expression graph and
+//! emits straight-line Rust.
+//!
+//! - [`Expr`] implements [`hydrac_core::Scalar`]: a `Copy` handle to a node of
+//!   a hash-consed DAG owned by the thread's active [`Trace`]. Building a node
+//!   folds constants (snapping near-exact ones), applies exact identities and
+//!   canonicalizes commutative operands, so common subexpressions share one
+//!   node; [`Trace::finish`] drops dead code and returns a [`Graph`].
+//! - [`model_fns`]: the model functions (RNEA, Slotine–Li, M, G, x, J_h)
+//!   traced for one `Model<N>` with its exact N, and their operation counts
+//!   before and after optimization.
+//! - [`emit`]: a [`Graph`] as a Rust function (quote + prettyplease).
+//! - [`krate`]: a whole generated crate (`Cargo.toml`, `src/lib.rs`,
+//!   `src/model.rs`) as strings — this crate does no file I/O; the CLI
+//!   `hydrac generate` and the tests write and compare files.
+//!
+//! Nothing here restates an equation: the traced code is hydrac-core's, the
+//! same the direct engine runs over `f64`.
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod emit;
+pub mod expr;
+pub mod graph;
+pub mod krate;
+pub mod model_fns;
+
+pub use expr::{Expr, Trace, TraceOptions};
+pub use graph::{Graph, Node, NodeId, Op, OpCounts};
+pub use krate::{CrateInput, GenerateError, GeneratedCrate, GeneratedFile, generate_crate};
+pub use model_fns::{FunctionStats, ModelFunction, OutputShape, TracedFunction};

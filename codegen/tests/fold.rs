@@ -1,0 +1,260 @@
+//! The optimizer's rules one at a time: constant folding and snapping,
+//! identities, negation absorption, canonical operand order (CSE), DCE,
+//! operation counts, and misuse of the tracing session.
+
+use core::f64::consts::{FRAC_PI_2, PI};
+
+use hydrac_codegen::{Expr, Node, Op, Trace, TraceOptions};
+use hydrac_core::spatial::Mat3;
+use hydrac_core::{Scalar, derivative};
+
+fn c(v: f64) -> Expr {
+    Expr::constant(v)
+}
+
+#[test]
+fn multiplying_by_zero_or_one_folds() {
+    let t = Trace::new();
+    let [x] = t.input::<1>("x");
+    assert_eq!((x * c(0.0)).as_constant(), Some(0.0));
+    assert_eq!((c(0.0) * x).as_constant(), Some(0.0));
+    assert_eq!(x * c(1.0), x);
+    assert_eq!(c(1.0) * x, x);
+    assert_eq!(x * c(-1.0), -x);
+    assert_eq!((c(0.0) / x).as_constant(), Some(0.0));
+    assert_eq!(x / c(1.0), x);
+    assert_eq!(x / x, c(1.0));
+}
+
+#[test]
+fn adding_zero_and_subtracting_fold() {
+    let t = Trace::new();
+    let [x, y] = t.input::<2>("x");
+    assert_eq!(x + c(0.0), x);
+    assert_eq!(c(0.0) + x, x);
+    assert_eq!(x - c(0.0), x);
+    assert_eq!(c(0.0) - x, -x);
+    assert_eq!(-(-x), x);
+    assert_eq!((x - x).as_constant(), Some(0.0));
+    assert_eq!((x - y) + y, x);
+    assert_eq!((x + y) - y, x);
+    assert_eq!((x + y) - x, y);
+}
+
+#[test]
+fn constant_subtrees_fold_with_libm() {
+    let _t = Trace::new();
+    let e = (c(2.0) * c(3.0) + c(1.0)).sqrt();
+    assert_eq!(e.as_constant(), Some(libm::sqrt(7.0)));
+    assert_eq!(c(0.3).sin().as_constant(), Some(libm::sin(0.3)));
+    assert_eq!(
+        c(0.3).atan2(c(-2.0)).as_constant(),
+        Some(libm::atan2(0.3, -2.0))
+    );
+    assert_eq!(
+        Expr::select_ge(c(1.0), c(2.0), c(5.0), c(6.0)).as_constant(),
+        Some(6.0)
+    );
+    assert_eq!(c(-3.0).abs().as_constant(), Some(3.0));
+    assert_eq!(c(-3.0).max(c(2.0)).as_constant(), Some(2.0));
+}
+
+#[test]
+fn near_exact_constants_snap() {
+    let _t = Trace::new();
+    // cos(π/2) = 6.1e-17 in f64, sin(π) = 1.2e-16
+    assert!(libm::cos(FRAC_PI_2) != 0.0);
+    assert_eq!(c(FRAC_PI_2).cos().as_constant(), Some(0.0));
+    assert_eq!(c(PI).sin().as_constant(), Some(0.0));
+    assert_eq!(c(PI).cos().as_constant(), Some(-1.0));
+    assert_eq!(c(1.0 - 2e-16).as_constant(), Some(1.0));
+    assert_eq!(c(-1.0 - 4e-16).as_constant(), Some(-1.0));
+    assert_eq!(c(5e-16).as_constant(), Some(0.0));
+    // -0.0 is normalized; genuine small values stay.
+    assert_eq!(
+        c(-0.0).as_constant().map(f64::to_bits),
+        Some(0.0f64.to_bits())
+    );
+    assert_eq!(c(1e-13).as_constant(), Some(1e-13));
+    assert_eq!(c(1.0 + 1e-14).as_constant(), Some(1.0 + 1e-14));
+}
+
+#[test]
+fn a_rotation_by_a_constant_right_angle_folds_to_a_permutation() {
+    let t = Trace::new();
+    let [x, y, z] = t.input::<3>("v");
+    let r = Mat3::<Expr>::axis_angle([0.0, 0.0, 1.0], c(FRAC_PI_2));
+    for (row, want) in
+        r.0.iter()
+            .zip([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    {
+        let got: Vec<Option<f64>> = row.iter().map(|e| e.as_constant()).collect();
+        assert_eq!(got, want.map(Some).to_vec());
+    }
+    // R·v is a pure permutation with one sign change: no operation but a negation.
+    let v = r.mul_vec(&hydrac_core::spatial::Vec3::new(x, y, z));
+    let g = t.finish(&v.0);
+    let counts = g.counts();
+    assert_eq!(counts.total(), 1, "{counts}");
+    assert_eq!(g.eval(&[&[1.0, 2.0, 3.0]]), vec![-2.0, 1.0, 3.0]);
+}
+
+#[test]
+fn commutative_operands_share_one_node() {
+    let t = Trace::new();
+    let [a, b] = t.input::<2>("x");
+    assert_eq!(a * b, b * a);
+    assert_eq!(a + b, b + a);
+    assert_eq!(a.min(b), b.min(a));
+    assert_eq!(a.max(b), b.max(a));
+    assert_ne!(a - b, b - a);
+    let s = a * b + b * a;
+    let g = t.finish(&[s]);
+    // one product, one sum
+    assert_eq!(g.counts().total(), 2);
+}
+
+#[test]
+fn without_cse_equal_products_stay_separate() {
+    let t = Trace::with_options(TraceOptions { cse: false });
+    let [a, b] = t.input::<2>("x");
+    let s = a * b + b * a;
+    let g = t.finish(&[s]);
+    assert_eq!(g.counts().total(), 3);
+}
+
+#[test]
+fn negations_are_absorbed_exactly() {
+    let t = Trace::new();
+    let [x, y] = t.input::<2>("x");
+    let sub = x + (-y);
+    let add = x - (-y);
+    let prod = (-x) * y;
+    let g = t.finish(&[sub, add, prod, (-x) * (-y), -(c(2.0) * x), x + c(-3.0)]);
+    let ops: Vec<Option<Op>> = g
+        .outputs
+        .iter()
+        .map(|o| match g.nodes[o.index()] {
+            Node::Op(op, _) => Some(op),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(
+        ops,
+        vec![
+            Some(Op::Sub),
+            Some(Op::Add),
+            Some(Op::Neg),
+            Some(Op::Mul),
+            Some(Op::Mul),
+            Some(Op::Sub)
+        ]
+    );
+    let args: [&[f64]; 1] = [&[1.5, -0.25]];
+    let (x, y) = (1.5, -0.25);
+    assert_eq!(
+        g.eval(&args),
+        vec![
+            x + (-y),
+            x - (-y),
+            (-x) * y,
+            (-x) * (-y),
+            -(2.0 * x),
+            x + -3.0
+        ]
+    );
+}
+
+#[test]
+fn dead_code_is_dropped() {
+    let t = Trace::new();
+    let [x, y] = t.input::<2>("x");
+    let _unused = (x * y).sin() + x.exp();
+    let out = x + c(1.0);
+    let g = t.finish(&[out]);
+    // input x, constant 1, the sum: no y, no product, no sin or exp
+    assert_eq!(g.nodes.len(), 3);
+    assert_eq!(g.counts().total(), 1);
+    assert_eq!(g.traced.total(), 5);
+}
+
+#[test]
+fn operation_counts_by_class() {
+    let t = Trace::new();
+    let [x, y] = t.input::<2>("x");
+    let e = (x * y + x / y).sqrt() + x.sin() * y.cos() - x.abs().max(y) + x.tanh();
+    let g = t.finish(&[e]);
+    let k = g.counts();
+    assert_eq!(
+        (k.add, k.mul, k.div, k.sqrt, k.trig, k.other),
+        (4, 2, 1, 1, 3, 2)
+    );
+    assert_eq!(k.total(), 13);
+    assert_eq!(
+        k.to_string(),
+        "13 ops (4 add, 2 mul, 1 div, 1 sqrt, 3 trig, 2 other)"
+    );
+}
+
+#[test]
+fn mul_add_is_lowered_and_dual_traces_derivatives() {
+    let t = Trace::new();
+    let [x, y, z] = t.input::<3>("x");
+    assert_eq!(x.mul_add(y, z), x * y + z);
+    // d/dx (x·x·x) = 3x²
+    let (v, d) = derivative(|u| u * u * u, x);
+    let g = t.finish(&[v, d]);
+    let out = g.eval(&[&[2.0, 0.0, 0.0]]);
+    assert_eq!(out, vec![8.0, 12.0]);
+}
+
+#[test]
+fn interpreted_graph_equals_f64_bit_for_bit() {
+    fn f<S: Scalar>(x: S, y: S) -> S {
+        let a = (x * S::from_f64(0.7) - y).cos() * x + S::select_ge(x, y, x.exp(), y.tanh());
+        a / (S::one() + y * y).sqrt() + x.atan2(y).min(S::from_f64(0.5))
+    }
+    let t = Trace::new();
+    let [x, y] = t.input::<2>("x");
+    let g = t.finish(&[f(x, y)]);
+    for &(a, b) in &[(0.3, -1.2), (-2.0, 0.5), (1.0, 1.0), (4.5, 3.25)] {
+        assert_eq!(g.eval(&[&[a, b]])[0].to_bits(), f(a, b).to_bits());
+    }
+}
+
+#[test]
+#[should_panic(expected = "outside a Trace")]
+fn an_expr_needs_a_trace() {
+    let _ = Expr::constant(1.0);
+}
+
+#[test]
+#[should_panic(expected = "earlier Trace")]
+fn an_expr_of_a_finished_trace_is_refused() {
+    let t = Trace::new();
+    let [x] = t.input::<1>("x");
+    let _ = t.finish(&[x]);
+    let _t2 = Trace::new();
+    let _ = x + x;
+}
+
+#[test]
+#[should_panic(expected = "already active")]
+fn one_trace_at_a_time() {
+    let _a = Trace::new();
+    let _b = Trace::new();
+}
+
+#[test]
+#[should_panic(expected = "must match")]
+fn input_names_cannot_clash_with_temporaries() {
+    let t = Trace::new();
+    let _ = t.input::<1>("t");
+}
+
+#[test]
+#[should_panic(expected = "must match")]
+fn input_names_cannot_end_in_a_digit() {
+    let t = Trace::new();
+    let _ = t.input::<12>("q1");
+}

@@ -1,0 +1,50 @@
+//! insta snapshots of the emitted code: the whole planar2 crate and the
+//! rig4 crate, as `hydrac generate` writes them.
+
+use hydrac_codegen::{CrateInput, GeneratedCrate, generate_crate};
+
+/// The crate of a shipped spec, with the header `hydrac generate` writes.
+fn generated(name: &str) -> GeneratedCrate {
+    let rel = format!("spec/manipulators/{name}.yaml");
+    let path = format!("{}/../{rel}", env!("CARGO_MANIFEST_DIR"));
+    let outcome = hydrac_spec::load(std::path::Path::new(&path)).expect("read spec");
+    let checked = outcome.result.expect("shipped spec is valid");
+    let model = hydrac_spec::model::model_from_checked(&checked).expect("model");
+    let joints: Vec<String> = checked
+        .joints
+        .iter()
+        .map(|j| j.name.value.clone())
+        .collect();
+    let command = format!("hydrac generate {rel}");
+    let input = CrateInput {
+        name: &checked.spec.name.value,
+        description: checked.spec.description.as_deref(),
+        command: &command,
+        joints: &joints,
+    };
+    generate_crate(&model, &input).expect("generate")
+}
+
+#[test]
+fn planar2_crate() {
+    let k = generated("planar2");
+    assert_eq!(k.package, "hydrac-planar2");
+    let paths: Vec<&str> = k.files.iter().map(|f| f.path).collect();
+    assert_eq!(paths, ["Cargo.toml", "src/lib.rs", "src/model.rs"]);
+    for f in &k.files {
+        insta::assert_snapshot!(format!("planar2__{}", f.path.replace('/', "_")), f.contents);
+    }
+}
+
+#[test]
+fn rig4_crate() {
+    let k = generated("rig4");
+    for f in &k.files {
+        insta::assert_snapshot!(format!("rig4__{}", f.path.replace('/', "_")), f.contents);
+    }
+}
+
+#[test]
+fn generation_is_deterministic() {
+    assert_eq!(generated("subsea6"), generated("subsea6"));
+}

@@ -1,0 +1,240 @@
+//! Spec → [`ArcParams`]: the adaptive robust controller's gains, set-points,
+//! estimator settings and parameter boxes from a checked spec. A thin
+//! adapter like [`crate::model`]: defaults are filled in here, the law lives
+//! in hydrac-core ([`hydrac_core::arc`]).
+//!
+//! What comes from where:
+//!
+//! - gains: `controller.gains`, changed per joint by `controller.joint_gains`;
+//! - `p_c`, ΔF, dwell (default [`DEFAULT_MODE_DWELL`]), Δp_min (default
+//!   [`DEFAULT_MIN_PRESSURE_DROP`]), velocity estimator (damping default
+//!   [`DEFAULT_ESTIMATOR_DAMPING`]): `controller.*`;
+//! - adaptation: `controller.adaptation` (absent → no adaptation); only the
+//!   listed parameters adapt, on the joints that have a box for them;
+//! - parameter boxes: `uncertainty.joints.<joint>`; nominal values from the
+//!   box's `nominal`, else the model (friction, bulk modulus), else 0. Bulk
+//!   moduli adapt as `1/β`, so the box `[β_min, β_max]` becomes
+//!   `[1/β_max, 1/β_min]`;
+//! - projection bounds of the fast compensations and the RLS residual
+//!   scales from `delta_force` / `delta_flow` and the boxes (see
+//!   [`arc_params`]); without them, hydrac-core's defaults scaled by each
+//!   cylinder's capacity.
+
+use hydrac_core::Model;
+use hydrac_core::arc::adaptation::{AdaptationSettings, ParamBox};
+use hydrac_core::arc::{ArcParams, ArcSettings, ArcVariant, FrictionKind, JointGains};
+use hydrac_core::friction::Friction;
+
+use crate::Checked;
+use crate::schema::{AdaptedParameter, Bound, GainOverrides, Gains, JointBounds, Variant};
+
+/// Minimum time between mode switches when the spec gives none, s.
+pub const DEFAULT_MODE_DWELL: f64 = 0.05;
+/// Δp_min of the flow-to-spool inversion when the spec gives none, Pa.
+pub const DEFAULT_MIN_PRESSURE_DROP: f64 = 0.5e6;
+/// Velocity estimator damping when the spec gives none.
+pub const DEFAULT_ESTIMATOR_DAMPING: f64 = 0.9;
+/// Regressor filter bandwidth when the spec has no adaptation section (the
+/// filters then run but nothing adapts), Hz.
+pub const DEFAULT_REGRESSOR_FILTER: f64 = 10.0;
+
+/// The core variant of a spec variant (`None` for the PID baseline, which
+/// is not this law).
+pub fn arc_variant(v: Variant) -> Option<ArcVariant> {
+    match v {
+        Variant::C1Lugre => Some(ArcVariant::C1Lugre),
+        Variant::C2CoulombViscous => Some(ArcVariant::C2CoulombViscous),
+        Variant::CoupledValve => Some(ArcVariant::CoupledValve),
+        Variant::Pid => None,
+    }
+}
+
+/// The gains of `controller.gains`.
+pub fn gains(g: &Gains) -> JointGains {
+    JointGains {
+        k1: g.k1.si,
+        k2: g.k2.si,
+        k2s: g.k2s.si,
+        k_force: g.k_force.si,
+        k_pressure: g.k_pressure.si,
+        gamma1: g.gamma1.si,
+        gamma2: g.gamma2.si,
+        gamma_force: g.gamma_force.si,
+        gamma_pressure: g.gamma_pressure.si,
+        gamma_mismatch: g.gamma_mismatch.si,
+        coupling_weight: g.coupling_weight.si,
+    }
+}
+
+/// `base` with the fields `o` sets replaced.
+pub fn override_gains(base: JointGains, o: &GainOverrides) -> JointGains {
+    let pick = |v: Option<f64>, d: f64| v.unwrap_or(d);
+    JointGains {
+        k1: pick(o.k1.map(|q| q.si), base.k1),
+        k2: pick(o.k2.map(|q| q.si), base.k2),
+        k2s: pick(o.k2s.map(|q| q.si), base.k2s),
+        k_force: pick(o.k_force.map(|q| q.si), base.k_force),
+        k_pressure: pick(o.k_pressure.map(|q| q.si), base.k_pressure),
+        gamma1: pick(o.gamma1.map(|q| q.si), base.gamma1),
+        gamma2: pick(o.gamma2.map(|q| q.si), base.gamma2),
+        gamma_force: pick(o.gamma_force.map(|q| q.si), base.gamma_force),
+        gamma_pressure: pick(o.gamma_pressure.map(|q| q.si), base.gamma_pressure),
+        gamma_mismatch: pick(o.gamma_mismatch.map(|q| q.si), base.gamma_mismatch),
+        coupling_weight: pick(o.coupling_weight.map(|q| q.si), base.coupling_weight),
+    }
+}
+
+/// The controller-wide settings of a checked spec.
+pub fn arc_settings(c: &Checked) -> ArcSettings {
+    let ctl = &c.spec.controller;
+    let adaptation = ctl.adaptation.as_ref();
+    ArcSettings {
+        rate: c.spec.control.rate.si,
+        gains: gains(&ctl.gains),
+        offside_pressure: ctl.offside_pressure.si,
+        mode_hysteresis: ctl.mode_hysteresis.si,
+        mode_dwell: ctl.mode_dwell.map_or(DEFAULT_MODE_DWELL, |d| d.si),
+        min_pressure_drop: ctl
+            .min_pressure_drop
+            .map_or(DEFAULT_MIN_PRESSURE_DROP, |p| p.si),
+        velocity_bandwidth: ctl.velocity_estimator.bandwidth.si,
+        velocity_damping: ctl
+            .velocity_estimator
+            .damping
+            .map_or(DEFAULT_ESTIMATOR_DAMPING, |d| d.si),
+        regressor_bandwidth: adaptation.map_or(DEFAULT_REGRESSOR_FILTER, |a| a.regressor_filter.si),
+        adaptation: adaptation.map_or(AdaptationSettings::OFF, |a| AdaptationSettings {
+            enabled: true,
+            initial_covariance: a.initial_covariance.si,
+            forgetting: a.forgetting.si,
+            covariance_bound: a.covariance_bound.si,
+        }),
+    }
+}
+
+/// A box from the spec; `nominal` when the bound gives none.
+fn bounded<K>(b: &Bound<K>, nominal: f64, adapt: bool) -> ParamBox {
+    ParamBox {
+        min: b.min.si,
+        nominal: b.nominal.as_ref().map_or(nominal, |n| n.si),
+        max: b.max.si,
+        adapt,
+    }
+}
+
+/// A bulk-modulus box `[β_min, β_max]` as a `1/β` box.
+fn compliance<K>(b: &Bound<K>, nominal_beta: f64, adapt: bool) -> ParamBox {
+    let beta = b.nominal.as_ref().map_or(nominal_beta, |n| n.si);
+    ParamBox {
+        min: 1.0 / b.max.si,
+        nominal: 1.0 / beta,
+        max: 1.0 / b.min.si,
+        adapt,
+    }
+}
+
+/// Largest magnitude a box allows, 0 without one.
+fn extent<K>(b: Option<&Bound<K>>) -> f64 {
+    b.map_or(0.0, |b| b.min.si.abs().max(b.max.si.abs()))
+}
+
+/// The parameters of the law for `variant` on `model` (the model resolved
+/// from the same spec, e.g. by [`crate::model::model_from_checked`]).
+///
+/// Per joint, with δ_F = `delta_force`, δ_Q = `delta_flow`:
+/// - RLS residual scales: δ_F (torque) and δ_Q (flow);
+/// - `|d̂1| ≤ δ_F + max|D_Fn box|` (d̂1 absorbs what θ̂4 does not);
+/// - `|d̂_p| ≤ β_max/V·(δ_Q + max|D_Q box|)` with V the smaller chamber at
+///   mid-range, and `|d̂_m| ≤ (A_i + A_o)·|d̂_p|max`.
+pub fn arc_params<const N: usize>(
+    c: &Checked,
+    model: &Model<N>,
+    variant: ArcVariant,
+) -> ArcParams<N> {
+    let settings = arc_settings(c);
+    let mut p = ArcParams::from_model(model, variant, &settings);
+    let ctl = &c.spec.controller;
+    let listed: Vec<AdaptedParameter> = ctl
+        .adaptation
+        .as_ref()
+        .map(|a| a.parameters.iter().map(|p| p.value).collect())
+        .unwrap_or_default();
+    let adapts = |a: AdaptedParameter| listed.contains(&a);
+    let beta = model.hydraulics.bulk_modulus;
+    let empty = JointBounds::default();
+    for (i, (j, jm)) in c.joints.iter().zip(model.joints()).enumerate() {
+        let name = j.name.value.as_str();
+        let jp = &mut p.joints[i];
+        if let Some(o) = ctl.joint_gains.get(name) {
+            jp.gains = override_gains(jp.gains, o);
+        }
+        let b = c.spec.uncertainty.joints.get(name).unwrap_or(&empty);
+        let nominal = jp.mech.map(|m| m.nominal);
+        match variant.friction_kind() {
+            FrictionKind::Lugre => {
+                if matches!(jm.friction, Friction::Lugre(_)) {
+                    if let Some(bound) = &b.sigma0 {
+                        jp.mech[0] = bounded(bound, nominal[0], adapts(AdaptedParameter::Sigma0));
+                    }
+                    if let Some(bound) = &b.sigma1 {
+                        jp.mech[1] = bounded(bound, nominal[1], adapts(AdaptedParameter::Sigma1));
+                    }
+                    if let Some(bound) = &b.sigma2 {
+                        jp.mech[2] = bounded(bound, nominal[2], adapts(AdaptedParameter::Sigma2));
+                    }
+                }
+            }
+            FrictionKind::CoulombViscous => {
+                if let Some(bound) = &b.coulomb {
+                    jp.mech[0] = bounded(bound, nominal[0], adapts(AdaptedParameter::Coulomb));
+                }
+                if let Some(bound) = &b.viscous {
+                    jp.mech[1] = bounded(bound, nominal[1], adapts(AdaptedParameter::Viscous));
+                }
+            }
+        }
+        if let Some(bound) = &b.disturbance {
+            jp.mech[3] = bounded(bound, 0.0, adapts(AdaptedParameter::Disturbance));
+        }
+        let Some(a) = &jm.actuator else {
+            continue;
+        };
+        if let Some(bound) = &b.bulk_modulus_head {
+            jp.head[0] = compliance(bound, beta, adapts(AdaptedParameter::BulkModulusHead));
+        }
+        if let Some(bound) = &b.bulk_modulus_rod {
+            jp.rod[0] = compliance(bound, beta, adapts(AdaptedParameter::BulkModulusRod));
+        }
+        if let Some(bound) = &b.flow_disturbance_head {
+            jp.head[1] = bounded(bound, 0.0, adapts(AdaptedParameter::FlowDisturbanceHead));
+        }
+        if let Some(bound) = &b.flow_disturbance_rod {
+            jp.rod[1] = bounded(bound, 0.0, adapts(AdaptedParameter::FlowDisturbanceRod));
+        }
+        if let Some(d) = &b.delta_force {
+            jp.torque_residual = d.si;
+            jp.disturbance_bound = d.si + extent(b.disturbance.as_ref());
+        }
+        if let Some(d) = &b.delta_flow {
+            jp.flow_residual = d.si;
+            let beta_max = [&b.bulk_modulus_head, &b.bulk_modulus_rod]
+                .iter()
+                .filter_map(|b| b.as_ref().map(|b| b.max.si))
+                .fold(beta, f64::max);
+            let flow = d.si
+                + extent(b.flow_disturbance_head.as_ref())
+                    .max(extent(b.flow_disturbance_rod.as_ref()));
+            let (vi, vo) = a.chamber_volumes(jm.mid_range());
+            jp.pressure_rate_bound = beta_max / vi.min(vo) * flow;
+            let g = &a.geometry;
+            jp.force_rate_bound = (g.head_area() + g.rod_side_area()) * jp.pressure_rate_bound;
+        }
+    }
+    p
+}
+
+/// The law's parameters for the spec's own `controller.variant` (`None` for
+/// the PID baseline).
+pub fn arc_params_for_spec<const N: usize>(c: &Checked, model: &Model<N>) -> Option<ArcParams<N>> {
+    arc_variant(c.spec.controller.variant.value).map(|v| arc_params(c, model, v))
+}

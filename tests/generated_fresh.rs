@@ -1,0 +1,168 @@
+//! The committed `generated/<name>/` crates are what the generator makes of
+//! the shipped specs today (regenerated in memory), every shipped spec has
+//! one, and `hydrac generate --check` agrees.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use hydrac_codegen::{CrateInput, GeneratedCrate, generate_crate};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The shipped specs, as paths relative to the workspace root.
+fn shipped() -> Vec<String> {
+    let mut specs: Vec<String> = std::fs::read_dir(root().join("spec/manipulators"))
+        .expect("spec/manipulators")
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".yaml"))
+        .map(|n| format!("spec/manipulators/{n}"))
+        .collect();
+    specs.sort();
+    specs
+}
+
+/// What `hydrac generate <rel>` would write, and the command.
+fn regenerate(rel: &str) -> (String, GeneratedCrate, String) {
+    let outcome = hydrac_spec::load(&root().join(rel)).expect("read spec");
+    let checked = outcome.result.expect("shipped spec is valid");
+    let model = hydrac_spec::model::model_from_checked(&checked).expect("model");
+    let joints: Vec<String> = checked
+        .joints
+        .iter()
+        .map(|j| j.name.value.clone())
+        .collect();
+    let command = format!("hydrac generate {rel}");
+    let input = CrateInput {
+        name: &checked.spec.name.value,
+        description: checked.spec.description.as_deref(),
+        command: &command,
+        joints: &joints,
+    };
+    let krate = generate_crate(&model, &input).expect("generate");
+    (checked.spec.name.value.clone(), krate, command)
+}
+
+#[test]
+fn committed_crates_are_fresh() {
+    let mut stale = Vec::new();
+    for rel in shipped() {
+        let (name, krate, command) = regenerate(&rel);
+        for f in &krate.files {
+            let path = Path::new("generated").join(&name).join(f.path);
+            let committed = std::fs::read_to_string(root().join(&path)).unwrap_or_default();
+            if committed != f.contents {
+                stale.push(format!("{}: run `{command}` and commit", path.display()));
+            }
+        }
+    }
+    assert!(
+        stale.is_empty(),
+        "generated code is stale:\n{}",
+        stale.join("\n")
+    );
+}
+
+#[test]
+fn every_generated_crate_is_a_workspace_member() {
+    let manifest = std::fs::read_to_string(root().join("Cargo.toml")).expect("Cargo.toml");
+    for rel in shipped() {
+        let (name, _, _) = regenerate(&rel);
+        assert!(
+            manifest.contains(&format!("\"generated/{name}\"")),
+            "generated/{name} is not in the workspace members"
+        );
+    }
+}
+
+fn hydrac(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_hydrac"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("run hydrac")
+}
+
+#[test]
+fn check_passes_on_the_committed_crate_and_names_the_command_when_stale() {
+    let ok = hydrac(&["generate", "--check", "spec/manipulators/planar2.yaml"]);
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+
+    // A copy with one file edited is stale.
+    let dir = std::env::temp_dir().join(format!("hydrac-fresh-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let dir_s = dir.to_string_lossy().into_owned();
+    let wrote = hydrac(&["generate", "spec/manipulators/planar2.yaml", "-o", &dir_s]);
+    assert!(
+        wrote.status.success(),
+        "{}",
+        String::from_utf8_lossy(&wrote.stderr)
+    );
+    let again = hydrac(&[
+        "generate",
+        "--check",
+        "spec/manipulators/planar2.yaml",
+        "-o",
+        &dir_s,
+    ]);
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+    let model = dir.join("src/model.rs");
+    let text = std::fs::read_to_string(&model).expect("model.rs");
+    std::fs::write(&model, text.replace("libm::sin", "libm::cos")).expect("edit");
+    let stale = hydrac(&[
+        "generate",
+        "--check",
+        "spec/manipulators/planar2.yaml",
+        "-o",
+        &dir_s,
+    ]);
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(stale.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&stale.stderr);
+    assert!(
+        err.contains("src/model.rs")
+            && err.contains(&format!(
+                "run `hydrac generate spec/manipulators/planar2.yaml -o {dir_s}` and commit"
+            )),
+        "{err}"
+    );
+}
+
+#[test]
+fn stats_print_counts_before_and_after() {
+    let out = hydrac(&[
+        "generate",
+        "--check",
+        "--stats",
+        "spec/manipulators/subsea6.yaml",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let rnea = text
+        .lines()
+        .find(|l| l.starts_with("rnea "))
+        .expect("an rnea row");
+    let numbers: Vec<usize> = rnea
+        .split_whitespace()
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    let (traced, folded, emitted) = (numbers[0], numbers[1], numbers[2]);
+    assert!(
+        traced > folded && folded >= emitted && emitted <= 900,
+        "{rnea}"
+    );
+}

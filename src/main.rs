@@ -380,6 +380,10 @@ fn generate(path: &std::path::Path, out: Option<PathBuf>, check: bool, stats: bo
                 e.other
             ));
         }
+        let snapped: usize = rows.iter().map(|r| r.snapped).sum();
+        text.push_str(&format!(
+            "constants snapped to 0 or ±1 (|c| or |c ∓ 1| < 1e-15): {snapped}\n"
+        ));
         emit(&text);
     }
     if check {

@@ -12,8 +12,9 @@
 //!   engine) and every constant is **snapped**: `|c| < 1e-15 → 0`,
 //!   `|c ∓ 1| < 1e-15 → ±1` (so `cos(π/2) = 6.1e-17` becomes 0), and `-0.0`
 //!   becomes `0.0`. A spec whose genuine SI constants lie below 1e-15 in
-//!   magnitude would lose them: [`Graph::snapped`] counts the snaps so the
-//!   generator can report them, and the differential tests guard the result.
+//!   magnitude would lose them: [`Graph::snapped`] counts the snaps,
+//!   `hydrac generate --stats` prints them, and the differential tests guard
+//!   the result.
 //! - Identities: `x·0 → 0`, `x·1 → x`, `x·(−1) → −x`, `x + 0 → x`,
 //!   `x − 0 → x`, `0 − x → −x`, `x − x → 0`, `x/1 → x`, `0/x → 0`,
 //!   `x/x → 1`, `−(−x) → x`, `min(x, x) = max(x, x) → x`,

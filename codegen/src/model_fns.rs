@@ -167,6 +167,8 @@ pub struct FunctionStats {
     pub folded: OpCounts,
     /// As emitted: folding, CSE and DCE.
     pub emitted: OpCounts,
+    /// Constants snapped to 0 or ±1 while tracing (see [`crate::expr::snap`]).
+    pub snapped: usize,
 }
 
 /// Traces `function` of `model` (whose `dof()` must be `N`, see
@@ -242,6 +244,7 @@ pub fn stats<const N: usize>(model: &Model<N>, function: ModelFunction) -> Funct
         traced: full.traced,
         folded: folded.counts(),
         emitted: full.counts(),
+        snapped: full.snapped,
     }
 }
 

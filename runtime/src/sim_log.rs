@@ -92,10 +92,20 @@ pub struct CsvLog<W: Write> {
 }
 
 impl<W: Write> CsvLog<W> {
-    /// Starts a log for the tracked `joints` and writes the header.
+    /// Starts a log for the tracked `joints` and writes the header. Fails,
+    /// like `RunLog`, if two columns would get the same name.
     pub fn new<J: AsRef<str>>(out: W, joints: &[J], format: FloatFormat) -> io::Result<Self> {
-        let mut out = BufWriter::with_capacity(1 << 16, out);
         let cols = column_names(joints, &extra_columns(joints));
+        let mut seen = std::collections::HashSet::new();
+        if let Some(dup) = cols.iter().find(|c| !seen.insert(c.as_str())) {
+            return Err(io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!(
+                    "two log columns would be named `{dup}` (names are sanitized to [A-Za-z0-9_])"
+                ),
+            ));
+        }
+        let mut out = BufWriter::with_capacity(1 << 16, out);
         out.write_all(cols.join(",").as_bytes())?;
         out.write_all(b"\n")?;
         Ok(CsvLog {

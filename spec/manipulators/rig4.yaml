@@ -328,12 +328,23 @@ controller:
   mode_dwell: 0.05 s              # ≈ 15 control periods between mode switches
   min_pressure_drop: 0.5 MPa      # Δp_min of the flow-to-spool inversion (DESIGN §6.5 default)
   velocity_estimator:
-    bandwidth: 25 Hz              # 2nd-order tracking differentiator: 1e-4 rad encoder noise at
-                                  # 300 Hz gives ≈ σ_q·√(T·ω³/4ζ) ≈ 0.006 rad/s rms velocity
-                                  # noise; well below rate/6 = 50 Hz
+    bandwidth: 30 Hz              # 2nd-order tracking differentiator: 1e-4 rad encoder noise at
+                                  # 300 Hz gives ≈ σ_q·√(T·ω³/4ζ) ≈ 0.008 rad/s rms velocity
+                                  # noise; below rate/6 = 50 Hz. Its lag 2ζ/ω ≈ 9.5 ms sits in
+                                  # every velocity loop. Closed loop (hydrac-runtime sim, C1,
+                                  # swing): 25 Hz → set1 e_max 0.61 mrad / ITAE 0.039,
+                                  # set2 0.60 mrad / 0.045; 30 Hz → 0.79 / 0.042 and
+                                  # 0.49 / 0.032 (the sine gains more than the P2P loses)
     damping: 0.9
   adaptation:
-    parameters: [sigma0, sigma1, sigma2, disturbance, bulk_modulus_head, bulk_modulus_rod]
+    # D_Fn and the bulk moduli adapt; the LuGre σ's keep their nominal values
+    # (their boxes above still bound the robust design and other variants).
+    # Measured in closed loop with this plant (unmodelled 8 kg payload, 1e-4 rad
+    # encoder): adapting σ0/σ2 roughly doubled the swing's e_max (start-up
+    # transient of the estimates while the ramp-in excites them weakly), and
+    # σ1 is not identifiable at all here (its regressor, the bristle rate ż,
+    # is non-zero only in sub-milliradian pre-sliding and ran to its bound).
+    parameters: [disturbance, bulk_modulus_head, bulk_modulus_rod]
     initial_covariance: 10        # Γ0 in box-normalized units
     forgetting: 0.998             # time constant 1/((1−λ)·300 Hz) ≈ 1.7 s
     covariance_bound: 1000        # ρ_M = 100 Γ0

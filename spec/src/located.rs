@@ -79,6 +79,33 @@ impl Loc {
         }
     }
 
+    /// The location of byte `offset` in `text` (clamped down to a character
+    /// boundary), counting YAML's line breaks `\n`, `\r\n` and a lone `\r`.
+    pub fn at_offset(text: &str, offset: usize, source: usize) -> Loc {
+        let mut offset = offset.min(text.len());
+        while !text.is_char_boundary(offset) {
+            offset -= 1;
+        }
+        let (mut line, mut col) = (1u32, 1u32);
+        let bytes = text.as_bytes();
+        for (i, c) in text[..offset].char_indices() {
+            match c {
+                '\n' => (line, col) = (line + 1, 1),
+                '\r' if bytes.get(i + 1) != Some(&b'\n') => (line, col) = (line + 1, 1),
+                '\r' => {}
+                _ => col += 1,
+            }
+        }
+        let len = text[offset..].chars().next().map_or(1, char::len_utf8);
+        Loc {
+            line,
+            col,
+            offset,
+            len,
+            source,
+        }
+    }
+
     /// True when the position is known.
     pub fn is_known(&self) -> bool {
         self.line > 0

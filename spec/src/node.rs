@@ -191,23 +191,17 @@ pub fn yaml_error(e: &serde_saphyr::Error, text: &str) -> Diagnostic {
     let (message, hint) = explain_yaml_error(first);
     let syntax = hint.starts_with("check ");
     if let Some(open) = unclosed_flow(text, loc.offset).filter(|_| syntax) {
-        let close = if text[open.offset..].starts_with('[') {
-            ']'
+        let (opener, close) = if text[open.offset..].starts_with('[') {
+            ('[', ']')
         } else {
-            '}'
+            ('{', '}')
         };
-        return Diagnostic::error(
-            "",
-            open,
+        return Diagnostic::error("", open, format!("this `{opener}` is never closed")).hint(
             format!(
-                "this `{}` is never closed",
-                &text[open.offset..open.offset + 1]
+                "add the closing `{close}`; the parser gave up at line {}: {message}",
+                loc.line
             ),
-        )
-        .hint(format!(
-            "add the closing `{close}`; the parser gave up at line {}: {message}",
-            loc.line
-        ));
+        );
     }
     Diagnostic::error("", loc, message).hint(hint)
 }
@@ -230,7 +224,7 @@ fn unclosed_flow(text: &str, before: usize) -> Option<Loc> {
             None => match c {
                 '\'' | '"' if prev.is_whitespace() || "[{,:".contains(prev) => quote = Some(c),
                 '#' if prev.is_whitespace() => {
-                    while chars.peek().is_some_and(|(_, n)| *n != '\n') {
+                    while chars.peek().is_some_and(|(_, n)| *n != '\n' && *n != '\r') {
                         chars.next();
                     }
                 }
@@ -244,13 +238,7 @@ fn unclosed_flow(text: &str, before: usize) -> Option<Loc> {
         prev = c;
     }
     let open = *stack.last()?;
-    let line = text[..open].matches('\n').count() + 1;
-    let col = text[..open]
-        .rsplit('\n')
-        .next()
-        .map_or(0, |l| l.chars().count())
-        + 1;
-    Some(Loc::at_line_col(text, line, col, 0))
+    Some(Loc::at_offset(text, open, 0))
 }
 
 /// Rewrites parser messages into hydrac's voice: no internal type names, no
@@ -309,27 +297,29 @@ fn explain_yaml_error(raw: &str) -> (String, String) {
 /// The first tab in the indentation of any line: YAML forbids it, and the
 /// parser reports it one token late.
 fn tab_indentation(text: &str) -> Option<Diagnostic> {
-    let mut offset = 0;
-    for (i, line) in text.split_inclusive('\n').enumerate() {
+    // Lines under YAML's breaks (`\n`, `\r\n`, lone `\r`).
+    let mut start = 0;
+    while start < text.len() {
+        let end = text[start..]
+            .find(['\n', '\r'])
+            .map_or(text.len(), |e| start + e);
+        let line = &text[start..end];
         let indent = line.len() - line.trim_start_matches([' ', '\t']).len();
         if let Some(col) = line[..indent].find('\t') {
             let rest = line[indent..].trim_end();
             // Blank or comment lines do not indent anything.
             if !rest.is_empty() && !rest.starts_with('#') {
-                let loc = Loc {
-                    line: (i + 1) as u32,
-                    col: (col + 1) as u32,
-                    offset: offset + col,
-                    len: 1,
-                    source: 0,
-                };
                 return Some(
-                    Diagnostic::error("", loc, "a tab is used for indentation")
-                        .hint("YAML indents with spaces only; replace the tab"),
+                    Diagnostic::error(
+                        "",
+                        Loc::at_offset(text, start + col, 0),
+                        "a tab is used for indentation",
+                    )
+                    .hint("YAML indents with spaces only; replace the tab"),
                 );
             }
         }
-        offset += line.len();
+        start = end + 1;
     }
     None
 }

@@ -38,7 +38,8 @@
 //!    derivatives and the observer and compensation rates.
 //! 5. Working mode per cylinder ([`mode`]), offside pressure regulation at
 //!    `p_c`, working-side force tracking with the backstepping coupling term,
-//!    flow-to-spool inversion (DESIGN §6.5, [`Valve::head_command`]).
+//!    flow-to-spool inversion (DESIGN §6.5,
+//!    [`Valve::head_command`](crate::hydraulics::Valve::head_command)).
 //! 6. Integration of the observer and compensation states to the next
 //!    period (LuGre observers exactly for a held velocity, projections as
 //!    clamps).

@@ -58,7 +58,7 @@ proptest! {
             prop_assert_eq!(theta[2], 60.0);
             prop_assert!(trace(&cov) <= settings.covariance_bound * (1.0 + 1e-12));
             for i in 0..4 {
-                prop_assert!(cov[i][i] >= -1e-9, "{:?}", cov);
+                prop_assert!(cov[i][i] >= 0.0, "{:?}", cov);
                 prop_assert_eq!(cov[2][i], 0.0);
                 for j in 0..4 {
                     prop_assert!((cov[i][j] - cov[j][i]).abs() <= 1e-9 * (1.0 + cov[i][i].abs()));

@@ -41,16 +41,20 @@ fn along(x: &ForceInputs<f64, N>, r: &ForceInputs<f64, N>, t: f64) -> ForceInput
     }
 }
 
+/// Step of [`central_difference`] in time, s.
+const FD_STEP: f64 = 1e-5;
+
 fn central_difference(
     model: &Model<N>,
     params: &ArcParams<N>,
     x: &ForceInputs<f64, N>,
     r: &ForceInputs<f64, N>,
 ) -> [f64; N] {
-    let h = 1e-6;
-    let p = desired_force(model, params, &along(x, r, h)).force;
-    let m = desired_force(model, params, &along(x, r, -h)).force;
-    std::array::from_fn(|i| (p[i] - m[i]) / (2.0 * h))
+    // Fourth-order central difference: the tanh of C2 is steep (ε = 0.01).
+    let h = FD_STEP;
+    let f = |t: f64| desired_force(model, params, &along(x, r, t)).force;
+    let (p1, m1, p2, m2) = (f(h), f(-h), f(2.0 * h), f(-2.0 * h));
+    std::array::from_fn(|i| (8.0 * (p1[i] - m1[i]) - (p2[i] - m2[i])) / (12.0 * h))
 }
 
 fn close(a: f64, b: f64, scale: f64) -> bool {
@@ -147,6 +151,9 @@ proptest! {
             p_rod: [3e6; N],
         };
         let mut state = arc_init(&model, &params, &m0);
+        for i in 0..3 {
+            state.velocity[i].rate = x.qd[i];
+        }
         state.z1 = x.z1;
         state.z2 = x.z2;
         state.d1 = x.d1;
@@ -162,6 +169,7 @@ proptest! {
             qddd: [jerk[0], jerk[1], jerk[2], 0.0],
         };
         let (next, _, tel) = arc_step(&model, &params, &state, &m, &r);
+
         // Rebuild the seeds independently.
         let qd = tel.qd_est;
         let theta = next.theta_mech;
@@ -191,6 +199,10 @@ proptest! {
         }
         if model_prediction {
             rate.qd = pred;
+        }
+        // |q̇| has a kink at 0: keep the difference's stencil away from it.
+        for i in 0..2 {
+            prop_assume!(tel.qd_est[i].abs() > 1e-4 + 4.0 * FD_STEP * rate.qd[i].abs());
         }
         let x_step = ForceInputs {
             q: m.q,

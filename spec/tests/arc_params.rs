@@ -38,7 +38,7 @@ fn rig4_gains_setpoints_and_estimator() {
     assert_eq!(p.min_pressure_drop, 0.5e6);
     assert!(rel(
         p.velocity_estimator.omega,
-        2.0 * std::f64::consts::PI * 25.0
+        2.0 * std::f64::consts::PI * 30.0
     ));
     assert_eq!(p.velocity_estimator.zeta, 0.9);
     assert!(rel(

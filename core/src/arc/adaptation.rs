@@ -14,7 +14,7 @@
 //! φ̄_j = m_j·φ_j·w_j/δ                    m_j = 1 if θ_j adapts, else 0
 //! K  = P·φ̄ / (λ + φ̄ᵀ·P·φ̄)
 //! θ̄ ← clamp(θ̄ + K·ε, box)                projection: never leaves the box
-//! P' = (P − K·φ̄ᵀ·P)/λ                    (computed in Joseph form)
+//! P' = (P − K·φ̄ᵀ·P)/λ                    (Joseph form, diag ≥ 0, |P_ij| ≤ √(P_ii·P_jj))
 //! P ← P' if trace(P') ≤ ρ_M, else P unchanged
 //! ```
 //!
@@ -199,7 +199,6 @@ pub fn rls_update<S: Scalar, const P: usize>(
     }
     let inv_lambda = S::from_f64(1.0 / settings.forgetting);
     let mut next = [[S::zero(); P]; P];
-    let mut trace = S::zero();
     for i in 0..P {
         for j in i..P {
             let mut s = lambda * gain[i] * gain[j];
@@ -207,9 +206,22 @@ pub fn rls_update<S: Scalar, const P: usize>(
                 s += ap[i][k] * a[j][k];
             }
             next[i][j] = s * inv_lambda;
+        }
+    }
+    // Rounding can still leave a direction collapsed by strong excitation
+    // slightly negative, and forgetting would grow it: keep the diagonal
+    // ≥ 0 and every covariance within Cauchy–Schwarz, |P_ij| ≤ √(P_ii·P_jj).
+    let mut trace = S::zero();
+    for (i, row) in next.iter_mut().enumerate() {
+        row[i] = row[i].max(S::zero());
+        trace += row[i];
+    }
+    for i in 0..P {
+        for j in (i + 1)..P {
+            let r = (next[i][i] * next[j][j]).sqrt();
+            next[i][j] = next[i][j].clamp(-r, r);
             next[j][i] = next[i][j];
         }
-        trace += next[i][i];
     }
     let bound = S::from_f64(settings.covariance_bound);
     let mut cov_out = *cov;

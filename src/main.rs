@@ -212,31 +212,39 @@ fn check(path: &std::path::Path, as_json: bool) -> ExitCode {
     }
 }
 
-/// `hydrac inspect`: exit 0, 1 for an invalid spec, 2 for I/O or argument errors.
-fn inspect(path: &std::path::Path, lists: [Option<String>; 3], as_json: bool) -> ExitCode {
-    use hydrac_spec::model::{JointQuantity, model_from_checked, parse_joint_values};
-    let outcome = match hydrac_spec::load(path) {
-        Ok(o) => o,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let checked = match &outcome.result {
+/// Loads and checks a spec and builds its nominal model. On failure the
+/// diagnostics are printed and the exit code returned: 2 for I/O errors, 1
+/// for an invalid spec.
+fn load_model(
+    path: &std::path::Path,
+) -> Result<(hydrac_spec::Checked, hydrac_core::model::Model), ExitCode> {
+    let outcome = hydrac_spec::load(path).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(2)
+    })?;
+    let checked = match outcome.result {
         Ok(c) => c,
         Err(diags) => {
             let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
             eprint!("{}", diags.render_with(&outcome.sources, color));
-            return ExitCode::from(1);
+            return Err(ExitCode::from(1));
         }
     };
-    let model = match model_from_checked(checked) {
-        Ok(m) => m,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(1);
-        }
+    let model = hydrac_spec::model::model_from_checked(&checked).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(1)
+    })?;
+    Ok((checked, model))
+}
+
+/// `hydrac inspect`: exit 0, 1 for an invalid spec, 2 for I/O or argument errors.
+fn inspect(path: &std::path::Path, lists: [Option<String>; 3], as_json: bool) -> ExitCode {
+    use hydrac_spec::model::{JointQuantity, parse_joint_values};
+    let (checked, model) = match load_model(path) {
+        Ok(loaded) => loaded,
+        Err(code) => return code,
     };
+    let checked = &checked;
     let kinds: Vec<_> = checked.joints.iter().map(|j| j.kind.value).collect();
     let mut values: Vec<Vec<f64>> = Vec::new();
     let what = [
@@ -278,29 +286,11 @@ fn inspect(path: &std::path::Path, lists: [Option<String>; 3], as_json: bool) ->
 /// stale crate, 2 for I/O errors.
 fn generate(path: &std::path::Path, out: Option<PathBuf>, check: bool, stats: bool) -> ExitCode {
     use hydrac_codegen::{CrateInput, generate_crate, krate::stats_all};
-    use hydrac_spec::model::model_from_checked;
-    let outcome = match hydrac_spec::load(path) {
-        Ok(o) => o,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
+    let (checked, model) = match load_model(path) {
+        Ok(loaded) => loaded,
+        Err(code) => return code,
     };
-    let checked = match &outcome.result {
-        Ok(c) => c,
-        Err(diags) => {
-            let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
-            eprint!("{}", diags.render_with(&outcome.sources, color));
-            return ExitCode::from(1);
-        }
-    };
-    let model = match model_from_checked(checked) {
-        Ok(m) => m,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(1);
-        }
-    };
+    let checked = &checked;
     let name = checked.spec.name.value.as_str();
     let default_dir = PathBuf::from("generated").join(name);
     let dir = out.unwrap_or_else(|| default_dir.clone());

@@ -23,13 +23,17 @@
 //!   sizing: `controller.offside_pressure`; `Δp_min`:
 //!   `controller.min_pressure_drop` (default [`DEFAULT_MIN_PRESSURE_DROP`]).
 
+use hydrac_core::arc::{ArcController, ArcVariant};
 use hydrac_core::pid::{Pid, PidConfig, PidGains};
 use hydrac_core::{Controller, Model};
 use hydrac_spec::Checked;
+use hydrac_spec::controller_params::arc_params;
 use hydrac_spec::summary::hydraulic_frequency;
 
-/// The controllers available, by name.
-pub const CONTROLLERS: [&str; 1] = ["pid"];
+/// The controllers available, by name: the PID baseline and the adaptive
+/// robust law of DESIGN §6 as C1 (LuGre), C2 (Coulomb–viscous) and the
+/// coupled-valve baseline (one 4-way valve per cylinder).
+pub const CONTROLLERS: [&str; 4] = ["pid", "c1", "c2", "coupled"];
 
 /// `k_p ≤ fraction·ω_h` (a hydraulic damping ratio of 2.5 % in `k_p < 2·ζ_h·ω_h`).
 pub const PID_HYDRAULIC_FRACTION: f64 = 0.05;
@@ -94,6 +98,18 @@ pub fn pid_config<const N: usize>(checked: &Checked, nominal: &Model<N>) -> PidC
     }
 }
 
+/// The adaptive robust controller `variant` with the spec's gains and bounds.
+fn arc<const N: usize>(
+    checked: &Checked,
+    nominal: &Model<N>,
+    variant: ArcVariant,
+) -> Box<dyn Controller<N>> {
+    Box::new(ArcController::new(
+        nominal.clone(),
+        arc_params(checked, nominal, variant),
+    ))
+}
+
 /// The controller `name` for a checked spec and its nominal model.
 pub fn build<const N: usize>(
     name: &str,
@@ -105,6 +121,9 @@ pub fn build<const N: usize>(
             nominal.clone(),
             pid_config(checked, nominal),
         ))),
+        "c1" => Ok(arc(checked, nominal, ArcVariant::C1Lugre)),
+        "c2" => Ok(arc(checked, nominal, ArcVariant::C2CoulombViscous)),
+        "coupled" => Ok(arc(checked, nominal, ArcVariant::CoupledValve)),
         other => Err(UnknownController(other.to_string())),
     }
 }

@@ -4,20 +4,12 @@
 // Matrix code reads best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
-use std::process::Command;
-
 use hydrac_core::MAX_DOF;
 use hydrac_core::dynamics::{gravity, mass_matrix, rnea};
 
-fn hydrac(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_hydrac"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run hydrac")
-}
+mod common;
 
-const RIG4: &str = "spec/manipulators/rig4.yaml";
+use common::{RIG4, hydrac};
 
 #[test]
 fn json_matches_the_core() {

@@ -2,17 +2,9 @@
 //! joint, the files of `--out`, and the exit code 2 with the valid names for
 //! an unknown experiment or controller.
 
-use std::process::Command;
+mod common;
 
-fn hydrac(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_hydrac"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run hydrac")
-}
-
-const RIG4: &str = "spec/manipulators/rig4.yaml";
+use common::{RIG4, hydrac};
 
 #[test]
 fn json_is_keyed_by_experiment_controller_and_joint() {

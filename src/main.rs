@@ -1,7 +1,8 @@
 //! The `hydrac` command line: check a manipulator spec, inspect its dynamics
 //! at a pose, generate its compiled crate, simulate an experiment, print the
 //! language's schema. Exit codes: 0 valid, 1 invalid spec, 2 usage or I/O
-//! error, 3 a simulation that diverged.
+//! error, 3 a simulation that diverged, 4 a rig fault (`hydrac rig`: the safe
+//! state was entered).
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -11,6 +12,11 @@ use clap::{Parser, Subcommand};
 use serde_json::json;
 
 use hydrac_spec::{reference, schema, summary};
+
+mod compare_cmd;
+mod engines;
+mod rig_cmd;
+mod sweep_cmd;
 
 #[derive(Parser)]
 #[command(
@@ -93,7 +99,25 @@ enum Command {
         /// Integration steps per control period.
         #[arg(long, default_value_t = hydrac_runtime::sim::DEFAULT_SUBSTEPS)]
         substeps: u32,
+        /// Which engine computes c1/c2/coupled: the shipped generated code
+        /// where it was compiled from this very spec, else the direct engine.
+        #[arg(long, value_enum, default_value_t = engines::EngineChoice::Generated)]
+        engine: engines::EngineChoice,
     },
+    /// Run every controller (pid, c1, c2, coupled, c1 without adaptation) on
+    /// every experiment of a spec: the paper's Table 1 for the first joint,
+    /// all joints, offside-pressure statistics and energies.
+    Compare(compare_cmd::CompareArgs),
+    /// Monte-Carlo over plants drawn inside the spec's uncertainty bounds:
+    /// e_max/ITAE distributions per controller, flagged (diverging) runs.
+    Sweep(sweep_cmd::SweepArgs),
+    /// Run a controller on the rig over CAN (SocketCAN, or `--iface mem`
+    /// for the emulator in-process): deadline loop, safety, CSV + candump
+    /// logs. Exit 4 when a fault put the rig into the safe state.
+    Rig(rig_cmd::RigArgs),
+    /// Emulate the rig: the simulated true plant behind the spec's CAN map,
+    /// in real time on a CAN interface (e.g. vcan0).
+    Emulate(rig_cmd::EmulateArgs),
     /// Print the JSON Schema of the spec language (for editors).
     Schema {
         /// Print the Markdown reference (docs/spec-reference.md) instead.
@@ -137,6 +161,7 @@ fn main() -> ExitCode {
             json,
             seed,
             substeps,
+            engine,
         } => sim(&SimArgs {
             spec,
             experiment,
@@ -145,7 +170,12 @@ fn main() -> ExitCode {
             json,
             seed,
             substeps,
+            engine,
         }),
+        Command::Compare(args) => compare_cmd::compare(&args),
+        Command::Sweep(args) => sweep_cmd::sweep(&args),
+        Command::Rig(args) => rig_cmd::rig(&args),
+        Command::Emulate(args) => rig_cmd::emulate(&args),
         Command::Schema { markdown } => {
             let schema = schema::json_schema();
             if markdown {
@@ -327,11 +357,13 @@ fn generate(path: &std::path::Path, out: Option<PathBuf>, check: bool, stats: bo
         .iter()
         .map(|j| j.name.value.clone())
         .collect();
+    let controllers = hydrac_spec::controller_params::generated_params(checked, &model);
     let input = CrateInput {
         name,
         description: checked.spec.description.as_deref(),
         command: &command,
         joints: &joints,
+        controllers: &controllers,
     };
     let krate = match generate_crate(&model, &input) {
         Ok(k) => k,
@@ -370,7 +402,31 @@ fn generate(path: &std::path::Path, out: Option<PathBuf>, check: bool, stats: bo
                 e.other
             ));
         }
-        let snapped: usize = rows.iter().map(|r| r.snapped).sum();
+        let crows = match hydrac_codegen::krate::controller_stats_all(&model, &controllers) {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(1);
+            }
+        };
+        for r in &crows {
+            let e = r.emitted;
+            text.push_str(&format!(
+                "{:<20} {:>7} {:>7} {:>7} |          {:>5} {:>5} {:>5} {:>5} {:>5} {:>5}\n",
+                format!("{}::{}", r.variant.name(), r.function.name()),
+                r.traced.total(),
+                r.folded.total(),
+                e.total(),
+                e.add,
+                e.mul,
+                e.div,
+                e.sqrt,
+                e.trig,
+                e.other
+            ));
+        }
+        let snapped: usize = rows.iter().map(|r| r.snapped).sum::<usize>()
+            + crows.iter().map(|r| r.snapped).sum::<usize>();
         text.push_str(&format!(
             "constants snapped to 0 or ±1 (|c| or |c ∓ 1| < 1e-15): {snapped}\n"
         ));
@@ -411,10 +467,11 @@ fn generate(path: &std::path::Path, out: Option<PathBuf>, check: bool, stats: bo
         }
     }
     emit(&format!(
-        "wrote {} (crate {}, {} functions)\n",
+        "wrote {} (crate {}, {} model functions, {} controllers)\n",
         dir.display(),
         krate.package,
-        krate.functions.len()
+        krate.functions.len(),
+        krate.controllers.len()
     ));
     ExitCode::SUCCESS
 }
@@ -428,6 +485,7 @@ struct SimArgs {
     json: bool,
     seed: Option<u64>,
     substeps: u32,
+    engine: engines::EngineChoice,
 }
 
 /// `hydrac sim`: exit 0, 1 for an invalid spec, 2 for usage or I/O errors
@@ -497,7 +555,18 @@ fn sim_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SimArgs) -> E
             return ExitCode::from(1);
         }
     };
-    let mut controller = match controllers::build::<N>(&args.controller, checked, &setup.nominal) {
+    let generated = (args.engine == engines::EngineChoice::Generated)
+        .then(|| engines::variant_of(&args.controller))
+        .flatten()
+        .and_then(|v| engines::generated_controller(checked, &setup.nominal, v, true));
+    let built = match generated {
+        Some((c, krate)) => {
+            eprintln!("engine: generated ({krate})");
+            Ok(c)
+        }
+        None => controllers::build::<N>(&args.controller, checked, &setup.nominal),
+    };
+    let mut controller = match built {
         Ok(c) => c,
         Err(_) => {
             eprintln!(

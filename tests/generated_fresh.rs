@@ -35,11 +35,13 @@ fn regenerate(rel: &str) -> (String, GeneratedCrate, String) {
         .map(|j| j.name.value.clone())
         .collect();
     let command = format!("hydrac generate {rel}");
+    let controllers = hydrac_spec::controller_params::generated_params(&checked, &model);
     let input = CrateInput {
         name: &checked.spec.name.value,
         description: checked.spec.description.as_deref(),
         command: &command,
         joints: &joints,
+        controllers: &controllers,
     };
     let krate = generate_crate(&model, &input).expect("generate");
     (checked.spec.name.value.clone(), krate, command)

@@ -129,11 +129,13 @@ macro_rules! bench_spec {
 
             let joints: Vec<String> = spec.joints.iter().map(|j| j.name.value.clone()).collect();
             let command = format!("hydrac generate spec/manipulators/{name}.yaml");
+            let controllers = hydrac_spec::controller_params::generated_params(&spec, &m12);
             let input = CrateInput {
                 name,
                 description: spec.spec.description.as_deref(),
                 command: &command,
                 joints: &joints,
+                controllers: &controllers,
             };
             c.bench_function(&format!("{name}/codegen"), |b| {
                 b.iter(|| generate_crate(black_box(&m12), &input).expect("generate"))

@@ -58,10 +58,15 @@ impl<'g> Names<'g> {
     fn atom(&self, id: NodeId) -> TokenStream {
         match self.graph.nodes[id.index()] {
             Node::Const(bits) => float_literal(f64::from_bits(bits)),
-            Node::Input { arg, index } => {
-                let i = self.input(arg, index);
-                quote!(#i)
-            }
+            Node::Input { arg, index } => match &self.graph.args[arg as usize].place {
+                Some(place) => place
+                    .parse::<TokenStream>()
+                    .expect("a place is a valid Rust expression"),
+                None => {
+                    let i = self.input(arg, index);
+                    quote!(#i)
+                }
+            },
             Node::Op(..) => {
                 let t = format_ident!("t{}", self.temp[id.index()].unwrap_or(0));
                 quote!(#t)
@@ -93,6 +98,20 @@ fn operation(names: &Names<'_>, op: Op, args: &[NodeId]) -> TokenStream {
             let x = &a[0];
             quote!(-#x)
         }
+        // core's own (inlined, one instruction each; IEEE maxNum/minNum
+        // like libm's), the same calls hydrac-core's `f64` engine makes.
+        Op::Abs => {
+            let x = &a[0];
+            quote!(f64::abs(#x))
+        }
+        Op::Min => {
+            let (x, y) = (&a[0], &a[1]);
+            quote!(f64::min(#x, #y))
+        }
+        Op::Max => {
+            let (x, y) = (&a[0], &a[1]);
+            quote!(f64::max(#x, #y))
+        }
         Op::SelectGe => {
             let (x, y, t, e) = (&a[0], &a[1], &a[2], &a[3]);
             quote!(if #x >= #y { #t } else { #e })
@@ -120,6 +139,18 @@ fn operation(names: &Names<'_>, op: Op, args: &[NodeId]) -> TokenStream {
 /// The body statements of `graph`: destructuring of the arguments, one `let`
 /// per operation, and the result expression.
 pub fn body(graph: &Graph, output: OutputShape) -> TokenStream {
+    body_with(graph, |outs| match output {
+        OutputShape::Vector(_) => quote!([#(#outs),*]),
+        OutputShape::Matrix(n) => {
+            let rows = outs.chunks(n.max(1)).map(|r| quote!([#(#r),*]));
+            quote!([#(#rows),*])
+        }
+    })
+}
+
+/// The body statements of `graph` with the result expression built by
+/// `result` from the outputs' tokens (in `graph.outputs` order).
+pub fn body_with(graph: &Graph, result: impl FnOnce(&[TokenStream]) -> TokenStream) -> TokenStream {
     let names = Names::new(graph);
     let mut used = graph
         .args
@@ -136,6 +167,7 @@ pub fn body(graph: &Graph, output: OutputShape) -> TokenStream {
         .iter()
         .zip(&used)
         .enumerate()
+        .filter(|(_, (arg, _))| arg.place.is_none())
         .map(|(k, (arg, u))| {
             let name = format_ident!("{}", arg.name);
             let pats = u.iter().enumerate().map(|(i, &used)| {
@@ -157,13 +189,7 @@ pub fn body(graph: &Graph, output: OutputShape) -> TokenStream {
         _ => None,
     });
     let outs: Vec<TokenStream> = graph.outputs.iter().map(|&o| names.atom(o)).collect();
-    let result = match output {
-        OutputShape::Vector(_) => quote!([#(#outs),*]),
-        OutputShape::Matrix(n) => {
-            let rows = outs.chunks(n.max(1)).map(|r| quote!([#(#r),*]));
-            quote!([#(#rows),*])
-        }
-    };
+    let result = result(&outs);
     quote! {
         #(#destructure)*
         #(#lets)*

@@ -535,11 +535,38 @@ impl Trace {
             a.args.push(Arg {
                 name: name.to_string(),
                 len: N,
+                place: None,
             });
             core::array::from_fn(|i| Expr {
                 id: a.input(arg, i as u32),
                 session,
             })
+        })
+    }
+
+    /// Declares one number read from the Rust place expression `place` of a
+    /// structured argument (e.g. `state.z1[0]`, `m.q[2]`): the emitter reads
+    /// it there instead of destructuring an array argument.
+    ///
+    /// # Panics
+    /// When the same place is declared twice.
+    pub fn place(&self, place: &str) -> Expr {
+        let session = self.session;
+        with_arena(Some(session), |a| {
+            assert!(
+                a.args.iter().all(|x| x.name != place),
+                "place `{place}` declared twice"
+            );
+            let arg = u32::try_from(a.args.len()).expect("too many arguments");
+            a.args.push(Arg {
+                name: place.to_string(),
+                len: 1,
+                place: Some(place.to_string()),
+            });
+            Expr {
+                id: a.input(arg, 0),
+                session,
+            }
         })
     }
 

@@ -97,9 +97,9 @@ impl Op {
             Op::Cos => libm::cos(a),
             Op::Exp => libm::exp(a),
             Op::Tanh => libm::tanh(a),
-            Op::Abs => libm::fabs(a),
-            Op::Min => libm::fmin(a, args[1]),
-            Op::Max => libm::fmax(a, args[1]),
+            Op::Abs => f64::abs(a),
+            Op::Min => f64::min(a, args[1]),
+            Op::Max => f64::max(a, args[1]),
             Op::Atan2 => libm::atan2(a, args[1]),
             Op::SelectGe => {
                 if a >= args[1] {
@@ -218,14 +218,19 @@ impl Node {
     }
 }
 
-/// A named input argument: an array of `len` numbers.
+/// A named input argument: an array of `len` numbers, or one number read
+/// from a place of a structured argument.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Arg {
     /// Argument name (`q`, `qd`, ...); input element `i` is emitted as
-    /// `{name}{i}`.
+    /// `{name}{i}`. For a place, the place expression itself.
     pub name: String,
-    /// Array length.
+    /// Array length (1 for a place).
     pub len: usize,
+    /// A Rust place expression the number is read from, e.g.
+    /// `state.velocity[0].rate` (constant indices into fixed-size arrays,
+    /// which cannot fail); `None` for an array argument of the signature.
+    pub place: Option<String>,
 }
 
 /// A traced function after dead-code elimination: only the nodes reachable

@@ -6,12 +6,18 @@ use core::fmt;
 use hydrac_core::{MAX_DOF, Model};
 use quote::quote;
 
+use hydrac_core::arc::ArcParams;
+
+use crate::controller_fns::{
+    ControllerStats, TracedController, controller_module, controller_stats, exact_params,
+    trace_controller, variant_names,
+};
 use crate::emit::{format_file, function_item};
 use crate::model_fns::{self, FunctionStats, ModelFunction, TracedFunction, exact_model};
 
 /// What the generator needs to know besides the model.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct CrateInput<'a> {
+#[derive(Clone, Debug, PartialEq)]
+pub struct CrateInput<'a, const M: usize = MAX_DOF> {
     /// The spec's `name` (letters, digits, `_`, `-`): names the crate
     /// `hydrac-<name>`.
     pub name: &'a str,
@@ -22,6 +28,9 @@ pub struct CrateInput<'a> {
     pub command: &'a str,
     /// Joint names in model order.
     pub joints: &'a [String],
+    /// The controllers to generate, one per variant, with the parameters
+    /// the spec gives them (`hydrac_spec::controller_params::arc_params`).
+    pub controllers: &'a [ArcParams<M>],
 }
 
 /// One file of a generated crate.
@@ -40,8 +49,10 @@ pub struct GeneratedCrate {
     pub package: String,
     /// The files, in a fixed order.
     pub files: Vec<GeneratedFile>,
-    /// The traced functions, as emitted.
+    /// The traced model functions, as emitted.
     pub functions: Vec<TracedFunction>,
+    /// The traced controllers, as emitted.
+    pub controllers: Vec<TracedController>,
 }
 
 impl GeneratedCrate {
@@ -59,6 +70,8 @@ impl GeneratedCrate {
 pub enum GenerateError {
     /// The model has no joints or more than [`MAX_DOF`].
     UnsupportedDof(usize),
+    /// Two controllers of the same variant were requested.
+    DuplicateVariant(&'static str),
     /// The joint name list does not match the model.
     JointNames {
         /// Joints in the model.
@@ -73,6 +86,9 @@ impl fmt::Display for GenerateError {
         match self {
             GenerateError::UnsupportedDof(n) => {
                 write!(f, "cannot generate code for {n} joints (1 to {MAX_DOF})")
+            }
+            GenerateError::DuplicateVariant(v) => {
+                write!(f, "controller `{v}` requested twice")
             }
             GenerateError::JointNames { dof, names } => {
                 write!(f, "{names} joint names for a model of {dof} joints")
@@ -121,6 +137,66 @@ pub fn stats_all<const M: usize>(model: &Model<M>) -> Result<Vec<FunctionStats>,
     with_exact_dof!(model, go, 1 2 3 4 5 6 7 8 9 10 11 12)
 }
 
+/// Traces every requested controller of `model` (any capacity; the code
+/// uses the exact number of joints).
+pub fn trace_controllers<const M: usize>(
+    model: &Model<M>,
+    controllers: &[ArcParams<M>],
+) -> Result<Vec<TracedController>, GenerateError> {
+    fn go<const N: usize, const M: usize>(
+        m: &Model<N>,
+        controllers: &[ArcParams<M>],
+    ) -> Vec<TracedController> {
+        controllers
+            .iter()
+            .filter_map(exact_params::<N, M>)
+            .map(|p| trace_controller(m, &p))
+            .collect()
+    }
+    macro_rules! dispatch {
+        ($($n:literal)*) => {
+            match model.dof() {
+                $($n => match exact_model::<$n, M>(model) {
+                    Some(exact) => Ok(go::<$n, M>(&exact, controllers)),
+                    None => Err(GenerateError::UnsupportedDof(model.dof())),
+                },)*
+                n => Err(GenerateError::UnsupportedDof(n)),
+            }
+        };
+    }
+    dispatch!(1 2 3 4 5 6 7 8 9 10 11 12)
+}
+
+/// Operation counts of every requested controller's functions at each
+/// optimizer stage.
+pub fn controller_stats_all<const M: usize>(
+    model: &Model<M>,
+    controllers: &[ArcParams<M>],
+) -> Result<Vec<ControllerStats>, GenerateError> {
+    fn go<const N: usize, const M: usize>(
+        m: &Model<N>,
+        controllers: &[ArcParams<M>],
+    ) -> Vec<ControllerStats> {
+        controllers
+            .iter()
+            .filter_map(exact_params::<N, M>)
+            .flat_map(|p| controller_stats(m, &p))
+            .collect()
+    }
+    macro_rules! dispatch {
+        ($($n:literal)*) => {
+            match model.dof() {
+                $($n => match exact_model::<$n, M>(model) {
+                    Some(exact) => Ok(go::<$n, M>(&exact, controllers)),
+                    None => Err(GenerateError::UnsupportedDof(model.dof())),
+                },)*
+                n => Err(GenerateError::UnsupportedDof(n)),
+            }
+        };
+    }
+    dispatch!(1 2 3 4 5 6 7 8 9 10 11 12)
+}
+
 /// The `@generated` header of every file, as `#`-comment (TOML) or
 /// `//`-comment (Rust) lines.
 fn header(command: &str, comment: &str) -> String {
@@ -152,7 +228,7 @@ pub(crate) fn wrap(text: &str, width: usize) -> Vec<String> {
 /// Generates the crate `generated/<name>/` for `model`.
 pub fn generate_crate<const M: usize>(
     model: &Model<M>,
-    input: &CrateInput<'_>,
+    input: &CrateInput<'_, M>,
 ) -> Result<GeneratedCrate, GenerateError> {
     if input.joints.len() != model.dof() {
         return Err(GenerateError::JointNames {
@@ -160,12 +236,21 @@ pub fn generate_crate<const M: usize>(
             names: input.joints.len(),
         });
     }
+    for (k, c) in input.controllers.iter().enumerate() {
+        if input.controllers[..k]
+            .iter()
+            .any(|d| d.variant == c.variant)
+        {
+            return Err(GenerateError::DuplicateVariant(c.variant.name()));
+        }
+    }
     let functions = trace_all(model)?;
+    let controllers = trace_controllers(model, input.controllers)?;
     let package = format!(
         "hydrac-{}",
         input.name.to_ascii_lowercase().replace('_', "-")
     );
-    let files = vec![
+    let mut files = vec![
         GeneratedFile {
             path: "Cargo.toml",
             contents: cargo_toml(&package, input),
@@ -179,19 +264,38 @@ pub fn generate_crate<const M: usize>(
             contents: model_rs(input, &functions),
         },
     ];
+    for c in &controllers {
+        let path = match variant_names(c.variant).0 {
+            "c1" => "src/c1.rs",
+            "c2" => "src/c2.rs",
+            _ => "src/coupled.rs",
+        };
+        files.push(GeneratedFile {
+            path,
+            contents: controller_rs(input, c),
+        });
+    }
     Ok(GeneratedCrate {
         package,
         files,
         functions,
+        controllers,
     })
 }
 
-fn cargo_toml(package: &str, input: &CrateInput<'_>) -> String {
+fn controller_rs<const M: usize>(input: &CrateInput<'_, M>, c: &TracedController) -> String {
+    let mut s = header(input.command, "//");
+    s.push('\n');
+    s.push_str(&spaced(&format_file(controller_module(c, input.name))));
+    s
+}
+
+fn cargo_toml<const M: usize>(package: &str, input: &CrateInput<'_, M>) -> String {
     format!(
         "{header}\n\
          [package]\n\
          name = \"{package}\"\n\
-         description = \"Generated model functions of the manipulator `{name}` (hydrac)\"\n\
+         description = \"Generated controllers and model functions of the manipulator `{name}` (hydrac)\"\n\
          edition.workspace = true\n\
          version.workspace = true\n\
          license.workspace = true\n\
@@ -206,7 +310,7 @@ fn cargo_toml(package: &str, input: &CrateInput<'_>) -> String {
     )
 }
 
-fn lib_rs(input: &CrateInput<'_>) -> String {
+fn lib_rs<const M: usize>(input: &CrateInput<'_, M>) -> String {
     let mut s = header(input.command, "//");
     s.push('\n');
     let mut about = format!("Generated code for the manipulator `{}`", input.name);
@@ -230,7 +334,17 @@ fn lib_rs(input: &CrateInput<'_>) -> String {
 //!
 //! - [`model`]: RNEA, Slotine–Li, `M(q)`, `G(q)`, `x(q)` and `J_h(q)` for
 //!   exactly [`DOF`] joints, in the order of [`JOINTS`].
-#![no_std]
+",
+    );
+    for c in input.controllers {
+        let (module, _, ty) = variant_names(c.variant);
+        s.push_str(&format!(
+            "//! - [`{module}`]: the controller [`{ty}`] (`hydrac_core::Controller<{}>`), its `init` and `step`.\n",
+            input.joints.len()
+        ));
+    }
+    s.push_str(
+        "#![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -241,10 +355,24 @@ fn lib_rs(input: &CrateInput<'_>) -> String {
 #[allow(clippy::approx_constant, clippy::too_many_lines)]
 #[rustfmt::skip]
 pub mod model;
-
-pub use model::{cylinder_jacobians, cylinder_lengths, gravity, mass_matrix, passivity_rnea, rnea};
-
 ",
+    );
+    for c in input.controllers {
+        let (module, _, _) = variant_names(c.variant);
+        s.push_str(&format!(
+            "#[allow(clippy::approx_constant, clippy::too_many_lines, clippy::excessive_precision)]\n\
+             #[rustfmt::skip]\n\
+             pub mod {module};\n"
+        ));
+    }
+    // rustfmt's order: modules alphabetically (c1, c2, coupled, model).
+    s.push('\n');
+    for c in input.controllers {
+        let (module, engine, ty) = variant_names(c.variant);
+        s.push_str(&format!("pub use {module}::{{{ty}, {engine}}};\n"));
+    }
+    s.push_str(
+        "pub use model::{cylinder_jacobians, cylinder_lengths, gravity, mass_matrix, passivity_rnea, rnea};\n\n",
     );
     s.push_str(&format!(
         "/// The spec's name.\npub const NAME: &str = \"{}\";\n\n",
@@ -275,7 +403,7 @@ pub use model::{cylinder_jacobians, cylinder_lengths, gravity, mass_matrix, pass
     s
 }
 
-fn model_rs(input: &CrateInput<'_>, functions: &[TracedFunction]) -> String {
+fn model_rs<const M: usize>(input: &CrateInput<'_, M>, functions: &[TracedFunction]) -> String {
     let doc = format!(
         "Model functions of `{}`: rigid-body dynamics and cylinder kinematics, traced from \
          hydrac-core for exactly {} joints.",
@@ -305,7 +433,11 @@ fn spaced(code: &str) -> String {
     for line in code.lines() {
         if let Some(p) = prev {
             let item_start = !line.starts_with(' ') && !line.starts_with("//!") && !line.is_empty();
-            if item_start && (p == "}" || p.starts_with("//!")) {
+            let item_end = !p.starts_with(' ')
+                && !p.starts_with("//")
+                && (p.ends_with('}') || p.ends_with(';'));
+            let uses = p.starts_with("use ") && line.starts_with("use ");
+            if item_start && !uses && (item_end || p.starts_with("//!")) {
                 out.push('\n');
             }
         }

@@ -20,6 +20,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod controller_fns;
 pub mod emit;
 pub mod expr;
 pub mod graph;

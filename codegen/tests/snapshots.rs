@@ -1,5 +1,5 @@
 //! insta snapshots of the emitted code: the whole planar2 crate and the
-//! rig4 crate, as `hydrac generate` writes them.
+//! rig4 crate (model functions and C1), as `hydrac generate` writes them.
 
 use hydrac_codegen::{CrateInput, GeneratedCrate, generate_crate};
 
@@ -16,11 +16,13 @@ fn generated(name: &str) -> GeneratedCrate {
         .map(|j| j.name.value.clone())
         .collect();
     let command = format!("hydrac generate {rel}");
+    let controllers = hydrac_spec::controller_params::generated_params(&checked, &model);
     let input = CrateInput {
         name: &checked.spec.name.value,
         description: checked.spec.description.as_deref(),
         command: &command,
         joints: &joints,
+        controllers: &controllers,
     };
     generate_crate(&model, &input).expect("generate")
 }
@@ -30,16 +32,32 @@ fn planar2_crate() {
     let k = generated("planar2");
     assert_eq!(k.package, "hydrac-planar2");
     let paths: Vec<&str> = k.files.iter().map(|f| f.path).collect();
-    assert_eq!(paths, ["Cargo.toml", "src/lib.rs", "src/model.rs"]);
+    assert_eq!(
+        paths,
+        [
+            "Cargo.toml",
+            "src/lib.rs",
+            "src/model.rs",
+            "src/c1.rs",
+            "src/c2.rs",
+            "src/coupled.rs"
+        ]
+    );
     for f in &k.files {
         insta::assert_snapshot!(format!("planar2__{}", f.path.replace('/', "_")), f.contents);
     }
 }
 
+/// rig4: everything but C2 and the coupled baseline, whose code has the
+/// same structure as C1's (the freshness test covers their text).
 #[test]
 fn rig4_crate() {
     let k = generated("rig4");
-    for f in &k.files {
+    for f in k
+        .files
+        .iter()
+        .filter(|f| !matches!(f.path, "src/c2.rs" | "src/coupled.rs"))
+    {
         insta::assert_snapshot!(format!("rig4__{}", f.path.replace('/', "_")), f.contents);
     }
 }

@@ -1110,30 +1110,107 @@ pub fn arc_step<S: Scalar, const N: usize>(
     (next, cmd, tel)
 }
 
-/// The law over `f64` as a [`Controller`]: owns the model, parameters and
-/// state; C1, C2 or the coupled-valve baseline by `params.variant`.
+/// Where one period of the law is computed: the direct engine
+/// ([`DirectEngine`], [`arc_step`] over `f64` on a model and parameters held
+/// at run time) or a generated one (the same function traced for one spec
+/// and emitted as straight-line code; each generated crate implements this
+/// trait for its C1, C2 and coupled-valve engines).
+pub trait ArcEngine<const N: usize> {
+    /// Which controller of the family.
+    fn variant(&self) -> ArcVariant;
+    /// Number of joints of the model (entries beyond it stay zero).
+    fn dof(&self) -> usize;
+    /// The joints' mid-range positions: the pose the state is initialized at
+    /// before the first [`Controller::reset`].
+    fn rest_position(&self) -> [f64; N];
+    /// [`arc_init`]: the state at rest from a measurement at rest.
+    fn init(&self, m: &ArcMeasurement<f64, N>) -> ArcState<f64, N>;
+    /// [`arc_step`]: one period.
+    fn step(
+        &self,
+        state: &ArcState<f64, N>,
+        m: &ArcMeasurement<f64, N>,
+        r: &ArcReference<f64, N>,
+    ) -> (ArcState<f64, N>, ArcCommand<f64, N>, ArcTelemetry<f64, N>);
+}
+
+/// The direct engine: [`arc_step`] over `f64` for any model and parameters.
 #[derive(Clone, Debug)]
-pub struct ArcController<const N: usize> {
-    model: Model<N>,
-    params: ArcParams<N>,
+pub struct DirectEngine<const N: usize> {
+    /// The model the law uses.
+    pub model: Model<N>,
+    /// The law's parameters.
+    pub params: ArcParams<N>,
+}
+
+impl<const N: usize> ArcEngine<N> for DirectEngine<N> {
+    fn variant(&self) -> ArcVariant {
+        self.params.variant
+    }
+
+    fn dof(&self) -> usize {
+        self.model.dof()
+    }
+
+    fn rest_position(&self) -> [f64; N] {
+        self.model.mid_range()
+    }
+
+    fn init(&self, m: &ArcMeasurement<f64, N>) -> ArcState<f64, N> {
+        arc_init(&self.model, &self.params, m)
+    }
+
+    fn step(
+        &self,
+        state: &ArcState<f64, N>,
+        m: &ArcMeasurement<f64, N>,
+        r: &ArcReference<f64, N>,
+    ) -> (ArcState<f64, N>, ArcCommand<f64, N>, ArcTelemetry<f64, N>) {
+        arc_step(&self.model, &self.params, state, m, r)
+    }
+}
+
+/// The law as a [`Controller`]: an engine (by default the direct one) and
+/// the state; C1, C2 or the coupled-valve baseline by the engine's variant.
+/// The conversion to [`Command`] and [`Telemetry`] is here, once, for every
+/// engine.
+#[derive(Clone, Debug)]
+pub struct ArcController<const N: usize, E = DirectEngine<N>> {
+    engine: E,
     state: ArcState<f64, N>,
 }
 
-impl<const N: usize> ArcController<N> {
-    /// A controller for `model`; its state is initialized at rest at the
-    /// joints' mid-range with empty chambers until [`Controller::reset`].
+impl<const N: usize> ArcController<N, DirectEngine<N>> {
+    /// A direct-engine controller for `model`; its state is initialized at
+    /// rest at the joints' mid-range with empty chambers until
+    /// [`Controller::reset`].
     pub fn new(model: Model<N>, params: ArcParams<N>) -> Self {
+        Self::with_engine(DirectEngine { model, params })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &ArcParams<N> {
+        &self.engine.params
+    }
+
+    /// The model the law uses.
+    pub fn model(&self) -> &Model<N> {
+        &self.engine.model
+    }
+}
+
+impl<const N: usize, E: ArcEngine<N>> ArcController<N, E> {
+    /// A controller computing with `engine`; its state is initialized at
+    /// rest at the joints' mid-range with empty chambers until
+    /// [`Controller::reset`].
+    pub fn with_engine(engine: E) -> Self {
         let m = ArcMeasurement {
-            q: model.mid_range(),
+            q: engine.rest_position(),
             p_head: [0.0; N],
             p_rod: [0.0; N],
         };
-        let state = arc_init(&model, &params, &m);
-        ArcController {
-            model,
-            params,
-            state,
-        }
+        let state = engine.init(&m);
+        ArcController { engine, state }
     }
 
     /// The current state.
@@ -1141,14 +1218,9 @@ impl<const N: usize> ArcController<N> {
         &self.state
     }
 
-    /// The parameters.
-    pub fn params(&self) -> &ArcParams<N> {
-        &self.params
-    }
-
-    /// The model the law uses.
-    pub fn model(&self) -> &Model<N> {
-        &self.model
+    /// The engine.
+    pub fn engine(&self) -> &E {
+        &self.engine
     }
 
     /// One period returning the full [`ArcTelemetry`] (what
@@ -1158,9 +1230,7 @@ impl<const N: usize> ArcController<N> {
         m: &Measurement<N>,
         r: &Reference<N>,
     ) -> (Command<N>, ArcTelemetry<f64, N>) {
-        let (next, cmd, tel) = arc_step(
-            &self.model,
-            &self.params,
+        let (next, cmd, tel) = self.engine.step(
             &self.state,
             &ArcMeasurement::from_measurement(m),
             &ArcReference::from_reference(r),
@@ -1174,19 +1244,15 @@ impl<const N: usize> ArcController<N> {
     }
 }
 
-impl<const N: usize> Controller<N> for ArcController<N> {
+impl<const N: usize, E: ArcEngine<N>> Controller<N> for ArcController<N, E> {
     fn reset(&mut self, m: &Measurement<N>) {
-        self.state = arc_init(
-            &self.model,
-            &self.params,
-            &ArcMeasurement::from_measurement(m),
-        );
+        self.state = self.engine.init(&ArcMeasurement::from_measurement(m));
     }
 
     fn step(&mut self, m: &Measurement<N>, r: &Reference<N>) -> (Command<N>, Telemetry<N>) {
         let (c, tel) = self.step_detailed(m, r);
         let mut t = Telemetry::ZERO;
-        for i in 0..self.model.dof() {
+        for i in 0..self.engine.dof().min(N) {
             t.mode[i] = if tel.mode[i] > 0.5 {
                 crate::controller::MODE_HEAD_WORKING
             } else if tel.mode[i] < -0.5 {
@@ -1206,6 +1272,6 @@ impl<const N: usize> Controller<N> for ArcController<N> {
     }
 
     fn name(&self) -> &'static str {
-        self.params.variant.name()
+        self.engine.variant().name()
     }
 }

@@ -115,15 +115,15 @@ impl Scalar for f64 {
     }
     #[inline]
     fn abs(self) -> Self {
-        libm::fabs(self)
+        f64::abs(self)
     }
     #[inline]
     fn min(self, o: Self) -> Self {
-        libm::fmin(self, o)
+        f64::min(self, o)
     }
     #[inline]
     fn max(self, o: Self) -> Self {
-        libm::fmax(self, o)
+        f64::max(self, o)
     }
     #[inline]
     fn mul_add(self, a: Self, b: Self) -> Self {

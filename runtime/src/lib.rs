@@ -18,10 +18,16 @@
 //! - [`controllers`]: the controllers available by name (`pid`).
 //! - [`noise`]: the seeded, portable Gaussian stream.
 //! - [`report`]: a run's summary table, JSON and figures.
+//! - [`rig`]: the rig: CAN bus (SocketCAN, in-memory), CAN map codec,
+//!   real-time control loop with safety and logs, and the rig emulator.
+//! - [`compare`]: every controller on every experiment (the paper's Table 1,
+//!   offside statistics, energies), behind a controller factory.
+//! - [`sweep`]: Monte-Carlo over plants drawn inside the uncertainty bounds.
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod compare;
 pub mod controllers;
 pub mod figures;
 pub mod log;
@@ -29,8 +35,10 @@ pub mod metrics;
 pub mod noise;
 pub mod plant;
 pub mod report;
+pub mod rig;
 pub mod sim;
 pub mod sim_log;
+pub mod sweep;
 pub mod trajectory;
 
 pub use log::{FloatFormat, LogTable, RunLog};

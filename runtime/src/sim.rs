@@ -602,7 +602,7 @@ impl<const N: usize> Integrator<N> {
     ) -> PlantSignals<f64, N> {
         let sig = match self.method {
             Method::Ros2 { gamma } => {
-                if self.steps % self.refresh_every == 0 {
+                if self.steps.is_multiple_of(self.refresh_every) {
                     self.refresh(x);
                 }
                 self.step_ros2(x, u, gamma)

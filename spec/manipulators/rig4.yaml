@@ -299,16 +299,25 @@ controller:
     k_pressure: 50 1/s            # offside pressure loop ~8 Hz: slower than the force loop
     # The observer terms σ0·γ1·e2 and the fast compensation ḋ1 = γ_F·e2 both act
     # as (projection-bounded) integral gains on e2, in N·m/rad. Chosen so that the
-    # PI zero (σ0·γ1 + γ_F)/k2 lies at 2–6 rad/s, below K1: swing (4e3 + 2e3)/2500
-    # = 2.4, boom (8e3 + 2e3)/2500 = 4, arm (2e3 + 400)/500 = 4.8, bucket
-    # (150 + 30)/30 = 6 rad/s.
+    # PI zero (σ0·γ1 + γ_F)/k2 lies at 2–6 rad/s, below K1: swing (4e3 + 2.5e3)/2500
+    # = 2.6 (γ_F in joint_gains), boom (8e3 + 2e3)/2500 = 4, arm (2e3 + 400)/500
+    # = 4.8, bucket (150 + 30)/30 = 6 rad/s.
     gamma1: 0.1                   # LuGre observer 1 (dimensionless: ẑ in rad, e2 in rad/s)
     gamma2: 0.1                   # LuGre observer 2
     gamma_force: 2000             # γ_F (N·m/rad)
     gamma_pressure: 500           # ḋ_p = γ_p·e_p (1/s²): PI zero at γ_p/k_p = 10 rad/s
     gamma_mismatch: 1500          # ḋ_m = γ_m·e_F (1/s²): PI zero at γ_m/k_F = 12.5 rad/s
     coupling_weight: 1e4          # w1/w2 (N/m): cross term ≲ 5 % of k_F·e_F at typical errors
-  joint_gains:                    # swing and boom keep the defaults above
+  joint_gains:                    # boom keeps the defaults above
+    swing:                        # faster force loop and fast compensation on the swing:
+      k_force: 240 1/s            # ~38 Hz (k_F·T = 0.8 at 300 Hz), below the 60 Hz valve
+      gamma_force: 2500           # PI zero (4e3 + 2.5e3)/2500 = 2.6 rad/s
+      # Measured (hydrac compare, swing e_max mrad / ITAE), defaults → these:
+      # set1 C1 0.789/0.0417 → 0.517/0.0295, C2 1.032/0.0571 → 0.948/0.0544;
+      # set2 C1 0.489/0.0322 → 0.447/0.0300, C2 0.855/0.0401 → 0.821/0.0366.
+      # Both controllers gain on all eight numbers; hydrac sweep (20 plants)
+      # medians: C1 set1 e_max 0.84 → 0.68 mrad, C2 ITAE 0.084 → 0.078. The
+      # same k_force on every joint makes the bucket worse (arm/bucket coupling).
     arm:                          # M_ii 14–30 kg·m²: k2/M ≈ 17–35 1/s
       k2: 500 N*m*s/rad
       k2s: 120 N*m*s/rad
@@ -332,9 +341,12 @@ controller:
                                   # 300 Hz gives ≈ σ_q·√(T·ω³/4ζ) ≈ 0.008 rad/s rms velocity
                                   # noise; below rate/6 = 50 Hz. Its lag 2ζ/ω ≈ 9.5 ms sits in
                                   # every velocity loop. Closed loop (hydrac-runtime sim, C1,
-                                  # swing): 25 Hz → set1 e_max 0.61 mrad / ITAE 0.039,
-                                  # set2 0.60 mrad / 0.045; 30 Hz → 0.79 / 0.042 and
-                                  # 0.49 / 0.032 (the sine gains more than the P2P loses)
+                                  # swing, before the swing's k_force/γ_F override): 25 Hz →
+                                  # set1 e_max 0.61 mrad / ITAE 0.039, set2 0.60 mrad / 0.045;
+                                  # 30 Hz → 0.79 / 0.042 and 0.49 / 0.032 (the sine gained
+                                  # more than the P2P lost). With the override 25 Hz is worse
+                                  # in both sets: set1 0.54 / 0.029, set2 0.57 / 0.043 against
+                                  # 0.52 / 0.030 and 0.45 / 0.030 at 30 Hz.
     damping: 0.9
   adaptation:
     # D_Fn and the bulk moduli adapt; the LuGre σ's keep their nominal values

@@ -238,3 +238,20 @@ pub fn arc_params<const N: usize>(
 pub fn arc_params_for_spec<const N: usize>(c: &Checked, model: &Model<N>) -> Option<ArcParams<N>> {
     arc_variant(c.spec.controller.variant.value).map(|v| arc_params(c, model, v))
 }
+
+/// The variants a generated crate carries, in emission order: C1, C2 and
+/// the coupled-valve baseline.
+pub const GENERATED_VARIANTS: [ArcVariant; 3] = [
+    ArcVariant::C1Lugre,
+    ArcVariant::C2CoulombViscous,
+    ArcVariant::CoupledValve,
+];
+
+/// The law's parameters for every variant of [`GENERATED_VARIANTS`]: what
+/// the code generator traces for a spec.
+pub fn generated_params<const N: usize>(c: &Checked, model: &Model<N>) -> Vec<ArcParams<N>> {
+    GENERATED_VARIANTS
+        .iter()
+        .map(|&v| arc_params(c, model, v))
+        .collect()
+}

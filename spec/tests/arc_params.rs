@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use hydrac_core::arc::{ArcController, ArcVariant};
+use hydrac_core::arc::{ArcController, ArcVariant, JointGains};
 use hydrac_core::{Controller, MAX_DOF, Measurement, Model, Reference};
 use hydrac_spec::Checked;
 use hydrac_spec::controller_params::{
@@ -51,10 +51,20 @@ fn rig4_gains_setpoints_and_estimator() {
     // Defaults where the spec is silent, overrides where it speaks.
     let [swing, boom, arm, bucket] = [0, 1, 2, 3].map(|i| p.joints[i].gains);
     assert_eq!(swing.k2, 2500.0);
-    assert_eq!(boom, swing);
+    // The swing overrides only k_force and gamma_force; boom keeps the defaults.
+    assert_eq!((swing.k_force, swing.gamma_force), (240.0, 2500.0));
+    assert_eq!(
+        JointGains {
+            k_force: boom.k_force,
+            gamma_force: boom.gamma_force,
+            ..swing
+        },
+        boom
+    );
+    assert_eq!((boom.k_force, boom.gamma_force), (120.0, 2000.0));
     assert_eq!(arm.k2, 500.0);
     assert_eq!(arm.k2s, 120.0);
-    assert_eq!(arm.k_force, swing.k_force);
+    assert_eq!(arm.k_force, boom.k_force);
     assert_eq!(bucket.k2, 30.0);
     assert_eq!(bucket.k_force, 150.0);
     assert_eq!(bucket.k1, swing.k1);

@@ -144,8 +144,24 @@ pub fn rls_update<S: Scalar, const P: usize>(
     settings: &AdaptationSettings,
 ) -> ([S; P], [[S; P]; P]) {
     if !settings.enabled {
-        return (*theta, *cov);
+        return (nominal(boxes), [[S::zero(); P]; P]);
     }
+    // A parameter that does not adapt keeps its nominal value and has zero
+    // rows and columns in P: reading it as such changes nothing on a state
+    // the law reaches ([`initial_covariance`] starts it so and the update
+    // keeps it), and leaves a symbolic trace no arithmetic to do for it.
+    let mut theta_in = *theta;
+    let mut cov_in = *cov;
+    for j in 0..P {
+        if boxes[j].mask() == 0.0 {
+            theta_in[j] = S::from_f64(boxes[j].nominal);
+            cov_in[j] = [S::zero(); P];
+            for row in cov_in.iter_mut() {
+                row[j] = S::zero();
+            }
+        }
+    }
+    let (theta, cov) = (&theta_in, &cov_in);
     let inv_delta = 1.0 / residual_scale;
     let eps = prediction_error(theta, phi, y) * S::from_f64(inv_delta);
     let mut phin = [S::zero(); P];

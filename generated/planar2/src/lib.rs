@@ -12,6 +12,9 @@
 //!
 //! - [`model`]: RNEA, Slotine–Li, `M(q)`, `G(q)`, `x(q)` and `J_h(q)` for
 //!   exactly [`DOF`] joints, in the order of [`JOINTS`].
+//! - [`c1`]: the controller [`C1`] (`hydrac_core::Controller<2>`), its `init` and `step`.
+//! - [`c2`]: the controller [`C2`] (`hydrac_core::Controller<2>`), its `init` and `step`.
+//! - [`coupled`]: the controller [`Coupled`] (`hydrac_core::Controller<2>`), its `init` and `step`.
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -23,7 +26,19 @@
 #[allow(clippy::approx_constant, clippy::too_many_lines)]
 #[rustfmt::skip]
 pub mod model;
+#[allow(clippy::approx_constant, clippy::too_many_lines, clippy::excessive_precision)]
+#[rustfmt::skip]
+pub mod c1;
+#[allow(clippy::approx_constant, clippy::too_many_lines, clippy::excessive_precision)]
+#[rustfmt::skip]
+pub mod c2;
+#[allow(clippy::approx_constant, clippy::too_many_lines, clippy::excessive_precision)]
+#[rustfmt::skip]
+pub mod coupled;
 
+pub use c1::{C1, C1Engine};
+pub use c2::{C2, C2Engine};
+pub use coupled::{Coupled, CoupledEngine};
 pub use model::{cylinder_jacobians, cylinder_lengths, gravity, mass_matrix, passivity_rnea, rnea};
 
 /// The spec's name.

@@ -1389,7 +1389,7 @@ pub fn cylinder_lengths(q: &[f64; 4]) -> [f64; 4] {
     let t24 = 0.046224999999999995 / t20;
     let t25 = t23 * t23;
     let t26 = t24 - t25;
-    let t27 = libm::fmax(0.0, t26);
+    let t27 = f64::max(0.0, t26);
     let t28 = libm::sqrt(t27);
     let t29 = t15 * t23;
     let t30 = t29 - 0.14;

@@ -1,0 +1,601 @@
+//! Tracing the adaptive robust controller of hydrac-core — [`arc_init`] and
+//! [`arc_step`] for one variant with one spec's parameters — into graphs,
+//! and emitting them as a generated engine.
+//!
+//! Nothing here restates an equation: the traced functions are the ones the
+//! direct engine runs. The state, measurement, reference, command and
+//! telemetry are hydrac-core's own structs; [`Shape`] declares each of
+//! their numbers as an input read from its place (`state.z1[0]`) and
+//! rebuilds the outputs as struct literals, field by field, with an
+//! exhaustive destructuring so a new field in core cannot be forgotten.
+
+use hydrac_core::Model;
+use hydrac_core::arc::filter::FilterState;
+use hydrac_core::arc::{
+    ArcCommand, ArcMeasurement, ArcParams, ArcReference, ArcState, ArcTelemetry, ArcVariant,
+    arc_init, arc_step,
+};
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::emit::{body_with, float_literal};
+use crate::expr::{Expr, Trace, TraceOptions};
+use crate::graph::{Graph, OpCounts};
+use crate::krate::wrap;
+
+/// The structure of a traced value: where each output number goes in the
+/// emitted struct literal. Leaves are numbered in depth-first order.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Tree {
+    /// One number.
+    Leaf,
+    /// A fixed-size array.
+    Array(Vec<Tree>),
+    /// A struct literal `name { field: ..., ... }`.
+    Struct {
+        /// The struct's name as the generated file imports it.
+        name: &'static str,
+        /// Fields in declaration order.
+        fields: Vec<(&'static str, Tree)>,
+    },
+    /// A tuple.
+    Tuple(Vec<Tree>),
+}
+
+impl Tree {
+    /// Number of leaves.
+    pub fn len(&self) -> usize {
+        match self {
+            Tree::Leaf => 1,
+            Tree::Array(v) | Tree::Tuple(v) => v.iter().map(Tree::len).sum(),
+            Tree::Struct { fields, .. } => fields.iter().map(|(_, t)| t.len()).sum(),
+        }
+    }
+
+    /// Whether the tree holds no number.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The expression of the value, taking leaf values from `leaves` in order.
+    fn tokens(&self, leaves: &mut core::slice::Iter<'_, TokenStream>) -> TokenStream {
+        match self {
+            Tree::Leaf => leaves.next().cloned().unwrap_or_else(|| quote!(0.0)),
+            Tree::Array(v) => {
+                let items = v.iter().map(|t| t.tokens(leaves));
+                quote!([#(#items),*])
+            }
+            Tree::Tuple(v) => {
+                let items = v.iter().map(|t| t.tokens(leaves));
+                quote!((#(#items),*))
+            }
+            Tree::Struct { name, fields } => {
+                let ty = format_ident!("{name}");
+                let fs = fields.iter().map(|(f, t)| {
+                    let f = format_ident!("{f}");
+                    let v = t.tokens(leaves);
+                    quote!(#f: #v)
+                });
+                quote!(#ty { #(#fs),* })
+            }
+        }
+    }
+}
+
+/// A value made of numbers that can be traced: declared as inputs read from
+/// a place, and flattened into outputs with its [`Tree`].
+pub trait Shape: Sized {
+    /// Declares every number of the value as an input read from `place`.
+    fn declare(trace: &Trace, place: &str) -> Self;
+    /// Appends the numbers to `leaves` (depth-first) and returns the shape.
+    fn flatten(&self, leaves: &mut Vec<Expr>) -> Tree;
+}
+
+impl Shape for Expr {
+    fn declare(trace: &Trace, place: &str) -> Self {
+        trace.place(place)
+    }
+
+    fn flatten(&self, leaves: &mut Vec<Expr>) -> Tree {
+        leaves.push(*self);
+        Tree::Leaf
+    }
+}
+
+impl<T: Shape, const N: usize> Shape for [T; N] {
+    fn declare(trace: &Trace, place: &str) -> Self {
+        core::array::from_fn(|i| T::declare(trace, &format!("{place}[{i}]")))
+    }
+
+    fn flatten(&self, leaves: &mut Vec<Expr>) -> Tree {
+        Tree::Array(self.iter().map(|x| x.flatten(leaves)).collect())
+    }
+}
+
+/// The numbers of an `f64` value with their places (`state.z1[0]`, ...), in
+/// the order [`Shape::flatten`] lists the traced value's: for comparing a
+/// generated engine with the direct one number by number.
+pub trait Numbers {
+    /// Appends `(place, value)` for every number, depth-first.
+    fn numbers(&self, place: &str, out: &mut Vec<(String, f64)>);
+    /// Appends every number, in the same order (no place names).
+    fn values(&self, out: &mut Vec<f64>);
+}
+
+impl Numbers for f64 {
+    fn numbers(&self, place: &str, out: &mut Vec<(String, f64)>) {
+        out.push((place.to_string(), *self));
+    }
+
+    fn values(&self, out: &mut Vec<f64>) {
+        out.push(*self);
+    }
+}
+
+impl<T: Numbers, const N: usize> Numbers for [T; N] {
+    fn numbers(&self, place: &str, out: &mut Vec<(String, f64)>) {
+        for (i, x) in self.iter().enumerate() {
+            x.numbers(&format!("{place}[{i}]"), out);
+        }
+    }
+
+    fn values(&self, out: &mut Vec<f64>) {
+        for x in self {
+            x.values(out);
+        }
+    }
+}
+
+/// `impl Shape` (over [`Expr`]) and `impl Numbers` (over `f64`) for a
+/// struct of hydrac-core, listing every field once; the destructurings are
+/// exhaustive, so a field added in core breaks the build here instead of
+/// being dropped silently.
+macro_rules! shape_struct {
+    ($ty:ident [$($n:ident)?] { $($f:ident),* $(,)? }) => {
+        impl<$(const $n: usize)?> Shape for $ty<Expr $(, $n)?> {
+            fn declare(trace: &Trace, place: &str) -> Self {
+                Self {
+                    $($f: Shape::declare(trace, &format!("{place}.{}", stringify!($f))),)*
+                }
+            }
+
+            fn flatten(&self, leaves: &mut Vec<Expr>) -> Tree {
+                let Self { $($f),* } = self;
+                Tree::Struct {
+                    name: stringify!($ty),
+                    fields: vec![$((stringify!($f), $f.flatten(leaves))),*],
+                }
+            }
+        }
+
+        impl<$(const $n: usize)?> Numbers for $ty<f64 $(, $n)?> {
+            fn numbers(&self, place: &str, out: &mut Vec<(String, f64)>) {
+                let Self { $($f),* } = self;
+                $($f.numbers(&format!("{place}.{}", stringify!($f)), out);)*
+            }
+
+            fn values(&self, out: &mut Vec<f64>) {
+                let Self { $($f),* } = self;
+                $($f.values(out);)*
+            }
+        }
+    };
+}
+
+shape_struct!(FilterState [] { value, rate, input });
+shape_struct!(ArcState [N] {
+    velocity, measured_lag, z1, z2, z_model, d1, dp_head, dp_rod, dm, mode, mode_timer,
+    spool_head, spool_rod, theta_mech, theta_head, theta_rod, cov_mech, cov_head, cov_rod,
+    filter_mech, filter_head, filter_rod,
+});
+shape_struct!(ArcMeasurement [N] { q, p_head, p_rod });
+shape_struct!(ArcReference [N] { q, qd, qdd, qddd });
+shape_struct!(ArcCommand [N] { u_head, u_rod });
+shape_struct!(ArcTelemetry [N] {
+    e1, e2, qd_est, qdd_pred, friction_est, tau_d, force_desired, force_desired_rate, force,
+    mode, flow_head, flow_rod, offside_error, supply_pressure,
+});
+
+/// Which function of the law.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ControllerFunction {
+    /// `init(m) → state`: [`arc_init`].
+    Init,
+    /// `step(state, m, r) → (state, command, telemetry)`: [`arc_step`].
+    Step,
+}
+
+impl ControllerFunction {
+    /// Both, in emission order.
+    pub const ALL: [ControllerFunction; 2] = [ControllerFunction::Init, ControllerFunction::Step];
+
+    /// The emitted function's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerFunction::Init => "init",
+            ControllerFunction::Step => "step",
+        }
+    }
+
+    /// The traced hydrac-core function.
+    pub fn source(self) -> &'static str {
+        match self {
+            ControllerFunction::Init => "hydrac_core::arc::arc_init",
+            ControllerFunction::Step => "hydrac_core::arc::arc_step",
+        }
+    }
+}
+
+/// One traced function of a controller, optimized.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TracedControllerFunction {
+    /// Which function.
+    pub function: ControllerFunction,
+    /// The optimized graph; inputs are places of `state`, `m`, `r`.
+    pub graph: Graph,
+    /// Where the outputs go.
+    pub output: Tree,
+}
+
+/// A traced controller variant: its init and step for one spec.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TracedController {
+    /// Which controller.
+    pub variant: ArcVariant,
+    /// Number of joints (the arrays' length).
+    pub dof: usize,
+    /// The joints' mid-range positions (the pose before the first reset).
+    pub rest_position: Vec<f64>,
+    /// [`ControllerFunction::Init`] then [`ControllerFunction::Step`].
+    pub functions: Vec<TracedControllerFunction>,
+    /// [`fingerprint`] of the model and parameters the code was traced for.
+    pub fingerprint: u64,
+}
+
+impl TracedController {
+    /// The traced step.
+    pub fn step(&self) -> &TracedControllerFunction {
+        &self.functions[1]
+    }
+}
+
+/// Traces `function` of the law for `model` (whose `dof()` must be `N`)
+/// and `params`.
+pub fn trace_controller_graph<const N: usize>(
+    model: &Model<N>,
+    params: &ArcParams<N>,
+    function: ControllerFunction,
+    options: TraceOptions,
+) -> (Graph, Tree) {
+    let t = Trace::with_options(options);
+    let mut leaves = Vec::new();
+    let tree = match function {
+        ControllerFunction::Init => {
+            let m = ArcMeasurement::<Expr, N>::declare(&t, "m");
+            arc_init(model, params, &m).flatten(&mut leaves)
+        }
+        ControllerFunction::Step => {
+            let state = ArcState::<Expr, N>::declare(&t, "state");
+            let m = ArcMeasurement::<Expr, N>::declare(&t, "m");
+            let r = ArcReference::<Expr, N>::declare(&t, "r");
+            let (next, cmd, tel) = arc_step(model, params, &state, &m, &r);
+            Tree::Tuple(vec![
+                next.flatten(&mut leaves),
+                cmd.flatten(&mut leaves),
+                tel.flatten(&mut leaves),
+            ])
+        }
+    };
+    (t.finish(&leaves), tree)
+}
+
+/// Traces both functions of the law's `params.variant` for `model`.
+///
+/// # Panics
+/// When `model.dof() != N`.
+pub fn trace_controller<const N: usize>(
+    model: &Model<N>,
+    params: &ArcParams<N>,
+) -> TracedController {
+    assert_eq!(
+        model.dof(),
+        N,
+        "trace a Model<N> with exactly N joints (see exact_model)"
+    );
+    let functions = ControllerFunction::ALL
+        .iter()
+        .map(|&function| {
+            let (graph, output) =
+                trace_controller_graph(model, params, function, TraceOptions::default());
+            TracedControllerFunction {
+                function,
+                graph,
+                output,
+            }
+        })
+        .collect();
+    TracedController {
+        variant: params.variant,
+        dof: N,
+        rest_position: model.mid_range().to_vec(),
+        functions,
+        fingerprint: fingerprint(model, params),
+    }
+}
+
+/// Operation counts of one controller function at each optimizer stage.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ControllerStats {
+    /// Which controller.
+    pub variant: ArcVariant,
+    /// Which function.
+    pub function: ControllerFunction,
+    /// As traced (what the direct engine executes).
+    pub traced: OpCounts,
+    /// Folded and DCE'd, without CSE.
+    pub folded: OpCounts,
+    /// As emitted.
+    pub emitted: OpCounts,
+    /// Constants snapped to 0 or ±1 while tracing.
+    pub snapped: usize,
+}
+
+/// Operation counts of both functions of `params.variant` (traces each
+/// twice: with and without CSE).
+pub fn controller_stats<const N: usize>(
+    model: &Model<N>,
+    params: &ArcParams<N>,
+) -> Vec<ControllerStats> {
+    ControllerFunction::ALL
+        .iter()
+        .map(|&function| {
+            let (full, _) =
+                trace_controller_graph(model, params, function, TraceOptions::default());
+            let (folded, _) =
+                trace_controller_graph(model, params, function, TraceOptions { cse: false });
+            ControllerStats {
+                variant: params.variant,
+                function,
+                traced: full.traced,
+                folded: folded.counts(),
+                emitted: full.counts(),
+                snapped: full.snapped,
+            }
+        })
+        .collect()
+}
+
+/// A 64-bit FNV-1a hash of the model and parameters as the law sees them
+/// (their `Debug` text: every number to the last bit). A generated engine
+/// records the fingerprint it was traced for, so a front end can tell
+/// whether it still matches a spec before running it in place of the
+/// direct engine.
+pub fn fingerprint<const N: usize>(model: &Model<N>, params: &ArcParams<N>) -> u64 {
+    let text = format!("{model:?}\n{params:?}");
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// The same parameters for a model of capacity exactly `N` (the first `N`
+/// joints' entries; `None` when `M < N`).
+pub fn exact_params<const N: usize, const M: usize>(p: &ArcParams<M>) -> Option<ArcParams<N>> {
+    if N > M {
+        return None;
+    }
+    Some(ArcParams {
+        variant: p.variant,
+        period: p.period,
+        joints: core::array::from_fn(|i| p.joints[i]),
+        offside_pressure: p.offside_pressure,
+        mode_hysteresis: p.mode_hysteresis,
+        mode_dwell: p.mode_dwell,
+        min_pressure_drop: p.min_pressure_drop,
+        velocity_estimator: p.velocity_estimator,
+        regressor_filter: p.regressor_filter,
+        adaptation: p.adaptation,
+        force_rate: p.force_rate,
+    })
+}
+
+/// The type names of a variant's generated items: module, engine, controller.
+pub fn variant_names(v: ArcVariant) -> (&'static str, &'static str, &'static str) {
+    match v {
+        ArcVariant::C1Lugre => ("c1", "C1Engine", "C1"),
+        ArcVariant::C2CoulombViscous => ("c2", "C2Engine", "C2"),
+        ArcVariant::CoupledValve => ("coupled", "CoupledEngine", "Coupled"),
+    }
+}
+
+fn describe(v: ArcVariant) -> &'static str {
+    match v {
+        ArcVariant::C1Lugre => {
+            "The paper's C1: adaptive robust control with LuGre friction compensation (dual \
+             observer with projection) and independent metering — per-cylinder working-mode \
+             selection, offside pressure regulation at p_c and working-side force tracking on \
+             two valves per cylinder."
+        }
+        ArcVariant::C2CoulombViscous => {
+            "The paper's C2: C1 with smooth Coulomb + viscous friction compensation instead of \
+             LuGre."
+        }
+        ArcVariant::CoupledValve => {
+            "Baseline: one 4-way valve per cylinder (meter-in and meter-out edges coupled, \
+             u_rod = u_head) with C1's force design; force tracking only, no offside regulation."
+        }
+    }
+}
+
+fn doc_attrs(paragraphs: &[String]) -> Vec<TokenStream> {
+    let mut lines = Vec::new();
+    for (k, p) in paragraphs.iter().enumerate() {
+        if k > 0 {
+            lines.push(String::new());
+        }
+        lines.extend(wrap(p, 96).into_iter().map(|l| format!(" {l}")));
+    }
+    lines.iter().map(|d| quote!(#[doc = #d])).collect()
+}
+
+fn counts_text(c: OpCounts, traced: OpCounts) -> String {
+    format!(
+        "{} operations after folding, CSE and DCE ({} add, {} mul, {} div, {} sqrt, {} trig, \
+         {} other); {} as traced.",
+        c.total(),
+        c.add,
+        c.mul,
+        c.div,
+        c.sqrt,
+        c.trig,
+        c.other,
+        traced.total()
+    )
+}
+
+/// The module file of one traced controller (`src/c1.rs`, ...) for spec
+/// `spec`: `init`, `step`, the engine type implementing
+/// `hydrac_core::arc::ArcEngine`, and the controller type.
+pub fn controller_module(c: &TracedController, spec: &str) -> TokenStream {
+    let (module, engine, ty) = variant_names(c.variant);
+    let engine = format_ident!("{engine}");
+    let ty = format_ident!("{ty}");
+    let n = Literal::usize_unsuffixed(c.dof);
+    let init = &c.functions[0];
+    let step = &c.functions[1];
+    let module_docs = wrap(
+        &format!(
+            "Controller `{module}` of `{spec}`, generated: {}",
+            describe(c.variant)
+        ),
+        96,
+    )
+    .into_iter()
+    .map(|l| {
+        let l = format!(" {l}");
+        quote!(#![doc = #l])
+    });
+    let init_docs = doc_attrs(&[
+        "The state at rest from a measurement taken at rest with the valves closed (filters in \
+         steady state on the current signals, estimates at their nominal values, each \
+         cylinder's mode from its current force)."
+            .to_string(),
+        format!(
+            "Traced from `{}`. {}",
+            init.function.source(),
+            counts_text(init.graph.counts(), init.graph.traced)
+        ),
+    ]);
+    let step_docs = doc_attrs(&[
+        "One control period (DESIGN §6), in the order of hydrac-core's `arc_step`: velocity \
+         estimator; spool models and the flows of the last period; M, Ṁ, G and the bias \
+         terms; indirect adaptation on filtered regressors (RLS with forgetting, covariance \
+         bound, projection); observer and compensation rates; desired load force by one \
+         Slotine–Li pass and its rate Ḟ_Ldc by dual numbers; per cylinder the working mode, \
+         offside pressure regulation, working-side force tracking and the flow-to-spool \
+         inversion; integration of observers and compensations. Returns the next state, the \
+         spool commands and the telemetry."
+            .to_string(),
+        format!(
+            "Traced from `{}`. {}",
+            step.function.source(),
+            counts_text(step.graph.counts(), step.graph.traced)
+        ),
+    ]);
+    let init_body = body_with(&init.graph, |outs| init.output.tokens(&mut outs.iter()));
+    let step_body = body_with(&step.graph, |outs| step.output.tokens(&mut outs.iter()));
+    let rest = c.rest_position.iter().map(|&v| float_literal(v));
+    let variant = match c.variant {
+        ArcVariant::C1Lugre => quote!(ArcVariant::C1Lugre),
+        ArcVariant::C2CoulombViscous => quote!(ArcVariant::C2CoulombViscous),
+        ArcVariant::CoupledValve => quote!(ArcVariant::CoupledValve),
+    };
+    let fp = Literal::u64_unsuffixed(c.fingerprint);
+    let fp_doc = doc_attrs(&[format!(
+        "Fingerprint of the model and parameters this code was traced for \
+         (`hydrac_codegen::controller_fns::fingerprint`): the CLI runs [`{ty}`] in place of the \
+         direct engine only for a spec with the same fingerprint."
+    )]);
+    let engine_doc = doc_attrs(&[format!(
+        "The generated engine of `{module}`: [`init`] and [`step`] of this module behind \
+         `hydrac_core::arc::ArcEngine`."
+    )]);
+    let ty_doc = doc_attrs(&[format!(
+        "Controller `{module}` of `{spec}` (implements `hydrac_core::Controller<{}>`); build it \
+         with [`controller`].",
+        c.dof
+    )]);
+    quote! {
+        #(#module_docs)*
+
+        use hydrac_core::arc::filter::FilterState;
+        use hydrac_core::arc::{
+            ArcCommand, ArcController, ArcEngine, ArcMeasurement, ArcReference, ArcState,
+            ArcTelemetry, ArcVariant,
+        };
+
+        #(#fp_doc)*
+        pub const FINGERPRINT: u64 = #fp;
+
+        /// The joints' mid-range positions: the pose the state starts at before the first reset.
+        pub const REST_POSITION: [f64; #n] = [#(#rest),*];
+
+        #(#init_docs)*
+        #[must_use]
+        pub fn init(m: &ArcMeasurement<f64, #n>) -> ArcState<f64, #n> {
+            #init_body
+        }
+
+        #(#step_docs)*
+        #[must_use]
+        pub fn step(
+            state: &ArcState<f64, #n>,
+            m: &ArcMeasurement<f64, #n>,
+            r: &ArcReference<f64, #n>,
+        ) -> (ArcState<f64, #n>, ArcCommand<f64, #n>, ArcTelemetry<f64, #n>) {
+            #step_body
+        }
+
+        #(#engine_doc)*
+        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+        pub struct #engine;
+
+        impl ArcEngine<#n> for #engine {
+            fn variant(&self) -> ArcVariant {
+                #variant
+            }
+
+            fn dof(&self) -> usize {
+                #n
+            }
+
+            fn rest_position(&self) -> [f64; #n] {
+                REST_POSITION
+            }
+
+            fn init(&self, m: &ArcMeasurement<f64, #n>) -> ArcState<f64, #n> {
+                init(m)
+            }
+
+            fn step(
+                &self,
+                state: &ArcState<f64, #n>,
+                m: &ArcMeasurement<f64, #n>,
+                r: &ArcReference<f64, #n>,
+            ) -> (ArcState<f64, #n>, ArcCommand<f64, #n>, ArcTelemetry<f64, #n>) {
+                step(state, m, r)
+            }
+        }
+
+        #(#ty_doc)*
+        pub type #ty = ArcController<#n, #engine>;
+
+        /// A new controller, its state at rest at mid-range until `reset`.
+        #[must_use]
+        pub fn controller() -> #ty {
+            ArcController::with_engine(#engine)
+        }
+    }
+}

@@ -1,0 +1,82 @@
+//! The traced controller graphs, evaluated by the graph interpreter, agree
+//! with the direct engine on rig4 for every variant (tracing and the
+//! optimizer on their own, without the emitter), and the traced step's
+//! arguments are exactly the places of the state, measurement and reference.
+
+use hydrac_codegen::controller_fns::{Numbers, exact_params, trace_controller};
+use hydrac_codegen::model_fns::exact_model;
+use hydrac_core::Model;
+use hydrac_core::arc::{ArcMeasurement, ArcReference, ArcVariant, arc_init, arc_step};
+
+fn checked(name: &str) -> hydrac_spec::Checked {
+    let path = format!(
+        "{}/../spec/manipulators/{name}.yaml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let outcome = hydrac_spec::load(std::path::Path::new(&path)).expect("read spec");
+    outcome.result.expect("shipped spec is valid")
+}
+
+#[test]
+fn interpreted_step_matches_direct_engine() {
+    let c = checked("rig4");
+    let model: Model = hydrac_spec::model::model_from_checked(&c).expect("model");
+    let exact: Model<4> = exact_model(&model).expect("4 joints");
+    for v in [
+        ArcVariant::C1Lugre,
+        ArcVariant::C2CoulombViscous,
+        ArcVariant::CoupledValve,
+    ] {
+        let p = hydrac_spec::controller_params::arc_params(&c, &model, v);
+        let p4 = exact_params::<4, 12>(&p).expect("params");
+        let traced = trace_controller(&exact, &p4);
+        let step = traced.step();
+        let supply = exact.hydraulics.supply.max_pressure();
+        let mut m = ArcMeasurement::<f64, 4> {
+            q: exact.mid_range(),
+            p_head: [0.3 * supply; 4],
+            p_rod: [0.4 * supply; 4],
+        };
+        let mut s = arc_init(&exact, &p4, &m);
+        let mut worst = 0.0_f64;
+        for k in 0..300 {
+            let t = k as f64 / 300.0;
+            for i in 0..4 {
+                m.q[i] = exact.mid_range()[i] + 0.05 * (3.0 * t + i as f64).sin();
+                m.p_head[i] = supply * (0.5 + 0.4 * (7.0 * t + i as f64).sin());
+                m.p_rod[i] = supply * (0.5 + 0.4 * (5.0 * t - i as f64).cos());
+            }
+            let r = ArcReference::<f64, 4> {
+                q: core::array::from_fn(|i| m.q[i] + 0.01 * (11.0 * t).sin()),
+                qd: core::array::from_fn(|i| 0.1 * (2.0 * t + i as f64).cos()),
+                qdd: [0.2; 4],
+                qddd: [0.0; 4],
+            };
+            let mut inputs = Vec::new();
+            s.values(&mut inputs);
+            m.values(&mut inputs);
+            r.values(&mut inputs);
+            assert_eq!(
+                inputs.len(),
+                step.graph.args.len(),
+                "one argument per place"
+            );
+            let args: Vec<&[f64]> = inputs.iter().map(core::slice::from_ref).collect();
+            let interpreted = step.graph.eval(&args);
+            let (next, cmd, tel) = arc_step(&exact, &p4, &s, &m, &r);
+            let mut direct = Vec::new();
+            next.values(&mut direct);
+            cmd.values(&mut direct);
+            tel.values(&mut direct);
+            assert_eq!(interpreted.len(), direct.len());
+            assert_eq!(step.output.len(), direct.len());
+            let scale = direct.iter().fold(0.0_f64, |a, d| a.max(d.abs()));
+            for (g, d) in interpreted.iter().zip(&direct) {
+                worst = worst.max((g - d).abs() / d.abs().max(1e-9 * scale));
+            }
+            s = next;
+        }
+        eprintln!("rig4 {v:?}: interpreter vs direct, worst relative error {worst:.2e}");
+        assert!(worst <= 1e-9, "rig4 {v:?}: {worst:e}");
+    }
+}

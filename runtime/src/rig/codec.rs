@@ -1,0 +1,974 @@
+//! The rig's CAN map: which frame carries which quantity, and how a signal's
+//! bits turn into a physical value and back.
+//!
+//! A [`CanMap`] is built from the spec's `rig.frames` ([`CanMap::from_frames`])
+//! or from a DBC file plus `rig.dbc.bindings` ([`CanMap::from_dbc`], parsed
+//! with can-dbc) — [`CanMap::from_checked`] picks the one the spec gives.
+//!
+//! # Signal layout ([`Layout`])
+//!
+//! DBC conventions: bit `b` of a frame is bit `b % 8` (0 = LSB) of byte
+//! `b / 8`.
+//!
+//! - **little-endian (Intel)**: the start bit is the signal's LSB; the value
+//!   occupies bits `start .. start + length` of the frame read as one
+//!   little-endian 64-bit word.
+//! - **big-endian (Motorola)**: the start bit is the signal's MSB; the
+//!   following bits run down to bit 0 of that byte and continue at bit 7 of
+//!   the next byte (the DBC "sawtooth"); equivalently the value is a run of
+//!   `length` consecutive bits of the frame read as one big-endian 64-bit
+//!   word, starting at word bit `(7 − start/8)·8 + start%8` (its MSB).
+//!
+//! Integers are unsigned or two's complement (sign bit = the signal's MSB),
+//! 1–64 bits; DBC `SIG_VALTYPE_` 1/2 signals are IEEE float32/float64
+//! (length 32/64). Physical value = raw·scale + offset.
+//!
+//! Encoding rounds to the nearest raw value and saturates at the raw range
+//! and at the DBC `[min|max]` (when min < max); it reports when it did.
+//! Decoding rejects a frame — counted per [`Reject`] reason — when its id is
+//! unknown, it travels the wrong way, it is a remote frame, its length is not
+//! the frame's DLC, or a finite value lies outside the DBC `[min|max]`. A
+//! rejected frame changes nothing (all signals are decoded before any is
+//! applied). Non-finite values (NaN in a float signal) are passed on: the
+//! safety layer stops the rig on them.
+
+use std::collections::HashMap;
+
+use hydrac_core::{Command, Measurement};
+use hydrac_spec::schema::{ByteOrder, DbcMap, Direction, Frame};
+use hydrac_spec::validate::parse_binding;
+use hydrac_spec::{Checked, FileReader};
+
+use super::bus::{CanFrame, EFF_MASK, SFF_MASK};
+
+/// How the raw bits are interpreted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ValueKind {
+    /// An integer, two's complement when `signed`.
+    Integer {
+        /// Signed two's complement.
+        signed: bool,
+    },
+    /// IEEE 754 single precision (32 bits).
+    Float32,
+    /// IEEE 754 double precision (64 bits).
+    Float64,
+}
+
+/// Where a signal sits in the 8 data bytes and how its raw value maps to the
+/// physical one (see the [module docs](self)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Layout {
+    /// Start bit, DBC convention (LSB for little-endian, MSB for big-endian).
+    pub start_bit: u16,
+    /// Length in bits, 1..=64.
+    pub length: u16,
+    /// Byte order.
+    pub order: ByteOrder,
+    /// Integer or float.
+    pub kind: ValueKind,
+    /// Physical = raw·scale + offset.
+    pub scale: f64,
+    /// Physical = raw·scale + offset.
+    pub offset: f64,
+    /// Physical range `[min, max]` (DBC), if given.
+    pub range: Option<(f64, f64)>,
+    /// Shift of the raw value in the 64-bit word (little- or big-endian).
+    shift: u32,
+}
+
+/// Why a layout is not usable.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LayoutError(pub String);
+
+impl std::fmt::Display for LayoutError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for LayoutError {}
+
+/// The result of encoding a value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Encoded {
+    /// Written as the nearest raw value.
+    Exact,
+    /// Outside the signal's range: the nearest end was written.
+    Saturated,
+    /// Not a number (or infinite for an integer signal): the raw value of
+    /// the physical 0 (or of the range end nearest to 0) was written.
+    NonFinite,
+}
+
+fn mask(length: u16) -> u64 {
+    if length >= 64 {
+        u64::MAX
+    } else {
+        (1u64 << length) - 1
+    }
+}
+
+impl Layout {
+    /// A layout in a frame of `dlc` bytes; checks that it fits.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        start_bit: u16,
+        length: u16,
+        order: ByteOrder,
+        kind: ValueKind,
+        scale: f64,
+        offset: f64,
+        range: Option<(f64, f64)>,
+        dlc: u8,
+    ) -> Result<Self, LayoutError> {
+        let err = |s: String| Err(LayoutError(s));
+        if !(1..=64).contains(&length) {
+            return err(format!("length {length} is outside 1..=64"));
+        }
+        match kind {
+            ValueKind::Float32 if length != 32 => {
+                return err(format!("a float32 signal has 32 bits, not {length}"));
+            }
+            ValueKind::Float64 if length != 64 => {
+                return err(format!("a float64 signal has 64 bits, not {length}"));
+            }
+            _ => {}
+        }
+        if !(scale.is_finite() && scale != 0.0 && offset.is_finite()) {
+            return err(format!(
+                "scale {scale} and offset {offset} must be finite, scale non-zero"
+            ));
+        }
+        if dlc > 8 {
+            return err(format!("DLC {dlc} exceeds 8"));
+        }
+        let size = u32::from(dlc) * 8;
+        let (start, len) = (u32::from(start_bit), u32::from(length));
+        let shift = match order {
+            ByteOrder::LittleEndian => {
+                if start + len > size {
+                    return err(format!(
+                        "little-endian bits {start}..={} exceed the {dlc}-byte frame",
+                        start + len - 1
+                    ));
+                }
+                start
+            }
+            ByteOrder::BigEndian => {
+                if start >= size {
+                    return err(format!(
+                        "big-endian start bit {start} is outside the {dlc}-byte frame"
+                    ));
+                }
+                let msb = (7 - start / 8) * 8 + start % 8;
+                let Some(lsb) = (msb + 1).checked_sub(len) else {
+                    return err(format!(
+                        "big-endian signal of {len} bits from bit {start} runs past byte 7"
+                    ));
+                };
+                // The byte holding the LSB must be inside the DLC.
+                if 7 - lsb / 8 >= u32::from(dlc) {
+                    return err(format!(
+                        "big-endian signal of {len} bits from bit {start} runs past byte {}",
+                        dlc.max(1) - 1
+                    ));
+                }
+                lsb
+            }
+        };
+        let range = range.filter(|(lo, hi)| lo < hi);
+        Ok(Layout {
+            start_bit,
+            length,
+            order,
+            kind,
+            scale,
+            offset,
+            range,
+            shift,
+        })
+    }
+
+    /// An unsigned little-endian integer with scale 1 (tests, heartbeat).
+    pub fn plain(start_bit: u16, length: u16, dlc: u8) -> Result<Self, LayoutError> {
+        Self::new(
+            start_bit,
+            length,
+            ByteOrder::LittleEndian,
+            ValueKind::Integer { signed: false },
+            1.0,
+            0.0,
+            None,
+            dlc,
+        )
+    }
+
+    fn word(&self, data: &[u8; 8]) -> u64 {
+        match self.order {
+            ByteOrder::LittleEndian => u64::from_le_bytes(*data),
+            ByteOrder::BigEndian => u64::from_be_bytes(*data),
+        }
+    }
+
+    /// The frame bit numbers (DBC: bit `b % 8` of byte `b / 8`) the signal
+    /// occupies, from its LSB to its MSB.
+    pub fn bits(&self) -> Vec<u16> {
+        (0..u32::from(self.length))
+            .map(|i| {
+                let p = self.shift + i;
+                match self.order {
+                    ByteOrder::LittleEndian => p as u16,
+                    ByteOrder::BigEndian => ((7 - p / 8) * 8 + p % 8) as u16,
+                }
+            })
+            .collect()
+    }
+
+    /// The raw bits (right-aligned).
+    pub fn raw(&self, data: &[u8; 8]) -> u64 {
+        (self.word(data) >> self.shift) & mask(self.length)
+    }
+
+    /// Writes the raw bits (the low `length` bits of `raw`), leaving the
+    /// other bits of `data` as they are.
+    pub fn put_raw(&self, data: &mut [u8; 8], raw: u64) {
+        let m = mask(self.length) << self.shift;
+        let w = (self.word(data) & !m) | ((raw << self.shift) & m);
+        *data = match self.order {
+            ByteOrder::LittleEndian => w.to_le_bytes(),
+            ByteOrder::BigEndian => w.to_be_bytes(),
+        };
+    }
+
+    /// The raw value as a number (sign-extended for signed integers; the
+    /// float for float signals).
+    pub fn raw_value(&self, data: &[u8; 8]) -> f64 {
+        let raw = self.raw(data);
+        match self.kind {
+            ValueKind::Integer { signed: false } => raw as f64,
+            ValueKind::Integer { signed: true } => {
+                let sh = 64 - u32::from(self.length);
+                (((raw << sh) as i64) >> sh) as f64
+            }
+            ValueKind::Float32 => f64::from(f32::from_bits(raw as u32)),
+            ValueKind::Float64 => f64::from_bits(raw),
+        }
+    }
+
+    /// The physical value.
+    pub fn decode(&self, data: &[u8; 8]) -> f64 {
+        self.raw_value(data) * self.scale + self.offset
+    }
+
+    /// The smallest and largest raw integer (−∞/∞ for floats).
+    pub fn raw_limits(&self) -> (f64, f64) {
+        match self.kind {
+            ValueKind::Integer { signed: false } => (0.0, mask(self.length) as f64),
+            ValueKind::Integer { signed: true } => {
+                let half = 2f64.powi(i32::from(self.length) - 1);
+                (-half, half - 1.0)
+            }
+            ValueKind::Float32 => (-f64::from(f32::MAX), f64::from(f32::MAX)),
+            ValueKind::Float64 => (f64::MIN, f64::MAX),
+        }
+    }
+
+    /// The physical values the signal can carry, `[lo, hi]`: the raw range
+    /// mapped through scale and offset, intersected with the DBC range.
+    pub fn physical_limits(&self) -> (f64, f64) {
+        let (r0, r1) = self.raw_limits();
+        let (a, b) = (r0 * self.scale + self.offset, r1 * self.scale + self.offset);
+        let (mut lo, mut hi) = if a <= b { (a, b) } else { (b, a) };
+        if let Some((rlo, rhi)) = self.range {
+            lo = lo.max(rlo);
+            hi = hi.min(rhi);
+        }
+        (lo, hi)
+    }
+
+    /// Writes `value` into `data` (see [`Encoded`]).
+    pub fn encode(&self, value: f64, data: &mut [u8; 8]) -> Encoded {
+        let (plo, phi) = self.physical_limits();
+        let (v, mut how) = if value.is_nan() {
+            (0.0f64.clamp(plo, phi), Encoded::NonFinite)
+        } else if value < plo {
+            (plo, Encoded::Saturated)
+        } else if value > phi {
+            (phi, Encoded::Saturated)
+        } else {
+            (value, Encoded::Exact)
+        };
+        let r = (v - self.offset) / self.scale;
+        let raw = match self.kind {
+            ValueKind::Integer { signed } => {
+                let (lo, hi) = self.raw_limits();
+                let mut n = r.round();
+                // Rounding can step over an end of the range.
+                if n < lo || n > hi {
+                    n = n.clamp(lo, hi);
+                    if how == Encoded::Exact {
+                        how = Encoded::Saturated;
+                    }
+                }
+                if signed { (n as i64) as u64 } else { n as u64 }
+            }
+            ValueKind::Float32 => u64::from((r as f32).to_bits()),
+            ValueKind::Float64 => r.to_bits(),
+        };
+        self.put_raw(data, raw);
+        how
+    }
+}
+
+/// A quantity a signal carries; joint indices are model slots (the spec's
+/// joints in topological order).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Quantity {
+    /// Joint position, rad or m.
+    Position(usize),
+    /// Head-chamber pressure, Pa.
+    HeadPressure(usize),
+    /// Rod-chamber pressure, Pa.
+    RodPressure(usize),
+    /// Head-valve spool command, −1..1.
+    HeadValve(usize),
+    /// Rod-valve spool command, −1..1.
+    RodValve(usize),
+    /// Operator stop (≥ 0.5: stop pressed).
+    Stop,
+    /// The controller's rolling heartbeat counter.
+    Heartbeat,
+}
+
+impl Quantity {
+    /// Which way it travels (`rx`: to the controller).
+    pub fn direction(self) -> Direction {
+        match self {
+            Quantity::HeadValve(_) | Quantity::RodValve(_) | Quantity::Heartbeat => Direction::Tx,
+            _ => Direction::Rx,
+        }
+    }
+
+    /// True for positions and pressures (what sensor freshness is about).
+    pub fn is_sensor(self) -> bool {
+        matches!(
+            self,
+            Quantity::Position(_) | Quantity::HeadPressure(_) | Quantity::RodPressure(_)
+        )
+    }
+
+    /// The joint slot, for per-joint quantities.
+    pub fn joint(self) -> Option<usize> {
+        match self {
+            Quantity::Position(j)
+            | Quantity::HeadPressure(j)
+            | Quantity::RodPressure(j)
+            | Quantity::HeadValve(j)
+            | Quantity::RodValve(j) => Some(j),
+            _ => None,
+        }
+    }
+
+    /// The quantity's name without the joint (`position`, `stop`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            Quantity::Position(_) => "position",
+            Quantity::HeadPressure(_) => "head_pressure",
+            Quantity::RodPressure(_) => "rod_pressure",
+            Quantity::HeadValve(_) => "head_valve",
+            Quantity::RodValve(_) => "rod_valve",
+            Quantity::Stop => "stop",
+            Quantity::Heartbeat => "heartbeat",
+        }
+    }
+}
+
+/// One signal of a frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SignalMap {
+    /// The signal's name: the `binds` text, or `Message.Signal` from a DBC.
+    pub name: String,
+    /// What it carries.
+    pub quantity: Quantity,
+    /// Its layout.
+    pub layout: Layout,
+}
+
+/// One frame of the map.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameMap {
+    /// The frame's (message's) name.
+    pub name: String,
+    /// Identifier.
+    pub id: u32,
+    /// 29-bit identifier.
+    pub extended: bool,
+    /// Data length code the frame must have.
+    pub dlc: u8,
+    /// `rx`: sent by the rig to the controller; `tx`: the other way.
+    pub direction: Direction,
+    /// Its signals.
+    pub signals: Vec<SignalMap>,
+}
+
+impl FrameMap {
+    /// True when the frame carries a position or pressure.
+    pub fn is_sensor_frame(&self) -> bool {
+        self.signals.iter().any(|s| s.quantity.is_sensor())
+    }
+
+    /// `name (0x181)`.
+    pub fn label(&self) -> String {
+        if self.extended {
+            format!("{} ({:#010X})", self.name, self.id)
+        } else {
+            format!("{} ({:#05X})", self.name, self.id)
+        }
+    }
+}
+
+/// Why a received frame was not used.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Reject {
+    /// No frame of the map has this id.
+    UnknownId,
+    /// The frame is in the map but travels the other way.
+    WrongDirection {
+        /// Frame index in the map.
+        frame: usize,
+    },
+    /// A remote (RTR) frame.
+    Remote {
+        /// Frame index in the map.
+        frame: usize,
+    },
+    /// Its length is not the frame's DLC.
+    WrongDlc {
+        /// Frame index in the map.
+        frame: usize,
+        /// The DLC of the map.
+        expected: u8,
+        /// The length received.
+        got: u8,
+    },
+    /// A value lies outside the signal's range.
+    OutOfRange {
+        /// Frame index in the map.
+        frame: usize,
+        /// Signal index in the frame.
+        signal: usize,
+        /// The decoded value.
+        value: f64,
+    },
+}
+
+impl Reject {
+    /// A short, stable reason code.
+    pub fn code(&self) -> &'static str {
+        match self {
+            Reject::UnknownId => "unknown_id",
+            Reject::WrongDirection { .. } => "wrong_direction",
+            Reject::Remote { .. } => "remote_frame",
+            Reject::WrongDlc { .. } => "wrong_dlc",
+            Reject::OutOfRange { .. } => "out_of_range",
+        }
+    }
+
+    /// A one-line description for the event log.
+    pub fn describe(&self, map: &CanMap, frame: &CanFrame) -> String {
+        let label = |i: usize| map.frames.get(i).map_or_else(String::new, FrameMap::label);
+        match *self {
+            Reject::UnknownId => format!("id {:#X} is not in the CAN map", frame.id()),
+            Reject::WrongDirection { frame: i } => {
+                format!("frame {} arrived but is one this side sends", label(i))
+            }
+            Reject::Remote { frame: i } => format!("remote request for frame {}", label(i)),
+            Reject::WrongDlc {
+                frame: i,
+                expected,
+                got,
+            } => format!(
+                "frame {} has {got} bytes, the map says {expected}",
+                label(i)
+            ),
+            Reject::OutOfRange {
+                frame: i,
+                signal,
+                value,
+            } => {
+                let s = map.frames.get(i).and_then(|f| f.signals.get(signal));
+                let (name, range) =
+                    s.map_or((String::new(), None), |s| (s.name.clone(), s.layout.range));
+                match range {
+                    Some((lo, hi)) => format!(
+                        "frame {}: signal `{name}` = {value} is outside [{lo}, {hi}]",
+                        label(i)
+                    ),
+                    None => format!("frame {}: signal `{name}` = {value}", label(i)),
+                }
+            }
+        }
+    }
+}
+
+/// Rejected frames by reason.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct RejectCounts {
+    /// [`Reject::UnknownId`].
+    pub unknown_id: u64,
+    /// [`Reject::WrongDirection`].
+    pub wrong_direction: u64,
+    /// [`Reject::Remote`].
+    pub remote_frame: u64,
+    /// [`Reject::WrongDlc`].
+    pub wrong_dlc: u64,
+    /// [`Reject::OutOfRange`].
+    pub out_of_range: u64,
+}
+
+impl RejectCounts {
+    /// Counts one rejection; returns the new count of its reason.
+    pub fn count(&mut self, r: &Reject) -> u64 {
+        let c = match r {
+            Reject::UnknownId => &mut self.unknown_id,
+            Reject::WrongDirection { .. } => &mut self.wrong_direction,
+            Reject::Remote { .. } => &mut self.remote_frame,
+            Reject::WrongDlc { .. } => &mut self.wrong_dlc,
+            Reject::OutOfRange { .. } => &mut self.out_of_range,
+        };
+        *c += 1;
+        *c
+    }
+
+    /// All rejections.
+    pub fn total(&self) -> u64 {
+        self.unknown_id
+            + self.wrong_direction
+            + self.remote_frame
+            + self.wrong_dlc
+            + self.out_of_range
+    }
+}
+
+/// Why a CAN map cannot be built.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MapError(pub String);
+
+impl std::fmt::Display for MapError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for MapError {}
+
+/// The most signals a frame can hold (one per bit).
+pub const MAX_SIGNALS: usize = 64;
+
+/// The decoded values of one frame, before they are applied.
+#[derive(Clone, Copy, Debug)]
+pub struct Decoded {
+    /// Frame index in the map.
+    pub frame: usize,
+    len: usize,
+    values: [(Quantity, f64); MAX_SIGNALS],
+}
+
+impl Decoded {
+    /// `(quantity, physical value)` per signal.
+    pub fn values(&self) -> &[(Quantity, f64)] {
+        &self.values[..self.len]
+    }
+}
+
+/// The frame/signal map of a rig (see the [module docs](self)).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CanMap {
+    /// The frames, in spec (DBC) order.
+    pub frames: Vec<FrameMap>,
+    /// Joint names by model slot.
+    pub joints: Vec<String>,
+    index: HashMap<(u32, bool), usize>,
+}
+
+fn quantity(binds: &str, joints: &[String]) -> Result<Quantity, MapError> {
+    let b =
+        parse_binding(binds).ok_or_else(|| MapError(format!("`{binds}` is not a rig quantity")))?;
+    let slot = |j: &str| {
+        joints
+            .iter()
+            .position(|n| n == j)
+            .ok_or_else(|| MapError(format!("`{binds}`: no joint `{j}`")))
+    };
+    Ok(match (b.joint.as_deref(), b.quantity) {
+        (None, "stop") => Quantity::Stop,
+        (None, _) => Quantity::Heartbeat,
+        (Some(j), "position") => Quantity::Position(slot(j)?),
+        (Some(j), "head_pressure") => Quantity::HeadPressure(slot(j)?),
+        (Some(j), "rod_pressure") => Quantity::RodPressure(slot(j)?),
+        (Some(j), "head_valve") => Quantity::HeadValve(slot(j)?),
+        (Some(j), _) => Quantity::RodValve(slot(j)?),
+    })
+}
+
+impl CanMap {
+    /// The map of a checked spec: `rig.frames`, or `rig.dbc` read through
+    /// `files` (relative to the spec).
+    pub fn from_checked(checked: &Checked, files: &dyn FileReader) -> Result<Self, MapError> {
+        let rig = checked
+            .spec
+            .rig
+            .as_ref()
+            .ok_or_else(|| MapError("the spec has no `rig` section".into()))?;
+        let joints: Vec<String> = checked
+            .joints
+            .iter()
+            .map(|j| j.name.value.clone())
+            .collect();
+        match (&rig.frames, &rig.dbc) {
+            (Some(frames), _) => Self::from_frames(frames, &joints),
+            (None, Some(dbc)) => {
+                let text = files
+                    .read(&dbc.file.value)
+                    .map_err(|e| MapError(format!("cannot read `{}`: {e}", dbc.file.value)))?;
+                Self::from_dbc(&text, dbc, &joints)
+            }
+            (None, None) => Err(MapError("the rig has no CAN map".into())),
+        }
+    }
+
+    /// The map of inline `rig.frames`.
+    pub fn from_frames(frames: &[Frame], joints: &[String]) -> Result<Self, MapError> {
+        let mut out = Vec::with_capacity(frames.len());
+        for f in frames {
+            let dlc = f.dlc.as_ref().map_or(8, |d| d.value);
+            let mut signals = Vec::with_capacity(f.signals.len());
+            for s in &f.signals {
+                let layout = Layout::new(
+                    s.start_bit.value,
+                    s.length.value,
+                    s.byte_order.unwrap_or(ByteOrder::LittleEndian),
+                    ValueKind::Integer { signed: s.signed },
+                    s.scale.unwrap_or(1.0),
+                    s.offset.unwrap_or(0.0),
+                    None,
+                    dlc,
+                )
+                .map_err(|e| {
+                    MapError(format!(
+                        "frame `{}` signal `{}`: {e}",
+                        f.name.value, s.binds.value
+                    ))
+                })?;
+                signals.push(SignalMap {
+                    name: s.binds.value.clone(),
+                    quantity: quantity(&s.binds.value, joints)?,
+                    layout,
+                });
+            }
+            out.push(FrameMap {
+                name: f.name.value.clone(),
+                id: f.id.value,
+                extended: f.extended,
+                dlc,
+                direction: f.direction,
+                signals,
+            });
+        }
+        Self::new(out, joints)
+    }
+
+    /// The map of a DBC file (text) with the spec's bindings: every bound
+    /// message becomes a frame with the bound signals (unbound signals of
+    /// the message are left alone: zero when sent, ignored when received).
+    pub fn from_dbc(text: &str, map: &DbcMap, joints: &[String]) -> Result<Self, MapError> {
+        let dbc = can_dbc::Dbc::try_from(text)
+            .map_err(|e| MapError(format!("`{}` is not a valid DBC file: {e}", map.file.value)))?;
+        let mut frames: Vec<FrameMap> = Vec::new();
+        for (binds, target) in map.bindings.iter() {
+            let q = quantity(&binds.value, joints)?;
+            let (mname, sname) = target.value.split_once('.').ok_or_else(|| {
+                MapError(format!(
+                    "binding `{}`: write `Message.Signal`",
+                    target.value
+                ))
+            })?;
+            let msg = dbc
+                .messages
+                .iter()
+                .find(|m| m.name == mname)
+                .ok_or_else(|| MapError(format!("no message `{mname}` in the DBC")))?;
+            let sig = msg
+                .signals
+                .iter()
+                .find(|s| s.name == sname)
+                .ok_or_else(|| MapError(format!("no signal `{sname}` in message `{mname}`")))?;
+            if sig.multiplexer_indicator != can_dbc::MultiplexIndicator::Plain {
+                return Err(MapError(format!(
+                    "`{}` is multiplexed; multiplexed signals are not supported",
+                    target.value
+                )));
+            }
+            let dlc = u8::try_from(msg.size)
+                .ok()
+                .filter(|d| *d <= 8)
+                .ok_or_else(|| {
+                    MapError(format!("message `{mname}` has {} bytes (> 8)", msg.size))
+                })?;
+            let (id, extended) = match msg.id {
+                can_dbc::MessageId::Standard(id) => (u32::from(id), false),
+                can_dbc::MessageId::Extended(id) => (id, true),
+            };
+            let order = match sig.byte_order {
+                can_dbc::ByteOrder::LittleEndian => ByteOrder::LittleEndian,
+                can_dbc::ByteOrder::BigEndian => ByteOrder::BigEndian,
+            };
+            let kind = match dbc.extended_value_type_for_signal(msg.id, &sig.name) {
+                Some(can_dbc::SignalExtendedValueType::IEEEfloat32Bit) => ValueKind::Float32,
+                Some(can_dbc::SignalExtendedValueType::IEEEdouble64bit) => ValueKind::Float64,
+                _ => ValueKind::Integer {
+                    signed: sig.value_type == can_dbc::ValueType::Signed,
+                },
+            };
+            let num = |v: can_dbc::NumericValue| match v {
+                can_dbc::NumericValue::Uint(u) => u as f64,
+                can_dbc::NumericValue::Int(i) => i as f64,
+                can_dbc::NumericValue::Double(d) => d,
+            };
+            let (start, len) = match (u16::try_from(sig.start_bit), u16::try_from(sig.size)) {
+                (Ok(s), Ok(l)) => (s, l),
+                _ => {
+                    return Err(MapError(format!(
+                        "`{}`: start bit {} / length {} out of range",
+                        target.value, sig.start_bit, sig.size
+                    )));
+                }
+            };
+            let layout = Layout::new(
+                start,
+                len,
+                order,
+                kind,
+                sig.factor,
+                sig.offset,
+                Some((num(sig.min), num(sig.max))),
+                dlc,
+            )
+            .map_err(|e| MapError(format!("`{}`: {e}", target.value)))?;
+            let signal = SignalMap {
+                name: target.value.clone(),
+                quantity: q,
+                layout,
+            };
+            let direction = q.direction();
+            match frames.iter_mut().find(|f| f.name == msg.name) {
+                Some(f) if f.direction != direction => {
+                    return Err(MapError(format!(
+                        "message `{mname}` carries both sensor and command signals; \
+                         a frame travels one way"
+                    )));
+                }
+                Some(f) => f.signals.push(signal),
+                None => frames.push(FrameMap {
+                    name: msg.name.clone(),
+                    id,
+                    extended,
+                    dlc,
+                    direction,
+                    signals: vec![signal],
+                }),
+            }
+        }
+        Self::new(frames, joints)
+    }
+
+    /// A map of explicit frames (checks ids are unique, signals fit and do
+    /// not overlap, and every signal travels its frame's way).
+    pub fn new(frames: Vec<FrameMap>, joints: &[String]) -> Result<Self, MapError> {
+        let mut index = HashMap::new();
+        for (i, f) in frames.iter().enumerate() {
+            let max = if f.extended { EFF_MASK } else { SFF_MASK };
+            if f.id > max || f.dlc > 8 {
+                return Err(MapError(format!(
+                    "frame `{}`: id {:#X} or DLC {} out of range",
+                    f.name, f.id, f.dlc
+                )));
+            }
+            if index.insert((f.id, f.extended), i).is_some() {
+                return Err(MapError(format!("id {:#X} is used twice", f.id)));
+            }
+            if f.signals.len() > MAX_SIGNALS {
+                return Err(MapError(format!("frame `{}` has too many signals", f.name)));
+            }
+            let mut used = 0u64;
+            for s in &f.signals {
+                if s.quantity.direction() != f.direction {
+                    return Err(MapError(format!(
+                        "frame `{}`: `{}` travels the other way",
+                        f.name, s.name
+                    )));
+                }
+                for b in s.layout.bits() {
+                    if used & (1 << b) != 0 {
+                        return Err(MapError(format!(
+                            "frame `{}`: `{}` overlaps another signal at bit {b}",
+                            f.name, s.name
+                        )));
+                    }
+                    used |= 1 << b;
+                }
+            }
+        }
+        Ok(CanMap {
+            frames,
+            joints: joints.to_vec(),
+            index,
+        })
+    }
+
+    /// The index of the frame with this id.
+    pub fn frame_index(&self, id: u32, extended: bool) -> Option<usize> {
+        self.index.get(&(id, extended)).copied()
+    }
+
+    /// The frame carrying `q`, and the signal's index in it.
+    pub fn find(&self, q: Quantity) -> Option<(usize, usize)> {
+        self.frames.iter().enumerate().find_map(|(fi, f)| {
+            f.signals
+                .iter()
+                .position(|s| s.quantity == q)
+                .map(|si| (fi, si))
+        })
+    }
+
+    /// Decodes a frame that this side receives (`direction`: `Rx` for the
+    /// controller, `Tx` for the rig/emulator).
+    pub fn decode(&self, frame: &CanFrame, direction: Direction) -> Result<Decoded, Reject> {
+        let fi = self
+            .frame_index(frame.id(), frame.is_extended())
+            .ok_or(Reject::UnknownId)?;
+        let f = &self.frames[fi];
+        if f.direction != direction {
+            return Err(Reject::WrongDirection { frame: fi });
+        }
+        if frame.is_remote() {
+            return Err(Reject::Remote { frame: fi });
+        }
+        if frame.len() != f.dlc {
+            return Err(Reject::WrongDlc {
+                frame: fi,
+                expected: f.dlc,
+                got: frame.len(),
+            });
+        }
+        let data = frame.payload();
+        let mut out = Decoded {
+            frame: fi,
+            len: f.signals.len(),
+            values: [(Quantity::Stop, 0.0); MAX_SIGNALS],
+        };
+        for (si, (s, slot)) in f.signals.iter().zip(out.values.iter_mut()).enumerate() {
+            let v = s.layout.decode(&data);
+            // A non-finite value (a float signal) is not a codec matter: it
+            // goes on to the safety checks, which stop the rig.
+            if let Some((lo, hi)) = s.layout.range
+                && v.is_finite()
+                && !(lo..=hi).contains(&v)
+            {
+                return Err(Reject::OutOfRange {
+                    frame: fi,
+                    signal: si,
+                    value: v,
+                });
+            }
+            *slot = (s.quantity, v);
+        }
+        Ok(out)
+    }
+
+    /// Encodes frame `index` with the value of every signal from `value`
+    /// and the rolling `heartbeat` counter (wrapped at its signal's width);
+    /// returns the frame and how many signals saturated (or were not finite).
+    pub fn encode(
+        &self,
+        index: usize,
+        heartbeat: u64,
+        mut value: impl FnMut(Quantity) -> f64,
+    ) -> (CanFrame, u32) {
+        let f = &self.frames[index];
+        let mut data = [0u8; 8];
+        let mut clipped = 0;
+        for s in &f.signals {
+            if s.quantity == Quantity::Heartbeat {
+                s.layout.put_raw(&mut data, heartbeat);
+                continue;
+            }
+            if s.layout.encode(value(s.quantity), &mut data) != Encoded::Exact {
+                clipped += 1;
+            }
+        }
+        // `CanMap::new` checked the id range and DLC, so this cannot fail.
+        let frame = CanFrame::new(f.id, f.extended, &data[..usize::from(f.dlc.min(8))])
+            .expect("ids and DLCs are checked when the map is built");
+        (frame, clipped)
+    }
+
+    /// Indices of the frames one side sends (`Tx`: the controller's).
+    pub fn frames_of(&self, direction: Direction) -> impl Iterator<Item = usize> + '_ {
+        self.frames
+            .iter()
+            .enumerate()
+            .filter(move |(_, f)| f.direction == direction)
+            .map(|(i, _)| i)
+    }
+
+    /// The valve frames (and heartbeat) for a command.
+    pub fn encode_command<const N: usize>(
+        &self,
+        cmd: &Command<N>,
+        heartbeat: u64,
+        out: &mut Vec<CanFrame>,
+    ) -> u32 {
+        out.clear();
+        let mut clipped = 0;
+        for i in self.frames_of(Direction::Tx) {
+            let (f, c) = self.encode(i, heartbeat, |q| match q {
+                Quantity::HeadValve(j) => cmd.u_head.get(j).copied().unwrap_or(0.0),
+                Quantity::RodValve(j) => cmd.u_rod.get(j).copied().unwrap_or(0.0),
+                _ => 0.0,
+            });
+            clipped += c;
+            out.push(f);
+        }
+        clipped
+    }
+
+    /// The sensor frames (and operator status) for a measurement.
+    pub fn encode_sensors<const N: usize>(
+        &self,
+        m: &Measurement<N>,
+        stop: bool,
+        out: &mut Vec<CanFrame>,
+    ) -> u32 {
+        out.clear();
+        let mut clipped = 0;
+        for i in self.frames_of(Direction::Rx) {
+            let (f, c) = self.encode(i, 0, |q| match q {
+                Quantity::Position(j) => m.q.get(j).copied().unwrap_or(0.0),
+                Quantity::HeadPressure(j) => m.p_head.get(j).copied().unwrap_or(0.0),
+                Quantity::RodPressure(j) => m.p_rod.get(j).copied().unwrap_or(0.0),
+                Quantity::Stop => f64::from(u8::from(stop)),
+                _ => 0.0,
+            });
+            clipped += c;
+            out.push(f);
+        }
+        clipped
+    }
+
+    /// The joint name of a slot.
+    pub fn joint_name(&self, slot: usize) -> &str {
+        self.joints.get(slot).map_or("?", String::as_str)
+    }
+}

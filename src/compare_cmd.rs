@@ -1,0 +1,157 @@
+//! `hydrac compare`: every controller on every experiment of a spec (the
+//! paper's Table 1, all joints, offside statistics, energies), optionally
+//! writing CSV logs, SVG figures and the JSON into a directory.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use hydrac_runtime::compare::{
+    self, CompareError, CompareOptions, render_text, to_json, write_outputs,
+};
+use hydrac_runtime::sim::{SetupError, SimOptions};
+
+/// The arguments of `hydrac compare`.
+#[derive(clap::Args, Debug)]
+pub struct CompareArgs {
+    /// The spec file (YAML).
+    #[arg(default_value = "spec/manipulators/rig4.yaml")]
+    pub spec: PathBuf,
+    /// Print the comparison as JSON (Table 1, every run's metrics, savings).
+    #[arg(long)]
+    pub json: bool,
+    /// Write per-run CSV logs, the figures (C1 vs C2 tracking errors, chamber
+    /// pressures; SVG) and the comparison JSON into this directory.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Noise seed of every run. Default: each experiment's `seed`.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Integration steps per control period.
+    #[arg(long, default_value_t = hydrac_runtime::sim::DEFAULT_SUBSTEPS)]
+    pub substeps: u32,
+    /// Which engine computes c1/c2/coupled: the shipped generated code where
+    /// it was compiled from this very spec, else the direct engine.
+    #[arg(long, value_enum, default_value_t = crate::engines::EngineChoice::Generated)]
+    pub engine: crate::engines::EngineChoice,
+}
+
+/// Loads and checks a spec; prints the diagnostics and returns the exit code
+/// on failure (2 for I/O, 1 for an invalid spec).
+pub fn load_checked(path: &std::path::Path) -> Result<hydrac_spec::Checked, ExitCode> {
+    let outcome = hydrac_spec::load(path).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(2)
+    })?;
+    match outcome.result {
+        Ok(c) => Ok(c),
+        Err(diags) => {
+            let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+            eprint!("{}", diags.render_with(&outcome.sources, color));
+            Err(ExitCode::from(1))
+        }
+    }
+}
+
+/// The exit code of a failed comparison or sweep: 2 for an unknown
+/// experiment or controller and I/O, 1 for a spec the simulator cannot set up.
+pub fn error_code(e: &CompareError) -> ExitCode {
+    eprintln!("error: {e}");
+    match e {
+        CompareError::Setup {
+            error: SetupError::Experiment(hydrac_runtime::TrajectoryError::UnknownExperiment { .. }),
+            ..
+        }
+        | CompareError::Controller(_)
+        | CompareError::Io { .. } => ExitCode::from(2),
+        CompareError::Setup { .. } => ExitCode::from(1),
+    }
+}
+
+/// `hydrac compare`: exit 0, 1 for an invalid spec, 2 for usage or I/O
+/// errors, 3 when a run diverged, hit an end stop or had a non-finite error.
+pub fn compare(args: &CompareArgs) -> ExitCode {
+    let checked = match load_checked(&args.spec) {
+        Ok(c) => c,
+        Err(code) => return code,
+    };
+    match checked.joints.len() {
+        0..=2 => compare_with::<2>(&checked, args),
+        3..=4 => compare_with::<4>(&checked, args),
+        5..=6 => compare_with::<6>(&checked, args),
+        _ => compare_with::<{ hydrac_core::MAX_DOF }>(&checked, args),
+    }
+}
+
+fn compare_with<const N: usize>(checked: &hydrac_spec::Checked, args: &CompareArgs) -> ExitCode {
+    let nominal = match hydrac_spec::model::model_with_capacity::<N>(checked) {
+        Ok(m) => m,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    // The engines that build the controllers: generated code where it
+    // matches the spec, the law run directly otherwise.
+    let engine = crate::engines::Engines::new(args.engine, checked, &nominal);
+    let options = CompareOptions {
+        sim: SimOptions {
+            substeps: args.substeps.max(1),
+            seed: args.seed,
+            ..SimOptions::default()
+        },
+        keep_traces: args.out.is_some(),
+        log_dir: args.out.clone(),
+        ..CompareOptions::default()
+    };
+    if !args.json {
+        eprintln!("{}", engine.describe(&options.contenders));
+    }
+    let dir = args.spec.parent().unwrap_or(std::path::Path::new("."));
+    let result = match compare::compare::<N, _>(checked, dir, &engine, &options) {
+        Ok(r) => r,
+        Err(e) => return error_code(&e),
+    };
+    let files = match &args.out {
+        Some(d) => match write_outputs(&result, d) {
+            Ok(f) => f,
+            Err(e) => return error_code(&e),
+        },
+        None => Vec::new(),
+    };
+    if args.json {
+        let mut v = to_json(&result, &files);
+        if let Some(o) = v.as_object_mut() {
+            o.insert("engines".into(), engine.engines_json(&options.contenders));
+        }
+        super::emit(&format!(
+            "{}\n",
+            serde_json::to_string_pretty(&v).unwrap_or_default()
+        ));
+    } else {
+        super::emit(&render_text(&result));
+        for f in &files {
+            super::emit(&format!("wrote {}\n", f.display()));
+        }
+    }
+    let bad = result.unhealthy();
+    if bad.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        for (exp, r) in bad {
+            eprintln!(
+                "error: {exp} {} did not run cleanly: {}{}",
+                r.contender.label,
+                r.failure
+                    .as_deref()
+                    .unwrap_or("end stop or non-finite error"),
+                if r.end_stop_contacts > 0 {
+                    format!(" ({} end-stop steps)", r.end_stop_contacts)
+                } else {
+                    String::new()
+                }
+            );
+        }
+        ExitCode::from(3)
+    }
+}

@@ -10,6 +10,7 @@
 //! `hydrac generate` is run and the CLI rebuilt — it never runs stale code.
 
 use std::any::Any;
+use std::sync::OnceLock;
 
 use hydrac_codegen::controller_fns::fingerprint;
 use hydrac_core::arc::ArcVariant;
@@ -38,6 +39,42 @@ struct Shipped {
     /// Builds `Box<dyn Controller<DOF>>`, boxed as `Any` so a caller generic
     /// over `N` can take it when `N == DOF`.
     build: fn() -> Box<dyn Any>,
+}
+
+/// A controller compiled into a user's crate (by
+/// `hydrac_macros::controller!`), offered to the CLI by [`crate::main_with`].
+pub struct Compiled {
+    label: &'static str,
+    variant: ArcVariant,
+    fingerprint: u64,
+    build: Box<dyn Fn() -> Box<dyn Any> + Send + Sync>,
+}
+
+impl Compiled {
+    /// The controller `variant` whose generated module has `fingerprint`
+    /// (its `FINGERPRINT`), built by `build`; `label` names it in the
+    /// `engine:` lines, e.g. `"my_arm (compiled in)"`.
+    pub fn new<const N: usize>(
+        variant: ArcVariant,
+        fingerprint: u64,
+        label: &'static str,
+        build: fn() -> Box<dyn Controller<N>>,
+    ) -> Self {
+        Compiled {
+            label,
+            variant,
+            fingerprint,
+            build: Box::new(move || Box::new(build()) as Box<dyn Any>),
+        }
+    }
+}
+
+static COMPILED: OnceLock<Vec<Compiled>> = OnceLock::new();
+
+/// Offers `compiled` controllers besides the shipped ones (the first call
+/// wins; the CLI calls it once at start).
+pub fn register(compiled: Vec<Compiled>) {
+    let _ = COMPILED.set(compiled);
 }
 
 macro_rules! shipped {
@@ -96,13 +133,17 @@ pub fn generated_controller<const N: usize>(
         params.adaptation = AdaptationSettings::OFF;
     }
     let fp = fingerprint(nominal, &params);
-    shipped()
-        .filter(|s| s.variant == variant && s.fingerprint == fp)
-        .find_map(|s| {
-            (s.build)()
-                .downcast::<Box<dyn Controller<N>>>()
-                .ok()
-                .map(|b| (*b, s.krate))
+    let take = |b: Box<dyn Any>| b.downcast::<Box<dyn Controller<N>>>().ok().map(|b| *b);
+    COMPILED
+        .get()
+        .into_iter()
+        .flatten()
+        .filter(|c| c.variant == variant && c.fingerprint == fp)
+        .find_map(|c| take((c.build)()).map(|b| (b, c.label)))
+        .or_else(|| {
+            shipped()
+                .filter(|s| s.variant == variant && s.fingerprint == fp)
+                .find_map(|s| take((s.build)()).map(|b| (b, s.krate)))
         })
 }
 

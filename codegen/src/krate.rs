@@ -403,7 +403,10 @@ pub mod model;
     s
 }
 
-fn model_rs<const M: usize>(input: &CrateInput<'_, M>, functions: &[TracedFunction]) -> String {
+fn model_tokens<const M: usize>(
+    input: &CrateInput<'_, M>,
+    functions: &[TracedFunction],
+) -> proc_macro2::TokenStream {
     let doc = format!(
         "Model functions of `{}`: rigid-body dynamics and cylinder kinematics, traced from \
          hydrac-core for exactly {} joints.",
@@ -415,14 +418,59 @@ fn model_rs<const M: usize>(input: &CrateInput<'_, M>, functions: &[TracedFuncti
         quote!(#![doc = #l])
     });
     let items = functions.iter().map(|f| function_item(f, input.name));
-    let tokens = quote! {
+    quote! {
         #(#docs)*
         #(#items)*
-    };
+    }
+}
+
+fn model_rs<const M: usize>(input: &CrateInput<'_, M>, functions: &[TracedFunction]) -> String {
     let mut s = header(input.command, "//");
     s.push('\n');
-    s.push_str(&spaced(&format_file(tokens)));
+    s.push_str(&spaced(&format_file(model_tokens(input, functions))));
     s
+}
+
+/// The same code as [`generate_crate`]'s `src/` files as one token stream of
+/// items, for `hydrac_macros::controller!`: `NAME`, `DOF`, `JOINTS`, the
+/// module `model` and one module per controller (`c1`, `c2`, `coupled`)
+/// with their re-exports. The expanding crate needs `hydrac-core` and
+/// `libm` as dependencies.
+pub fn crate_tokens<const M: usize>(
+    model: &Model<M>,
+    input: &CrateInput<'_, M>,
+) -> Result<proc_macro2::TokenStream, GenerateError> {
+    let krate = generate_crate(model, input)?;
+    let model_items = model_tokens(input, &krate.functions);
+    let modules = krate.controllers.iter().map(|c| {
+        let (module, engine, ty) = variant_names(c.variant);
+        let (module, engine, ty) = (
+            quote::format_ident!("{module}"),
+            quote::format_ident!("{engine}"),
+            quote::format_ident!("{ty}"),
+        );
+        let body = controller_module(c, input.name);
+        quote! {
+            #[allow(clippy::approx_constant, clippy::too_many_lines, clippy::excessive_precision)]
+            pub mod #module { #body }
+            pub use #module::{#ty, #engine};
+        }
+    });
+    let name = input.name;
+    let dof = proc_macro2::Literal::usize_unsuffixed(input.joints.len());
+    let joints = input.joints.iter();
+    Ok(quote! {
+        /// The spec's name.
+        pub const NAME: &str = #name;
+        /// Number of joints: the length of every array argument and result.
+        pub const DOF: usize = #dof;
+        /// Joint names, in the order of every array.
+        pub const JOINTS: [&str; #dof] = [#(#joints),*];
+        #[allow(clippy::approx_constant, clippy::too_many_lines, clippy::excessive_precision)]
+        pub mod model { #model_items }
+        pub use model::{cylinder_jacobians, cylinder_lengths, gravity, mass_matrix, passivity_rnea, rnea};
+        #(#modules)*
+    })
 }
 
 /// prettyplease's output with a blank line between top-level items (after

@@ -12,4 +12,5 @@ pub fn hydrac(args: &[&str]) -> Output {
 }
 
 /// The paper's rig, the default spec of the CLI tests.
+#[allow(dead_code)] // not every test binary runs rig4
 pub const RIG4: &str = "spec/manipulators/rig4.yaml";

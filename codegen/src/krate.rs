@@ -99,14 +99,14 @@ impl fmt::Display for GenerateError {
 
 impl std::error::Error for GenerateError {}
 
-/// Calls `$f::<N>(&exact)` with `N` = the model's `dof()` and `exact` the
-/// model copied into capacity `N`.
+/// Calls `$f::<N, M>(&exact, $arg)` with `N` = the model's `dof()` and
+/// `exact` the model copied into capacity `N`.
 macro_rules! with_exact_dof {
-    ($model:expr, $f:ident, $($n:literal)*) => {{
+    ($model:expr, $f:ident, $arg:expr, $($n:literal)*) => {{
         let m = $model;
         match m.dof() {
             $($n => match exact_model::<$n, M>(m) {
-                Some(exact) => Ok($f::<$n>(&exact)),
+                Some(exact) => Ok($f::<$n, M>(&exact, $arg)),
                 None => Err(GenerateError::UnsupportedDof(m.dof())),
             },)*
             n => Err(GenerateError::UnsupportedDof(n)),
@@ -117,24 +117,24 @@ macro_rules! with_exact_dof {
 /// Traces every model function of `model` (any capacity; the code uses the
 /// exact number of joints).
 pub fn trace_all<const M: usize>(model: &Model<M>) -> Result<Vec<TracedFunction>, GenerateError> {
-    fn go<const N: usize>(m: &Model<N>) -> Vec<TracedFunction> {
+    fn go<const N: usize, const M: usize>(m: &Model<N>, (): ()) -> Vec<TracedFunction> {
         ModelFunction::ALL
             .iter()
             .map(|&f| model_fns::trace(m, f))
             .collect()
     }
-    with_exact_dof!(model, go, 1 2 3 4 5 6 7 8 9 10 11 12)
+    with_exact_dof!(model, go, (), 1 2 3 4 5 6 7 8 9 10 11 12)
 }
 
 /// Operation counts of every model function at each optimizer stage.
 pub fn stats_all<const M: usize>(model: &Model<M>) -> Result<Vec<FunctionStats>, GenerateError> {
-    fn go<const N: usize>(m: &Model<N>) -> Vec<FunctionStats> {
+    fn go<const N: usize, const M: usize>(m: &Model<N>, (): ()) -> Vec<FunctionStats> {
         ModelFunction::ALL
             .iter()
             .map(|&f| model_fns::stats(m, f))
             .collect()
     }
-    with_exact_dof!(model, go, 1 2 3 4 5 6 7 8 9 10 11 12)
+    with_exact_dof!(model, go, (), 1 2 3 4 5 6 7 8 9 10 11 12)
 }
 
 /// Traces every requested controller of `model` (any capacity; the code
@@ -153,18 +153,7 @@ pub fn trace_controllers<const M: usize>(
             .map(|p| trace_controller(m, &p))
             .collect()
     }
-    macro_rules! dispatch {
-        ($($n:literal)*) => {
-            match model.dof() {
-                $($n => match exact_model::<$n, M>(model) {
-                    Some(exact) => Ok(go::<$n, M>(&exact, controllers)),
-                    None => Err(GenerateError::UnsupportedDof(model.dof())),
-                },)*
-                n => Err(GenerateError::UnsupportedDof(n)),
-            }
-        };
-    }
-    dispatch!(1 2 3 4 5 6 7 8 9 10 11 12)
+    with_exact_dof!(model, go, controllers, 1 2 3 4 5 6 7 8 9 10 11 12)
 }
 
 /// Operation counts of every requested controller's functions at each
@@ -183,18 +172,7 @@ pub fn controller_stats_all<const M: usize>(
             .flat_map(|p| controller_stats(m, &p))
             .collect()
     }
-    macro_rules! dispatch {
-        ($($n:literal)*) => {
-            match model.dof() {
-                $($n => match exact_model::<$n, M>(model) {
-                    Some(exact) => Ok(go::<$n, M>(&exact, controllers)),
-                    None => Err(GenerateError::UnsupportedDof(model.dof())),
-                },)*
-                n => Err(GenerateError::UnsupportedDof(n)),
-            }
-        };
-    }
-    dispatch!(1 2 3 4 5 6 7 8 9 10 11 12)
+    with_exact_dof!(model, go, controllers, 1 2 3 4 5 6 7 8 9 10 11 12)
 }
 
 /// The `@generated` header of every file, as `#`-comment (TOML) or

@@ -10,10 +10,16 @@
 //! - [`model_fns`]: the model functions (RNEA, Slotine–Li, M, G, x, J_h)
 //!   traced for one `Model<N>` with its exact N, and their operation counts
 //!   before and after optimization.
+//! - [`controller_fns`]: the adaptive robust controller (`arc_init`,
+//!   `arc_step` of C1, C2 and the coupled valve) traced for one spec's
+//!   parameters, with the state, measurement and reference as inputs read
+//!   from their places, and emitted as an `ArcEngine` + `Controller` type.
 //! - [`emit`]: a [`Graph`] as a Rust function (quote + prettyplease).
 //! - [`krate`]: a whole generated crate (`Cargo.toml`, `src/lib.rs`,
-//!   `src/model.rs`) as strings — this crate does no file I/O; the CLI
-//!   `hydrac generate` and the tests write and compare files.
+//!   `src/model.rs`, `src/c1.rs`, `src/c2.rs`, `src/coupled.rs`) as strings,
+//!   or as one token stream for `hydrac_macros::controller!` — this crate
+//!   does no file I/O; the CLI `hydrac generate` and the tests write and
+//!   compare files.
 //!
 //! Nothing here restates an equation: the traced code is hydrac-core's, the
 //! same the direct engine runs over `f64`.

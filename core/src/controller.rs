@@ -1,14 +1,17 @@
 //! The controller interface: one trait and its allocation-free I/O records.
 //!
 //! Every controller — the direct engine, the generated crates, the baselines —
-//! implements [`Controller`] for its number of actuated joints `N`. The runtime
+//! implements [`Controller<N>`] for arrays of `N` joint slots: the model's
+//! capacity (the exact joint count in generated code; 2, 4, 6 or 12 at run
+//! time), of which the first `dof()` are the spec's joints. The runtime
 //! drives it once per control period (zero-order hold): it passes the latest
 //! [`Measurement`] and the trajectory's [`Reference`], and gets back the spool
 //! [`Command`] plus a fixed-size [`Telemetry`] record for the logs.
 //!
-//! Conventions (as in DESIGN.md §5–6): SI units; joint `k` is the `k`-th
-//! actuated joint of the spec (topological order) and is driven by cylinder
-//! `k`; "head" is the cap-end chamber, "rod" the annulus chamber. Joint
+//! Conventions (as in DESIGN.md §5–6): SI units; slot `k` is the `k`-th
+//! joint of the spec (topological order), driven by its cylinder if it has
+//! one; passive joints and unused slots get zero commands. "Head" is the
+//! cap-end chamber, "rod" the annulus chamber. Joint
 //! positions are rad for revolute and m for prismatic joints, so velocities are
 //! rad/s or m/s and joint forces N·m or N. Nothing here allocates or panics.
 
@@ -182,7 +185,8 @@ impl<const N: usize> Default for Telemetry<N> {
     }
 }
 
-/// A controller for a manipulator with `N` actuated joints.
+/// A controller for a manipulator whose joints fill the first slots of
+/// `N`-entry arrays (see the [module docs](self)).
 ///
 /// The runtime calls [`reset`](Controller::reset) once with the first
 /// measurement, then [`step`](Controller::step) once per control period with

@@ -147,20 +147,36 @@ pub fn generated_controller<const N: usize>(
         })
 }
 
-/// The engine a contender runs on under `choice`: the generated crate's
-/// name, or `None` for the direct engine.
-pub fn engine_of<const N: usize>(
+/// The generated controller (and its crate) for the controller `name`
+/// under `choice`, if `name` is a variant of the law and code compiled from
+/// exactly this spec exists; `None` means the direct engine runs it.
+pub fn generated_for<const N: usize>(
     choice: EngineChoice,
     checked: &Checked,
     nominal: &Model<N>,
     controller: &str,
     adaptation: bool,
-) -> Option<&'static str> {
+) -> Option<(Box<dyn Controller<N>>, &'static str)> {
     if choice == EngineChoice::Direct {
         return None;
     }
-    let variant = variant_of(controller)?;
-    generated_controller(checked, nominal, variant, adaptation).map(|(_, k)| k)
+    generated_controller(checked, nominal, variant_of(controller)?, adaptation)
+}
+
+/// The controller `name` (adaptation as the spec says) under `choice`: the
+/// generated one where it exists (announced by an `engine:` line on
+/// stderr), else the direct engine's.
+pub fn build_named<const N: usize>(
+    choice: EngineChoice,
+    name: &str,
+    checked: &Checked,
+    nominal: &Model<N>,
+) -> Result<Box<dyn Controller<N>>, UnknownController> {
+    if let Some((c, krate)) = generated_for(choice, checked, nominal, name, true) {
+        eprintln!("engine: generated ({krate})");
+        return Ok(c);
+    }
+    hydrac_runtime::controllers::build::<N>(name, checked, nominal)
 }
 
 /// A [`ControllerFactory`] that builds generated controllers where they
@@ -187,7 +203,7 @@ impl<'a, const N: usize> Engines<'a, N> {
         contenders
             .iter()
             .map(|c| {
-                let e = engine_of(
+                let e = generated_for(
                     self.choice,
                     self.direct.checked,
                     self.direct.nominal,
@@ -196,7 +212,7 @@ impl<'a, const N: usize> Engines<'a, N> {
                 );
                 (
                     c.label,
-                    e.map_or("direct".to_string(), |k| format!("generated ({k})")),
+                    e.map_or("direct".to_string(), |(_, k)| format!("generated ({k})")),
                 )
             })
             .collect()
@@ -212,24 +228,12 @@ impl<'a, const N: usize> Engines<'a, N> {
         )
     }
 
-    /// One line per contender saying which engine runs it.
+    /// One line saying which engine runs each contender.
     pub fn describe(&self, contenders: &[Contender]) -> String {
-        let parts: Vec<String> = contenders
-            .iter()
-            .map(|c| {
-                let e = engine_of(
-                    self.choice,
-                    self.direct.checked,
-                    self.direct.nominal,
-                    c.controller,
-                    c.adaptation,
-                );
-                format!(
-                    "{} {}",
-                    c.label,
-                    e.map_or("direct".to_string(), |k| format!("generated ({k})"))
-                )
-            })
+        let parts: Vec<String> = self
+            .engines(contenders)
+            .into_iter()
+            .map(|(l, e)| format!("{l} {e}"))
             .collect();
         format!("engine: {}", parts.join(", "))
     }
@@ -237,13 +241,15 @@ impl<'a, const N: usize> Engines<'a, N> {
 
 impl<const N: usize> ControllerFactory<N> for Engines<'_, N> {
     fn build(&self, c: &Contender) -> Result<Box<dyn Controller<N>>, UnknownController> {
-        if self.choice == EngineChoice::Generated
-            && let Some(v) = variant_of(c.controller)
-            && let Some((ctl, _)) =
-                generated_controller(self.direct.checked, self.direct.nominal, v, c.adaptation)
-        {
-            return Ok(ctl);
+        match generated_for(
+            self.choice,
+            self.direct.checked,
+            self.direct.nominal,
+            c.controller,
+            c.adaptation,
+        ) {
+            Some((ctl, _)) => Ok(ctl),
+            None => self.direct.build(c),
         }
-        self.direct.build(c)
     }
 }

@@ -534,7 +534,7 @@ fn sim(args: &SimArgs) -> ExitCode {
 }
 
 fn sim_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SimArgs) -> ExitCode {
-    use hydrac_runtime::controllers::{self, CONTROLLERS};
+    use hydrac_runtime::controllers::CONTROLLERS;
     use hydrac_runtime::report::{RunInfo, figures, metrics_json, summary_table};
     use hydrac_runtime::sim::{Progress, SetupError, SimError, SimOptions, SimSetup, simulate};
     use hydrac_runtime::sim_log::{CsvLog, Traces};
@@ -572,17 +572,7 @@ fn sim_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SimArgs) -> E
             return ExitCode::from(1);
         }
     };
-    let generated = (args.engine == engines::EngineChoice::Generated)
-        .then(|| engines::variant_of(&args.controller))
-        .flatten()
-        .and_then(|v| engines::generated_controller(checked, &setup.nominal, v, true));
-    let built = match generated {
-        Some((c, krate)) => {
-            eprintln!("engine: generated ({krate})");
-            Ok(c)
-        }
-        None => controllers::build::<N>(&args.controller, checked, &setup.nominal),
-    };
+    let built = engines::build_named::<N>(args.engine, &args.controller, checked, &setup.nominal);
     let mut controller = match built {
         Ok(c) => c,
         Err(_) => {

@@ -18,7 +18,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use clap::{Args, ValueEnum};
 
 use hydrac_core::{Controller, Model};
-use hydrac_runtime::controllers::{self, CONTROLLERS};
+use hydrac_runtime::controllers::CONTROLLERS;
 use hydrac_runtime::rig::bus::{Bus, MemTime, mem_bus};
 use hydrac_runtime::rig::candump::CandumpLog;
 use hydrac_runtime::rig::logs::{EventLog, PeriodCsv};
@@ -43,13 +43,13 @@ fn controller_factory<const N: usize>(
     checked: &Checked,
     nominal: &Model<N>,
 ) -> Result<Box<dyn Controller<N>>, String> {
-    if let Some(v) = crate::engines::variant_of(name)
-        && let Some((c, krate)) = crate::engines::generated_controller(checked, nominal, v, true)
-    {
-        eprintln!("engine: generated ({krate})");
-        return Ok(c);
-    }
-    controllers::build::<N>(name, checked, nominal).map_err(|e| e.to_string())
+    crate::engines::build_named(
+        crate::engines::EngineChoice::Generated,
+        name,
+        checked,
+        nominal,
+    )
+    .map_err(|e| e.to_string())
 }
 
 /// When the emulator applies a received valve command.

@@ -1159,8 +1159,11 @@ impl<const N: usize> SampleData<N> {
     }
 }
 
-/// Noisy, quantized measurement of the true state at `time`.
-fn measure<const N: usize>(
+/// Noisy, quantized measurement of the true state at `time` (`noisy`:
+/// with the spec's sensor noise). Draw order, per model joint: q, p_head,
+/// p_rod — the rig emulator uses the same function, so it sees what the
+/// simulator sees.
+pub fn measure<const N: usize>(
     setup: &SimSetup<N>,
     x: &PlantState<f64, N>,
     time: f64,

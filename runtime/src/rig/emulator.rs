@@ -265,27 +265,13 @@ impl<const N: usize, B: Bus> Emulator<N, B> {
     }
 
     fn measure(&mut self, time: f64) -> Measurement<N> {
-        // The simulator's draw order: per model joint q, p_head, p_rod.
-        let s = self.setup.sensors;
-        let scale = if self.config.noise { 1.0 } else { 0.0 };
-        let mut m = Measurement {
+        crate::sim::measure(
+            &self.setup,
+            &self.x,
             time,
-            ..Measurement::ZERO
-        };
-        for (i, j) in self.setup.plant.joints().iter().enumerate() {
-            let nq = self.noise.sample();
-            let (nh, nr) = (self.noise.sample(), self.noise.sample());
-            let mut q = self.x.q[i] + scale * s.encoder_noise * nq;
-            if s.encoder_resolution > 0.0 {
-                q = (q / s.encoder_resolution).round() * s.encoder_resolution;
-            }
-            m.q[i] = q;
-            if j.actuator.is_some() {
-                m.p_head[i] = self.x.p_head[i] + scale * s.pressure_noise * nh;
-                m.p_rod[i] = self.x.p_rod[i] + scale * s.pressure_noise * nr;
-            }
-        }
-        m
+            &mut self.noise,
+            self.config.noise,
+        )
     }
 
     fn drain(&mut self, now: u64, time: f64) {

@@ -245,21 +245,12 @@ pub fn emulate(args: &EmulateArgs) -> ExitCode {
     dispatch!(checked, emulate_with, &checked, args)
 }
 
-fn experiment_names(checked: &Checked) -> Vec<String> {
-    checked
-        .spec
-        .experiments
-        .iter()
-        .map(|(k, _)| k.value.clone())
-        .collect()
-}
-
 fn sim_setup<const N: usize>(
     checked: &Checked,
     spec: &Path,
     experiment: Option<&str>,
 ) -> Result<SimSetup<N>, ExitCode> {
-    let names = experiment_names(checked);
+    let names = hydrac_runtime::compare::experiment_names(checked);
     let Some(name) = experiment.or(names.first().map(String::as_str)) else {
         eprintln!("error: the emulator needs an experiment (start pose, seed); the spec has none");
         return Err(ExitCode::from(2));

@@ -554,24 +554,27 @@ pub fn run_one<const N: usize, F: ControllerFactory<N> + ?Sized>(
     })
 }
 
-/// Runs every contender of `options` on every experiment (see the
-/// [module docs](self)); `spec_dir` resolves CSV trajectories. Runs that
-/// diverge are reported in their [`RunResult::failure`], not as errors.
-pub fn compare<const N: usize, F: ControllerFactory<N> + ?Sized>(
+/// The names of the spec's experiments, in spec order.
+pub fn experiment_names(checked: &Checked) -> Vec<String> {
+    checked
+        .spec
+        .experiments
+        .iter()
+        .map(|(k, _)| k.value.clone())
+        .collect()
+}
+
+/// The experiments `requested` (all of the spec's when empty) and their
+/// simulator setups, for a comparison or a sweep.
+pub fn experiment_setups<const N: usize>(
     checked: &Checked,
     spec_dir: &Path,
-    factory: &F,
-    options: &CompareOptions,
-) -> Result<Comparison, CompareError> {
-    let names: Vec<String> = if options.experiments.is_empty() {
-        checked
-            .spec
-            .experiments
-            .iter()
-            .map(|(k, _)| k.value.clone())
-            .collect()
+    requested: &[String],
+) -> Result<(Vec<String>, Vec<SimSetup<N>>), CompareError> {
+    let names = if requested.is_empty() {
+        experiment_names(checked)
     } else {
-        options.experiments.clone()
+        requested.to_vec()
     };
     let setups = names
         .iter()
@@ -582,6 +585,19 @@ pub fn compare<const N: usize, F: ControllerFactory<N> + ?Sized>(
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
+    Ok((names, setups))
+}
+
+/// Runs every contender of `options` on every experiment (see the
+/// [module docs](self)); `spec_dir` resolves CSV trajectories. Runs that
+/// diverge are reported in their [`RunResult::failure`], not as errors.
+pub fn compare<const N: usize, F: ControllerFactory<N> + ?Sized>(
+    checked: &Checked,
+    spec_dir: &Path,
+    factory: &F,
+    options: &CompareOptions,
+) -> Result<Comparison, CompareError> {
+    let (names, setups) = experiment_setups::<N>(checked, spec_dir, &options.experiments)?;
     let spec = checked.spec.name.value.clone();
     if let Some(dir) = &options.log_dir {
         std::fs::create_dir_all(dir).map_err(|error| CompareError::Io {

@@ -47,7 +47,7 @@ use crate::compare::{C1, C2, CONTENDERS, CompareError, Contender, ControllerFact
 use crate::compare::{RunResult, focus_joint};
 use crate::metrics::JointMetrics;
 use crate::plant::true_model;
-use crate::sim::{SimOptions, SimSetup};
+use crate::sim::SimOptions;
 
 /// The seed of run `k` of a sweep with base seed `base`.
 pub fn run_seed(base: u64, k: usize) -> u64 {
@@ -427,25 +427,8 @@ pub fn sweep<const N: usize, F: ControllerFactory<N> + ?Sized>(
     options: &SweepOptions,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Sweep, CompareError> {
-    let names: Vec<String> = if options.experiments.is_empty() {
-        checked
-            .spec
-            .experiments
-            .iter()
-            .map(|(k, _)| k.value.clone())
-            .collect()
-    } else {
-        options.experiments.clone()
-    };
-    let setups = names
-        .iter()
-        .map(|n| {
-            SimSetup::<N>::from_checked(checked, n, spec_dir).map_err(|error| CompareError::Setup {
-                experiment: n.clone(),
-                error,
-            })
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let (names, setups) =
+        crate::compare::experiment_setups::<N>(checked, spec_dir, &options.experiments)?;
     let truth = true_model::<N>(checked).map_err(|e| CompareError::Setup {
         experiment: names.first().cloned().unwrap_or_default(),
         error: crate::sim::SetupError::Model(e),

@@ -1,7 +1,8 @@
 //! The controller step, generated versus direct, in the same run, for every
 //! shipped spec and variant: one period of the adaptive robust law
 //! (`hydrac_core::arc::arc_step` over `f64` on a model of exactly the
-//! spec's DOF, against the generated `step` of `generated/<name>/`), from a
+//! spec's DOF, against the generated `step_into` of `generated/<name>/`,
+//! which `ArcController` calls, writing into its other buffer), from a
 //! state reached by 300 closed-loop-like periods. Plus the time the
 //! compiler takes to trace, optimize and emit one controller.
 //!
@@ -14,8 +15,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use hydrac_codegen::controller_fns::trace_controller;
 use hydrac_core::Model;
 use hydrac_core::arc::{
-    ArcCommand, ArcMeasurement, ArcParams, ArcReference, ArcState, ArcTelemetry, ArcVariant,
-    arc_init, arc_step,
+    ArcMeasurement, ArcOutput, ArcParams, ArcReference, ArcState, ArcVariant, arc_init, arc_step,
 };
 use hydrac_spec::Checked;
 
@@ -27,11 +27,10 @@ fn checked(name: &str) -> Checked {
     outcome.result.expect("valid spec")
 }
 
-type Step<const N: usize> = fn(
-    &ArcState<f64, N>,
-    &ArcMeasurement<f64, N>,
-    &ArcReference<f64, N>,
-) -> (ArcState<f64, N>, ArcCommand<f64, N>, ArcTelemetry<f64, N>);
+/// A generated `step_into`: writes the next state, commands and telemetry
+/// in place (what `ArcController` calls every period).
+type StepInto<const N: usize> =
+    fn(&ArcState<f64, N>, &ArcMeasurement<f64, N>, &ArcReference<f64, N>, &mut ArcOutput<f64, N>);
 
 /// A measurement, reference and state after 300 periods of a slow sine
 /// about mid-range with pressures around a third of supply.
@@ -80,17 +79,25 @@ macro_rules! bench_spec {
             let name = stringify!($fn_name);
             let spec = checked(name);
             let model: Model<$n> = hydrac_spec::model::model_with_capacity(&spec).expect("model");
-            let variants: [(ArcVariant, Step<$n>); 3] = [
-                (ArcVariant::C1Lugre, $krate::c1::step),
-                (ArcVariant::C2CoulombViscous, $krate::c2::step),
-                (ArcVariant::CoupledValve, $krate::coupled::step),
+            let variants: [(ArcVariant, StepInto<$n>); 3] = [
+                (ArcVariant::C1Lugre, $krate::c1::step_into),
+                (ArcVariant::C2CoulombViscous, $krate::c2::step_into),
+                (ArcVariant::CoupledValve, $krate::coupled::step_into),
             ];
             for (variant, generated) in variants {
                 let params = hydrac_spec::controller_params::arc_params(&spec, &model, variant);
                 let (s, m, r) = inputs(&model, &params);
+                let mut out = arc_step(&model, &params, &s, &m, &r);
                 let mut g = c.benchmark_group(format!("{name}/{}_step", variant.name()));
                 g.bench_function("generated", |b| {
-                    b.iter(|| generated(black_box(&s), black_box(&m), black_box(&r)))
+                    b.iter(|| {
+                        generated(
+                            black_box(&s),
+                            black_box(&m),
+                            black_box(&r),
+                            black_box(&mut out),
+                        )
+                    })
                 });
                 g.bench_function("direct", |b| {
                     b.iter(|| {

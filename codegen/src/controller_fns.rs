@@ -18,7 +18,7 @@ use hydrac_core::arc::{
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use crate::emit::{body_with, float_literal};
+use crate::emit::{body_into, body_with, float_literal};
 use crate::expr::{Expr, Trace, TraceOptions};
 use crate::graph::{Graph, OpCounts};
 use crate::krate::wrap;
@@ -55,6 +55,31 @@ impl Tree {
     /// Whether the tree holds no number.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
+    }
+
+    /// The place of every leaf below `prefix` (`out.0.z1[0]`, ...), in leaf order.
+    fn places(&self, prefix: &TokenStream, out: &mut Vec<TokenStream>) {
+        match self {
+            Tree::Leaf => out.push(prefix.clone()),
+            Tree::Array(v) => {
+                for (i, t) in v.iter().enumerate() {
+                    let i = Literal::usize_unsuffixed(i);
+                    t.places(&quote!(#prefix[#i]), out);
+                }
+            }
+            Tree::Tuple(v) => {
+                for (i, t) in v.iter().enumerate() {
+                    let i = syn::Index::from(i);
+                    t.places(&quote!(#prefix.#i), out);
+                }
+            }
+            Tree::Struct { fields, .. } => {
+                for (f, t) in fields {
+                    let f = format_ident!("{f}");
+                    t.places(&quote!(#prefix.#f), out);
+                }
+            }
+        }
     }
 
     /// The expression of the value, taking leaf values from `leaves` in order.
@@ -505,7 +530,9 @@ pub fn controller_module(c: &TracedController, spec: &str) -> TokenStream {
         ),
     ]);
     let init_body = body_with(&init.graph, |outs| init.output.tokens(&mut outs.iter()));
-    let step_body = body_with(&step.graph, |outs| step.output.tokens(&mut outs.iter()));
+    let mut out_places = Vec::new();
+    step.output.places(&quote!(out), &mut out_places);
+    let step_body = body_into(&step.graph, &out_places);
     let rest = c.rest_position.iter().map(|&v| float_literal(v));
     let variant = match c.variant {
         ArcVariant::C1Lugre => quote!(ArcVariant::C1Lugre),
@@ -532,8 +559,8 @@ pub fn controller_module(c: &TracedController, spec: &str) -> TokenStream {
 
         use hydrac_core::arc::filter::FilterState;
         use hydrac_core::arc::{
-            ArcCommand, ArcController, ArcEngine, ArcMeasurement, ArcReference, ArcState,
-            ArcTelemetry, ArcVariant,
+            ArcCommand, ArcController, ArcEngine, ArcMeasurement, ArcOutput, ArcReference,
+            ArcState, ArcTelemetry, ArcVariant,
         };
 
         #(#fp_doc)*
@@ -554,7 +581,21 @@ pub fn controller_module(c: &TracedController, spec: &str) -> TokenStream {
             state: &ArcState<f64, #n>,
             m: &ArcMeasurement<f64, #n>,
             r: &ArcReference<f64, #n>,
-        ) -> (ArcState<f64, #n>, ArcCommand<f64, #n>, ArcTelemetry<f64, #n>) {
+        ) -> ArcOutput<f64, #n> {
+            let mut out = (ArcState::zero(), ArcCommand::zero(), ArcTelemetry::zero());
+            step_into(state, m, r, &mut out);
+            out
+        }
+
+        /// [`step`] writing the next state, the commands and the telemetry into `out`, each
+        /// number as soon as it is computed (every number of `out` is written).
+        #[inline]
+        pub fn step_into(
+            state: &ArcState<f64, #n>,
+            m: &ArcMeasurement<f64, #n>,
+            r: &ArcReference<f64, #n>,
+            out: &mut ArcOutput<f64, #n>,
+        ) {
             #step_body
         }
 
@@ -584,8 +625,18 @@ pub fn controller_module(c: &TracedController, spec: &str) -> TokenStream {
                 state: &ArcState<f64, #n>,
                 m: &ArcMeasurement<f64, #n>,
                 r: &ArcReference<f64, #n>,
-            ) -> (ArcState<f64, #n>, ArcCommand<f64, #n>, ArcTelemetry<f64, #n>) {
+            ) -> ArcOutput<f64, #n> {
                 step(state, m, r)
+            }
+
+            fn step_into(
+                &self,
+                state: &ArcState<f64, #n>,
+                m: &ArcMeasurement<f64, #n>,
+                r: &ArcReference<f64, #n>,
+                out: &mut ArcOutput<f64, #n>,
+            ) {
+                step_into(state, m, r, out);
             }
         }
 

@@ -148,10 +148,8 @@ pub fn body(graph: &Graph, output: OutputShape) -> TokenStream {
     })
 }
 
-/// The body statements of `graph` with the result expression built by
-/// `result` from the outputs' tokens (in `graph.outputs` order).
-pub fn body_with(graph: &Graph, result: impl FnOnce(&[TokenStream]) -> TokenStream) -> TokenStream {
-    let names = Names::new(graph);
+/// The destructuring of the array arguments `graph` reads (`let [q0, _, q2] = *q;`).
+fn destructure(graph: &Graph, names: &Names<'_>) -> TokenStream {
     let mut used = graph
         .args
         .iter()
@@ -162,7 +160,7 @@ pub fn body_with(graph: &Graph, result: impl FnOnce(&[TokenStream]) -> TokenStre
             used[arg as usize][index as usize] = true;
         }
     }
-    let destructure = graph
+    let lets = graph
         .args
         .iter()
         .zip(&used)
@@ -180,20 +178,108 @@ pub fn body_with(graph: &Graph, result: impl FnOnce(&[TokenStream]) -> TokenStre
             });
             quote!(let [#(#pats),*] = *#name;)
         });
-    let lets = graph.nodes.iter().enumerate().filter_map(|(i, n)| match n {
-        Node::Op(op, _) => {
-            let t = names.atom(NodeId(i as u32));
-            let e = operation(&names, *op, n.operands());
-            Some(quote!(let #t = #e;))
+    quote!(#(#lets)*)
+}
+
+/// One `let` per operation, in graph order, each followed by the stores of
+/// its value listed in `stores` (by node). `sin a` and `cos a` of the same
+/// `a` are one `libm::sincos` call (bit-identical to the two calls, which
+/// share its argument reduction), at the first of the two.
+fn lets(graph: &Graph, names: &Names<'_>, stores: &[Vec<&TokenStream>]) -> Vec<TokenStream> {
+    let mut cos_of = std::collections::HashMap::new();
+    for (i, n) in graph.nodes.iter().enumerate() {
+        if let Node::Op(Op::Cos, [a, ..]) = *n {
+            cos_of.insert(a, NodeId(i as u32));
         }
-        _ => None,
-    });
+    }
+    // sin node → cos node of the same argument.
+    let mut pair = vec![None; graph.nodes.len()];
+    for (i, n) in graph.nodes.iter().enumerate() {
+        if let Node::Op(Op::Sin, [a, ..]) = *n
+            && let Some(&c) = cos_of.get(&a)
+        {
+            pair[i] = Some(c);
+            pair[c.index()] = Some(NodeId(i as u32));
+        }
+    }
+    let mut done = vec![false; graph.nodes.len()];
+    let mut out = Vec::new();
+    for (i, n) in graph.nodes.iter().enumerate() {
+        let Node::Op(op, _) = n else { continue };
+        let t = names.atom(NodeId(i as u32));
+        match pair[i] {
+            Some(other) if !done[i] => {
+                let (s, c) = if *op == Op::Sin {
+                    (t.clone(), names.atom(other))
+                } else {
+                    (names.atom(other), t.clone())
+                };
+                let a = names.atom(n.operands()[0]);
+                out.push(quote!(let (#s, #c) = libm::sincos(#a);));
+                done[other.index()] = true;
+            }
+            Some(_) => {}
+            None => {
+                let e = operation(names, *op, n.operands());
+                out.push(quote!(let #t = #e;));
+            }
+        }
+        done[i] = true;
+        out.extend(
+            stores
+                .get(i)
+                .into_iter()
+                .flatten()
+                .map(|p| quote!(#p = #t;)),
+        );
+    }
+    out
+}
+
+/// The body statements of `graph` with the result expression built by
+/// `result` from the outputs' tokens (in `graph.outputs` order).
+pub fn body_with(graph: &Graph, result: impl FnOnce(&[TokenStream]) -> TokenStream) -> TokenStream {
+    let names = Names::new(graph);
+    let destructure = destructure(graph, &names);
+    let lets = lets(graph, &names, &[]);
     let outs: Vec<TokenStream> = graph.outputs.iter().map(|&o| names.atom(o)).collect();
     let result = result(&outs);
     quote! {
-        #(#destructure)*
+        #destructure
         #(#lets)*
         #result
+    }
+}
+
+/// The body statements of `graph` storing output `k` into the place
+/// `places[k]` (`out.0.z1[0]`) as soon as its value is computed, instead of
+/// building one result at the end: a value then lives from its `let` to its
+/// store, not to the end of a function thousands of statements long, which
+/// spares the register allocator hundreds of spills.
+pub fn body_into(graph: &Graph, places: &[TokenStream]) -> TokenStream {
+    let names = Names::new(graph);
+    let destructure = destructure(graph, &names);
+    let mut stores: Vec<Vec<&TokenStream>> = vec![Vec::new(); graph.nodes.len()];
+    for (&o, place) in graph.outputs.iter().zip(places) {
+        stores[o.index()].push(place);
+    }
+    // Outputs that are constants or inputs first: they need no computation.
+    let leaves = graph
+        .nodes
+        .iter()
+        .enumerate()
+        .filter(|(_, n)| !matches!(n, Node::Op(..)));
+    let leaf_stores: Vec<TokenStream> = leaves
+        .flat_map(|(i, _)| {
+            let v = names.atom(NodeId(i as u32));
+            stores[i].iter().map(move |p| quote!(#p = #v;))
+        })
+        .collect();
+    let lets = lets(graph, &names, &stores);
+    quote! {
+        #destructure
+        #(#leaf_stores)*
+        #(#lets)*
     }
 }
 

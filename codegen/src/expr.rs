@@ -30,6 +30,9 @@
 //!   like terms combined (`c₁·x + c₂·x → (c₁ + c₂)·x`; `x + x → 2·x` is
 //!   exact), and `x/c → (1/c)·x` only when `1/c` is exact (c a power of two).
 //!   These reorder roundings only; the differential tests bound the effect.
+//! - After dead-code elimination, `sin(x ± c)`/`cos(x ± c)` are expanded by
+//!   angle addition where `sin x` or `cos x` is computed anyway
+//!   ([`share_shifted_trig`](crate::graph::share_shifted_trig)).
 //! - Commutative operations (`+`, `·`, min, max) order their operands
 //!   canonically, so hash-consing makes `a·b` and `b·a` one node: common
 //!   subexpression elimination comes for free. Dead code is dropped when the
@@ -42,7 +45,7 @@ use std::collections::HashMap;
 
 use hydrac_core::Scalar;
 
-use crate::graph::{Arg, Graph, Node, NodeId, Op, OpCounts};
+use crate::graph::{Arg, Graph, Node, NodeId, Op, OpCounts, share_shifted_trig};
 
 /// Constants closer than this to 0 or ±1 are snapped to it.
 pub const SNAP: f64 = 1e-15;
@@ -611,12 +614,18 @@ impl Trace {
             map[i] = NodeId(nodes.len() as u32);
             nodes.push(node);
         }
-        Graph {
+        let graph = Graph {
             args: arena.args,
             nodes,
             outputs: outputs.iter().map(|o| map[o.id as usize]).collect(),
             traced: arena.traced,
             snapped: arena.snapped,
+        };
+        // A trace without CSE shows what sharing saves; the pass shares.
+        if arena.options.cse {
+            share_shifted_trig(&graph)
+        } else {
+            graph
         }
     }
 }

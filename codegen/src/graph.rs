@@ -4,6 +4,7 @@
 //! direct engine would.
 
 use core::fmt;
+use std::collections::HashMap;
 
 /// Index of a node in a graph (children always have smaller indices than
 /// their users, so index order is a topological order).
@@ -299,5 +300,142 @@ impl Graph {
             uses[o.index()] += 1;
         }
         uses
+    }
+}
+
+/// The angle-addition pass: `sin(x ± c)` and `cos(x ± c)` for a constant `c`
+/// become `sin x·cos c ± cos x·sin c` and `cos x·cos c ∓ sin x·sin c` when the
+/// graph already computes `sin x` or `cos x` (a cylinder mounted at a fixed
+/// angle to its joint needs the trigonometry of the joint angle, which the
+/// dynamics computes anyway). Applied per angle `x` only where it removes
+/// more libm calls than it adds. Exact in real arithmetic; in `f64` it no
+/// longer rounds `x ± c` before the call.
+pub fn share_shifted_trig(g: &Graph) -> Graph {
+    let constant = |id: NodeId| g.nodes[id.index()].constant();
+    // The angle x and the signed offset c of a node `x + c` / `x − c`.
+    let shifted = |id: NodeId| match g.nodes[id.index()] {
+        Node::Op(Op::Add, [x, k, ..]) if constant(x).is_none() => constant(k).map(|c| (x, c)),
+        Node::Op(Op::Sub, [x, k, ..]) if constant(x).is_none() => constant(k).map(|c| (x, -c)),
+        _ => None,
+    };
+    let mut calls_of: HashMap<NodeId, usize> = HashMap::new();
+    let mut shifted_calls: HashMap<NodeId, Vec<usize>> = HashMap::new();
+    for (i, node) in g.nodes.iter().enumerate() {
+        if let Node::Op(Op::Sin | Op::Cos, [a, ..]) = *node {
+            *calls_of.entry(a).or_default() += 1;
+            if let Some((x, _)) = shifted(a) {
+                shifted_calls.entry(x).or_default().push(i);
+            }
+        }
+    }
+    let mut rewrite: HashMap<usize, (NodeId, f64)> = HashMap::new();
+    for (x, calls) in &shifted_calls {
+        let have = calls_of.get(x).copied().unwrap_or(0);
+        if have > 0 && calls.len() > 2_usize.saturating_sub(have) {
+            for &i in calls {
+                if let Node::Op(_, [a, ..]) = g.nodes[i]
+                    && let Some((_, c)) = shifted(a)
+                {
+                    rewrite.insert(i, (*x, c));
+                }
+            }
+        }
+    }
+    if rewrite.is_empty() {
+        return g.clone();
+    }
+    let mut b = Builder::default();
+    let mut map = vec![NodeId(0); g.nodes.len()];
+    for (i, node) in g.nodes.iter().enumerate() {
+        map[i] = match (rewrite.get(&i), *node) {
+            (Some(&(x, c)), Node::Op(op, _)) => {
+                let x = map[x.index()];
+                let sin_x = b.op(Op::Sin, &[x]);
+                let cos_x = b.op(Op::Cos, &[x]);
+                let cos_c = b.constant(libm::cos(c));
+                let sin_c = b.constant(libm::sin(c));
+                if op == Op::Sin {
+                    let a = b.op(Op::Mul, &[cos_c, sin_x]);
+                    let d = b.op(Op::Mul, &[sin_c, cos_x]);
+                    b.op(Op::Add, &[a.min(d), a.max(d)])
+                } else {
+                    let a = b.op(Op::Mul, &[cos_c, cos_x]);
+                    let d = b.op(Op::Mul, &[sin_c, sin_x]);
+                    b.op(Op::Sub, &[a, d])
+                }
+            }
+            (_, Node::Op(op, args)) => {
+                let args: Vec<NodeId> = args[..op.arity()].iter().map(|a| map[a.index()]).collect();
+                b.op(op, &args)
+            }
+            (_, leaf) => b.node(leaf),
+        };
+    }
+    let outputs: Vec<NodeId> = g.outputs.iter().map(|o| map[o.index()]).collect();
+    // The rewritten calls (and `x ± c`, if nothing else uses it) are dead now.
+    b.finish(g, outputs)
+}
+
+/// Builds a graph node by node, sharing identical nodes.
+#[derive(Default)]
+struct Builder {
+    nodes: Vec<Node>,
+    index: HashMap<Node, NodeId>,
+}
+
+impl Builder {
+    fn node(&mut self, node: Node) -> NodeId {
+        *self.index.entry(node).or_insert_with(|| {
+            self.nodes.push(node);
+            NodeId(self.nodes.len() as u32 - 1)
+        })
+    }
+
+    fn constant(&mut self, c: f64) -> NodeId {
+        // +0.0 only, as the tracer keeps it.
+        self.node(Node::Const((c + 0.0).to_bits()))
+    }
+
+    fn op(&mut self, op: Op, args: &[NodeId]) -> NodeId {
+        let mut a = [NodeId(0); 4];
+        a[..args.len()].copy_from_slice(args);
+        self.node(Node::Op(op, a))
+    }
+
+    /// The live part of the built nodes as a graph with `from`'s arguments
+    /// and statistics.
+    fn finish(self, from: &Graph, outputs: Vec<NodeId>) -> Graph {
+        let mut live = vec![false; self.nodes.len()];
+        for o in &outputs {
+            live[o.index()] = true;
+        }
+        for i in (0..self.nodes.len()).rev() {
+            if live[i] {
+                for a in self.nodes[i].operands() {
+                    live[a.index()] = true;
+                }
+            }
+        }
+        let mut map = vec![NodeId(0); self.nodes.len()];
+        let mut nodes = Vec::new();
+        for (i, mut node) in self.nodes.into_iter().enumerate() {
+            if !live[i] {
+                continue;
+            }
+            if let Node::Op(op, args) = &mut node {
+                for a in args.iter_mut().take(op.arity()) {
+                    *a = map[a.index()];
+                }
+            }
+            map[i] = NodeId(nodes.len() as u32);
+            nodes.push(node);
+        }
+        Graph {
+            args: from.args.clone(),
+            nodes,
+            outputs: outputs.iter().map(|o| map[o.index()]).collect(),
+            traced: from.traced,
+            snapped: from.snapped,
+        }
     }
 }

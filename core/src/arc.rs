@@ -457,6 +457,39 @@ pub struct ArcState<S, const N: usize> {
     pub filter_rod: [[FilterState<S>; CHAMBER_CHANNELS]; N],
 }
 
+impl<S: Scalar, const N: usize> ArcState<S, N> {
+    /// Every number zero: filters at rest at 0, estimates, covariances,
+    /// modes and timers 0.
+    pub fn zero() -> Self {
+        let z = zeros::<S, N>();
+        let rest = FilterState::zero();
+        ArcState {
+            velocity: [rest; N],
+            measured_lag: [[rest; LAG_CHANNELS]; N],
+            z1: z,
+            z2: z,
+            z_model: z,
+            d1: z,
+            dp_head: z,
+            dp_rod: z,
+            dm: z,
+            mode: z,
+            mode_timer: z,
+            spool_head: [rest; N],
+            spool_rod: [rest; N],
+            theta_mech: [[S::zero(); MECH_PARAMS]; N],
+            theta_head: [[S::zero(); 2]; N],
+            theta_rod: [[S::zero(); 2]; N],
+            cov_mech: [[[S::zero(); MECH_PARAMS]; MECH_PARAMS]; N],
+            cov_head: [[[S::zero(); 2]; 2]; N],
+            cov_rod: [[[S::zero(); 2]; 2]; N],
+            filter_mech: [[rest; MECH_CHANNELS]; N],
+            filter_head: [[rest; CHAMBER_CHANNELS]; N],
+            filter_rod: [[rest; CHAMBER_CHANNELS]; N],
+        }
+    }
+}
+
 /// What the law reads every period (generic version of [`Measurement`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ArcMeasurement<S, const N: usize> {
@@ -513,6 +546,16 @@ pub struct ArcCommand<S, const N: usize> {
     pub u_rod: [S; N],
 }
 
+impl<S: Scalar, const N: usize> ArcCommand<S, N> {
+    /// Both spools closed.
+    pub fn zero() -> Self {
+        ArcCommand {
+            u_head: zeros::<S, N>(),
+            u_rod: zeros::<S, N>(),
+        }
+    }
+}
+
 /// Internals of one period, for logs and tests.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ArcTelemetry<S, const N: usize> {
@@ -544,6 +587,29 @@ pub struct ArcTelemetry<S, const N: usize> {
     pub offside_error: [S; N],
     /// Supply pressure the law assumed, Pa.
     pub supply_pressure: S,
+}
+
+impl<S: Scalar, const N: usize> ArcTelemetry<S, N> {
+    /// Every number zero.
+    pub fn zero() -> Self {
+        let z = zeros::<S, N>();
+        ArcTelemetry {
+            e1: z,
+            e2: z,
+            qd_est: z,
+            qdd_pred: z,
+            friction_est: z,
+            tau_d: z,
+            force_desired: z,
+            force_desired_rate: z,
+            force: z,
+            mode: z,
+            flow_head: z,
+            flow_rod: z,
+            offside_error: z,
+            supply_pressure: S::zero(),
+        }
+    }
 }
 
 fn zeros<S: Scalar, const N: usize>() -> [S; N] {
@@ -684,31 +750,7 @@ pub fn arc_init<S: Scalar, const N: usize>(
     let cyl = cylinders(model, &m.q, &qd, m);
     let lag = measured_signals(model, &cyl, m, &gravity(model, &m.q), &z, &z);
     let ch = channels(model, params, &cyl, &lag, &qd, &z, &z, &z);
-    let rest = FilterState::zero();
-    let mut s = ArcState {
-        velocity: [rest; N],
-        measured_lag: [[rest; LAG_CHANNELS]; N],
-        z1: z,
-        z2: z,
-        z_model: z,
-        d1: z,
-        dp_head: z,
-        dp_rod: z,
-        dm: z,
-        mode: z,
-        mode_timer: z,
-        spool_head: [rest; N],
-        spool_rod: [rest; N],
-        theta_mech: [[S::zero(); MECH_PARAMS]; N],
-        theta_head: [[S::zero(); 2]; N],
-        theta_rod: [[S::zero(); 2]; N],
-        cov_mech: [[[S::zero(); MECH_PARAMS]; MECH_PARAMS]; N],
-        cov_head: [[[S::zero(); 2]; 2]; N],
-        cov_rod: [[[S::zero(); 2]; 2]; N],
-        filter_mech: [[rest; MECH_CHANNELS]; N],
-        filter_head: [[rest; CHAMBER_CHANNELS]; N],
-        filter_rod: [[rest; CHAMBER_CHANNELS]; N],
-    };
+    let mut s = ArcState::zero();
     for (i, j) in model.joints().iter().enumerate() {
         let p = &params.joints[i];
         s.velocity[i] = FilterState::at_rest(m.q[i]);
@@ -956,10 +998,7 @@ pub fn arc_step<S: Scalar, const N: usize>(
     let (fo, force_rate) = desired_force_rate(model, params, &x, &rates);
 
     // 7. Per cylinder: mode, hydraulic law, spool commands.
-    let mut cmd = ArcCommand {
-        u_head: zeros::<S, N>(),
-        u_rod: zeros::<S, N>(),
-    };
+    let mut cmd = ArcCommand::zero();
     let mut tel = ArcTelemetry {
         e1: fo.e1,
         e2: fo.e2,
@@ -1131,8 +1170,24 @@ pub trait ArcEngine<const N: usize> {
         state: &ArcState<f64, N>,
         m: &ArcMeasurement<f64, N>,
         r: &ArcReference<f64, N>,
-    ) -> (ArcState<f64, N>, ArcCommand<f64, N>, ArcTelemetry<f64, N>);
+    ) -> ArcOutput<f64, N>;
+    /// [`step`](Self::step) writing into `out` (every number of it).
+    /// Generated engines write each number as soon as it is computed, with
+    /// no zeroing and no copy of the result; this default copies.
+    fn step_into(
+        &self,
+        state: &ArcState<f64, N>,
+        m: &ArcMeasurement<f64, N>,
+        r: &ArcReference<f64, N>,
+        out: &mut ArcOutput<f64, N>,
+    ) {
+        *out = self.step(state, m, r);
+    }
 }
+
+/// What one period of the law produces: the next state, the spool commands
+/// and the telemetry.
+pub type ArcOutput<S, const N: usize> = (ArcState<S, N>, ArcCommand<S, N>, ArcTelemetry<S, N>);
 
 /// The direct engine: [`arc_step`] over `f64` for any model and parameters.
 #[derive(Clone, Debug)]
@@ -1177,7 +1232,10 @@ impl<const N: usize> ArcEngine<N> for DirectEngine<N> {
 #[derive(Clone, Debug)]
 pub struct ArcController<const N: usize, E = DirectEngine<N>> {
     engine: E,
-    state: ArcState<f64, N>,
+    /// Two period outputs: `buffers[current].0` is the state. A step reads
+    /// it and writes the other buffer in place, so no state is copied.
+    buffers: [ArcOutput<f64, N>; 2],
+    current: usize,
 }
 
 impl<const N: usize> ArcController<N, DirectEngine<N>> {
@@ -1210,12 +1268,17 @@ impl<const N: usize, E: ArcEngine<N>> ArcController<N, E> {
             p_rod: [0.0; N],
         };
         let state = engine.init(&m);
-        ArcController { engine, state }
+        let empty = (state, ArcCommand::zero(), ArcTelemetry::zero());
+        ArcController {
+            engine,
+            buffers: [empty, empty],
+            current: 0,
+        }
     }
 
     /// The current state.
     pub fn state(&self) -> &ArcState<f64, N> {
-        &self.state
+        &self.buffers[self.current].0
     }
 
     /// The engine.
@@ -1230,23 +1293,27 @@ impl<const N: usize, E: ArcEngine<N>> ArcController<N, E> {
         m: &Measurement<N>,
         r: &Reference<N>,
     ) -> (Command<N>, ArcTelemetry<f64, N>) {
-        let (next, cmd, tel) = self.engine.step(
-            &self.state,
+        let [a, b] = &mut self.buffers;
+        let (from, to) = if self.current == 0 { (a, b) } else { (b, a) };
+        self.engine.step_into(
+            &from.0,
             &ArcMeasurement::from_measurement(m),
             &ArcReference::from_reference(r),
+            to,
         );
-        self.state = next;
+        self.current = 1 - self.current;
+        let (_, cmd, tel) = &self.buffers[self.current];
         let c = Command {
             u_head: cmd.u_head,
             u_rod: cmd.u_rod,
         };
-        (c.saturated(), tel)
+        (c.saturated(), *tel)
     }
 }
 
 impl<const N: usize, E: ArcEngine<N>> Controller<N> for ArcController<N, E> {
     fn reset(&mut self, m: &Measurement<N>) {
-        self.state = self.engine.init(&ArcMeasurement::from_measurement(m));
+        self.buffers[self.current].0 = self.engine.init(&ArcMeasurement::from_measurement(m));
     }
 
     fn step(&mut self, m: &Measurement<N>, r: &Reference<N>) -> (Command<N>, Telemetry<N>) {
@@ -1264,8 +1331,9 @@ impl<const N: usize, E: ArcEngine<N>> Controller<N> for ArcController<N, E> {
         t.qd_est = tel.qd_est;
         t.force_desired = tel.force_desired;
         t.friction_est = tel.friction_est;
-        t.disturbance_est = self.state.d1;
-        for (t, s) in t.theta.iter_mut().zip(&self.state.theta_mech) {
+        let state = self.state();
+        t.disturbance_est = state.d1;
+        for (t, s) in t.theta.iter_mut().zip(&state.theta_mech) {
             t.copy_from_slice(&s[..4]);
         }
         (c, t)

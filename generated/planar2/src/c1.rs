@@ -8,8 +8,8 @@
 
 use hydrac_core::arc::filter::FilterState;
 use hydrac_core::arc::{
-    ArcCommand, ArcController, ArcEngine, ArcMeasurement, ArcReference, ArcState,
-    ArcTelemetry, ArcVariant,
+    ArcCommand, ArcController, ArcEngine, ArcMeasurement, ArcOutput, ArcReference,
+    ArcState, ArcTelemetry, ArcVariant,
 };
 
 /// Fingerprint of the model and parameters this code was traced for
@@ -24,88 +24,92 @@ pub const REST_POSITION: [f64; 2] = [0.0, 0.9599310885968813];
 /// state on the current signals, estimates at their nominal values, each cylinder's mode from its
 /// current force).
 ///
-/// Traced from `hydrac_core::arc::arc_init`. 78 operations after folding, CSE and DCE (23 add, 37
-/// mul, 2 div, 2 sqrt, 8 trig, 6 other); 864 as traced.
+/// Traced from `hydrac_core::arc::arc_init`. 84 operations after folding, CSE and DCE (25 add, 45
+/// mul, 2 div, 2 sqrt, 4 trig, 6 other); 864 as traced.
 #[must_use]
 pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
-    let t0 = m.q[0] + 1.3264502315156905;
-    let t1 = libm::cos(t0);
-    let t2 = libm::sin(t0);
-    let t3 = 0.22780000000000003 * t1;
-    let t4 = 0.22780000000000003 * t2;
-    let t5 = 0.47780000000000006 - t3;
-    let t6 = libm::sqrt(t5);
-    let t7 = 2.0 * t6;
-    let t8 = t4 / t7;
-    let t9 = t6 - 0.503;
-    let t10 = 0.0012566370614359175 * t9;
-    let t11 = t10 + 8e-5;
-    let t12 = f64::max(8.000000000000001e-6, t11);
-    let t13 = 0.8029999999999999 - t6;
-    let t14 = 0.0008765043503515525 * t13;
-    let t15 = t14 + 7.000000000000001e-5;
-    let t16 = f64::max(7.000000000000001e-6, t15);
-    let t17 = 0.0012566370614359175 * m.p_head[0];
-    let t18 = 0.0008765043503515525 * m.p_rod[0];
-    let t19 = t17 - t18;
-    let t20 = m.p_head[0] - m.p_rod[0];
-    let t21 = 1e-13 * t20;
-    let t22 = m.q[1] + 0.6981317007977318;
-    let t23 = libm::cos(t22);
-    let t24 = libm::sin(t22);
-    let t25 = 0.14209999999999998 * t23;
-    let t26 = 0.14209999999999998 * t24;
-    let t27 = 0.261125 - t25;
-    let t28 = libm::sqrt(t27);
-    let t29 = 2.0 * t28;
-    let t30 = t26 / t29;
-    let t31 = t28 - 0.38;
-    let t32 = 0.0008042477193189871 * t31;
-    let t33 = t32 + 7.000000000000001e-5;
-    let t34 = f64::max(7.000000000000001e-6, t33);
-    let t35 = 0.63 - t28;
-    let t36 = 0.0005497787143782137 * t35;
-    let t37 = t36 + 6e-5;
-    let t38 = f64::max(6e-6, t37);
-    let t39 = 0.0008042477193189871 * m.p_head[1];
-    let t40 = 0.0005497787143782137 * m.p_rod[1];
-    let t41 = t39 - t40;
-    let t42 = m.p_head[1] - m.p_rod[1];
-    let t43 = 1e-13 * t42;
-    let t44 = libm::sin(m.q[0]);
-    let t45 = libm::cos(m.q[0]);
-    let t46 = -9.81 * t44;
-    let t47 = 9.81 * t45;
-    let t48 = -98.10000000000001 * t45;
-    let t49 = libm::sin(m.q[1]);
-    let t50 = libm::cos(m.q[1]);
-    let t51 = t46 * t50;
-    let t52 = t47 * t49;
-    let t53 = t51 - t52;
-    let t54 = t46 * t49;
-    let t55 = t47 * t50;
-    let t56 = t54 + t55;
-    let t57 = 6.5001999999999995 * t56;
-    let t58 = -6.5001999999999995 * t56;
-    let t59 = 14.0 * t53;
-    let t60 = 14.0 * t56;
-    let t61 = t49 * t59;
-    let t62 = t50 * t60;
-    let t63 = t61 - t62;
-    let t64 = t58 + t63;
-    let t65 = t48 + t64;
-    let t66 = t8 * t19;
-    let t67 = t66 - t65;
-    let t68 = -1e-13 * t20;
-    let t69 = m.p_head[0] * t12;
-    let t70 = m.p_rod[0] * t16;
-    let t71 = t30 * t41;
-    let t72 = t57 + t71;
-    let t73 = -1e-13 * t42;
-    let t74 = m.p_head[1] * t34;
-    let t75 = m.p_rod[1] * t38;
-    let t76 = if t19 >= 570.1990666265474 { 1.0 } else { -1.0 };
-    let t77 = if t41 >= 381.70350741116005 { 1.0 } else { -1.0 };
+    let (t0, t1) = libm::sincos(m.q[0]);
+    let t2 = 0.24192189559966767 * t1;
+    let t3 = 0.9702957262759965 * t0;
+    let t4 = t2 - t3;
+    let t5 = 0.24192189559966767 * t0;
+    let t6 = 0.9702957262759965 * t1;
+    let t7 = t5 + t6;
+    let t8 = 0.22780000000000003 * t4;
+    let t9 = 0.22780000000000003 * t7;
+    let t10 = 0.47780000000000006 - t8;
+    let t11 = libm::sqrt(t10);
+    let t12 = 2.0 * t11;
+    let t13 = t9 / t12;
+    let t14 = t11 - 0.503;
+    let t15 = 0.0012566370614359175 * t14;
+    let t16 = t15 + 8e-5;
+    let t17 = f64::max(8.000000000000001e-6, t16);
+    let t18 = 0.8029999999999999 - t11;
+    let t19 = 0.0008765043503515525 * t18;
+    let t20 = t19 + 7.000000000000001e-5;
+    let t21 = f64::max(7.000000000000001e-6, t20);
+    let t22 = 0.0012566370614359175 * m.p_head[0];
+    let t23 = 0.0008765043503515525 * m.p_rod[0];
+    let t24 = t22 - t23;
+    let t25 = m.p_head[0] - m.p_rod[0];
+    let t26 = 1e-13 * t25;
+    let (t27, t28) = libm::sincos(m.q[1]);
+    let t29 = 0.766044443118978 * t28;
+    let t30 = 0.6427876096865393 * t27;
+    let t31 = t29 - t30;
+    let t32 = 0.766044443118978 * t27;
+    let t33 = 0.6427876096865393 * t28;
+    let t34 = t32 + t33;
+    let t35 = 0.14209999999999998 * t31;
+    let t36 = 0.14209999999999998 * t34;
+    let t37 = 0.261125 - t35;
+    let t38 = libm::sqrt(t37);
+    let t39 = 2.0 * t38;
+    let t40 = t36 / t39;
+    let t41 = t38 - 0.38;
+    let t42 = 0.0008042477193189871 * t41;
+    let t43 = t42 + 7.000000000000001e-5;
+    let t44 = f64::max(7.000000000000001e-6, t43);
+    let t45 = 0.63 - t38;
+    let t46 = 0.0005497787143782137 * t45;
+    let t47 = t46 + 6e-5;
+    let t48 = f64::max(6e-6, t47);
+    let t49 = 0.0008042477193189871 * m.p_head[1];
+    let t50 = 0.0005497787143782137 * m.p_rod[1];
+    let t51 = t49 - t50;
+    let t52 = m.p_head[1] - m.p_rod[1];
+    let t53 = 1e-13 * t52;
+    let t54 = -9.81 * t0;
+    let t55 = 9.81 * t1;
+    let t56 = -98.10000000000001 * t1;
+    let t57 = t54 * t28;
+    let t58 = t55 * t27;
+    let t59 = t57 - t58;
+    let t60 = t54 * t27;
+    let t61 = t55 * t28;
+    let t62 = t60 + t61;
+    let t63 = 6.5001999999999995 * t62;
+    let t64 = -6.5001999999999995 * t62;
+    let t65 = 14.0 * t59;
+    let t66 = 14.0 * t62;
+    let t67 = t27 * t65;
+    let t68 = t28 * t66;
+    let t69 = t67 - t68;
+    let t70 = t64 + t69;
+    let t71 = t56 + t70;
+    let t72 = t13 * t24;
+    let t73 = t72 - t71;
+    let t74 = -1e-13 * t25;
+    let t75 = m.p_head[0] * t17;
+    let t76 = m.p_rod[0] * t21;
+    let t77 = t40 * t51;
+    let t78 = t63 + t77;
+    let t79 = -1e-13 * t52;
+    let t80 = m.p_head[1] * t44;
+    let t81 = m.p_rod[1] * t48;
+    let t82 = if t24 >= 570.1990666265474 { 1.0 } else { -1.0 };
+    let t83 = if t51 >= 381.70350741116005 { 1.0 } else { -1.0 };
     ArcState {
         velocity: [
             FilterState {
@@ -122,29 +126,29 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
         measured_lag: [
             [
                 FilterState {
-                    value: t67,
+                    value: t73,
                     rate: 0.0,
-                    input: t67,
+                    input: t73,
                 },
                 FilterState {
-                    value: t68,
+                    value: t74,
                     rate: 0.0,
-                    input: t68,
+                    input: t74,
                 },
                 FilterState {
-                    value: t68,
+                    value: t74,
                     rate: 0.0,
-                    input: t68,
+                    input: t74,
                 },
                 FilterState {
-                    value: t69,
+                    value: t75,
                     rate: 0.0,
-                    input: t69,
+                    input: t75,
                 },
                 FilterState {
-                    value: t70,
+                    value: t76,
                     rate: 0.0,
-                    input: t70,
+                    input: t76,
                 },
                 FilterState {
                     value: m.p_head[0],
@@ -159,29 +163,29 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
             ],
             [
                 FilterState {
-                    value: t72,
+                    value: t78,
                     rate: 0.0,
-                    input: t72,
+                    input: t78,
                 },
                 FilterState {
-                    value: t73,
+                    value: t79,
                     rate: 0.0,
-                    input: t73,
+                    input: t79,
                 },
                 FilterState {
-                    value: t73,
+                    value: t79,
                     rate: 0.0,
-                    input: t73,
+                    input: t79,
                 },
                 FilterState {
-                    value: t74,
+                    value: t80,
                     rate: 0.0,
-                    input: t74,
+                    input: t80,
                 },
                 FilterState {
-                    value: t75,
+                    value: t81,
                     rate: 0.0,
-                    input: t75,
+                    input: t81,
                 },
                 FilterState {
                     value: m.p_head[1],
@@ -202,7 +206,7 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
         dp_head: [0.0, 0.0],
         dp_rod: [0.0, 0.0],
         dm: [0.0, 0.0],
-        mode: [t76, t77],
+        mode: [t82, t83],
         mode_timer: [0.05, 0.05],
         spool_head: [
             FilterState {
@@ -252,9 +256,9 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
         filter_mech: [
             [
                 FilterState {
-                    value: t67,
+                    value: t73,
                     rate: 0.0,
-                    input: t67,
+                    input: t73,
                 },
                 FilterState {
                     value: 0.0,
@@ -284,9 +288,9 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
             ],
             [
                 FilterState {
-                    value: t72,
+                    value: t78,
                     rate: 0.0,
-                    input: t72,
+                    input: t78,
                 },
                 FilterState {
                     value: 0.0,
@@ -318,14 +322,14 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
         filter_head: [
             [
                 FilterState {
-                    value: t68,
+                    value: t74,
                     rate: 0.0,
-                    input: t68,
+                    input: t74,
                 },
                 FilterState {
-                    value: t69,
+                    value: t75,
                     rate: 0.0,
-                    input: t69,
+                    input: t75,
                 },
                 FilterState {
                     value: 0.0,
@@ -335,14 +339,14 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
             ],
             [
                 FilterState {
-                    value: t73,
+                    value: t79,
                     rate: 0.0,
-                    input: t73,
+                    input: t79,
                 },
                 FilterState {
-                    value: t74,
+                    value: t80,
                     rate: 0.0,
-                    input: t74,
+                    input: t80,
                 },
                 FilterState {
                     value: 0.0,
@@ -354,14 +358,14 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
         filter_rod: [
             [
                 FilterState {
-                    value: t21,
+                    value: t26,
                     rate: 0.0,
-                    input: t21,
+                    input: t26,
                 },
                 FilterState {
-                    value: t70,
+                    value: t76,
                     rate: 0.0,
-                    input: t70,
+                    input: t76,
                 },
                 FilterState {
                     value: 0.0,
@@ -371,14 +375,14 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
             ],
             [
                 FilterState {
-                    value: t43,
+                    value: t53,
                     rate: 0.0,
-                    input: t43,
+                    input: t53,
                 },
                 FilterState {
-                    value: t75,
+                    value: t81,
                     rate: 0.0,
-                    input: t75,
+                    input: t81,
                 },
                 FilterState {
                     value: 0.0,
@@ -398,14 +402,111 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
 /// and the flow-to-spool inversion; integration of observers and compensations. Returns the next
 /// state, the spool commands and the telemetry.
 ///
-/// Traced from `hydrac_core::arc::arc_step`. 1527 operations after folding, CSE and DCE (580 add,
-/// 706 mul, 45 div, 12 sqrt, 10 trig, 174 other); 10424 as traced.
+/// Traced from `hydrac_core::arc::arc_step`. 1533 operations after folding, CSE and DCE (582 add,
+/// 714 mul, 45 div, 12 sqrt, 6 trig, 174 other); 10424 as traced.
 #[must_use]
 pub fn step(
     state: &ArcState<f64, 2>,
     m: &ArcMeasurement<f64, 2>,
     r: &ArcReference<f64, 2>,
-) -> (ArcState<f64, 2>, ArcCommand<f64, 2>, ArcTelemetry<f64, 2>) {
+) -> ArcOutput<f64, 2> {
+    let mut out = (ArcState::zero(), ArcCommand::zero(), ArcTelemetry::zero());
+    step_into(state, m, r, &mut out);
+    out
+}
+
+/// [`step`] writing the next state, the commands and the telemetry into `out`, each
+/// number as soon as it is computed (every number of `out` is written).
+#[inline]
+pub fn step_into(
+    state: &ArcState<f64, 2>,
+    m: &ArcMeasurement<f64, 2>,
+    r: &ArcReference<f64, 2>,
+    out: &mut ArcOutput<f64, 2>,
+) {
+    out.0.filter_mech[0][2].input = state.z_model[0];
+    out.0.filter_mech[1][2].input = state.z_model[1];
+    out.0.velocity[0].input = m.q[0];
+    out.0.velocity[1].input = m.q[1];
+    out.0.measured_lag[0][5].input = m.p_head[0];
+    out.0.measured_lag[1][5].input = m.p_head[1];
+    out.0.measured_lag[0][6].input = m.p_rod[0];
+    out.0.measured_lag[1][6].input = m.p_rod[1];
+    out.0.theta_mech[0][0] = 0.0;
+    out.0.theta_mech[0][1] = 0.0;
+    out.0.theta_mech[0][2] = 0.0;
+    out.0.theta_mech[1][0] = 0.0;
+    out.0.theta_mech[1][1] = 0.0;
+    out.0.theta_mech[1][2] = 0.0;
+    out.0.theta_head[0][1] = 0.0;
+    out.0.theta_head[1][1] = 0.0;
+    out.0.theta_rod[0][1] = 0.0;
+    out.0.theta_rod[1][1] = 0.0;
+    out.0.cov_mech[0][0][0] = 0.0;
+    out.0.cov_mech[0][0][1] = 0.0;
+    out.0.cov_mech[0][0][2] = 0.0;
+    out.0.cov_mech[0][0][3] = 0.0;
+    out.0.cov_mech[0][0][4] = 0.0;
+    out.0.cov_mech[0][1][0] = 0.0;
+    out.0.cov_mech[0][1][1] = 0.0;
+    out.0.cov_mech[0][1][2] = 0.0;
+    out.0.cov_mech[0][1][3] = 0.0;
+    out.0.cov_mech[0][1][4] = 0.0;
+    out.0.cov_mech[0][2][0] = 0.0;
+    out.0.cov_mech[0][2][1] = 0.0;
+    out.0.cov_mech[0][2][2] = 0.0;
+    out.0.cov_mech[0][2][3] = 0.0;
+    out.0.cov_mech[0][2][4] = 0.0;
+    out.0.cov_mech[0][3][0] = 0.0;
+    out.0.cov_mech[0][3][1] = 0.0;
+    out.0.cov_mech[0][3][2] = 0.0;
+    out.0.cov_mech[0][4][0] = 0.0;
+    out.0.cov_mech[0][4][1] = 0.0;
+    out.0.cov_mech[0][4][2] = 0.0;
+    out.0.cov_mech[1][0][0] = 0.0;
+    out.0.cov_mech[1][0][1] = 0.0;
+    out.0.cov_mech[1][0][2] = 0.0;
+    out.0.cov_mech[1][0][3] = 0.0;
+    out.0.cov_mech[1][0][4] = 0.0;
+    out.0.cov_mech[1][1][0] = 0.0;
+    out.0.cov_mech[1][1][1] = 0.0;
+    out.0.cov_mech[1][1][2] = 0.0;
+    out.0.cov_mech[1][1][3] = 0.0;
+    out.0.cov_mech[1][1][4] = 0.0;
+    out.0.cov_mech[1][2][0] = 0.0;
+    out.0.cov_mech[1][2][1] = 0.0;
+    out.0.cov_mech[1][2][2] = 0.0;
+    out.0.cov_mech[1][2][3] = 0.0;
+    out.0.cov_mech[1][2][4] = 0.0;
+    out.0.cov_mech[1][3][0] = 0.0;
+    out.0.cov_mech[1][3][1] = 0.0;
+    out.0.cov_mech[1][3][2] = 0.0;
+    out.0.cov_mech[1][4][0] = 0.0;
+    out.0.cov_mech[1][4][1] = 0.0;
+    out.0.cov_mech[1][4][2] = 0.0;
+    out.0.cov_head[0][0][0] = 0.0;
+    out.0.cov_head[0][0][1] = 0.0;
+    out.0.cov_head[0][1][0] = 0.0;
+    out.0.cov_head[0][1][1] = 0.0;
+    out.0.cov_head[1][0][0] = 0.0;
+    out.0.cov_head[1][0][1] = 0.0;
+    out.0.cov_head[1][1][0] = 0.0;
+    out.0.cov_head[1][1][1] = 0.0;
+    out.0.cov_rod[0][0][0] = 0.0;
+    out.0.cov_rod[0][0][1] = 0.0;
+    out.0.cov_rod[0][1][0] = 0.0;
+    out.0.cov_rod[0][1][1] = 0.0;
+    out.0.cov_rod[1][0][0] = 0.0;
+    out.0.cov_rod[1][0][1] = 0.0;
+    out.0.cov_rod[1][1][0] = 0.0;
+    out.0.cov_rod[1][1][1] = 0.0;
+    out.2.friction_est[0] = 0.0;
+    out.2.friction_est[1] = 0.0;
+    out.2.supply_pressure = 10000000.0;
+    out.0.theta_head[0][0] = 1.25e-9;
+    out.0.theta_head[1][0] = 1.25e-9;
+    out.0.theta_rod[0][0] = 1.25e-9;
+    out.0.theta_rod[1][0] = 1.25e-9;
     let t0 = m.q[0] - state.velocity[0].input;
     let t1 = 0.8996545629675095 * state.velocity[0].value;
     let t2 = 0.0020627441041496707 * state.velocity[0].rate;
@@ -414,6 +515,7 @@ pub fn step(
     let t5 = t3 + t4;
     let t6 = 0.03621456663365128 * t0;
     let t7 = t5 + t6;
+    out.0.velocity[0].value = t7;
     let t8 = -50.89617072159179 * state.velocity[0].value;
     let t9 = 0.3164274078226055 * state.velocity[0].rate;
     let t10 = t8 + t9;
@@ -421,6 +523,10 @@ pub fn step(
     let t12 = t10 + t11;
     let t13 = 30.103631109747127 * t0;
     let t14 = t12 + t13;
+    out.0.velocity[0].rate = t14;
+    out.0.filter_mech[0][4].input = t14;
+    out.0.filter_mech[0][5].input = t14;
+    out.2.qd_est[0] = t14;
     let t15 = m.q[1] - state.velocity[1].input;
     let t16 = 0.8996545629675095 * state.velocity[1].value;
     let t17 = 0.0020627441041496707 * state.velocity[1].rate;
@@ -429,6 +535,7 @@ pub fn step(
     let t20 = t18 + t19;
     let t21 = 0.03621456663365128 * t15;
     let t22 = t20 + t21;
+    out.0.velocity[1].value = t22;
     let t23 = -50.89617072159179 * state.velocity[1].value;
     let t24 = 0.3164274078226055 * state.velocity[1].rate;
     let t25 = t23 + t24;
@@ -436,1807 +543,1683 @@ pub fn step(
     let t27 = t25 + t26;
     let t28 = 30.103631109747127 * t15;
     let t29 = t27 + t28;
-    let t30 = m.q[0] + 1.3264502315156905;
-    let t31 = libm::cos(t30);
-    let t32 = libm::sin(t30);
-    let t33 = 0.22780000000000003 * t31;
-    let t34 = 0.22780000000000003 * t32;
-    let t35 = 0.47780000000000006 - t33;
-    let t36 = libm::sqrt(t35);
-    let t37 = 2.0 * t36;
-    let t38 = t34 / t37;
-    let t39 = t36 - 0.503;
-    let t40 = 0.0012566370614359175 * t39;
-    let t41 = t40 + 8e-5;
-    let t42 = f64::max(8.000000000000001e-6, t41);
-    let t43 = 0.8029999999999999 - t36;
-    let t44 = 0.0008765043503515525 * t43;
-    let t45 = t44 + 7.000000000000001e-5;
-    let t46 = f64::max(7.000000000000001e-6, t45);
-    let t47 = t14 * t38;
-    let t48 = 0.0012566370614359175 * m.p_head[0];
-    let t49 = 0.0008765043503515525 * m.p_rod[0];
-    let t50 = t48 - t49;
-    let t51 = m.p_head[0] - m.p_rod[0];
-    let t52 = 1e-13 * t51;
-    let t53 = m.q[1] + 0.6981317007977318;
-    let t54 = libm::cos(t53);
-    let t55 = libm::sin(t53);
-    let t56 = 0.14209999999999998 * t54;
-    let t57 = 0.14209999999999998 * t55;
-    let t58 = 0.261125 - t56;
-    let t59 = libm::sqrt(t58);
-    let t60 = 2.0 * t59;
-    let t61 = t57 / t60;
-    let t62 = t59 - 0.38;
-    let t63 = 0.0008042477193189871 * t62;
-    let t64 = t63 + 7.000000000000001e-5;
-    let t65 = f64::max(7.000000000000001e-6, t64);
-    let t66 = 0.63 - t59;
-    let t67 = 0.0005497787143782137 * t66;
-    let t68 = t67 + 6e-5;
-    let t69 = f64::max(6e-6, t68);
-    let t70 = t29 * t61;
-    let t71 = 0.0008042477193189871 * m.p_head[1];
-    let t72 = 0.0005497787143782137 * m.p_rod[1];
-    let t73 = t71 - t72;
-    let t74 = m.p_head[1] - m.p_rod[1];
-    let t75 = 1e-13 * t74;
-    let t76 = 0.576697876925431 * state.spool_head[0].value;
-    let t77 = 0.0012047845134958008 * state.spool_head[0].rate;
-    let t78 = t76 + t77;
-    let t79 = 0.4233021230745699 * state.spool_head[0].input;
-    let t80 = t78 + t79;
-    let t81 = -171.22675012937933 * state.spool_head[0].value;
-    let t82 = -0.05917240876977266 * state.spool_head[0].rate;
-    let t83 = t81 + t82;
-    let t84 = 171.22675012937924 * state.spool_head[0].input;
-    let t85 = t83 + t84;
-    let t86 = 0.576697876925431 * state.spool_rod[0].value;
-    let t87 = 0.0012047845134958008 * state.spool_rod[0].rate;
+    out.0.velocity[1].rate = t29;
+    out.0.filter_mech[1][4].input = t29;
+    out.0.filter_mech[1][5].input = t29;
+    out.2.qd_est[1] = t29;
+    let (t30, t31) = libm::sincos(m.q[0]);
+    let t32 = 0.24192189559966767 * t31;
+    let t33 = 0.9702957262759965 * t30;
+    let t34 = t32 - t33;
+    let t35 = 0.24192189559966767 * t30;
+    let t36 = 0.9702957262759965 * t31;
+    let t37 = t35 + t36;
+    let t38 = 0.22780000000000003 * t34;
+    let t39 = 0.22780000000000003 * t37;
+    let t40 = 0.47780000000000006 - t38;
+    let t41 = libm::sqrt(t40);
+    let t42 = 2.0 * t41;
+    let t43 = t39 / t42;
+    let t44 = t41 - 0.503;
+    let t45 = 0.0012566370614359175 * t44;
+    let t46 = t45 + 8e-5;
+    let t47 = f64::max(8.000000000000001e-6, t46);
+    let t48 = 0.8029999999999999 - t41;
+    let t49 = 0.0008765043503515525 * t48;
+    let t50 = t49 + 7.000000000000001e-5;
+    let t51 = f64::max(7.000000000000001e-6, t50);
+    let t52 = t14 * t43;
+    let t53 = 0.0012566370614359175 * m.p_head[0];
+    let t54 = 0.0008765043503515525 * m.p_rod[0];
+    let t55 = t53 - t54;
+    out.2.force[0] = t55;
+    let t56 = m.p_head[0] - m.p_rod[0];
+    let t57 = 1e-13 * t56;
+    let (t58, t59) = libm::sincos(m.q[1]);
+    let t60 = 0.766044443118978 * t59;
+    let t61 = 0.6427876096865393 * t58;
+    let t62 = t60 - t61;
+    let t63 = 0.766044443118978 * t58;
+    let t64 = 0.6427876096865393 * t59;
+    let t65 = t63 + t64;
+    let t66 = 0.14209999999999998 * t62;
+    let t67 = 0.14209999999999998 * t65;
+    let t68 = 0.261125 - t66;
+    let t69 = libm::sqrt(t68);
+    let t70 = 2.0 * t69;
+    let t71 = t67 / t70;
+    let t72 = t69 - 0.38;
+    let t73 = 0.0008042477193189871 * t72;
+    let t74 = t73 + 7.000000000000001e-5;
+    let t75 = f64::max(7.000000000000001e-6, t74);
+    let t76 = 0.63 - t69;
+    let t77 = 0.0005497787143782137 * t76;
+    let t78 = t77 + 6e-5;
+    let t79 = f64::max(6e-6, t78);
+    let t80 = t29 * t71;
+    let t81 = 0.0008042477193189871 * m.p_head[1];
+    let t82 = 0.0005497787143782137 * m.p_rod[1];
+    let t83 = t81 - t82;
+    out.2.force[1] = t83;
+    let t84 = m.p_head[1] - m.p_rod[1];
+    let t85 = 1e-13 * t84;
+    let t86 = 0.576697876925431 * state.spool_head[0].value;
+    let t87 = 0.0012047845134958008 * state.spool_head[0].rate;
     let t88 = t86 + t87;
-    let t89 = 0.4233021230745699 * state.spool_rod[0].input;
+    let t89 = 0.4233021230745699 * state.spool_head[0].input;
     let t90 = t88 + t89;
-    let t91 = -171.22675012937933 * state.spool_rod[0].value;
-    let t92 = -0.05917240876977266 * state.spool_rod[0].rate;
+    out.0.spool_head[0].value = t90;
+    let t91 = -171.22675012937933 * state.spool_head[0].value;
+    let t92 = -0.05917240876977266 * state.spool_head[0].rate;
     let t93 = t91 + t92;
-    let t94 = 171.22675012937924 * state.spool_rod[0].input;
+    let t94 = 171.22675012937924 * state.spool_head[0].input;
     let t95 = t93 + t94;
-    let t96 = 0.576697876925431 * state.spool_head[1].value;
-    let t97 = 0.0012047845134958008 * state.spool_head[1].rate;
+    out.0.spool_head[0].rate = t95;
+    let t96 = 0.576697876925431 * state.spool_rod[0].value;
+    let t97 = 0.0012047845134958008 * state.spool_rod[0].rate;
     let t98 = t96 + t97;
-    let t99 = 0.4233021230745699 * state.spool_head[1].input;
+    let t99 = 0.4233021230745699 * state.spool_rod[0].input;
     let t100 = t98 + t99;
-    let t101 = -171.22675012937933 * state.spool_head[1].value;
-    let t102 = -0.05917240876977266 * state.spool_head[1].rate;
+    out.0.spool_rod[0].value = t100;
+    let t101 = -171.22675012937933 * state.spool_rod[0].value;
+    let t102 = -0.05917240876977266 * state.spool_rod[0].rate;
     let t103 = t101 + t102;
-    let t104 = 171.22675012937924 * state.spool_head[1].input;
+    let t104 = 171.22675012937924 * state.spool_rod[0].input;
     let t105 = t103 + t104;
-    let t106 = 0.576697876925431 * state.spool_rod[1].value;
-    let t107 = 0.0012047845134958008 * state.spool_rod[1].rate;
+    out.0.spool_rod[0].rate = t105;
+    let t106 = 0.576697876925431 * state.spool_head[1].value;
+    let t107 = 0.0012047845134958008 * state.spool_head[1].rate;
     let t108 = t106 + t107;
-    let t109 = 0.4233021230745699 * state.spool_rod[1].input;
+    let t109 = 0.4233021230745699 * state.spool_head[1].input;
     let t110 = t108 + t109;
-    let t111 = -171.22675012937933 * state.spool_rod[1].value;
-    let t112 = -0.05917240876977266 * state.spool_rod[1].rate;
+    out.0.spool_head[1].value = t110;
+    let t111 = -171.22675012937933 * state.spool_head[1].value;
+    let t112 = -0.05917240876977266 * state.spool_head[1].rate;
     let t113 = t111 + t112;
-    let t114 = 171.22675012937924 * state.spool_rod[1].input;
+    let t114 = 171.22675012937924 * state.spool_head[1].input;
     let t115 = t113 + t114;
-    let t116 = f64::max(-1.0, t80);
-    let t117 = f64::min(1.0, t116);
-    let t118 = f64::max(-1.0, t90);
-    let t119 = f64::min(1.0, t118);
-    let t120 = 10000000.0 - m.p_head[0];
-    let t121 = m.p_head[0] - 200000.0;
-    let t122 = if t117 >= 0.0 { t120 } else { t121 };
-    let t123 = 1.0690449676496976e-7 * t117;
-    let t124 = f64::abs(t122);
-    let t125 = f64::max(50000.0, t124);
-    let t126 = libm::sqrt(t125);
-    let t127 = t122 / t126;
-    let t128 = t122 / 50000.0;
-    let t129 = t128 * t128;
-    let t130 = 5.0 - t129;
-    let t131 = t122 * t130;
-    let t132 = t131 / 894.4271909999159;
-    let t133 = if t124 >= 50000.0 { t127 } else { t132 };
-    let t134 = t123 * t133;
-    let t135 = m.p_rod[0] - 200000.0;
-    let t136 = 10000000.0 - m.p_rod[0];
-    let t137 = if t119 >= 0.0 { t135 } else { t136 };
-    let t138 = 1.0690449676496976e-7 * t119;
-    let t139 = f64::abs(t137);
-    let t140 = f64::max(50000.0, t139);
-    let t141 = libm::sqrt(t140);
-    let t142 = t137 / t141;
-    let t143 = t137 / 50000.0;
-    let t144 = t143 * t143;
-    let t145 = 5.0 - t144;
-    let t146 = t137 * t145;
-    let t147 = t146 / 894.4271909999159;
-    let t148 = if t139 >= 50000.0 { t142 } else { t147 };
-    let t149 = t138 * t148;
-    let t150 = f64::max(-1.0, t100);
-    let t151 = f64::min(1.0, t150);
-    let t152 = f64::max(-1.0, t110);
-    let t153 = f64::min(1.0, t152);
-    let t154 = 10000000.0 - m.p_head[1];
-    let t155 = m.p_head[1] - 200000.0;
-    let t156 = if t151 >= 0.0 { t154 } else { t155 };
-    let t157 = 1.0690449676496976e-7 * t151;
-    let t158 = f64::abs(t156);
-    let t159 = f64::max(50000.0, t158);
-    let t160 = libm::sqrt(t159);
-    let t161 = t156 / t160;
-    let t162 = t156 / 50000.0;
-    let t163 = t162 * t162;
-    let t164 = 5.0 - t163;
-    let t165 = t156 * t164;
-    let t166 = t165 / 894.4271909999159;
-    let t167 = if t158 >= 50000.0 { t161 } else { t166 };
-    let t168 = t157 * t167;
-    let t169 = m.p_rod[1] - 200000.0;
-    let t170 = 10000000.0 - m.p_rod[1];
-    let t171 = if t153 >= 0.0 { t169 } else { t170 };
-    let t172 = 1.0690449676496976e-7 * t153;
-    let t173 = f64::abs(t171);
-    let t174 = f64::max(50000.0, t173);
-    let t175 = libm::sqrt(t174);
-    let t176 = t171 / t175;
-    let t177 = t171 / 50000.0;
-    let t178 = t177 * t177;
-    let t179 = 5.0 - t178;
-    let t180 = t171 * t179;
-    let t181 = t180 / 894.4271909999159;
-    let t182 = if t173 >= 50000.0 { t176 } else { t181 };
-    let t183 = t172 * t182;
-    let t184 = libm::sin(m.q[0]);
-    let t185 = libm::cos(m.q[0]);
-    let t186 = t14 * t185;
-    let t187 = t14 * t184;
-    let t188 = libm::sin(m.q[1]);
-    let t189 = libm::cos(m.q[1]);
-    let t190 = t29 * t189;
-    let t191 = t29 * t188;
-    let t192 = 6.5001999999999995 * t189;
-    let t193 = -6.5001999999999995 * t191;
-    let t194 = -13.000399999999999 * t189;
-    let t195 = -13.000399999999999 * t191;
-    let t196 = 24.674742860000002 - t194;
-    let t197 = t192 + 4.00804286;
-    let t198 = -9.81 * t184;
-    let t199 = 9.81 * t185;
-    let t200 = -98.10000000000001 * t185;
-    let t201 = t189 * t198;
-    let t202 = t188 * t199;
-    let t203 = t201 - t202;
-    let t204 = t188 * t198;
-    let t205 = t189 * t199;
-    let t206 = t204 + t205;
-    let t207 = 6.5001999999999995 * t206;
-    let t208 = -6.5001999999999995 * t206;
-    let t209 = 14.0 * t203;
-    let t210 = 14.0 * t206;
-    let t211 = t188 * t209;
-    let t212 = t189 * t210;
-    let t213 = t211 - t212;
-    let t214 = t208 + t213;
-    let t215 = t200 + t214;
-    let t216 = t14 * t188;
-    let t217 = t14 * t189;
-    let t218 = t14 + t29;
-    let t219 = t29 * t217;
-    let t220 = t29 * t216;
-    let t221 = t203 + t219;
-    let t222 = t206 + t220;
-    let t223 = -6.5001999999999995 * t222;
-    let t224 = 14.0 * t221;
-    let t225 = 14.0 * t222;
-    let t226 = 14.0 * t216;
-    let t227 = -14.0 * t217;
-    let t228 = 6.5001999999999995 * t218;
-    let t229 = t227 - t228;
-    let t230 = t217 * t226;
-    let t231 = t216 * t229;
-    let t232 = t230 + t231;
-    let t233 = t218 * t229;
-    let t234 = t218 * t226;
-    let t235 = t223 - t232;
-    let t236 = t224 + t233;
-    let t237 = t225 - t234;
-    let t238 = t188 * t236;
-    let t239 = t189 * t237;
-    let t240 = t238 - t239;
-    let t241 = t235 + t240;
-    let t242 = t200 + t241;
-    let t243 = t14 * t196;
-    let t244 = t14 * t195;
-    let t245 = t29 * t197;
-    let t246 = t243 + t245;
-    let t247 = t29 * t193;
-    let t248 = t244 + t247;
-    let t249 = t242 - t215;
-    let t250 = t248 - t249;
-    let t251 = t14 * t197;
-    let t252 = t14 * t193;
-    let t253 = 4.00804286 * t29;
-    let t254 = t251 + t253;
-    let t255 = t235 - t208;
-    let t256 = t252 - t255;
-    let t257 = t38 * t50;
-    let t258 = t257 - t215;
-    let t259 = t134 - t52;
-    let t260 = t149 - t52;
-    let t261 = m.p_head[0] * t42;
-    let t262 = m.p_rod[0] * t46;
-    let t263 = t61 * t73;
-    let t264 = t207 + t263;
-    let t265 = t168 - t75;
-    let t266 = t183 - t75;
-    let t267 = m.p_head[1] * t65;
-    let t268 = m.p_rod[1] * t69;
-    let t269 = t258 - state.measured_lag[0][0].input;
-    let t270 = 0.8996545629675095 * state.measured_lag[0][0].value;
-    let t271 = 0.0020627441041496707 * state.measured_lag[0][0].rate;
-    let t272 = t270 + t271;
-    let t273 = 0.10034543703249044 * state.measured_lag[0][0].input;
-    let t274 = t272 + t273;
-    let t275 = 0.03621456663365128 * t269;
-    let t276 = t274 + t275;
-    let t277 = -50.89617072159179 * state.measured_lag[0][0].value;
-    let t278 = 0.3164274078226055 * state.measured_lag[0][0].rate;
-    let t279 = t277 + t278;
-    let t280 = 50.8961707215918 * state.measured_lag[0][0].input;
-    let t281 = t279 + t280;
-    let t282 = 30.103631109747127 * t269;
-    let t283 = t281 + t282;
-    let t284 = t259 - state.measured_lag[0][1].input;
-    let t285 = 0.8996545629675095 * state.measured_lag[0][1].value;
-    let t286 = 0.0020627441041496707 * state.measured_lag[0][1].rate;
+    out.0.spool_head[1].rate = t115;
+    let t116 = 0.576697876925431 * state.spool_rod[1].value;
+    let t117 = 0.0012047845134958008 * state.spool_rod[1].rate;
+    let t118 = t116 + t117;
+    let t119 = 0.4233021230745699 * state.spool_rod[1].input;
+    let t120 = t118 + t119;
+    out.0.spool_rod[1].value = t120;
+    let t121 = -171.22675012937933 * state.spool_rod[1].value;
+    let t122 = -0.05917240876977266 * state.spool_rod[1].rate;
+    let t123 = t121 + t122;
+    let t124 = 171.22675012937924 * state.spool_rod[1].input;
+    let t125 = t123 + t124;
+    out.0.spool_rod[1].rate = t125;
+    let t126 = f64::max(-1.0, t90);
+    let t127 = f64::min(1.0, t126);
+    let t128 = f64::max(-1.0, t100);
+    let t129 = f64::min(1.0, t128);
+    let t130 = 10000000.0 - m.p_head[0];
+    let t131 = m.p_head[0] - 200000.0;
+    let t132 = if t127 >= 0.0 { t130 } else { t131 };
+    let t133 = 1.0690449676496976e-7 * t127;
+    let t134 = f64::abs(t132);
+    let t135 = f64::max(50000.0, t134);
+    let t136 = libm::sqrt(t135);
+    let t137 = t132 / t136;
+    let t138 = t132 / 50000.0;
+    let t139 = t138 * t138;
+    let t140 = 5.0 - t139;
+    let t141 = t132 * t140;
+    let t142 = t141 / 894.4271909999159;
+    let t143 = if t134 >= 50000.0 { t137 } else { t142 };
+    let t144 = t133 * t143;
+    let t145 = m.p_rod[0] - 200000.0;
+    let t146 = 10000000.0 - m.p_rod[0];
+    let t147 = if t129 >= 0.0 { t145 } else { t146 };
+    let t148 = 1.0690449676496976e-7 * t129;
+    let t149 = f64::abs(t147);
+    let t150 = f64::max(50000.0, t149);
+    let t151 = libm::sqrt(t150);
+    let t152 = t147 / t151;
+    let t153 = t147 / 50000.0;
+    let t154 = t153 * t153;
+    let t155 = 5.0 - t154;
+    let t156 = t147 * t155;
+    let t157 = t156 / 894.4271909999159;
+    let t158 = if t149 >= 50000.0 { t152 } else { t157 };
+    let t159 = t148 * t158;
+    let t160 = f64::max(-1.0, t110);
+    let t161 = f64::min(1.0, t160);
+    let t162 = f64::max(-1.0, t120);
+    let t163 = f64::min(1.0, t162);
+    let t164 = 10000000.0 - m.p_head[1];
+    let t165 = m.p_head[1] - 200000.0;
+    let t166 = if t161 >= 0.0 { t164 } else { t165 };
+    let t167 = 1.0690449676496976e-7 * t161;
+    let t168 = f64::abs(t166);
+    let t169 = f64::max(50000.0, t168);
+    let t170 = libm::sqrt(t169);
+    let t171 = t166 / t170;
+    let t172 = t166 / 50000.0;
+    let t173 = t172 * t172;
+    let t174 = 5.0 - t173;
+    let t175 = t166 * t174;
+    let t176 = t175 / 894.4271909999159;
+    let t177 = if t168 >= 50000.0 { t171 } else { t176 };
+    let t178 = t167 * t177;
+    let t179 = m.p_rod[1] - 200000.0;
+    let t180 = 10000000.0 - m.p_rod[1];
+    let t181 = if t163 >= 0.0 { t179 } else { t180 };
+    let t182 = 1.0690449676496976e-7 * t163;
+    let t183 = f64::abs(t181);
+    let t184 = f64::max(50000.0, t183);
+    let t185 = libm::sqrt(t184);
+    let t186 = t181 / t185;
+    let t187 = t181 / 50000.0;
+    let t188 = t187 * t187;
+    let t189 = 5.0 - t188;
+    let t190 = t181 * t189;
+    let t191 = t190 / 894.4271909999159;
+    let t192 = if t183 >= 50000.0 { t186 } else { t191 };
+    let t193 = t182 * t192;
+    let t194 = t14 * t31;
+    let t195 = t14 * t30;
+    let t196 = t29 * t59;
+    let t197 = t29 * t58;
+    let t198 = 6.5001999999999995 * t59;
+    let t199 = -6.5001999999999995 * t197;
+    let t200 = -13.000399999999999 * t59;
+    let t201 = -13.000399999999999 * t197;
+    let t202 = 24.674742860000002 - t200;
+    let t203 = t198 + 4.00804286;
+    let t204 = -9.81 * t30;
+    let t205 = 9.81 * t31;
+    let t206 = -98.10000000000001 * t31;
+    let t207 = t59 * t204;
+    let t208 = t58 * t205;
+    let t209 = t207 - t208;
+    let t210 = t58 * t204;
+    let t211 = t59 * t205;
+    let t212 = t210 + t211;
+    let t213 = 6.5001999999999995 * t212;
+    let t214 = -6.5001999999999995 * t212;
+    let t215 = 14.0 * t209;
+    let t216 = 14.0 * t212;
+    let t217 = t58 * t215;
+    let t218 = t59 * t216;
+    let t219 = t217 - t218;
+    let t220 = t214 + t219;
+    let t221 = t206 + t220;
+    let t222 = t14 * t58;
+    let t223 = t14 * t59;
+    let t224 = t14 + t29;
+    let t225 = t29 * t223;
+    let t226 = t29 * t222;
+    let t227 = t209 + t225;
+    let t228 = t212 + t226;
+    let t229 = -6.5001999999999995 * t228;
+    let t230 = 14.0 * t227;
+    let t231 = 14.0 * t228;
+    let t232 = 14.0 * t222;
+    let t233 = -14.0 * t223;
+    let t234 = 6.5001999999999995 * t224;
+    let t235 = t233 - t234;
+    let t236 = t223 * t232;
+    let t237 = t222 * t235;
+    let t238 = t236 + t237;
+    let t239 = t224 * t235;
+    let t240 = t224 * t232;
+    let t241 = t229 - t238;
+    let t242 = t230 + t239;
+    let t243 = t231 - t240;
+    let t244 = t58 * t242;
+    let t245 = t59 * t243;
+    let t246 = t244 - t245;
+    let t247 = t241 + t246;
+    let t248 = t206 + t247;
+    let t249 = t14 * t202;
+    let t250 = t14 * t201;
+    let t251 = t29 * t203;
+    let t252 = t249 + t251;
+    out.0.filter_mech[0][1].input = t252;
+    let t253 = t29 * t199;
+    let t254 = t250 + t253;
+    let t255 = t248 - t221;
+    let t256 = t254 - t255;
+    let t257 = t14 * t203;
+    let t258 = t14 * t199;
+    let t259 = 4.00804286 * t29;
+    let t260 = t257 + t259;
+    out.0.filter_mech[1][1].input = t260;
+    let t261 = t241 - t214;
+    let t262 = t258 - t261;
+    let t263 = t43 * t55;
+    let t264 = t263 - t221;
+    out.0.measured_lag[0][0].input = t264;
+    let t265 = t144 - t57;
+    out.0.measured_lag[0][1].input = t265;
+    let t266 = t159 - t57;
+    out.0.measured_lag[0][2].input = t266;
+    let t267 = m.p_head[0] * t47;
+    out.0.measured_lag[0][3].input = t267;
+    let t268 = m.p_rod[0] * t51;
+    out.0.measured_lag[0][4].input = t268;
+    let t269 = t71 * t83;
+    let t270 = t213 + t269;
+    out.0.measured_lag[1][0].input = t270;
+    let t271 = t178 - t85;
+    out.0.measured_lag[1][1].input = t271;
+    let t272 = t193 - t85;
+    out.0.measured_lag[1][2].input = t272;
+    let t273 = m.p_head[1] * t75;
+    out.0.measured_lag[1][3].input = t273;
+    let t274 = m.p_rod[1] * t79;
+    out.0.measured_lag[1][4].input = t274;
+    let t275 = t264 - state.measured_lag[0][0].input;
+    let t276 = 0.8996545629675095 * state.measured_lag[0][0].value;
+    let t277 = 0.0020627441041496707 * state.measured_lag[0][0].rate;
+    let t278 = t276 + t277;
+    let t279 = 0.10034543703249044 * state.measured_lag[0][0].input;
+    let t280 = t278 + t279;
+    let t281 = 0.03621456663365128 * t275;
+    let t282 = t280 + t281;
+    out.0.measured_lag[0][0].value = t282;
+    let t283 = -50.89617072159179 * state.measured_lag[0][0].value;
+    let t284 = 0.3164274078226055 * state.measured_lag[0][0].rate;
+    let t285 = t283 + t284;
+    let t286 = 50.8961707215918 * state.measured_lag[0][0].input;
     let t287 = t285 + t286;
-    let t288 = 0.10034543703249044 * state.measured_lag[0][1].input;
+    let t288 = 30.103631109747127 * t275;
     let t289 = t287 + t288;
-    let t290 = 0.03621456663365128 * t284;
-    let t291 = t289 + t290;
-    let t292 = -50.89617072159179 * state.measured_lag[0][1].value;
-    let t293 = 0.3164274078226055 * state.measured_lag[0][1].rate;
-    let t294 = t292 + t293;
-    let t295 = 50.8961707215918 * state.measured_lag[0][1].input;
-    let t296 = t294 + t295;
-    let t297 = 30.103631109747127 * t284;
-    let t298 = t296 + t297;
-    let t299 = t260 - state.measured_lag[0][2].input;
-    let t300 = 0.8996545629675095 * state.measured_lag[0][2].value;
-    let t301 = 0.0020627441041496707 * state.measured_lag[0][2].rate;
+    out.0.measured_lag[0][0].rate = t289;
+    let t290 = t265 - state.measured_lag[0][1].input;
+    let t291 = 0.8996545629675095 * state.measured_lag[0][1].value;
+    let t292 = 0.0020627441041496707 * state.measured_lag[0][1].rate;
+    let t293 = t291 + t292;
+    let t294 = 0.10034543703249044 * state.measured_lag[0][1].input;
+    let t295 = t293 + t294;
+    let t296 = 0.03621456663365128 * t290;
+    let t297 = t295 + t296;
+    out.0.measured_lag[0][1].value = t297;
+    let t298 = -50.89617072159179 * state.measured_lag[0][1].value;
+    let t299 = 0.3164274078226055 * state.measured_lag[0][1].rate;
+    let t300 = t298 + t299;
+    let t301 = 50.8961707215918 * state.measured_lag[0][1].input;
     let t302 = t300 + t301;
-    let t303 = 0.10034543703249044 * state.measured_lag[0][2].input;
+    let t303 = 30.103631109747127 * t290;
     let t304 = t302 + t303;
-    let t305 = 0.03621456663365128 * t299;
-    let t306 = t304 + t305;
-    let t307 = -50.89617072159179 * state.measured_lag[0][2].value;
-    let t308 = 0.3164274078226055 * state.measured_lag[0][2].rate;
-    let t309 = t307 + t308;
-    let t310 = 50.8961707215918 * state.measured_lag[0][2].input;
-    let t311 = t309 + t310;
-    let t312 = 30.103631109747127 * t299;
-    let t313 = t311 + t312;
-    let t314 = t261 - state.measured_lag[0][3].input;
-    let t315 = 0.8996545629675095 * state.measured_lag[0][3].value;
-    let t316 = 0.0020627441041496707 * state.measured_lag[0][3].rate;
+    out.0.measured_lag[0][1].rate = t304;
+    let t305 = t266 - state.measured_lag[0][2].input;
+    let t306 = 0.8996545629675095 * state.measured_lag[0][2].value;
+    let t307 = 0.0020627441041496707 * state.measured_lag[0][2].rate;
+    let t308 = t306 + t307;
+    let t309 = 0.10034543703249044 * state.measured_lag[0][2].input;
+    let t310 = t308 + t309;
+    let t311 = 0.03621456663365128 * t305;
+    let t312 = t310 + t311;
+    out.0.measured_lag[0][2].value = t312;
+    let t313 = -50.89617072159179 * state.measured_lag[0][2].value;
+    let t314 = 0.3164274078226055 * state.measured_lag[0][2].rate;
+    let t315 = t313 + t314;
+    let t316 = 50.8961707215918 * state.measured_lag[0][2].input;
     let t317 = t315 + t316;
-    let t318 = 0.10034543703249044 * state.measured_lag[0][3].input;
+    let t318 = 30.103631109747127 * t305;
     let t319 = t317 + t318;
-    let t320 = 0.03621456663365128 * t314;
-    let t321 = t319 + t320;
-    let t322 = -50.89617072159179 * state.measured_lag[0][3].value;
-    let t323 = 0.3164274078226055 * state.measured_lag[0][3].rate;
-    let t324 = t322 + t323;
-    let t325 = 50.8961707215918 * state.measured_lag[0][3].input;
-    let t326 = t324 + t325;
-    let t327 = 30.103631109747127 * t314;
-    let t328 = t326 + t327;
-    let t329 = t262 - state.measured_lag[0][4].input;
-    let t330 = 0.8996545629675095 * state.measured_lag[0][4].value;
-    let t331 = 0.0020627441041496707 * state.measured_lag[0][4].rate;
+    out.0.measured_lag[0][2].rate = t319;
+    let t320 = t267 - state.measured_lag[0][3].input;
+    let t321 = 0.8996545629675095 * state.measured_lag[0][3].value;
+    let t322 = 0.0020627441041496707 * state.measured_lag[0][3].rate;
+    let t323 = t321 + t322;
+    let t324 = 0.10034543703249044 * state.measured_lag[0][3].input;
+    let t325 = t323 + t324;
+    let t326 = 0.03621456663365128 * t320;
+    let t327 = t325 + t326;
+    out.0.measured_lag[0][3].value = t327;
+    out.0.filter_head[0][1].input = t327;
+    let t328 = -50.89617072159179 * state.measured_lag[0][3].value;
+    let t329 = 0.3164274078226055 * state.measured_lag[0][3].rate;
+    let t330 = t328 + t329;
+    let t331 = 50.8961707215918 * state.measured_lag[0][3].input;
     let t332 = t330 + t331;
-    let t333 = 0.10034543703249044 * state.measured_lag[0][4].input;
+    let t333 = 30.103631109747127 * t320;
     let t334 = t332 + t333;
-    let t335 = 0.03621456663365128 * t329;
-    let t336 = t334 + t335;
-    let t337 = -50.89617072159179 * state.measured_lag[0][4].value;
-    let t338 = 0.3164274078226055 * state.measured_lag[0][4].rate;
-    let t339 = t337 + t338;
-    let t340 = 50.8961707215918 * state.measured_lag[0][4].input;
-    let t341 = t339 + t340;
-    let t342 = 30.103631109747127 * t329;
-    let t343 = t341 + t342;
-    let t344 = m.p_head[0] - state.measured_lag[0][5].input;
-    let t345 = 0.8996545629675095 * state.measured_lag[0][5].value;
-    let t346 = 0.0020627441041496707 * state.measured_lag[0][5].rate;
+    out.0.measured_lag[0][3].rate = t334;
+    let t335 = t268 - state.measured_lag[0][4].input;
+    let t336 = 0.8996545629675095 * state.measured_lag[0][4].value;
+    let t337 = 0.0020627441041496707 * state.measured_lag[0][4].rate;
+    let t338 = t336 + t337;
+    let t339 = 0.10034543703249044 * state.measured_lag[0][4].input;
+    let t340 = t338 + t339;
+    let t341 = 0.03621456663365128 * t335;
+    let t342 = t340 + t341;
+    out.0.measured_lag[0][4].value = t342;
+    out.0.filter_rod[0][1].input = t342;
+    let t343 = -50.89617072159179 * state.measured_lag[0][4].value;
+    let t344 = 0.3164274078226055 * state.measured_lag[0][4].rate;
+    let t345 = t343 + t344;
+    let t346 = 50.8961707215918 * state.measured_lag[0][4].input;
     let t347 = t345 + t346;
-    let t348 = 0.10034543703249044 * state.measured_lag[0][5].input;
+    let t348 = 30.103631109747127 * t335;
     let t349 = t347 + t348;
-    let t350 = 0.03621456663365128 * t344;
-    let t351 = t349 + t350;
-    let t352 = -50.89617072159179 * state.measured_lag[0][5].value;
-    let t353 = 0.3164274078226055 * state.measured_lag[0][5].rate;
-    let t354 = t352 + t353;
-    let t355 = 50.8961707215918 * state.measured_lag[0][5].input;
-    let t356 = t354 + t355;
-    let t357 = 30.103631109747127 * t344;
-    let t358 = t356 + t357;
-    let t359 = m.p_rod[0] - state.measured_lag[0][6].input;
-    let t360 = 0.8996545629675095 * state.measured_lag[0][6].value;
-    let t361 = 0.0020627441041496707 * state.measured_lag[0][6].rate;
+    out.0.measured_lag[0][4].rate = t349;
+    let t350 = m.p_head[0] - state.measured_lag[0][5].input;
+    let t351 = 0.8996545629675095 * state.measured_lag[0][5].value;
+    let t352 = 0.0020627441041496707 * state.measured_lag[0][5].rate;
+    let t353 = t351 + t352;
+    let t354 = 0.10034543703249044 * state.measured_lag[0][5].input;
+    let t355 = t353 + t354;
+    let t356 = 0.03621456663365128 * t350;
+    let t357 = t355 + t356;
+    out.0.measured_lag[0][5].value = t357;
+    let t358 = -50.89617072159179 * state.measured_lag[0][5].value;
+    let t359 = 0.3164274078226055 * state.measured_lag[0][5].rate;
+    let t360 = t358 + t359;
+    let t361 = 50.8961707215918 * state.measured_lag[0][5].input;
     let t362 = t360 + t361;
-    let t363 = 0.10034543703249044 * state.measured_lag[0][6].input;
+    let t363 = 30.103631109747127 * t350;
     let t364 = t362 + t363;
-    let t365 = 0.03621456663365128 * t359;
-    let t366 = t364 + t365;
-    let t367 = -50.89617072159179 * state.measured_lag[0][6].value;
-    let t368 = 0.3164274078226055 * state.measured_lag[0][6].rate;
-    let t369 = t367 + t368;
-    let t370 = 50.8961707215918 * state.measured_lag[0][6].input;
-    let t371 = t369 + t370;
-    let t372 = 30.103631109747127 * t359;
-    let t373 = t371 + t372;
-    let t374 = t264 - state.measured_lag[1][0].input;
-    let t375 = 0.8996545629675095 * state.measured_lag[1][0].value;
-    let t376 = 0.0020627441041496707 * state.measured_lag[1][0].rate;
+    out.0.measured_lag[0][5].rate = t364;
+    let t365 = m.p_rod[0] - state.measured_lag[0][6].input;
+    let t366 = 0.8996545629675095 * state.measured_lag[0][6].value;
+    let t367 = 0.0020627441041496707 * state.measured_lag[0][6].rate;
+    let t368 = t366 + t367;
+    let t369 = 0.10034543703249044 * state.measured_lag[0][6].input;
+    let t370 = t368 + t369;
+    let t371 = 0.03621456663365128 * t365;
+    let t372 = t370 + t371;
+    out.0.measured_lag[0][6].value = t372;
+    let t373 = -50.89617072159179 * state.measured_lag[0][6].value;
+    let t374 = 0.3164274078226055 * state.measured_lag[0][6].rate;
+    let t375 = t373 + t374;
+    let t376 = 50.8961707215918 * state.measured_lag[0][6].input;
     let t377 = t375 + t376;
-    let t378 = 0.10034543703249044 * state.measured_lag[1][0].input;
+    let t378 = 30.103631109747127 * t365;
     let t379 = t377 + t378;
-    let t380 = 0.03621456663365128 * t374;
-    let t381 = t379 + t380;
-    let t382 = -50.89617072159179 * state.measured_lag[1][0].value;
-    let t383 = 0.3164274078226055 * state.measured_lag[1][0].rate;
-    let t384 = t382 + t383;
-    let t385 = 50.8961707215918 * state.measured_lag[1][0].input;
-    let t386 = t384 + t385;
-    let t387 = 30.103631109747127 * t374;
-    let t388 = t386 + t387;
-    let t389 = t265 - state.measured_lag[1][1].input;
-    let t390 = 0.8996545629675095 * state.measured_lag[1][1].value;
-    let t391 = 0.0020627441041496707 * state.measured_lag[1][1].rate;
+    out.0.measured_lag[0][6].rate = t379;
+    let t380 = t270 - state.measured_lag[1][0].input;
+    let t381 = 0.8996545629675095 * state.measured_lag[1][0].value;
+    let t382 = 0.0020627441041496707 * state.measured_lag[1][0].rate;
+    let t383 = t381 + t382;
+    let t384 = 0.10034543703249044 * state.measured_lag[1][0].input;
+    let t385 = t383 + t384;
+    let t386 = 0.03621456663365128 * t380;
+    let t387 = t385 + t386;
+    out.0.measured_lag[1][0].value = t387;
+    let t388 = -50.89617072159179 * state.measured_lag[1][0].value;
+    let t389 = 0.3164274078226055 * state.measured_lag[1][0].rate;
+    let t390 = t388 + t389;
+    let t391 = 50.8961707215918 * state.measured_lag[1][0].input;
     let t392 = t390 + t391;
-    let t393 = 0.10034543703249044 * state.measured_lag[1][1].input;
+    let t393 = 30.103631109747127 * t380;
     let t394 = t392 + t393;
-    let t395 = 0.03621456663365128 * t389;
-    let t396 = t394 + t395;
-    let t397 = -50.89617072159179 * state.measured_lag[1][1].value;
-    let t398 = 0.3164274078226055 * state.measured_lag[1][1].rate;
-    let t399 = t397 + t398;
-    let t400 = 50.8961707215918 * state.measured_lag[1][1].input;
-    let t401 = t399 + t400;
-    let t402 = 30.103631109747127 * t389;
-    let t403 = t401 + t402;
-    let t404 = t266 - state.measured_lag[1][2].input;
-    let t405 = 0.8996545629675095 * state.measured_lag[1][2].value;
-    let t406 = 0.0020627441041496707 * state.measured_lag[1][2].rate;
+    out.0.measured_lag[1][0].rate = t394;
+    let t395 = t271 - state.measured_lag[1][1].input;
+    let t396 = 0.8996545629675095 * state.measured_lag[1][1].value;
+    let t397 = 0.0020627441041496707 * state.measured_lag[1][1].rate;
+    let t398 = t396 + t397;
+    let t399 = 0.10034543703249044 * state.measured_lag[1][1].input;
+    let t400 = t398 + t399;
+    let t401 = 0.03621456663365128 * t395;
+    let t402 = t400 + t401;
+    out.0.measured_lag[1][1].value = t402;
+    let t403 = -50.89617072159179 * state.measured_lag[1][1].value;
+    let t404 = 0.3164274078226055 * state.measured_lag[1][1].rate;
+    let t405 = t403 + t404;
+    let t406 = 50.8961707215918 * state.measured_lag[1][1].input;
     let t407 = t405 + t406;
-    let t408 = 0.10034543703249044 * state.measured_lag[1][2].input;
+    let t408 = 30.103631109747127 * t395;
     let t409 = t407 + t408;
-    let t410 = 0.03621456663365128 * t404;
-    let t411 = t409 + t410;
-    let t412 = -50.89617072159179 * state.measured_lag[1][2].value;
-    let t413 = 0.3164274078226055 * state.measured_lag[1][2].rate;
-    let t414 = t412 + t413;
-    let t415 = 50.8961707215918 * state.measured_lag[1][2].input;
-    let t416 = t414 + t415;
-    let t417 = 30.103631109747127 * t404;
-    let t418 = t416 + t417;
-    let t419 = t267 - state.measured_lag[1][3].input;
-    let t420 = 0.8996545629675095 * state.measured_lag[1][3].value;
-    let t421 = 0.0020627441041496707 * state.measured_lag[1][3].rate;
+    out.0.measured_lag[1][1].rate = t409;
+    let t410 = t272 - state.measured_lag[1][2].input;
+    let t411 = 0.8996545629675095 * state.measured_lag[1][2].value;
+    let t412 = 0.0020627441041496707 * state.measured_lag[1][2].rate;
+    let t413 = t411 + t412;
+    let t414 = 0.10034543703249044 * state.measured_lag[1][2].input;
+    let t415 = t413 + t414;
+    let t416 = 0.03621456663365128 * t410;
+    let t417 = t415 + t416;
+    out.0.measured_lag[1][2].value = t417;
+    let t418 = -50.89617072159179 * state.measured_lag[1][2].value;
+    let t419 = 0.3164274078226055 * state.measured_lag[1][2].rate;
+    let t420 = t418 + t419;
+    let t421 = 50.8961707215918 * state.measured_lag[1][2].input;
     let t422 = t420 + t421;
-    let t423 = 0.10034543703249044 * state.measured_lag[1][3].input;
+    let t423 = 30.103631109747127 * t410;
     let t424 = t422 + t423;
-    let t425 = 0.03621456663365128 * t419;
-    let t426 = t424 + t425;
-    let t427 = -50.89617072159179 * state.measured_lag[1][3].value;
-    let t428 = 0.3164274078226055 * state.measured_lag[1][3].rate;
-    let t429 = t427 + t428;
-    let t430 = 50.8961707215918 * state.measured_lag[1][3].input;
-    let t431 = t429 + t430;
-    let t432 = 30.103631109747127 * t419;
-    let t433 = t431 + t432;
-    let t434 = t268 - state.measured_lag[1][4].input;
-    let t435 = 0.8996545629675095 * state.measured_lag[1][4].value;
-    let t436 = 0.0020627441041496707 * state.measured_lag[1][4].rate;
+    out.0.measured_lag[1][2].rate = t424;
+    let t425 = t273 - state.measured_lag[1][3].input;
+    let t426 = 0.8996545629675095 * state.measured_lag[1][3].value;
+    let t427 = 0.0020627441041496707 * state.measured_lag[1][3].rate;
+    let t428 = t426 + t427;
+    let t429 = 0.10034543703249044 * state.measured_lag[1][3].input;
+    let t430 = t428 + t429;
+    let t431 = 0.03621456663365128 * t425;
+    let t432 = t430 + t431;
+    out.0.measured_lag[1][3].value = t432;
+    out.0.filter_head[1][1].input = t432;
+    let t433 = -50.89617072159179 * state.measured_lag[1][3].value;
+    let t434 = 0.3164274078226055 * state.measured_lag[1][3].rate;
+    let t435 = t433 + t434;
+    let t436 = 50.8961707215918 * state.measured_lag[1][3].input;
     let t437 = t435 + t436;
-    let t438 = 0.10034543703249044 * state.measured_lag[1][4].input;
+    let t438 = 30.103631109747127 * t425;
     let t439 = t437 + t438;
-    let t440 = 0.03621456663365128 * t434;
-    let t441 = t439 + t440;
-    let t442 = -50.89617072159179 * state.measured_lag[1][4].value;
-    let t443 = 0.3164274078226055 * state.measured_lag[1][4].rate;
-    let t444 = t442 + t443;
-    let t445 = 50.8961707215918 * state.measured_lag[1][4].input;
-    let t446 = t444 + t445;
-    let t447 = 30.103631109747127 * t434;
-    let t448 = t446 + t447;
-    let t449 = m.p_head[1] - state.measured_lag[1][5].input;
-    let t450 = 0.8996545629675095 * state.measured_lag[1][5].value;
-    let t451 = 0.0020627441041496707 * state.measured_lag[1][5].rate;
+    out.0.measured_lag[1][3].rate = t439;
+    let t440 = t274 - state.measured_lag[1][4].input;
+    let t441 = 0.8996545629675095 * state.measured_lag[1][4].value;
+    let t442 = 0.0020627441041496707 * state.measured_lag[1][4].rate;
+    let t443 = t441 + t442;
+    let t444 = 0.10034543703249044 * state.measured_lag[1][4].input;
+    let t445 = t443 + t444;
+    let t446 = 0.03621456663365128 * t440;
+    let t447 = t445 + t446;
+    out.0.measured_lag[1][4].value = t447;
+    out.0.filter_rod[1][1].input = t447;
+    let t448 = -50.89617072159179 * state.measured_lag[1][4].value;
+    let t449 = 0.3164274078226055 * state.measured_lag[1][4].rate;
+    let t450 = t448 + t449;
+    let t451 = 50.8961707215918 * state.measured_lag[1][4].input;
     let t452 = t450 + t451;
-    let t453 = 0.10034543703249044 * state.measured_lag[1][5].input;
+    let t453 = 30.103631109747127 * t440;
     let t454 = t452 + t453;
-    let t455 = 0.03621456663365128 * t449;
-    let t456 = t454 + t455;
-    let t457 = -50.89617072159179 * state.measured_lag[1][5].value;
-    let t458 = 0.3164274078226055 * state.measured_lag[1][5].rate;
-    let t459 = t457 + t458;
-    let t460 = 50.8961707215918 * state.measured_lag[1][5].input;
-    let t461 = t459 + t460;
-    let t462 = 30.103631109747127 * t449;
-    let t463 = t461 + t462;
-    let t464 = m.p_rod[1] - state.measured_lag[1][6].input;
-    let t465 = 0.8996545629675095 * state.measured_lag[1][6].value;
-    let t466 = 0.0020627441041496707 * state.measured_lag[1][6].rate;
+    out.0.measured_lag[1][4].rate = t454;
+    let t455 = m.p_head[1] - state.measured_lag[1][5].input;
+    let t456 = 0.8996545629675095 * state.measured_lag[1][5].value;
+    let t457 = 0.0020627441041496707 * state.measured_lag[1][5].rate;
+    let t458 = t456 + t457;
+    let t459 = 0.10034543703249044 * state.measured_lag[1][5].input;
+    let t460 = t458 + t459;
+    let t461 = 0.03621456663365128 * t455;
+    let t462 = t460 + t461;
+    out.0.measured_lag[1][5].value = t462;
+    let t463 = -50.89617072159179 * state.measured_lag[1][5].value;
+    let t464 = 0.3164274078226055 * state.measured_lag[1][5].rate;
+    let t465 = t463 + t464;
+    let t466 = 50.8961707215918 * state.measured_lag[1][5].input;
     let t467 = t465 + t466;
-    let t468 = 0.10034543703249044 * state.measured_lag[1][6].input;
+    let t468 = 30.103631109747127 * t455;
     let t469 = t467 + t468;
-    let t470 = 0.03621456663365128 * t464;
-    let t471 = t469 + t470;
-    let t472 = -50.89617072159179 * state.measured_lag[1][6].value;
-    let t473 = 0.3164274078226055 * state.measured_lag[1][6].rate;
-    let t474 = t472 + t473;
-    let t475 = 50.8961707215918 * state.measured_lag[1][6].input;
-    let t476 = t474 + t475;
-    let t477 = 30.103631109747127 * t464;
-    let t478 = t476 + t477;
-    let t479 = f64::abs(t14);
-    let t480 = state.z_model[0] * t479;
-    let t481 = t14 - t480;
-    let t482 = 0.0012566370614359175 * t47;
-    let t483 = t291 - t482;
-    let t484 = t351 * t482;
-    let t485 = 0.0008765043503515525 * t47;
-    let t486 = t485 - t306;
-    let t487 = t366 * t485;
-    let t488 = t250 + t276;
-    let t489 = f64::abs(t29);
-    let t490 = state.z_model[1] * t489;
-    let t491 = t29 - t490;
-    let t492 = 0.0008042477193189871 * t70;
-    let t493 = t396 - t492;
-    let t494 = t456 * t492;
-    let t495 = 0.0005497787143782137 * t70;
-    let t496 = t495 - t411;
-    let t497 = t471 * t495;
-    let t498 = t256 + t381;
-    let t499 = t488 - state.filter_mech[0][0].input;
-    let t500 = 0.9809022450726469 * state.filter_mech[0][0].value;
-    let t501 = 0.002703462324953453 * state.filter_mech[0][0].rate;
-    let t502 = t500 + t501;
-    let t503 = 0.01909775492735317 * state.filter_mech[0][0].input;
-    let t504 = t502 + t503;
-    let t505 = 0.00659117659521272 * t499;
-    let t506 = t504 + t505;
-    let t507 = -10.672841464215946 * state.filter_mech[0][0].value;
-    let t508 = 0.6411751498994247 * state.filter_mech[0][0].rate;
-    let t509 = t507 + t508;
-    let t510 = 10.672841464215946 * state.filter_mech[0][0].input;
-    let t511 = t509 + t510;
-    let t512 = 5.729326478205951 * t499;
-    let t513 = t511 + t512;
-    let t514 = t246 - state.filter_mech[0][1].input;
-    let t515 = 0.9809022450726469 * state.filter_mech[0][1].value;
-    let t516 = 0.002703462324953453 * state.filter_mech[0][1].rate;
+    out.0.measured_lag[1][5].rate = t469;
+    let t470 = m.p_rod[1] - state.measured_lag[1][6].input;
+    let t471 = 0.8996545629675095 * state.measured_lag[1][6].value;
+    let t472 = 0.0020627441041496707 * state.measured_lag[1][6].rate;
+    let t473 = t471 + t472;
+    let t474 = 0.10034543703249044 * state.measured_lag[1][6].input;
+    let t475 = t473 + t474;
+    let t476 = 0.03621456663365128 * t470;
+    let t477 = t475 + t476;
+    out.0.measured_lag[1][6].value = t477;
+    let t478 = -50.89617072159179 * state.measured_lag[1][6].value;
+    let t479 = 0.3164274078226055 * state.measured_lag[1][6].rate;
+    let t480 = t478 + t479;
+    let t481 = 50.8961707215918 * state.measured_lag[1][6].input;
+    let t482 = t480 + t481;
+    let t483 = 30.103631109747127 * t470;
+    let t484 = t482 + t483;
+    out.0.measured_lag[1][6].rate = t484;
+    let t485 = f64::abs(t14);
+    let t486 = state.z_model[0] * t485;
+    let t487 = t14 - t486;
+    out.0.filter_mech[0][3].input = t487;
+    let t488 = 0.0012566370614359175 * t52;
+    let t489 = t297 - t488;
+    out.0.filter_head[0][0].input = t489;
+    let t490 = t357 * t488;
+    out.0.filter_head[0][2].input = t490;
+    let t491 = 0.0008765043503515525 * t52;
+    let t492 = t491 - t312;
+    out.0.filter_rod[0][0].input = t492;
+    let t493 = t372 * t491;
+    out.0.filter_rod[0][2].input = t493;
+    let t494 = t256 + t282;
+    out.0.filter_mech[0][0].input = t494;
+    let t495 = f64::abs(t29);
+    let t496 = state.z_model[1] * t495;
+    let t497 = t29 - t496;
+    out.0.filter_mech[1][3].input = t497;
+    let t498 = 0.0008042477193189871 * t80;
+    let t499 = t402 - t498;
+    out.0.filter_head[1][0].input = t499;
+    let t500 = t462 * t498;
+    out.0.filter_head[1][2].input = t500;
+    let t501 = 0.0005497787143782137 * t80;
+    let t502 = t501 - t417;
+    out.0.filter_rod[1][0].input = t502;
+    let t503 = t477 * t501;
+    out.0.filter_rod[1][2].input = t503;
+    let t504 = t262 + t387;
+    out.0.filter_mech[1][0].input = t504;
+    let t505 = t494 - state.filter_mech[0][0].input;
+    let t506 = 0.9809022450726469 * state.filter_mech[0][0].value;
+    let t507 = 0.002703462324953453 * state.filter_mech[0][0].rate;
+    let t508 = t506 + t507;
+    let t509 = 0.01909775492735317 * state.filter_mech[0][0].input;
+    let t510 = t508 + t509;
+    let t511 = 0.00659117659521272 * t505;
+    let t512 = t510 + t511;
+    out.0.filter_mech[0][0].value = t512;
+    let t513 = -10.672841464215946 * state.filter_mech[0][0].value;
+    let t514 = 0.6411751498994247 * state.filter_mech[0][0].rate;
+    let t515 = t513 + t514;
+    let t516 = 10.672841464215946 * state.filter_mech[0][0].input;
     let t517 = t515 + t516;
-    let t518 = 0.01909775492735317 * state.filter_mech[0][1].input;
+    let t518 = 5.729326478205951 * t505;
     let t519 = t517 + t518;
-    let t520 = 0.00659117659521272 * t514;
-    let t521 = t519 + t520;
-    let t522 = -10.672841464215946 * state.filter_mech[0][1].value;
-    let t523 = 0.6411751498994247 * state.filter_mech[0][1].rate;
-    let t524 = t522 + t523;
-    let t525 = 10.672841464215946 * state.filter_mech[0][1].input;
-    let t526 = t524 + t525;
-    let t527 = 5.729326478205951 * t514;
-    let t528 = t526 + t527;
-    let t529 = state.z_model[0] - state.filter_mech[0][2].input;
-    let t530 = 0.9809022450726469 * state.filter_mech[0][2].value;
-    let t531 = 0.002703462324953453 * state.filter_mech[0][2].rate;
+    out.0.filter_mech[0][0].rate = t519;
+    let t520 = t252 - state.filter_mech[0][1].input;
+    let t521 = 0.9809022450726469 * state.filter_mech[0][1].value;
+    let t522 = 0.002703462324953453 * state.filter_mech[0][1].rate;
+    let t523 = t521 + t522;
+    let t524 = 0.01909775492735317 * state.filter_mech[0][1].input;
+    let t525 = t523 + t524;
+    let t526 = 0.00659117659521272 * t520;
+    let t527 = t525 + t526;
+    out.0.filter_mech[0][1].value = t527;
+    let t528 = -10.672841464215946 * state.filter_mech[0][1].value;
+    let t529 = 0.6411751498994247 * state.filter_mech[0][1].rate;
+    let t530 = t528 + t529;
+    let t531 = 10.672841464215946 * state.filter_mech[0][1].input;
     let t532 = t530 + t531;
-    let t533 = 0.01909775492735317 * state.filter_mech[0][2].input;
+    let t533 = 5.729326478205951 * t520;
     let t534 = t532 + t533;
-    let t535 = 0.00659117659521272 * t529;
-    let t536 = t534 + t535;
-    let t537 = -10.672841464215946 * state.filter_mech[0][2].value;
-    let t538 = 0.6411751498994247 * state.filter_mech[0][2].rate;
-    let t539 = t537 + t538;
-    let t540 = 10.672841464215946 * state.filter_mech[0][2].input;
-    let t541 = t539 + t540;
-    let t542 = 5.729326478205951 * t529;
-    let t543 = t541 + t542;
-    let t544 = t481 - state.filter_mech[0][3].input;
-    let t545 = 0.9809022450726469 * state.filter_mech[0][3].value;
-    let t546 = 0.002703462324953453 * state.filter_mech[0][3].rate;
+    out.0.filter_mech[0][1].rate = t534;
+    let t535 = state.z_model[0] - state.filter_mech[0][2].input;
+    let t536 = 0.9809022450726469 * state.filter_mech[0][2].value;
+    let t537 = 0.002703462324953453 * state.filter_mech[0][2].rate;
+    let t538 = t536 + t537;
+    let t539 = 0.01909775492735317 * state.filter_mech[0][2].input;
+    let t540 = t538 + t539;
+    let t541 = 0.00659117659521272 * t535;
+    let t542 = t540 + t541;
+    out.0.filter_mech[0][2].value = t542;
+    let t543 = -10.672841464215946 * state.filter_mech[0][2].value;
+    let t544 = 0.6411751498994247 * state.filter_mech[0][2].rate;
+    let t545 = t543 + t544;
+    let t546 = 10.672841464215946 * state.filter_mech[0][2].input;
     let t547 = t545 + t546;
-    let t548 = 0.01909775492735317 * state.filter_mech[0][3].input;
+    let t548 = 5.729326478205951 * t535;
     let t549 = t547 + t548;
-    let t550 = 0.00659117659521272 * t544;
-    let t551 = t549 + t550;
-    let t552 = -10.672841464215946 * state.filter_mech[0][3].value;
-    let t553 = 0.6411751498994247 * state.filter_mech[0][3].rate;
-    let t554 = t552 + t553;
-    let t555 = 10.672841464215946 * state.filter_mech[0][3].input;
-    let t556 = t554 + t555;
-    let t557 = 5.729326478205951 * t544;
-    let t558 = t556 + t557;
-    let t559 = t14 - state.filter_mech[0][4].input;
-    let t560 = 0.9809022450726469 * state.filter_mech[0][4].value;
-    let t561 = 0.002703462324953453 * state.filter_mech[0][4].rate;
+    out.0.filter_mech[0][2].rate = t549;
+    let t550 = t487 - state.filter_mech[0][3].input;
+    let t551 = 0.9809022450726469 * state.filter_mech[0][3].value;
+    let t552 = 0.002703462324953453 * state.filter_mech[0][3].rate;
+    let t553 = t551 + t552;
+    let t554 = 0.01909775492735317 * state.filter_mech[0][3].input;
+    let t555 = t553 + t554;
+    let t556 = 0.00659117659521272 * t550;
+    let t557 = t555 + t556;
+    out.0.filter_mech[0][3].value = t557;
+    let t558 = -10.672841464215946 * state.filter_mech[0][3].value;
+    let t559 = 0.6411751498994247 * state.filter_mech[0][3].rate;
+    let t560 = t558 + t559;
+    let t561 = 10.672841464215946 * state.filter_mech[0][3].input;
     let t562 = t560 + t561;
-    let t563 = 0.01909775492735317 * state.filter_mech[0][4].input;
+    let t563 = 5.729326478205951 * t550;
     let t564 = t562 + t563;
-    let t565 = 0.00659117659521272 * t559;
-    let t566 = t564 + t565;
-    let t567 = -10.672841464215946 * state.filter_mech[0][4].value;
-    let t568 = 0.6411751498994247 * state.filter_mech[0][4].rate;
-    let t569 = t567 + t568;
-    let t570 = 10.672841464215946 * state.filter_mech[0][4].input;
-    let t571 = t569 + t570;
-    let t572 = 5.729326478205951 * t559;
-    let t573 = t571 + t572;
-    let t574 = t14 - state.filter_mech[0][5].input;
-    let t575 = 0.9809022450726469 * state.filter_mech[0][5].value;
-    let t576 = 0.002703462324953453 * state.filter_mech[0][5].rate;
+    out.0.filter_mech[0][3].rate = t564;
+    let t565 = t14 - state.filter_mech[0][4].input;
+    let t566 = 0.9809022450726469 * state.filter_mech[0][4].value;
+    let t567 = 0.002703462324953453 * state.filter_mech[0][4].rate;
+    let t568 = t566 + t567;
+    let t569 = 0.01909775492735317 * state.filter_mech[0][4].input;
+    let t570 = t568 + t569;
+    let t571 = 0.00659117659521272 * t565;
+    let t572 = t570 + t571;
+    out.0.filter_mech[0][4].value = t572;
+    let t573 = -10.672841464215946 * state.filter_mech[0][4].value;
+    let t574 = 0.6411751498994247 * state.filter_mech[0][4].rate;
+    let t575 = t573 + t574;
+    let t576 = 10.672841464215946 * state.filter_mech[0][4].input;
     let t577 = t575 + t576;
-    let t578 = 0.01909775492735317 * state.filter_mech[0][5].input;
+    let t578 = 5.729326478205951 * t565;
     let t579 = t577 + t578;
-    let t580 = 0.00659117659521272 * t574;
-    let t581 = t579 + t580;
-    let t582 = -10.672841464215946 * state.filter_mech[0][5].value;
-    let t583 = 0.6411751498994247 * state.filter_mech[0][5].rate;
-    let t584 = t582 + t583;
-    let t585 = 10.672841464215946 * state.filter_mech[0][5].input;
-    let t586 = t584 + t585;
-    let t587 = 5.729326478205951 * t574;
-    let t588 = t586 + t587;
-    let t589 = t506 - t528;
-    let t590 = state.theta_mech[0][3] + t589;
-    let t591 = state.theta_mech[0][4] * t588;
-    let t592 = t590 - t591;
-    let t593 = 0.06666666666666667 * t592;
-    let t594 = 4.284195461751752 * t588;
-    let t595 = -13.333333333333334 * state.cov_mech[0][3][3];
-    let t596 = state.cov_mech[0][3][4] * t594;
-    let t597 = t595 + t596;
-    let t598 = -13.333333333333334 * state.cov_mech[0][4][3];
-    let t599 = state.cov_mech[0][4][4] * t594;
-    let t600 = t598 + t599;
-    let t601 = -13.333333333333334 * t597;
-    let t602 = t601 + 0.998;
-    let t603 = t594 * t600;
-    let t604 = t602 + t603;
-    let t605 = 1.0 / t604;
-    let t606 = t597 * t605;
-    let t607 = t593 * t606;
-    let t608 = 200.0 * t607;
-    let t609 = state.theta_mech[0][3] + t608;
-    let t610 = f64::max(-100.0, t609);
-    let t611 = f64::min(100.0, t610);
-    let t612 = t600 * t605;
-    let t613 = t593 * t612;
-    let t614 = 64.26293192627628 * t613;
-    let t615 = state.theta_mech[0][4] + t614;
-    let t616 = f64::max(-32.13146596313814, t615);
-    let t617 = f64::min(32.13146596313814, t616);
-    let t618 = -13.333333333333334 * t606;
-    let t619 = 1.0 - t618;
-    let t620 = t594 * t606;
-    let t621 = 13.333333333333334 * t612;
-    let t622 = t594 * t612;
-    let t623 = 1.0 - t622;
-    let t624 = state.cov_mech[0][3][3] * t619;
-    let t625 = state.cov_mech[0][4][3] * t620;
-    let t626 = t624 - t625;
-    let t627 = state.cov_mech[0][3][4] * t619;
-    let t628 = state.cov_mech[0][4][4] * t620;
-    let t629 = t627 - t628;
-    let t630 = state.cov_mech[0][3][3] * t621;
-    let t631 = state.cov_mech[0][4][3] * t623;
-    let t632 = t630 + t631;
-    let t633 = state.cov_mech[0][3][4] * t621;
-    let t634 = state.cov_mech[0][4][4] * t623;
-    let t635 = t633 + t634;
-    let t636 = 0.998 * t606;
-    let t637 = t606 * t636;
-    let t638 = t619 * t626;
-    let t639 = t637 + t638;
-    let t640 = t620 * t629;
-    let t641 = t639 - t640;
-    let t642 = 1.002004008016032 * t641;
-    let t643 = t612 * t636;
-    let t644 = t621 * t626;
+    out.0.filter_mech[0][4].rate = t579;
+    let t580 = t14 - state.filter_mech[0][5].input;
+    let t581 = 0.9809022450726469 * state.filter_mech[0][5].value;
+    let t582 = 0.002703462324953453 * state.filter_mech[0][5].rate;
+    let t583 = t581 + t582;
+    let t584 = 0.01909775492735317 * state.filter_mech[0][5].input;
+    let t585 = t583 + t584;
+    let t586 = 0.00659117659521272 * t580;
+    let t587 = t585 + t586;
+    out.0.filter_mech[0][5].value = t587;
+    let t588 = -10.672841464215946 * state.filter_mech[0][5].value;
+    let t589 = 0.6411751498994247 * state.filter_mech[0][5].rate;
+    let t590 = t588 + t589;
+    let t591 = 10.672841464215946 * state.filter_mech[0][5].input;
+    let t592 = t590 + t591;
+    let t593 = 5.729326478205951 * t580;
+    let t594 = t592 + t593;
+    out.0.filter_mech[0][5].rate = t594;
+    let t595 = t512 - t534;
+    let t596 = state.theta_mech[0][3] + t595;
+    let t597 = state.theta_mech[0][4] * t594;
+    let t598 = t596 - t597;
+    let t599 = 0.06666666666666667 * t598;
+    let t600 = 4.284195461751752 * t594;
+    let t601 = -13.333333333333334 * state.cov_mech[0][3][3];
+    let t602 = state.cov_mech[0][3][4] * t600;
+    let t603 = t601 + t602;
+    let t604 = -13.333333333333334 * state.cov_mech[0][4][3];
+    let t605 = state.cov_mech[0][4][4] * t600;
+    let t606 = t604 + t605;
+    let t607 = -13.333333333333334 * t603;
+    let t608 = t607 + 0.998;
+    let t609 = t600 * t606;
+    let t610 = t608 + t609;
+    let t611 = 1.0 / t610;
+    let t612 = t603 * t611;
+    let t613 = t599 * t612;
+    let t614 = 200.0 * t613;
+    let t615 = state.theta_mech[0][3] + t614;
+    let t616 = f64::max(-100.0, t615);
+    let t617 = f64::min(100.0, t616);
+    out.0.theta_mech[0][3] = t617;
+    let t618 = t606 * t611;
+    let t619 = t599 * t618;
+    let t620 = 64.26293192627628 * t619;
+    let t621 = state.theta_mech[0][4] + t620;
+    let t622 = f64::max(-32.13146596313814, t621);
+    let t623 = f64::min(32.13146596313814, t622);
+    out.0.theta_mech[0][4] = t623;
+    let t624 = -13.333333333333334 * t612;
+    let t625 = 1.0 - t624;
+    let t626 = t600 * t612;
+    let t627 = 13.333333333333334 * t618;
+    let t628 = t600 * t618;
+    let t629 = 1.0 - t628;
+    let t630 = state.cov_mech[0][3][3] * t625;
+    let t631 = state.cov_mech[0][4][3] * t626;
+    let t632 = t630 - t631;
+    let t633 = state.cov_mech[0][3][4] * t625;
+    let t634 = state.cov_mech[0][4][4] * t626;
+    let t635 = t633 - t634;
+    let t636 = state.cov_mech[0][3][3] * t627;
+    let t637 = state.cov_mech[0][4][3] * t629;
+    let t638 = t636 + t637;
+    let t639 = state.cov_mech[0][3][4] * t627;
+    let t640 = state.cov_mech[0][4][4] * t629;
+    let t641 = t639 + t640;
+    let t642 = 0.998 * t612;
+    let t643 = t612 * t642;
+    let t644 = t625 * t632;
     let t645 = t643 + t644;
-    let t646 = t623 * t629;
-    let t647 = t645 + t646;
+    let t646 = t626 * t635;
+    let t647 = t645 - t646;
     let t648 = 1.002004008016032 * t647;
-    let t649 = 0.998 * t612;
-    let t650 = t612 * t649;
-    let t651 = t621 * t632;
-    let t652 = t650 + t651;
-    let t653 = t623 * t635;
-    let t654 = t652 + t653;
-    let t655 = 1.002004008016032 * t654;
-    let t656 = f64::max(0.0, t642);
-    let t657 = f64::max(0.0, t655);
+    let t649 = t618 * t642;
+    let t650 = t627 * t632;
+    let t651 = t649 + t650;
+    let t652 = t629 * t635;
+    let t653 = t651 + t652;
+    let t654 = 1.002004008016032 * t653;
+    let t655 = 0.998 * t618;
+    let t656 = t618 * t655;
+    let t657 = t627 * t638;
     let t658 = t656 + t657;
-    let t659 = t656 * t657;
-    let t660 = libm::sqrt(t659);
-    let t661 = -t660;
-    let t662 = f64::max(t648, t661);
-    let t663 = f64::min(t660, t662);
-    let t664 = if 1000.0 >= t658 { t656 } else { state.cov_mech[0][3][3] };
-    let t665 = if 1000.0 >= t658 { t663 } else { state.cov_mech[0][3][4] };
-    let t666 = if 1000.0 >= t658 { t663 } else { state.cov_mech[0][4][3] };
-    let t667 = if 1000.0 >= t658 { t657 } else { state.cov_mech[0][4][4] };
-    let t668 = t483 - state.filter_head[0][0].input;
-    let t669 = 0.9809022450726469 * state.filter_head[0][0].value;
-    let t670 = 0.002703462324953453 * state.filter_head[0][0].rate;
-    let t671 = t669 + t670;
-    let t672 = 0.01909775492735317 * state.filter_head[0][0].input;
-    let t673 = t671 + t672;
-    let t674 = 0.00659117659521272 * t668;
-    let t675 = t673 + t674;
-    let t676 = -10.672841464215946 * state.filter_head[0][0].value;
-    let t677 = 0.6411751498994247 * state.filter_head[0][0].rate;
-    let t678 = t676 + t677;
-    let t679 = 10.672841464215946 * state.filter_head[0][0].input;
-    let t680 = t678 + t679;
-    let t681 = 5.729326478205951 * t668;
-    let t682 = t680 + t681;
-    let t683 = t486 - state.filter_rod[0][0].input;
-    let t684 = 0.9809022450726469 * state.filter_rod[0][0].value;
-    let t685 = 0.002703462324953453 * state.filter_rod[0][0].rate;
+    let t659 = t629 * t641;
+    let t660 = t658 + t659;
+    let t661 = 1.002004008016032 * t660;
+    let t662 = f64::max(0.0, t648);
+    let t663 = f64::max(0.0, t661);
+    let t664 = t662 + t663;
+    let t665 = t662 * t663;
+    let t666 = libm::sqrt(t665);
+    let t667 = -t666;
+    let t668 = f64::max(t654, t667);
+    let t669 = f64::min(t666, t668);
+    let t670 = if 1000.0 >= t664 { t662 } else { state.cov_mech[0][3][3] };
+    out.0.cov_mech[0][3][3] = t670;
+    let t671 = if 1000.0 >= t664 { t669 } else { state.cov_mech[0][3][4] };
+    out.0.cov_mech[0][3][4] = t671;
+    let t672 = if 1000.0 >= t664 { t669 } else { state.cov_mech[0][4][3] };
+    out.0.cov_mech[0][4][3] = t672;
+    let t673 = if 1000.0 >= t664 { t663 } else { state.cov_mech[0][4][4] };
+    out.0.cov_mech[0][4][4] = t673;
+    let t674 = t489 - state.filter_head[0][0].input;
+    let t675 = 0.9809022450726469 * state.filter_head[0][0].value;
+    let t676 = 0.002703462324953453 * state.filter_head[0][0].rate;
+    let t677 = t675 + t676;
+    let t678 = 0.01909775492735317 * state.filter_head[0][0].input;
+    let t679 = t677 + t678;
+    let t680 = 0.00659117659521272 * t674;
+    let t681 = t679 + t680;
+    out.0.filter_head[0][0].value = t681;
+    let t682 = -10.672841464215946 * state.filter_head[0][0].value;
+    let t683 = 0.6411751498994247 * state.filter_head[0][0].rate;
+    let t684 = t682 + t683;
+    let t685 = 10.672841464215946 * state.filter_head[0][0].input;
     let t686 = t684 + t685;
-    let t687 = 0.01909775492735317 * state.filter_rod[0][0].input;
+    let t687 = 5.729326478205951 * t674;
     let t688 = t686 + t687;
-    let t689 = 0.00659117659521272 * t683;
-    let t690 = t688 + t689;
-    let t691 = -10.672841464215946 * state.filter_rod[0][0].value;
-    let t692 = 0.6411751498994247 * state.filter_rod[0][0].rate;
-    let t693 = t691 + t692;
-    let t694 = 10.672841464215946 * state.filter_rod[0][0].input;
-    let t695 = t693 + t694;
-    let t696 = 5.729326478205951 * t683;
-    let t697 = t695 + t696;
-    let t698 = t321 - state.filter_head[0][1].input;
-    let t699 = 0.9809022450726469 * state.filter_head[0][1].value;
-    let t700 = 0.002703462324953453 * state.filter_head[0][1].rate;
+    out.0.filter_head[0][0].rate = t688;
+    let t689 = t492 - state.filter_rod[0][0].input;
+    let t690 = 0.9809022450726469 * state.filter_rod[0][0].value;
+    let t691 = 0.002703462324953453 * state.filter_rod[0][0].rate;
+    let t692 = t690 + t691;
+    let t693 = 0.01909775492735317 * state.filter_rod[0][0].input;
+    let t694 = t692 + t693;
+    let t695 = 0.00659117659521272 * t689;
+    let t696 = t694 + t695;
+    out.0.filter_rod[0][0].value = t696;
+    let t697 = -10.672841464215946 * state.filter_rod[0][0].value;
+    let t698 = 0.6411751498994247 * state.filter_rod[0][0].rate;
+    let t699 = t697 + t698;
+    let t700 = 10.672841464215946 * state.filter_rod[0][0].input;
     let t701 = t699 + t700;
-    let t702 = 0.01909775492735317 * state.filter_head[0][1].input;
+    let t702 = 5.729326478205951 * t689;
     let t703 = t701 + t702;
-    let t704 = 0.00659117659521272 * t698;
-    let t705 = t703 + t704;
-    let t706 = -10.672841464215946 * state.filter_head[0][1].value;
-    let t707 = 0.6411751498994247 * state.filter_head[0][1].rate;
-    let t708 = t706 + t707;
-    let t709 = 10.672841464215946 * state.filter_head[0][1].input;
-    let t710 = t708 + t709;
-    let t711 = 5.729326478205951 * t698;
-    let t712 = t710 + t711;
-    let t713 = t336 - state.filter_rod[0][1].input;
-    let t714 = 0.9809022450726469 * state.filter_rod[0][1].value;
-    let t715 = 0.002703462324953453 * state.filter_rod[0][1].rate;
+    out.0.filter_rod[0][0].rate = t703;
+    let t704 = t327 - state.filter_head[0][1].input;
+    let t705 = 0.9809022450726469 * state.filter_head[0][1].value;
+    let t706 = 0.002703462324953453 * state.filter_head[0][1].rate;
+    let t707 = t705 + t706;
+    let t708 = 0.01909775492735317 * state.filter_head[0][1].input;
+    let t709 = t707 + t708;
+    let t710 = 0.00659117659521272 * t704;
+    let t711 = t709 + t710;
+    out.0.filter_head[0][1].value = t711;
+    let t712 = -10.672841464215946 * state.filter_head[0][1].value;
+    let t713 = 0.6411751498994247 * state.filter_head[0][1].rate;
+    let t714 = t712 + t713;
+    let t715 = 10.672841464215946 * state.filter_head[0][1].input;
     let t716 = t714 + t715;
-    let t717 = 0.01909775492735317 * state.filter_rod[0][1].input;
+    let t717 = 5.729326478205951 * t704;
     let t718 = t716 + t717;
-    let t719 = 0.00659117659521272 * t713;
-    let t720 = t718 + t719;
-    let t721 = -10.672841464215946 * state.filter_rod[0][1].value;
-    let t722 = 0.6411751498994247 * state.filter_rod[0][1].rate;
-    let t723 = t721 + t722;
-    let t724 = 10.672841464215946 * state.filter_rod[0][1].input;
-    let t725 = t723 + t724;
-    let t726 = 5.729326478205951 * t713;
-    let t727 = t725 + t726;
-    let t728 = t484 - state.filter_head[0][2].input;
-    let t729 = 0.9809022450726469 * state.filter_head[0][2].value;
-    let t730 = 0.002703462324953453 * state.filter_head[0][2].rate;
+    out.0.filter_head[0][1].rate = t718;
+    let t719 = t342 - state.filter_rod[0][1].input;
+    let t720 = 0.9809022450726469 * state.filter_rod[0][1].value;
+    let t721 = 0.002703462324953453 * state.filter_rod[0][1].rate;
+    let t722 = t720 + t721;
+    let t723 = 0.01909775492735317 * state.filter_rod[0][1].input;
+    let t724 = t722 + t723;
+    let t725 = 0.00659117659521272 * t719;
+    let t726 = t724 + t725;
+    out.0.filter_rod[0][1].value = t726;
+    let t727 = -10.672841464215946 * state.filter_rod[0][1].value;
+    let t728 = 0.6411751498994247 * state.filter_rod[0][1].rate;
+    let t729 = t727 + t728;
+    let t730 = 10.672841464215946 * state.filter_rod[0][1].input;
     let t731 = t729 + t730;
-    let t732 = 0.01909775492735317 * state.filter_head[0][2].input;
+    let t732 = 5.729326478205951 * t719;
     let t733 = t731 + t732;
-    let t734 = 0.00659117659521272 * t728;
-    let t735 = t733 + t734;
-    let t736 = -10.672841464215946 * state.filter_head[0][2].value;
-    let t737 = 0.6411751498994247 * state.filter_head[0][2].rate;
-    let t738 = t736 + t737;
-    let t739 = 10.672841464215946 * state.filter_head[0][2].input;
-    let t740 = t738 + t739;
-    let t741 = 5.729326478205951 * t728;
-    let t742 = t740 + t741;
-    let t743 = t487 - state.filter_rod[0][2].input;
-    let t744 = 0.9809022450726469 * state.filter_rod[0][2].value;
-    let t745 = 0.002703462324953453 * state.filter_rod[0][2].rate;
+    out.0.filter_rod[0][1].rate = t733;
+    let t734 = t490 - state.filter_head[0][2].input;
+    let t735 = 0.9809022450726469 * state.filter_head[0][2].value;
+    let t736 = 0.002703462324953453 * state.filter_head[0][2].rate;
+    let t737 = t735 + t736;
+    let t738 = 0.01909775492735317 * state.filter_head[0][2].input;
+    let t739 = t737 + t738;
+    let t740 = 0.00659117659521272 * t734;
+    let t741 = t739 + t740;
+    out.0.filter_head[0][2].value = t741;
+    let t742 = -10.672841464215946 * state.filter_head[0][2].value;
+    let t743 = 0.6411751498994247 * state.filter_head[0][2].rate;
+    let t744 = t742 + t743;
+    let t745 = 10.672841464215946 * state.filter_head[0][2].input;
     let t746 = t744 + t745;
-    let t747 = 0.01909775492735317 * state.filter_rod[0][2].input;
+    let t747 = 5.729326478205951 * t734;
     let t748 = t746 + t747;
-    let t749 = 0.00659117659521272 * t743;
-    let t750 = t748 + t749;
-    let t751 = -10.672841464215946 * state.filter_rod[0][2].value;
-    let t752 = 0.6411751498994247 * state.filter_rod[0][2].rate;
-    let t753 = t751 + t752;
-    let t754 = 10.672841464215946 * state.filter_rod[0][2].input;
-    let t755 = t753 + t754;
-    let t756 = 5.729326478205951 * t743;
-    let t757 = t755 + t756;
-    let t758 = t498 - state.filter_mech[1][0].input;
-    let t759 = 0.9809022450726469 * state.filter_mech[1][0].value;
-    let t760 = 0.002703462324953453 * state.filter_mech[1][0].rate;
+    out.0.filter_head[0][2].rate = t748;
+    let t749 = t493 - state.filter_rod[0][2].input;
+    let t750 = 0.9809022450726469 * state.filter_rod[0][2].value;
+    let t751 = 0.002703462324953453 * state.filter_rod[0][2].rate;
+    let t752 = t750 + t751;
+    let t753 = 0.01909775492735317 * state.filter_rod[0][2].input;
+    let t754 = t752 + t753;
+    let t755 = 0.00659117659521272 * t749;
+    let t756 = t754 + t755;
+    out.0.filter_rod[0][2].value = t756;
+    let t757 = -10.672841464215946 * state.filter_rod[0][2].value;
+    let t758 = 0.6411751498994247 * state.filter_rod[0][2].rate;
+    let t759 = t757 + t758;
+    let t760 = 10.672841464215946 * state.filter_rod[0][2].input;
     let t761 = t759 + t760;
-    let t762 = 0.01909775492735317 * state.filter_mech[1][0].input;
+    let t762 = 5.729326478205951 * t749;
     let t763 = t761 + t762;
-    let t764 = 0.00659117659521272 * t758;
-    let t765 = t763 + t764;
-    let t766 = -10.672841464215946 * state.filter_mech[1][0].value;
-    let t767 = 0.6411751498994247 * state.filter_mech[1][0].rate;
-    let t768 = t766 + t767;
-    let t769 = 10.672841464215946 * state.filter_mech[1][0].input;
-    let t770 = t768 + t769;
-    let t771 = 5.729326478205951 * t758;
-    let t772 = t770 + t771;
-    let t773 = t254 - state.filter_mech[1][1].input;
-    let t774 = 0.9809022450726469 * state.filter_mech[1][1].value;
-    let t775 = 0.002703462324953453 * state.filter_mech[1][1].rate;
+    out.0.filter_rod[0][2].rate = t763;
+    let t764 = t504 - state.filter_mech[1][0].input;
+    let t765 = 0.9809022450726469 * state.filter_mech[1][0].value;
+    let t766 = 0.002703462324953453 * state.filter_mech[1][0].rate;
+    let t767 = t765 + t766;
+    let t768 = 0.01909775492735317 * state.filter_mech[1][0].input;
+    let t769 = t767 + t768;
+    let t770 = 0.00659117659521272 * t764;
+    let t771 = t769 + t770;
+    out.0.filter_mech[1][0].value = t771;
+    let t772 = -10.672841464215946 * state.filter_mech[1][0].value;
+    let t773 = 0.6411751498994247 * state.filter_mech[1][0].rate;
+    let t774 = t772 + t773;
+    let t775 = 10.672841464215946 * state.filter_mech[1][0].input;
     let t776 = t774 + t775;
-    let t777 = 0.01909775492735317 * state.filter_mech[1][1].input;
+    let t777 = 5.729326478205951 * t764;
     let t778 = t776 + t777;
-    let t779 = 0.00659117659521272 * t773;
-    let t780 = t778 + t779;
-    let t781 = -10.672841464215946 * state.filter_mech[1][1].value;
-    let t782 = 0.6411751498994247 * state.filter_mech[1][1].rate;
-    let t783 = t781 + t782;
-    let t784 = 10.672841464215946 * state.filter_mech[1][1].input;
-    let t785 = t783 + t784;
-    let t786 = 5.729326478205951 * t773;
-    let t787 = t785 + t786;
-    let t788 = state.z_model[1] - state.filter_mech[1][2].input;
-    let t789 = 0.9809022450726469 * state.filter_mech[1][2].value;
-    let t790 = 0.002703462324953453 * state.filter_mech[1][2].rate;
+    out.0.filter_mech[1][0].rate = t778;
+    let t779 = t260 - state.filter_mech[1][1].input;
+    let t780 = 0.9809022450726469 * state.filter_mech[1][1].value;
+    let t781 = 0.002703462324953453 * state.filter_mech[1][1].rate;
+    let t782 = t780 + t781;
+    let t783 = 0.01909775492735317 * state.filter_mech[1][1].input;
+    let t784 = t782 + t783;
+    let t785 = 0.00659117659521272 * t779;
+    let t786 = t784 + t785;
+    out.0.filter_mech[1][1].value = t786;
+    let t787 = -10.672841464215946 * state.filter_mech[1][1].value;
+    let t788 = 0.6411751498994247 * state.filter_mech[1][1].rate;
+    let t789 = t787 + t788;
+    let t790 = 10.672841464215946 * state.filter_mech[1][1].input;
     let t791 = t789 + t790;
-    let t792 = 0.01909775492735317 * state.filter_mech[1][2].input;
+    let t792 = 5.729326478205951 * t779;
     let t793 = t791 + t792;
-    let t794 = 0.00659117659521272 * t788;
-    let t795 = t793 + t794;
-    let t796 = -10.672841464215946 * state.filter_mech[1][2].value;
-    let t797 = 0.6411751498994247 * state.filter_mech[1][2].rate;
-    let t798 = t796 + t797;
-    let t799 = 10.672841464215946 * state.filter_mech[1][2].input;
-    let t800 = t798 + t799;
-    let t801 = 5.729326478205951 * t788;
-    let t802 = t800 + t801;
-    let t803 = t491 - state.filter_mech[1][3].input;
-    let t804 = 0.9809022450726469 * state.filter_mech[1][3].value;
-    let t805 = 0.002703462324953453 * state.filter_mech[1][3].rate;
+    out.0.filter_mech[1][1].rate = t793;
+    let t794 = state.z_model[1] - state.filter_mech[1][2].input;
+    let t795 = 0.9809022450726469 * state.filter_mech[1][2].value;
+    let t796 = 0.002703462324953453 * state.filter_mech[1][2].rate;
+    let t797 = t795 + t796;
+    let t798 = 0.01909775492735317 * state.filter_mech[1][2].input;
+    let t799 = t797 + t798;
+    let t800 = 0.00659117659521272 * t794;
+    let t801 = t799 + t800;
+    out.0.filter_mech[1][2].value = t801;
+    let t802 = -10.672841464215946 * state.filter_mech[1][2].value;
+    let t803 = 0.6411751498994247 * state.filter_mech[1][2].rate;
+    let t804 = t802 + t803;
+    let t805 = 10.672841464215946 * state.filter_mech[1][2].input;
     let t806 = t804 + t805;
-    let t807 = 0.01909775492735317 * state.filter_mech[1][3].input;
+    let t807 = 5.729326478205951 * t794;
     let t808 = t806 + t807;
-    let t809 = 0.00659117659521272 * t803;
-    let t810 = t808 + t809;
-    let t811 = -10.672841464215946 * state.filter_mech[1][3].value;
-    let t812 = 0.6411751498994247 * state.filter_mech[1][3].rate;
-    let t813 = t811 + t812;
-    let t814 = 10.672841464215946 * state.filter_mech[1][3].input;
-    let t815 = t813 + t814;
-    let t816 = 5.729326478205951 * t803;
-    let t817 = t815 + t816;
-    let t818 = t29 - state.filter_mech[1][4].input;
-    let t819 = 0.9809022450726469 * state.filter_mech[1][4].value;
-    let t820 = 0.002703462324953453 * state.filter_mech[1][4].rate;
+    out.0.filter_mech[1][2].rate = t808;
+    let t809 = t497 - state.filter_mech[1][3].input;
+    let t810 = 0.9809022450726469 * state.filter_mech[1][3].value;
+    let t811 = 0.002703462324953453 * state.filter_mech[1][3].rate;
+    let t812 = t810 + t811;
+    let t813 = 0.01909775492735317 * state.filter_mech[1][3].input;
+    let t814 = t812 + t813;
+    let t815 = 0.00659117659521272 * t809;
+    let t816 = t814 + t815;
+    out.0.filter_mech[1][3].value = t816;
+    let t817 = -10.672841464215946 * state.filter_mech[1][3].value;
+    let t818 = 0.6411751498994247 * state.filter_mech[1][3].rate;
+    let t819 = t817 + t818;
+    let t820 = 10.672841464215946 * state.filter_mech[1][3].input;
     let t821 = t819 + t820;
-    let t822 = 0.01909775492735317 * state.filter_mech[1][4].input;
+    let t822 = 5.729326478205951 * t809;
     let t823 = t821 + t822;
-    let t824 = 0.00659117659521272 * t818;
-    let t825 = t823 + t824;
-    let t826 = -10.672841464215946 * state.filter_mech[1][4].value;
-    let t827 = 0.6411751498994247 * state.filter_mech[1][4].rate;
-    let t828 = t826 + t827;
-    let t829 = 10.672841464215946 * state.filter_mech[1][4].input;
-    let t830 = t828 + t829;
-    let t831 = 5.729326478205951 * t818;
-    let t832 = t830 + t831;
-    let t833 = t29 - state.filter_mech[1][5].input;
-    let t834 = 0.9809022450726469 * state.filter_mech[1][5].value;
-    let t835 = 0.002703462324953453 * state.filter_mech[1][5].rate;
+    out.0.filter_mech[1][3].rate = t823;
+    let t824 = t29 - state.filter_mech[1][4].input;
+    let t825 = 0.9809022450726469 * state.filter_mech[1][4].value;
+    let t826 = 0.002703462324953453 * state.filter_mech[1][4].rate;
+    let t827 = t825 + t826;
+    let t828 = 0.01909775492735317 * state.filter_mech[1][4].input;
+    let t829 = t827 + t828;
+    let t830 = 0.00659117659521272 * t824;
+    let t831 = t829 + t830;
+    out.0.filter_mech[1][4].value = t831;
+    let t832 = -10.672841464215946 * state.filter_mech[1][4].value;
+    let t833 = 0.6411751498994247 * state.filter_mech[1][4].rate;
+    let t834 = t832 + t833;
+    let t835 = 10.672841464215946 * state.filter_mech[1][4].input;
     let t836 = t834 + t835;
-    let t837 = 0.01909775492735317 * state.filter_mech[1][5].input;
+    let t837 = 5.729326478205951 * t824;
     let t838 = t836 + t837;
-    let t839 = 0.00659117659521272 * t833;
-    let t840 = t838 + t839;
-    let t841 = -10.672841464215946 * state.filter_mech[1][5].value;
-    let t842 = 0.6411751498994247 * state.filter_mech[1][5].rate;
-    let t843 = t841 + t842;
-    let t844 = 10.672841464215946 * state.filter_mech[1][5].input;
-    let t845 = t843 + t844;
-    let t846 = 5.729326478205951 * t833;
-    let t847 = t845 + t846;
-    let t848 = t765 - t787;
-    let t849 = state.theta_mech[1][3] + t848;
-    let t850 = state.theta_mech[1][4] * t847;
-    let t851 = t849 - t850;
-    let t852 = 0.125 * t851;
-    let t853 = 1.002010715 * t847;
-    let t854 = -10.0 * state.cov_mech[1][3][3];
-    let t855 = state.cov_mech[1][3][4] * t853;
-    let t856 = t854 + t855;
-    let t857 = -10.0 * state.cov_mech[1][4][3];
-    let t858 = state.cov_mech[1][4][4] * t853;
-    let t859 = t857 + t858;
-    let t860 = -10.0 * t856;
-    let t861 = t860 + 0.998;
-    let t862 = t853 * t859;
-    let t863 = t861 + t862;
-    let t864 = 1.0 / t863;
-    let t865 = t856 * t864;
-    let t866 = t852 * t865;
-    let t867 = 80.0 * t866;
-    let t868 = state.theta_mech[1][3] + t867;
-    let t869 = f64::max(-40.0, t868);
-    let t870 = f64::min(40.0, t869);
-    let t871 = t859 * t864;
-    let t872 = t852 * t871;
-    let t873 = 8.01608572 * t872;
-    let t874 = state.theta_mech[1][4] + t873;
-    let t875 = f64::max(-4.00804286, t874);
-    let t876 = f64::min(4.00804286, t875);
-    let t877 = -10.0 * t865;
-    let t878 = 1.0 - t877;
-    let t879 = t853 * t865;
-    let t880 = 10.0 * t871;
-    let t881 = t853 * t871;
-    let t882 = 1.0 - t881;
-    let t883 = state.cov_mech[1][3][3] * t878;
-    let t884 = state.cov_mech[1][4][3] * t879;
-    let t885 = t883 - t884;
-    let t886 = state.cov_mech[1][3][4] * t878;
-    let t887 = state.cov_mech[1][4][4] * t879;
-    let t888 = t886 - t887;
-    let t889 = state.cov_mech[1][3][3] * t880;
-    let t890 = state.cov_mech[1][4][3] * t882;
-    let t891 = t889 + t890;
-    let t892 = state.cov_mech[1][3][4] * t880;
-    let t893 = state.cov_mech[1][4][4] * t882;
-    let t894 = t892 + t893;
-    let t895 = 0.998 * t865;
-    let t896 = t865 * t895;
-    let t897 = t878 * t885;
-    let t898 = t896 + t897;
-    let t899 = t879 * t888;
-    let t900 = t898 - t899;
-    let t901 = 1.002004008016032 * t900;
-    let t902 = t871 * t895;
-    let t903 = t880 * t885;
+    out.0.filter_mech[1][4].rate = t838;
+    let t839 = t29 - state.filter_mech[1][5].input;
+    let t840 = 0.9809022450726469 * state.filter_mech[1][5].value;
+    let t841 = 0.002703462324953453 * state.filter_mech[1][5].rate;
+    let t842 = t840 + t841;
+    let t843 = 0.01909775492735317 * state.filter_mech[1][5].input;
+    let t844 = t842 + t843;
+    let t845 = 0.00659117659521272 * t839;
+    let t846 = t844 + t845;
+    out.0.filter_mech[1][5].value = t846;
+    let t847 = -10.672841464215946 * state.filter_mech[1][5].value;
+    let t848 = 0.6411751498994247 * state.filter_mech[1][5].rate;
+    let t849 = t847 + t848;
+    let t850 = 10.672841464215946 * state.filter_mech[1][5].input;
+    let t851 = t849 + t850;
+    let t852 = 5.729326478205951 * t839;
+    let t853 = t851 + t852;
+    out.0.filter_mech[1][5].rate = t853;
+    let t854 = t771 - t793;
+    let t855 = state.theta_mech[1][3] + t854;
+    let t856 = state.theta_mech[1][4] * t853;
+    let t857 = t855 - t856;
+    let t858 = 0.125 * t857;
+    let t859 = 1.002010715 * t853;
+    let t860 = -10.0 * state.cov_mech[1][3][3];
+    let t861 = state.cov_mech[1][3][4] * t859;
+    let t862 = t860 + t861;
+    let t863 = -10.0 * state.cov_mech[1][4][3];
+    let t864 = state.cov_mech[1][4][4] * t859;
+    let t865 = t863 + t864;
+    let t866 = -10.0 * t862;
+    let t867 = t866 + 0.998;
+    let t868 = t859 * t865;
+    let t869 = t867 + t868;
+    let t870 = 1.0 / t869;
+    let t871 = t862 * t870;
+    let t872 = t858 * t871;
+    let t873 = 80.0 * t872;
+    let t874 = state.theta_mech[1][3] + t873;
+    let t875 = f64::max(-40.0, t874);
+    let t876 = f64::min(40.0, t875);
+    out.0.theta_mech[1][3] = t876;
+    let t877 = t865 * t870;
+    let t878 = t858 * t877;
+    let t879 = 8.01608572 * t878;
+    let t880 = state.theta_mech[1][4] + t879;
+    let t881 = f64::max(-4.00804286, t880);
+    let t882 = f64::min(4.00804286, t881);
+    out.0.theta_mech[1][4] = t882;
+    let t883 = -10.0 * t871;
+    let t884 = 1.0 - t883;
+    let t885 = t859 * t871;
+    let t886 = 10.0 * t877;
+    let t887 = t859 * t877;
+    let t888 = 1.0 - t887;
+    let t889 = state.cov_mech[1][3][3] * t884;
+    let t890 = state.cov_mech[1][4][3] * t885;
+    let t891 = t889 - t890;
+    let t892 = state.cov_mech[1][3][4] * t884;
+    let t893 = state.cov_mech[1][4][4] * t885;
+    let t894 = t892 - t893;
+    let t895 = state.cov_mech[1][3][3] * t886;
+    let t896 = state.cov_mech[1][4][3] * t888;
+    let t897 = t895 + t896;
+    let t898 = state.cov_mech[1][3][4] * t886;
+    let t899 = state.cov_mech[1][4][4] * t888;
+    let t900 = t898 + t899;
+    let t901 = 0.998 * t871;
+    let t902 = t871 * t901;
+    let t903 = t884 * t891;
     let t904 = t902 + t903;
-    let t905 = t882 * t888;
-    let t906 = t904 + t905;
+    let t905 = t885 * t894;
+    let t906 = t904 - t905;
     let t907 = 1.002004008016032 * t906;
-    let t908 = 0.998 * t871;
-    let t909 = t871 * t908;
-    let t910 = t880 * t891;
-    let t911 = t909 + t910;
-    let t912 = t882 * t894;
-    let t913 = t911 + t912;
-    let t914 = 1.002004008016032 * t913;
-    let t915 = f64::max(0.0, t901);
-    let t916 = f64::max(0.0, t914);
+    let t908 = t877 * t901;
+    let t909 = t886 * t891;
+    let t910 = t908 + t909;
+    let t911 = t888 * t894;
+    let t912 = t910 + t911;
+    let t913 = 1.002004008016032 * t912;
+    let t914 = 0.998 * t877;
+    let t915 = t877 * t914;
+    let t916 = t886 * t897;
     let t917 = t915 + t916;
-    let t918 = t915 * t916;
-    let t919 = libm::sqrt(t918);
-    let t920 = -t919;
-    let t921 = f64::max(t907, t920);
-    let t922 = f64::min(t919, t921);
-    let t923 = if 1000.0 >= t917 { t915 } else { state.cov_mech[1][3][3] };
-    let t924 = if 1000.0 >= t917 { t922 } else { state.cov_mech[1][3][4] };
-    let t925 = if 1000.0 >= t917 { t922 } else { state.cov_mech[1][4][3] };
-    let t926 = if 1000.0 >= t917 { t916 } else { state.cov_mech[1][4][4] };
-    let t927 = t493 - state.filter_head[1][0].input;
-    let t928 = 0.9809022450726469 * state.filter_head[1][0].value;
-    let t929 = 0.002703462324953453 * state.filter_head[1][0].rate;
-    let t930 = t928 + t929;
-    let t931 = 0.01909775492735317 * state.filter_head[1][0].input;
-    let t932 = t930 + t931;
-    let t933 = 0.00659117659521272 * t927;
-    let t934 = t932 + t933;
-    let t935 = -10.672841464215946 * state.filter_head[1][0].value;
-    let t936 = 0.6411751498994247 * state.filter_head[1][0].rate;
-    let t937 = t935 + t936;
-    let t938 = 10.672841464215946 * state.filter_head[1][0].input;
-    let t939 = t937 + t938;
-    let t940 = 5.729326478205951 * t927;
-    let t941 = t939 + t940;
-    let t942 = t496 - state.filter_rod[1][0].input;
-    let t943 = 0.9809022450726469 * state.filter_rod[1][0].value;
-    let t944 = 0.002703462324953453 * state.filter_rod[1][0].rate;
+    let t918 = t888 * t900;
+    let t919 = t917 + t918;
+    let t920 = 1.002004008016032 * t919;
+    let t921 = f64::max(0.0, t907);
+    let t922 = f64::max(0.0, t920);
+    let t923 = t921 + t922;
+    let t924 = t921 * t922;
+    let t925 = libm::sqrt(t924);
+    let t926 = -t925;
+    let t927 = f64::max(t913, t926);
+    let t928 = f64::min(t925, t927);
+    let t929 = if 1000.0 >= t923 { t921 } else { state.cov_mech[1][3][3] };
+    out.0.cov_mech[1][3][3] = t929;
+    let t930 = if 1000.0 >= t923 { t928 } else { state.cov_mech[1][3][4] };
+    out.0.cov_mech[1][3][4] = t930;
+    let t931 = if 1000.0 >= t923 { t928 } else { state.cov_mech[1][4][3] };
+    out.0.cov_mech[1][4][3] = t931;
+    let t932 = if 1000.0 >= t923 { t922 } else { state.cov_mech[1][4][4] };
+    out.0.cov_mech[1][4][4] = t932;
+    let t933 = t499 - state.filter_head[1][0].input;
+    let t934 = 0.9809022450726469 * state.filter_head[1][0].value;
+    let t935 = 0.002703462324953453 * state.filter_head[1][0].rate;
+    let t936 = t934 + t935;
+    let t937 = 0.01909775492735317 * state.filter_head[1][0].input;
+    let t938 = t936 + t937;
+    let t939 = 0.00659117659521272 * t933;
+    let t940 = t938 + t939;
+    out.0.filter_head[1][0].value = t940;
+    let t941 = -10.672841464215946 * state.filter_head[1][0].value;
+    let t942 = 0.6411751498994247 * state.filter_head[1][0].rate;
+    let t943 = t941 + t942;
+    let t944 = 10.672841464215946 * state.filter_head[1][0].input;
     let t945 = t943 + t944;
-    let t946 = 0.01909775492735317 * state.filter_rod[1][0].input;
+    let t946 = 5.729326478205951 * t933;
     let t947 = t945 + t946;
-    let t948 = 0.00659117659521272 * t942;
-    let t949 = t947 + t948;
-    let t950 = -10.672841464215946 * state.filter_rod[1][0].value;
-    let t951 = 0.6411751498994247 * state.filter_rod[1][0].rate;
-    let t952 = t950 + t951;
-    let t953 = 10.672841464215946 * state.filter_rod[1][0].input;
-    let t954 = t952 + t953;
-    let t955 = 5.729326478205951 * t942;
-    let t956 = t954 + t955;
-    let t957 = t426 - state.filter_head[1][1].input;
-    let t958 = 0.9809022450726469 * state.filter_head[1][1].value;
-    let t959 = 0.002703462324953453 * state.filter_head[1][1].rate;
+    out.0.filter_head[1][0].rate = t947;
+    let t948 = t502 - state.filter_rod[1][0].input;
+    let t949 = 0.9809022450726469 * state.filter_rod[1][0].value;
+    let t950 = 0.002703462324953453 * state.filter_rod[1][0].rate;
+    let t951 = t949 + t950;
+    let t952 = 0.01909775492735317 * state.filter_rod[1][0].input;
+    let t953 = t951 + t952;
+    let t954 = 0.00659117659521272 * t948;
+    let t955 = t953 + t954;
+    out.0.filter_rod[1][0].value = t955;
+    let t956 = -10.672841464215946 * state.filter_rod[1][0].value;
+    let t957 = 0.6411751498994247 * state.filter_rod[1][0].rate;
+    let t958 = t956 + t957;
+    let t959 = 10.672841464215946 * state.filter_rod[1][0].input;
     let t960 = t958 + t959;
-    let t961 = 0.01909775492735317 * state.filter_head[1][1].input;
+    let t961 = 5.729326478205951 * t948;
     let t962 = t960 + t961;
-    let t963 = 0.00659117659521272 * t957;
-    let t964 = t962 + t963;
-    let t965 = -10.672841464215946 * state.filter_head[1][1].value;
-    let t966 = 0.6411751498994247 * state.filter_head[1][1].rate;
-    let t967 = t965 + t966;
-    let t968 = 10.672841464215946 * state.filter_head[1][1].input;
-    let t969 = t967 + t968;
-    let t970 = 5.729326478205951 * t957;
-    let t971 = t969 + t970;
-    let t972 = t441 - state.filter_rod[1][1].input;
-    let t973 = 0.9809022450726469 * state.filter_rod[1][1].value;
-    let t974 = 0.002703462324953453 * state.filter_rod[1][1].rate;
+    out.0.filter_rod[1][0].rate = t962;
+    let t963 = t432 - state.filter_head[1][1].input;
+    let t964 = 0.9809022450726469 * state.filter_head[1][1].value;
+    let t965 = 0.002703462324953453 * state.filter_head[1][1].rate;
+    let t966 = t964 + t965;
+    let t967 = 0.01909775492735317 * state.filter_head[1][1].input;
+    let t968 = t966 + t967;
+    let t969 = 0.00659117659521272 * t963;
+    let t970 = t968 + t969;
+    out.0.filter_head[1][1].value = t970;
+    let t971 = -10.672841464215946 * state.filter_head[1][1].value;
+    let t972 = 0.6411751498994247 * state.filter_head[1][1].rate;
+    let t973 = t971 + t972;
+    let t974 = 10.672841464215946 * state.filter_head[1][1].input;
     let t975 = t973 + t974;
-    let t976 = 0.01909775492735317 * state.filter_rod[1][1].input;
+    let t976 = 5.729326478205951 * t963;
     let t977 = t975 + t976;
-    let t978 = 0.00659117659521272 * t972;
-    let t979 = t977 + t978;
-    let t980 = -10.672841464215946 * state.filter_rod[1][1].value;
-    let t981 = 0.6411751498994247 * state.filter_rod[1][1].rate;
-    let t982 = t980 + t981;
-    let t983 = 10.672841464215946 * state.filter_rod[1][1].input;
-    let t984 = t982 + t983;
-    let t985 = 5.729326478205951 * t972;
-    let t986 = t984 + t985;
-    let t987 = t494 - state.filter_head[1][2].input;
-    let t988 = 0.9809022450726469 * state.filter_head[1][2].value;
-    let t989 = 0.002703462324953453 * state.filter_head[1][2].rate;
+    out.0.filter_head[1][1].rate = t977;
+    let t978 = t447 - state.filter_rod[1][1].input;
+    let t979 = 0.9809022450726469 * state.filter_rod[1][1].value;
+    let t980 = 0.002703462324953453 * state.filter_rod[1][1].rate;
+    let t981 = t979 + t980;
+    let t982 = 0.01909775492735317 * state.filter_rod[1][1].input;
+    let t983 = t981 + t982;
+    let t984 = 0.00659117659521272 * t978;
+    let t985 = t983 + t984;
+    out.0.filter_rod[1][1].value = t985;
+    let t986 = -10.672841464215946 * state.filter_rod[1][1].value;
+    let t987 = 0.6411751498994247 * state.filter_rod[1][1].rate;
+    let t988 = t986 + t987;
+    let t989 = 10.672841464215946 * state.filter_rod[1][1].input;
     let t990 = t988 + t989;
-    let t991 = 0.01909775492735317 * state.filter_head[1][2].input;
+    let t991 = 5.729326478205951 * t978;
     let t992 = t990 + t991;
-    let t993 = 0.00659117659521272 * t987;
-    let t994 = t992 + t993;
-    let t995 = -10.672841464215946 * state.filter_head[1][2].value;
-    let t996 = 0.6411751498994247 * state.filter_head[1][2].rate;
-    let t997 = t995 + t996;
-    let t998 = 10.672841464215946 * state.filter_head[1][2].input;
-    let t999 = t997 + t998;
-    let t1000 = 5.729326478205951 * t987;
-    let t1001 = t999 + t1000;
-    let t1002 = t497 - state.filter_rod[1][2].input;
-    let t1003 = 0.9809022450726469 * state.filter_rod[1][2].value;
-    let t1004 = 0.002703462324953453 * state.filter_rod[1][2].rate;
+    out.0.filter_rod[1][1].rate = t992;
+    let t993 = t500 - state.filter_head[1][2].input;
+    let t994 = 0.9809022450726469 * state.filter_head[1][2].value;
+    let t995 = 0.002703462324953453 * state.filter_head[1][2].rate;
+    let t996 = t994 + t995;
+    let t997 = 0.01909775492735317 * state.filter_head[1][2].input;
+    let t998 = t996 + t997;
+    let t999 = 0.00659117659521272 * t993;
+    let t1000 = t998 + t999;
+    out.0.filter_head[1][2].value = t1000;
+    let t1001 = -10.672841464215946 * state.filter_head[1][2].value;
+    let t1002 = 0.6411751498994247 * state.filter_head[1][2].rate;
+    let t1003 = t1001 + t1002;
+    let t1004 = 10.672841464215946 * state.filter_head[1][2].input;
     let t1005 = t1003 + t1004;
-    let t1006 = 0.01909775492735317 * state.filter_rod[1][2].input;
+    let t1006 = 5.729326478205951 * t993;
     let t1007 = t1005 + t1006;
-    let t1008 = 0.00659117659521272 * t1002;
-    let t1009 = t1007 + t1008;
-    let t1010 = -10.672841464215946 * state.filter_rod[1][2].value;
-    let t1011 = 0.6411751498994247 * state.filter_rod[1][2].rate;
-    let t1012 = t1010 + t1011;
-    let t1013 = 10.672841464215946 * state.filter_rod[1][2].input;
-    let t1014 = t1012 + t1013;
-    let t1015 = 5.729326478205951 * t1002;
-    let t1016 = t1014 + t1015;
-    let t1017 = m.q[0] - r.q[0];
-    let t1018 = 15.0 * t1017;
-    let t1019 = r.qd[0] - t1018;
-    let t1020 = t14 - t1019;
-    let t1021 = 1500.0 * t1020;
-    let t1022 = f64::min(0.0, t1021);
-    let t1023 = if state.d1[0] >= 115.0 { t1022 } else { t1021 };
-    let t1024 = f64::max(0.0, t1023);
-    let t1025 = if -115.0 >= state.d1[0] { t1024 } else { t1023 };
-    let t1026 = t611 - t242;
-    let t1027 = t257 + t1026;
-    let t1028 = m.q[1] - r.q[1];
-    let t1029 = 15.0 * t1028;
-    let t1030 = r.qd[1] - t1029;
-    let t1031 = t29 - t1030;
-    let t1032 = 200.0 * t1031;
-    let t1033 = f64::min(0.0, t1032);
-    let t1034 = if state.d1[1] >= 48.0 { t1033 } else { t1032 };
-    let t1035 = f64::max(0.0, t1034);
-    let t1036 = if -48.0 >= state.d1[1] { t1035 } else { t1034 };
-    let t1037 = t870 - t235;
-    let t1038 = t263 + t1037;
-    let t1039 = t197 / t196;
-    let t1040 = t1039 * t1039;
-    let t1041 = t196 * t1040;
-    let t1042 = 4.00804286 - t1041;
-    let t1043 = t1027 * t1039;
-    let t1044 = t1038 - t1043;
-    let t1045 = t1027 / t196;
-    let t1046 = t1044 / t1042;
-    let t1047 = t1039 * t1046;
-    let t1048 = t1045 - t1047;
-    let t1049 = t14 - r.qd[0];
-    let t1050 = 15.0 * t1049;
-    let t1051 = r.qdd[0] - t1050;
-    let t1052 = t29 - r.qd[1];
-    let t1053 = 15.0 * t1052;
-    let t1054 = r.qdd[1] - t1053;
-    let t1055 = t1051 - r.qdd[0];
+    out.0.filter_head[1][2].rate = t1007;
+    let t1008 = t503 - state.filter_rod[1][2].input;
+    let t1009 = 0.9809022450726469 * state.filter_rod[1][2].value;
+    let t1010 = 0.002703462324953453 * state.filter_rod[1][2].rate;
+    let t1011 = t1009 + t1010;
+    let t1012 = 0.01909775492735317 * state.filter_rod[1][2].input;
+    let t1013 = t1011 + t1012;
+    let t1014 = 0.00659117659521272 * t1008;
+    let t1015 = t1013 + t1014;
+    out.0.filter_rod[1][2].value = t1015;
+    let t1016 = -10.672841464215946 * state.filter_rod[1][2].value;
+    let t1017 = 0.6411751498994247 * state.filter_rod[1][2].rate;
+    let t1018 = t1016 + t1017;
+    let t1019 = 10.672841464215946 * state.filter_rod[1][2].input;
+    let t1020 = t1018 + t1019;
+    let t1021 = 5.729326478205951 * t1008;
+    let t1022 = t1020 + t1021;
+    out.0.filter_rod[1][2].rate = t1022;
+    let t1023 = m.q[0] - r.q[0];
+    out.2.e1[0] = t1023;
+    let t1024 = 15.0 * t1023;
+    let t1025 = r.qd[0] - t1024;
+    let t1026 = t14 - t1025;
+    out.2.e2[0] = t1026;
+    let t1027 = 1500.0 * t1026;
+    let t1028 = f64::min(0.0, t1027);
+    let t1029 = if state.d1[0] >= 115.0 { t1028 } else { t1027 };
+    let t1030 = f64::max(0.0, t1029);
+    let t1031 = if -115.0 >= state.d1[0] { t1030 } else { t1029 };
+    let t1032 = t617 - t248;
+    let t1033 = t263 + t1032;
+    let t1034 = m.q[1] - r.q[1];
+    out.2.e1[1] = t1034;
+    let t1035 = 15.0 * t1034;
+    let t1036 = r.qd[1] - t1035;
+    let t1037 = t29 - t1036;
+    out.2.e2[1] = t1037;
+    let t1038 = 200.0 * t1037;
+    let t1039 = f64::min(0.0, t1038);
+    let t1040 = if state.d1[1] >= 48.0 { t1039 } else { t1038 };
+    let t1041 = f64::max(0.0, t1040);
+    let t1042 = if -48.0 >= state.d1[1] { t1041 } else { t1040 };
+    let t1043 = t876 - t241;
+    let t1044 = t269 + t1043;
+    let t1045 = t203 / t202;
+    let t1046 = t1045 * t1045;
+    let t1047 = t202 * t1046;
+    let t1048 = 4.00804286 - t1047;
+    let t1049 = t1033 * t1045;
+    let t1050 = t1044 - t1049;
+    let t1051 = t1033 / t202;
+    let t1052 = t1050 / t1048;
+    out.2.qdd_pred[1] = t1052;
+    let t1053 = t1045 * t1052;
+    let t1054 = t1051 - t1053;
+    out.2.qdd_pred[0] = t1054;
+    let t1055 = t14 - r.qd[0];
     let t1056 = 15.0 * t1055;
-    let t1057 = r.qddd[0] - t1056;
-    let t1058 = t1050 - r.qdd[0];
-    let t1059 = t1054 - r.qdd[1];
-    let t1060 = 15.0 * t1059;
-    let t1061 = r.qddd[1] - t1060;
-    let t1062 = -9.81 * t186;
-    let t1063 = -9.81 * t187;
-    let t1064 = 6.6667000000000005 * t1051;
-    let t1065 = 6.6667000000000005 * t1057;
-    let t1066 = 98.10000000000001 * t187;
-    let t1067 = t200 + t1064;
-    let t1068 = t1065 + t1066;
-    let t1069 = t188 * t1058;
-    let t1070 = t14 * t190;
-    let t1071 = t1070 - t1069;
-    let t1072 = t189 * t1058;
-    let t1073 = t14 * t191;
-    let t1074 = t1072 + t1073;
-    let t1075 = t1051 + t1054;
-    let t1076 = t1018 - r.qd[0];
-    let t1077 = t188 * t1076;
-    let t1078 = t190 * t1076;
-    let t1079 = t1069 + t1078;
-    let t1080 = t189 * t1076;
-    let t1081 = t191 * t1076;
-    let t1082 = t1072 - t1081;
-    let t1083 = t1019 + t1030;
-    let t1084 = t199 - t1051;
-    let t1085 = t1063 - t1057;
-    let t1086 = t189 * t1062;
-    let t1087 = t191 * t198;
-    let t1088 = t1086 - t1087;
-    let t1089 = t188 * t1084;
-    let t1090 = t188 * t1085;
-    let t1091 = t190 * t1084;
-    let t1092 = t1090 + t1091;
-    let t1093 = t201 - t1089;
-    let t1094 = t1088 - t1092;
-    let t1095 = t188 * t1062;
-    let t1096 = t190 * t198;
-    let t1097 = t1095 + t1096;
-    let t1098 = t189 * t1084;
-    let t1099 = t189 * t1085;
-    let t1100 = t191 * t1084;
-    let t1101 = t1099 - t1100;
-    let t1102 = t204 + t1098;
-    let t1103 = t1097 + t1101;
-    let t1104 = t1057 + t1061;
-    let t1105 = t217 * t1030;
-    let t1106 = t217 * t1054;
-    let t1107 = t1030 * t1074;
-    let t1108 = t1106 - t1107;
-    let t1109 = t216 * t1030;
-    let t1110 = t216 * t1054;
-    let t1111 = t1030 * t1071;
-    let t1112 = t1110 + t1111;
-    let t1113 = t1093 + t1105;
-    let t1114 = t1094 + t1108;
-    let t1115 = t1102 + t1109;
-    let t1116 = t1103 + t1112;
-    let t1117 = 4.00804286 * t1075;
-    let t1118 = 14.0 * t1071;
-    let t1119 = 14.0 * t1074;
-    let t1120 = 6.5001999999999995 * t1075;
-    let t1121 = t1119 - t1120;
-    let t1122 = -14.0 * t1077;
-    let t1123 = -14.0 * t1079;
-    let t1124 = 14.0 * t1080;
-    let t1125 = 14.0 * t1082;
-    let t1126 = 6.5001999999999995 * t1083;
-    let t1127 = t1124 - t1126;
-    let t1128 = t1125 - t1120;
-    let t1129 = t217 * t1122;
-    let t1130 = t217 * t1123;
-    let t1131 = t1074 * t1122;
-    let t1132 = t1131 - t1130;
-    let t1133 = t216 * t1127;
-    let t1134 = t216 * t1128;
-    let t1135 = t1071 * t1127;
-    let t1136 = t1134 + t1135;
-    let t1137 = t1129 + t1133;
-    let t1138 = t1132 - t1136;
-    let t1139 = t218 * t1127;
-    let t1140 = t218 * t1128;
-    let t1141 = t1075 * t1127;
+    let t1057 = r.qdd[0] - t1056;
+    let t1058 = t29 - r.qd[1];
+    let t1059 = 15.0 * t1058;
+    let t1060 = r.qdd[1] - t1059;
+    let t1061 = t1057 - r.qdd[0];
+    let t1062 = 15.0 * t1061;
+    let t1063 = r.qddd[0] - t1062;
+    let t1064 = t1056 - r.qdd[0];
+    let t1065 = t1060 - r.qdd[1];
+    let t1066 = 15.0 * t1065;
+    let t1067 = r.qddd[1] - t1066;
+    let t1068 = -9.81 * t194;
+    let t1069 = -9.81 * t195;
+    let t1070 = 6.6667000000000005 * t1057;
+    let t1071 = 6.6667000000000005 * t1063;
+    let t1072 = 98.10000000000001 * t195;
+    let t1073 = t206 + t1070;
+    let t1074 = t1071 + t1072;
+    let t1075 = t58 * t1064;
+    let t1076 = t14 * t196;
+    let t1077 = t1076 - t1075;
+    let t1078 = t59 * t1064;
+    let t1079 = t14 * t197;
+    let t1080 = t1078 + t1079;
+    let t1081 = t1057 + t1060;
+    let t1082 = t1024 - r.qd[0];
+    let t1083 = t58 * t1082;
+    let t1084 = t196 * t1082;
+    let t1085 = t1075 + t1084;
+    let t1086 = t59 * t1082;
+    let t1087 = t197 * t1082;
+    let t1088 = t1078 - t1087;
+    let t1089 = t1025 + t1036;
+    let t1090 = t205 - t1057;
+    let t1091 = t1069 - t1063;
+    let t1092 = t59 * t1068;
+    let t1093 = t197 * t204;
+    let t1094 = t1092 - t1093;
+    let t1095 = t58 * t1090;
+    let t1096 = t58 * t1091;
+    let t1097 = t196 * t1090;
+    let t1098 = t1096 + t1097;
+    let t1099 = t207 - t1095;
+    let t1100 = t1094 - t1098;
+    let t1101 = t58 * t1068;
+    let t1102 = t196 * t204;
+    let t1103 = t1101 + t1102;
+    let t1104 = t59 * t1090;
+    let t1105 = t59 * t1091;
+    let t1106 = t197 * t1090;
+    let t1107 = t1105 - t1106;
+    let t1108 = t210 + t1104;
+    let t1109 = t1103 + t1107;
+    let t1110 = t1063 + t1067;
+    let t1111 = t223 * t1036;
+    let t1112 = t223 * t1060;
+    let t1113 = t1036 * t1080;
+    let t1114 = t1112 - t1113;
+    let t1115 = t222 * t1036;
+    let t1116 = t222 * t1060;
+    let t1117 = t1036 * t1077;
+    let t1118 = t1116 + t1117;
+    let t1119 = t1099 + t1111;
+    let t1120 = t1100 + t1114;
+    let t1121 = t1108 + t1115;
+    let t1122 = t1109 + t1118;
+    let t1123 = 4.00804286 * t1081;
+    let t1124 = 14.0 * t1077;
+    let t1125 = 14.0 * t1080;
+    let t1126 = 6.5001999999999995 * t1081;
+    let t1127 = t1125 - t1126;
+    let t1128 = -14.0 * t1083;
+    let t1129 = -14.0 * t1085;
+    let t1130 = 14.0 * t1086;
+    let t1131 = 14.0 * t1088;
+    let t1132 = 6.5001999999999995 * t1089;
+    let t1133 = t1130 - t1132;
+    let t1134 = t1131 - t1126;
+    let t1135 = t223 * t1128;
+    let t1136 = t223 * t1129;
+    let t1137 = t1080 * t1128;
+    let t1138 = t1137 - t1136;
+    let t1139 = t222 * t1133;
+    let t1140 = t222 * t1134;
+    let t1141 = t1077 * t1133;
     let t1142 = t1140 + t1141;
-    let t1143 = t218 * t1122;
-    let t1144 = t218 * t1123;
-    let t1145 = t1075 * t1122;
-    let t1146 = t1144 + t1145;
-    let t1147 = t226 * t1080;
-    let t1148 = t1080 * t1118;
-    let t1149 = t226 * t1082;
-    let t1150 = t1148 + t1149;
-    let t1151 = t229 * t1077;
-    let t1152 = t1077 * t1121;
-    let t1153 = t229 * t1079;
-    let t1154 = t1152 + t1153;
-    let t1155 = t1147 + t1151;
-    let t1156 = t1150 + t1154;
-    let t1157 = t229 * t1083;
-    let t1158 = t1083 * t1121;
-    let t1159 = t229 * t1075;
+    let t1143 = t1135 + t1139;
+    let t1144 = t1138 - t1142;
+    let t1145 = t224 * t1133;
+    let t1146 = t224 * t1134;
+    let t1147 = t1081 * t1133;
+    let t1148 = t1146 + t1147;
+    let t1149 = t224 * t1128;
+    let t1150 = t224 * t1129;
+    let t1151 = t1081 * t1128;
+    let t1152 = t1150 + t1151;
+    let t1153 = t232 * t1086;
+    let t1154 = t1086 * t1124;
+    let t1155 = t232 * t1088;
+    let t1156 = t1154 + t1155;
+    let t1157 = t235 * t1083;
+    let t1158 = t1083 * t1127;
+    let t1159 = t235 * t1085;
     let t1160 = t1158 + t1159;
-    let t1161 = t226 * t1083;
-    let t1162 = t1083 * t1118;
-    let t1163 = t226 * t1075;
-    let t1164 = t1162 + t1163;
-    let t1165 = t1155 - t1137;
-    let t1166 = t1138 + t1156;
-    let t1167 = t1139 + t1157;
-    let t1168 = t1142 + t1160;
-    let t1169 = t1143 + t1161;
-    let t1170 = t1146 + t1164;
-    let t1171 = t218 * t1080;
-    let t1172 = t218 * t1082;
-    let t1173 = t1075 * t1080;
-    let t1174 = t1172 + t1173;
-    let t1175 = t218 * t1077;
-    let t1176 = t218 * t1079;
-    let t1177 = t1075 * t1077;
-    let t1178 = t1176 + t1177;
-    let t1179 = t217 * t1083;
-    let t1180 = t217 * t1075;
-    let t1181 = t1074 * t1083;
-    let t1182 = t1180 - t1181;
-    let t1183 = t216 * t1083;
-    let t1184 = t216 * t1075;
-    let t1185 = t1071 * t1083;
-    let t1186 = t1184 + t1185;
-    let t1187 = t1171 + t1179;
-    let t1188 = t1174 + t1182;
-    let t1189 = t1175 + t1183;
-    let t1190 = t1178 + t1186;
-    let t1191 = -6.5001999999999995 * t1189;
-    let t1192 = -6.5001999999999995 * t1190;
-    let t1193 = 14.0 * t1187;
-    let t1194 = 14.0 * t1188;
-    let t1195 = 14.0 * t1189;
-    let t1196 = 14.0 * t1190;
-    let t1197 = t1165 - t1191;
-    let t1198 = t1166 - t1192;
-    let t1199 = t1167 - t1193;
-    let t1200 = t1168 - t1194;
-    let t1201 = t1169 + t1195;
-    let t1202 = t1170 + t1196;
-    let t1203 = 4.00804286 * t1104;
-    let t1204 = -6.5001999999999995 * t1115;
-    let t1205 = -6.5001999999999995 * t1116;
-    let t1206 = t1117 + t1204;
-    let t1207 = t1203 + t1205;
-    let t1208 = 14.0 * t1113;
-    let t1209 = 14.0 * t1114;
-    let t1210 = 14.0 * t1115;
-    let t1211 = 14.0 * t1116;
-    let t1212 = 6.5001999999999995 * t1104;
-    let t1213 = t1210 - t1120;
-    let t1214 = t1211 - t1212;
-    let t1215 = 0.5 * t1197;
-    let t1216 = 0.5 * t1198;
-    let t1217 = 0.5 * t1199;
-    let t1218 = 0.5 * t1200;
-    let t1219 = -0.5 * t1201;
-    let t1220 = -0.5 * t1202;
-    let t1221 = t1206 + t1215;
-    let t1222 = t1207 + t1216;
-    let t1223 = t1208 + t1217;
-    let t1224 = t1209 + t1218;
-    let t1225 = t1213 + t1219;
-    let t1226 = t1214 + t1220;
-    let t1227 = t188 * t1223;
-    let t1228 = t188 * t1224;
-    let t1229 = t190 * t1223;
-    let t1230 = t1228 + t1229;
-    let t1231 = t189 * t1225;
-    let t1232 = t189 * t1226;
-    let t1233 = t191 * t1225;
-    let t1234 = t1232 - t1233;
-    let t1235 = t1227 - t1231;
-    let t1236 = t1230 - t1234;
-    let t1237 = t1221 + t1235;
-    let t1238 = t1222 + t1236;
-    let t1239 = t1067 + t1237;
-    let t1240 = t1068 + t1238;
-    let t1241 = t1239 - t611;
-    let t1242 = t1241 - state.d1[0];
-    let t1243 = t1240 - t1025;
-    let t1244 = 1000.0 * t1020;
-    let t1245 = t1242 - t1244;
-    let t1246 = t14 * t32;
-    let t1247 = t14 * t31;
-    let t1248 = 0.22780000000000003 * t1246;
-    let t1249 = 0.22780000000000003 * t1247;
-    let t1250 = t1248 / t37;
-    let t1251 = 2.0 * t1250;
-    let t1252 = t38 * t1251;
-    let t1253 = t1249 - t1252;
-    let t1254 = t1253 / t37;
-    let t1255 = t1245 / t38;
-    let t1256 = t1254 * t1255;
-    let t1257 = t1243 - t1256;
-    let t1258 = t1257 / t38;
-    let t1259 = t1221 - t870;
-    let t1260 = t1259 - state.d1[1];
-    let t1261 = t1222 - t1036;
-    let t1262 = 125.0 * t1031;
-    let t1263 = t1260 - t1262;
-    let t1264 = t29 * t55;
-    let t1265 = t29 * t54;
-    let t1266 = 0.14209999999999998 * t1264;
-    let t1267 = 0.14209999999999998 * t1265;
-    let t1268 = t1266 / t60;
-    let t1269 = 2.0 * t1268;
-    let t1270 = t61 * t1269;
-    let t1271 = t1267 - t1270;
-    let t1272 = t1271 / t60;
-    let t1273 = t1263 / t61;
-    let t1274 = t1272 * t1273;
-    let t1275 = t1261 - t1274;
-    let t1276 = t1275 / t61;
-    let t1277 = 1005309.6491487339 / t42;
-    let t1278 = 701203.480281242 / t46;
-    let t1279 = t50 - t1255;
-    let t1280 = 100.0 * t1279;
-    let t1281 = t1258 - t1280;
-    let t1282 = t1281 - state.dm[0];
-    let t1283 = 10000.0 * t38;
-    let t1284 = t1020 * t1283;
-    let t1285 = t1282 - t1284;
-    let t1286 = 1000.0 * t1279;
-    let t1287 = f64::min(0.0, t1286);
-    let t1288 = if state.dm[0] >= 233261.34481256243 { t1287 } else { t1286 };
-    let t1289 = f64::max(0.0, t1288);
-    let t1290 = if -233261.34481256243 >= state.dm[0] { t1289 } else { t1288 };
-    let t1291 = 0.0033333333333333335 * t1290;
-    let t1292 = state.dm[0] + t1291;
-    let t1293 = f64::max(-233261.34481256243, t1292);
-    let t1294 = f64::min(233261.34481256243, t1293);
-    let t1295 = t52 + t482;
-    let t1296 = t52 + t485;
-    let t1297 = if 370.1990666265474 >= t1255 { -1.0 } else { state.mode[0] };
-    let t1298 = if t1255 >= 770.1990666265474 { 1.0 } else { t1297 };
-    let t1299 = if t1255 >= 570.1990666265474 { 1.0 } else { -1.0 };
-    let t1300 = f64::abs(state.mode[0]);
-    let t1301 = if t1300 >= 0.5 { t1298 } else { t1299 };
-    let t1302 = if state.mode_timer[0] >= 0.04833333333333334 { 1.0 } else { 0.0 };
-    let t1303 = if t1302 >= 0.5 { t1301 } else { state.mode[0] };
-    let t1304 = t1303 - state.mode[0];
-    let t1305 = f64::abs(t1304);
-    let t1306 = if t1305 >= 0.5 { 0.0 } else { state.mode_timer[0] };
-    let t1307 = t1306 + 0.0033333333333333335;
-    let t1308 = f64::min(0.05, t1307);
-    let t1309 = m.p_head[0] - 1500000.0;
-    let t1310 = m.p_rod[0] - 1500000.0;
-    let t1311 = t42 / 800000000.0;
-    let t1312 = 40.0 * t1309;
-    let t1313 = state.dp_head[0] + t1312;
-    let t1314 = t1311 * t1313;
-    let t1315 = t1295 - t1314;
-    let t1316 = t46 / 800000000.0;
-    let t1317 = 40.0 * t1310;
-    let t1318 = state.dp_rod[0] + t1317;
-    let t1319 = t1316 * t1318;
-    let t1320 = t1296 + t1319;
-    let t1321 = t1296 - t1320;
-    let t1322 = t1278 * t1321;
-    let t1323 = t1285 + t1322;
-    let t1324 = t1323 / t1277;
-    let t1325 = t1295 + t1324;
-    let t1326 = t1315 - t1295;
-    let t1327 = t1277 * t1326;
-    let t1328 = t1327 - t1285;
-    let t1329 = t1328 / t1278;
-    let t1330 = t1296 - t1329;
-    let t1331 = if t1303 >= 0.0 { t1325 } else { t1315 };
-    let t1332 = if t1303 >= 0.0 { t1320 } else { t1330 };
-    let t1333 = if t1303 >= 0.0 { t1310 } else { t1309 };
-    let t1334 = 400.0 * t1309;
-    let t1335 = if t1303 >= 0.0 { 0.0 } else { t1334 };
-    let t1336 = 400.0 * t1310;
-    let t1337 = if t1303 >= 0.0 { t1336 } else { 0.0 };
-    let t1338 = f64::min(0.0, t1335);
-    let t1339 = if state.dp_head[0] >= 92811740.14795586 { t1338 } else { t1335 };
-    let t1340 = f64::max(0.0, t1339);
-    let t1341 = if -92811740.14795586 >= state.dp_head[0] { t1340 } else { t1339 };
-    let t1342 = f64::min(0.0, t1337);
-    let t1343 = if state.dp_rod[0] >= 92811740.14795586 { t1342 } else { t1337 };
-    let t1344 = f64::max(0.0, t1343);
-    let t1345 = if -92811740.14795586 >= state.dp_rod[0] { t1344 } else { t1343 };
-    let t1346 = 0.0033333333333333335 * t1341;
-    let t1347 = state.dp_head[0] + t1346;
-    let t1348 = f64::max(-92811740.14795586, t1347);
-    let t1349 = f64::min(92811740.14795586, t1348);
-    let t1350 = 0.0033333333333333335 * t1345;
-    let t1351 = state.dp_rod[0] + t1350;
-    let t1352 = f64::max(-92811740.14795586, t1351);
-    let t1353 = f64::min(92811740.14795586, t1352);
-    let t1354 = if t1331 >= 0.0 { t120 } else { t121 };
-    let t1355 = f64::max(500000.0, t1354);
-    let t1356 = libm::sqrt(t1355);
-    let t1357 = 1.0690449676496976e-7 * t1356;
-    let t1358 = t1331 / t1357;
-    let t1359 = f64::max(-1.0, t1358);
-    let t1360 = f64::min(1.0, t1359);
-    let t1361 = f64::max(-1.0, t1360);
-    let t1362 = f64::min(1.0, t1361);
-    let t1363 = if t1332 >= 0.0 { t135 } else { t136 };
-    let t1364 = f64::max(500000.0, t1363);
-    let t1365 = libm::sqrt(t1364);
-    let t1366 = 1.0690449676496976e-7 * t1365;
-    let t1367 = t1332 / t1366;
-    let t1368 = f64::max(-1.0, t1367);
-    let t1369 = f64::min(1.0, t1368);
-    let t1370 = f64::max(-1.0, t1369);
-    let t1371 = f64::min(1.0, t1370);
-    let t1372 = 643398.1754551897 / t65;
-    let t1373 = 439822.97150257096 / t69;
-    let t1374 = t73 - t1273;
-    let t1375 = 100.0 * t1374;
-    let t1376 = t1276 - t1375;
-    let t1377 = t1376 - state.dm[1];
-    let t1378 = 10000.0 * t61;
-    let t1379 = t1031 * t1378;
-    let t1380 = t1377 - t1379;
-    let t1381 = 1000.0 * t1374;
-    let t1382 = f64::min(0.0, t1381);
-    let t1383 = if state.dm[1] >= 256244.38354100575 { t1382 } else { t1381 };
-    let t1384 = f64::max(0.0, t1383);
-    let t1385 = if -256244.38354100575 >= state.dm[1] { t1384 } else { t1383 };
-    let t1386 = 0.0033333333333333335 * t1385;
-    let t1387 = state.dm[1] + t1386;
-    let t1388 = f64::max(-256244.38354100575, t1387);
-    let t1389 = f64::min(256244.38354100575, t1388);
-    let t1390 = t75 + t492;
-    let t1391 = t75 + t495;
-    let t1392 = if 181.70350741116005 >= t1273 { -1.0 } else { state.mode[1] };
-    let t1393 = if t1273 >= 581.70350741116 { 1.0 } else { t1392 };
-    let t1394 = if t1273 >= 381.70350741116005 { 1.0 } else { -1.0 };
-    let t1395 = f64::abs(state.mode[1]);
-    let t1396 = if t1395 >= 0.5 { t1393 } else { t1394 };
-    let t1397 = if state.mode_timer[1] >= 0.04833333333333334 { 1.0 } else { 0.0 };
-    let t1398 = if t1397 >= 0.5 { t1396 } else { state.mode[1] };
-    let t1399 = t1398 - state.mode[1];
-    let t1400 = f64::abs(t1399);
-    let t1401 = if t1400 >= 0.5 { 0.0 } else { state.mode_timer[1] };
-    let t1402 = t1401 + 0.0033333333333333335;
-    let t1403 = f64::min(0.05, t1402);
-    let t1404 = m.p_head[1] - 1500000.0;
-    let t1405 = m.p_rod[1] - 1500000.0;
-    let t1406 = t65 / 800000000.0;
-    let t1407 = 40.0 * t1404;
-    let t1408 = state.dp_head[1] + t1407;
-    let t1409 = t1406 * t1408;
-    let t1410 = t1390 - t1409;
-    let t1411 = t69 / 800000000.0;
-    let t1412 = 40.0 * t1405;
-    let t1413 = state.dp_rod[1] + t1412;
-    let t1414 = t1411 * t1413;
-    let t1415 = t1391 + t1414;
-    let t1416 = t1391 - t1415;
-    let t1417 = t1373 * t1416;
-    let t1418 = t1380 + t1417;
-    let t1419 = t1418 / t1372;
-    let t1420 = t1390 + t1419;
-    let t1421 = t1410 - t1390;
-    let t1422 = t1372 * t1421;
-    let t1423 = t1422 - t1380;
-    let t1424 = t1423 / t1373;
-    let t1425 = t1391 - t1424;
-    let t1426 = if t1398 >= 0.0 { t1420 } else { t1410 };
-    let t1427 = if t1398 >= 0.0 { t1415 } else { t1425 };
-    let t1428 = if t1398 >= 0.0 { t1405 } else { t1404 };
-    let t1429 = 400.0 * t1404;
-    let t1430 = if t1398 >= 0.0 { 0.0 } else { t1429 };
-    let t1431 = 400.0 * t1405;
-    let t1432 = if t1398 >= 0.0 { t1431 } else { 0.0 };
-    let t1433 = f64::min(0.0, t1430);
-    let t1434 = if state.dp_head[1] >= 159306876.09408817 { t1433 } else { t1430 };
-    let t1435 = f64::max(0.0, t1434);
-    let t1436 = if -159306876.09408817 >= state.dp_head[1] { t1435 } else { t1434 };
-    let t1437 = f64::min(0.0, t1432);
-    let t1438 = if state.dp_rod[1] >= 159306876.09408817 { t1437 } else { t1432 };
-    let t1439 = f64::max(0.0, t1438);
-    let t1440 = if -159306876.09408817 >= state.dp_rod[1] { t1439 } else { t1438 };
-    let t1441 = 0.0033333333333333335 * t1436;
-    let t1442 = state.dp_head[1] + t1441;
-    let t1443 = f64::max(-159306876.09408817, t1442);
-    let t1444 = f64::min(159306876.09408817, t1443);
-    let t1445 = 0.0033333333333333335 * t1440;
-    let t1446 = state.dp_rod[1] + t1445;
-    let t1447 = f64::max(-159306876.09408817, t1446);
-    let t1448 = f64::min(159306876.09408817, t1447);
-    let t1449 = if t1426 >= 0.0 { t154 } else { t155 };
-    let t1450 = f64::max(500000.0, t1449);
-    let t1451 = libm::sqrt(t1450);
-    let t1452 = 1.0690449676496976e-7 * t1451;
-    let t1453 = t1426 / t1452;
-    let t1454 = f64::max(-1.0, t1453);
-    let t1455 = f64::min(1.0, t1454);
-    let t1456 = f64::max(-1.0, t1455);
-    let t1457 = f64::min(1.0, t1456);
-    let t1458 = if t1427 >= 0.0 { t169 } else { t170 };
-    let t1459 = f64::max(500000.0, t1458);
-    let t1460 = libm::sqrt(t1459);
-    let t1461 = 1.0690449676496976e-7 * t1460;
-    let t1462 = t1427 / t1461;
-    let t1463 = f64::max(-1.0, t1462);
-    let t1464 = f64::min(1.0, t1463);
-    let t1465 = f64::max(-1.0, t1464);
-    let t1466 = f64::min(1.0, t1465);
-    let t1467 = 0.0033333333333333335 * t1025;
-    let t1468 = state.d1[0] + t1467;
-    let t1469 = f64::max(-115.0, t1468);
-    let t1470 = f64::min(115.0, t1469);
-    let t1471 = 0.0033333333333333335 * t479;
-    let t1472 = -0.0033333333333333335 * t479;
-    let t1473 = libm::exp(t1472);
-    let t1474 = 0.0016666666666666668 * t479;
-    let t1475 = 1.0 - t1474;
-    let t1476 = t1471 * t1471;
-    let t1477 = 0.16666666666666666 * t1476;
-    let t1478 = t1475 + t1477;
-    let t1479 = 1.0 - t1473;
-    let t1480 = f64::max(0.001, t1471);
-    let t1481 = t1479 / t1480;
-    let t1482 = if t1471 >= 0.001 { t1481 } else { t1478 };
-    let t1483 = state.z1[0] * t1473;
-    let t1484 = 0.0033333333333333335 * t14;
-    let t1485 = t1482 * t1484;
-    let t1486 = t1483 + t1485;
-    let t1487 = f64::max(-1.0, t1486);
-    let t1488 = f64::min(1.0, t1487);
-    let t1489 = state.z2[0] * t1473;
-    let t1490 = t1485 + t1489;
-    let t1491 = f64::max(-1.0, t1490);
-    let t1492 = f64::min(1.0, t1491);
-    let t1493 = state.z_model[0] * t1473;
-    let t1494 = t1485 + t1493;
-    let t1495 = f64::max(-1.0, t1494);
-    let t1496 = f64::min(1.0, t1495);
-    let t1497 = 0.0033333333333333335 * t1036;
-    let t1498 = state.d1[1] + t1497;
-    let t1499 = f64::max(-48.0, t1498);
-    let t1500 = f64::min(48.0, t1499);
-    let t1501 = 0.0033333333333333335 * t489;
-    let t1502 = -0.0033333333333333335 * t489;
-    let t1503 = libm::exp(t1502);
-    let t1504 = 0.0016666666666666668 * t489;
-    let t1505 = 1.0 - t1504;
-    let t1506 = t1501 * t1501;
-    let t1507 = 0.16666666666666666 * t1506;
-    let t1508 = t1505 + t1507;
-    let t1509 = 1.0 - t1503;
-    let t1510 = f64::max(0.001, t1501);
-    let t1511 = t1509 / t1510;
-    let t1512 = if t1501 >= 0.001 { t1511 } else { t1508 };
-    let t1513 = state.z1[1] * t1503;
-    let t1514 = 0.0033333333333333335 * t29;
-    let t1515 = t1512 * t1514;
-    let t1516 = t1513 + t1515;
-    let t1517 = f64::max(-1.0, t1516);
-    let t1518 = f64::min(1.0, t1517);
-    let t1519 = state.z2[1] * t1503;
-    let t1520 = t1515 + t1519;
-    let t1521 = f64::max(-1.0, t1520);
-    let t1522 = f64::min(1.0, t1521);
-    let t1523 = state.z_model[1] * t1503;
-    let t1524 = t1515 + t1523;
-    let t1525 = f64::max(-1.0, t1524);
-    let t1526 = f64::min(1.0, t1525);
-    (
-        ArcState {
-            velocity: [
-                FilterState {
-                    value: t7,
-                    rate: t14,
-                    input: m.q[0],
-                },
-                FilterState {
-                    value: t22,
-                    rate: t29,
-                    input: m.q[1],
-                },
-            ],
-            measured_lag: [
-                [
-                    FilterState {
-                        value: t276,
-                        rate: t283,
-                        input: t258,
-                    },
-                    FilterState {
-                        value: t291,
-                        rate: t298,
-                        input: t259,
-                    },
-                    FilterState {
-                        value: t306,
-                        rate: t313,
-                        input: t260,
-                    },
-                    FilterState {
-                        value: t321,
-                        rate: t328,
-                        input: t261,
-                    },
-                    FilterState {
-                        value: t336,
-                        rate: t343,
-                        input: t262,
-                    },
-                    FilterState {
-                        value: t351,
-                        rate: t358,
-                        input: m.p_head[0],
-                    },
-                    FilterState {
-                        value: t366,
-                        rate: t373,
-                        input: m.p_rod[0],
-                    },
-                ],
-                [
-                    FilterState {
-                        value: t381,
-                        rate: t388,
-                        input: t264,
-                    },
-                    FilterState {
-                        value: t396,
-                        rate: t403,
-                        input: t265,
-                    },
-                    FilterState {
-                        value: t411,
-                        rate: t418,
-                        input: t266,
-                    },
-                    FilterState {
-                        value: t426,
-                        rate: t433,
-                        input: t267,
-                    },
-                    FilterState {
-                        value: t441,
-                        rate: t448,
-                        input: t268,
-                    },
-                    FilterState {
-                        value: t456,
-                        rate: t463,
-                        input: m.p_head[1],
-                    },
-                    FilterState {
-                        value: t471,
-                        rate: t478,
-                        input: m.p_rod[1],
-                    },
-                ],
-            ],
-            z1: [t1488, t1518],
-            z2: [t1492, t1522],
-            z_model: [t1496, t1526],
-            d1: [t1470, t1500],
-            dp_head: [t1349, t1444],
-            dp_rod: [t1353, t1448],
-            dm: [t1294, t1389],
-            mode: [t1303, t1398],
-            mode_timer: [t1308, t1403],
-            spool_head: [
-                FilterState {
-                    value: t80,
-                    rate: t85,
-                    input: t1362,
-                },
-                FilterState {
-                    value: t100,
-                    rate: t105,
-                    input: t1457,
-                },
-            ],
-            spool_rod: [
-                FilterState {
-                    value: t90,
-                    rate: t95,
-                    input: t1371,
-                },
-                FilterState {
-                    value: t110,
-                    rate: t115,
-                    input: t1466,
-                },
-            ],
-            theta_mech: [[0.0, 0.0, 0.0, t611, t617], [0.0, 0.0, 0.0, t870, t876]],
-            theta_head: [[1.25e-9, 0.0], [1.25e-9, 0.0]],
-            theta_rod: [[1.25e-9, 0.0], [1.25e-9, 0.0]],
-            cov_mech: [
-                [
-                    [0.0, 0.0, 0.0, 0.0, 0.0],
-                    [0.0, 0.0, 0.0, 0.0, 0.0],
-                    [0.0, 0.0, 0.0, 0.0, 0.0],
-                    [0.0, 0.0, 0.0, t664, t665],
-                    [0.0, 0.0, 0.0, t666, t667],
-                ],
-                [
-                    [0.0, 0.0, 0.0, 0.0, 0.0],
-                    [0.0, 0.0, 0.0, 0.0, 0.0],
-                    [0.0, 0.0, 0.0, 0.0, 0.0],
-                    [0.0, 0.0, 0.0, t923, t924],
-                    [0.0, 0.0, 0.0, t925, t926],
-                ],
-            ],
-            cov_head: [[[0.0, 0.0], [0.0, 0.0]], [[0.0, 0.0], [0.0, 0.0]]],
-            cov_rod: [[[0.0, 0.0], [0.0, 0.0]], [[0.0, 0.0], [0.0, 0.0]]],
-            filter_mech: [
-                [
-                    FilterState {
-                        value: t506,
-                        rate: t513,
-                        input: t488,
-                    },
-                    FilterState {
-                        value: t521,
-                        rate: t528,
-                        input: t246,
-                    },
-                    FilterState {
-                        value: t536,
-                        rate: t543,
-                        input: state.z_model[0],
-                    },
-                    FilterState {
-                        value: t551,
-                        rate: t558,
-                        input: t481,
-                    },
-                    FilterState {
-                        value: t566,
-                        rate: t573,
-                        input: t14,
-                    },
-                    FilterState {
-                        value: t581,
-                        rate: t588,
-                        input: t14,
-                    },
-                ],
-                [
-                    FilterState {
-                        value: t765,
-                        rate: t772,
-                        input: t498,
-                    },
-                    FilterState {
-                        value: t780,
-                        rate: t787,
-                        input: t254,
-                    },
-                    FilterState {
-                        value: t795,
-                        rate: t802,
-                        input: state.z_model[1],
-                    },
-                    FilterState {
-                        value: t810,
-                        rate: t817,
-                        input: t491,
-                    },
-                    FilterState {
-                        value: t825,
-                        rate: t832,
-                        input: t29,
-                    },
-                    FilterState {
-                        value: t840,
-                        rate: t847,
-                        input: t29,
-                    },
-                ],
-            ],
-            filter_head: [
-                [
-                    FilterState {
-                        value: t675,
-                        rate: t682,
-                        input: t483,
-                    },
-                    FilterState {
-                        value: t705,
-                        rate: t712,
-                        input: t321,
-                    },
-                    FilterState {
-                        value: t735,
-                        rate: t742,
-                        input: t484,
-                    },
-                ],
-                [
-                    FilterState {
-                        value: t934,
-                        rate: t941,
-                        input: t493,
-                    },
-                    FilterState {
-                        value: t964,
-                        rate: t971,
-                        input: t426,
-                    },
-                    FilterState {
-                        value: t994,
-                        rate: t1001,
-                        input: t494,
-                    },
-                ],
-            ],
-            filter_rod: [
-                [
-                    FilterState {
-                        value: t690,
-                        rate: t697,
-                        input: t486,
-                    },
-                    FilterState {
-                        value: t720,
-                        rate: t727,
-                        input: t336,
-                    },
-                    FilterState {
-                        value: t750,
-                        rate: t757,
-                        input: t487,
-                    },
-                ],
-                [
-                    FilterState {
-                        value: t949,
-                        rate: t956,
-                        input: t496,
-                    },
-                    FilterState {
-                        value: t979,
-                        rate: t986,
-                        input: t441,
-                    },
-                    FilterState {
-                        value: t1009,
-                        rate: t1016,
-                        input: t497,
-                    },
-                ],
-            ],
-        },
-        ArcCommand {
-            u_head: [t1362, t1457],
-            u_rod: [t1371, t1466],
-        },
-        ArcTelemetry {
-            e1: [t1017, t1028],
-            e2: [t1020, t1031],
-            qd_est: [t14, t29],
-            qdd_pred: [t1048, t1046],
-            friction_est: [0.0, 0.0],
-            tau_d: [t1245, t1263],
-            force_desired: [t1255, t1273],
-            force_desired_rate: [t1258, t1276],
-            force: [t50, t73],
-            mode: [t1303, t1398],
-            flow_head: [t1331, t1426],
-            flow_rod: [t1332, t1427],
-            offside_error: [t1333, t1428],
-            supply_pressure: 10000000.0,
-        },
-    )
+    let t1161 = t1153 + t1157;
+    let t1162 = t1156 + t1160;
+    let t1163 = t235 * t1089;
+    let t1164 = t1089 * t1127;
+    let t1165 = t235 * t1081;
+    let t1166 = t1164 + t1165;
+    let t1167 = t232 * t1089;
+    let t1168 = t1089 * t1124;
+    let t1169 = t232 * t1081;
+    let t1170 = t1168 + t1169;
+    let t1171 = t1161 - t1143;
+    let t1172 = t1144 + t1162;
+    let t1173 = t1145 + t1163;
+    let t1174 = t1148 + t1166;
+    let t1175 = t1149 + t1167;
+    let t1176 = t1152 + t1170;
+    let t1177 = t224 * t1086;
+    let t1178 = t224 * t1088;
+    let t1179 = t1081 * t1086;
+    let t1180 = t1178 + t1179;
+    let t1181 = t224 * t1083;
+    let t1182 = t224 * t1085;
+    let t1183 = t1081 * t1083;
+    let t1184 = t1182 + t1183;
+    let t1185 = t223 * t1089;
+    let t1186 = t223 * t1081;
+    let t1187 = t1080 * t1089;
+    let t1188 = t1186 - t1187;
+    let t1189 = t222 * t1089;
+    let t1190 = t222 * t1081;
+    let t1191 = t1077 * t1089;
+    let t1192 = t1190 + t1191;
+    let t1193 = t1177 + t1185;
+    let t1194 = t1180 + t1188;
+    let t1195 = t1181 + t1189;
+    let t1196 = t1184 + t1192;
+    let t1197 = -6.5001999999999995 * t1195;
+    let t1198 = -6.5001999999999995 * t1196;
+    let t1199 = 14.0 * t1193;
+    let t1200 = 14.0 * t1194;
+    let t1201 = 14.0 * t1195;
+    let t1202 = 14.0 * t1196;
+    let t1203 = t1171 - t1197;
+    let t1204 = t1172 - t1198;
+    let t1205 = t1173 - t1199;
+    let t1206 = t1174 - t1200;
+    let t1207 = t1175 + t1201;
+    let t1208 = t1176 + t1202;
+    let t1209 = 4.00804286 * t1110;
+    let t1210 = -6.5001999999999995 * t1121;
+    let t1211 = -6.5001999999999995 * t1122;
+    let t1212 = t1123 + t1210;
+    let t1213 = t1209 + t1211;
+    let t1214 = 14.0 * t1119;
+    let t1215 = 14.0 * t1120;
+    let t1216 = 14.0 * t1121;
+    let t1217 = 14.0 * t1122;
+    let t1218 = 6.5001999999999995 * t1110;
+    let t1219 = t1216 - t1126;
+    let t1220 = t1217 - t1218;
+    let t1221 = 0.5 * t1203;
+    let t1222 = 0.5 * t1204;
+    let t1223 = 0.5 * t1205;
+    let t1224 = 0.5 * t1206;
+    let t1225 = -0.5 * t1207;
+    let t1226 = -0.5 * t1208;
+    let t1227 = t1212 + t1221;
+    let t1228 = t1213 + t1222;
+    let t1229 = t1214 + t1223;
+    let t1230 = t1215 + t1224;
+    let t1231 = t1219 + t1225;
+    let t1232 = t1220 + t1226;
+    let t1233 = t58 * t1229;
+    let t1234 = t58 * t1230;
+    let t1235 = t196 * t1229;
+    let t1236 = t1234 + t1235;
+    let t1237 = t59 * t1231;
+    let t1238 = t59 * t1232;
+    let t1239 = t197 * t1231;
+    let t1240 = t1238 - t1239;
+    let t1241 = t1233 - t1237;
+    let t1242 = t1236 - t1240;
+    let t1243 = t1227 + t1241;
+    let t1244 = t1228 + t1242;
+    let t1245 = t1073 + t1243;
+    let t1246 = t1074 + t1244;
+    let t1247 = t1245 - t617;
+    let t1248 = t1247 - state.d1[0];
+    let t1249 = t1246 - t1031;
+    let t1250 = 1000.0 * t1026;
+    let t1251 = t1248 - t1250;
+    out.2.tau_d[0] = t1251;
+    let t1252 = t14 * t37;
+    let t1253 = t14 * t34;
+    let t1254 = 0.22780000000000003 * t1252;
+    let t1255 = 0.22780000000000003 * t1253;
+    let t1256 = t1254 / t42;
+    let t1257 = 2.0 * t1256;
+    let t1258 = t43 * t1257;
+    let t1259 = t1255 - t1258;
+    let t1260 = t1259 / t42;
+    let t1261 = t1251 / t43;
+    out.2.force_desired[0] = t1261;
+    let t1262 = t1260 * t1261;
+    let t1263 = t1249 - t1262;
+    let t1264 = t1263 / t43;
+    out.2.force_desired_rate[0] = t1264;
+    let t1265 = t1227 - t876;
+    let t1266 = t1265 - state.d1[1];
+    let t1267 = t1228 - t1042;
+    let t1268 = 125.0 * t1037;
+    let t1269 = t1266 - t1268;
+    out.2.tau_d[1] = t1269;
+    let t1270 = t29 * t65;
+    let t1271 = t29 * t62;
+    let t1272 = 0.14209999999999998 * t1270;
+    let t1273 = 0.14209999999999998 * t1271;
+    let t1274 = t1272 / t70;
+    let t1275 = 2.0 * t1274;
+    let t1276 = t71 * t1275;
+    let t1277 = t1273 - t1276;
+    let t1278 = t1277 / t70;
+    let t1279 = t1269 / t71;
+    out.2.force_desired[1] = t1279;
+    let t1280 = t1278 * t1279;
+    let t1281 = t1267 - t1280;
+    let t1282 = t1281 / t71;
+    out.2.force_desired_rate[1] = t1282;
+    let t1283 = 1005309.6491487339 / t47;
+    let t1284 = 701203.480281242 / t51;
+    let t1285 = t55 - t1261;
+    let t1286 = 100.0 * t1285;
+    let t1287 = t1264 - t1286;
+    let t1288 = t1287 - state.dm[0];
+    let t1289 = 10000.0 * t43;
+    let t1290 = t1026 * t1289;
+    let t1291 = t1288 - t1290;
+    let t1292 = 1000.0 * t1285;
+    let t1293 = f64::min(0.0, t1292);
+    let t1294 = if state.dm[0] >= 233261.34481256243 { t1293 } else { t1292 };
+    let t1295 = f64::max(0.0, t1294);
+    let t1296 = if -233261.34481256243 >= state.dm[0] { t1295 } else { t1294 };
+    let t1297 = 0.0033333333333333335 * t1296;
+    let t1298 = state.dm[0] + t1297;
+    let t1299 = f64::max(-233261.34481256243, t1298);
+    let t1300 = f64::min(233261.34481256243, t1299);
+    out.0.dm[0] = t1300;
+    let t1301 = t57 + t488;
+    let t1302 = t57 + t491;
+    let t1303 = if 370.1990666265474 >= t1261 { -1.0 } else { state.mode[0] };
+    let t1304 = if t1261 >= 770.1990666265474 { 1.0 } else { t1303 };
+    let t1305 = if t1261 >= 570.1990666265474 { 1.0 } else { -1.0 };
+    let t1306 = f64::abs(state.mode[0]);
+    let t1307 = if t1306 >= 0.5 { t1304 } else { t1305 };
+    let t1308 = if state.mode_timer[0] >= 0.04833333333333334 { 1.0 } else { 0.0 };
+    let t1309 = if t1308 >= 0.5 { t1307 } else { state.mode[0] };
+    out.0.mode[0] = t1309;
+    out.2.mode[0] = t1309;
+    let t1310 = t1309 - state.mode[0];
+    let t1311 = f64::abs(t1310);
+    let t1312 = if t1311 >= 0.5 { 0.0 } else { state.mode_timer[0] };
+    let t1313 = t1312 + 0.0033333333333333335;
+    let t1314 = f64::min(0.05, t1313);
+    out.0.mode_timer[0] = t1314;
+    let t1315 = m.p_head[0] - 1500000.0;
+    let t1316 = m.p_rod[0] - 1500000.0;
+    let t1317 = t47 / 800000000.0;
+    let t1318 = 40.0 * t1315;
+    let t1319 = state.dp_head[0] + t1318;
+    let t1320 = t1317 * t1319;
+    let t1321 = t1301 - t1320;
+    let t1322 = t51 / 800000000.0;
+    let t1323 = 40.0 * t1316;
+    let t1324 = state.dp_rod[0] + t1323;
+    let t1325 = t1322 * t1324;
+    let t1326 = t1302 + t1325;
+    let t1327 = t1302 - t1326;
+    let t1328 = t1284 * t1327;
+    let t1329 = t1291 + t1328;
+    let t1330 = t1329 / t1283;
+    let t1331 = t1301 + t1330;
+    let t1332 = t1321 - t1301;
+    let t1333 = t1283 * t1332;
+    let t1334 = t1333 - t1291;
+    let t1335 = t1334 / t1284;
+    let t1336 = t1302 - t1335;
+    let t1337 = if t1309 >= 0.0 { t1331 } else { t1321 };
+    out.2.flow_head[0] = t1337;
+    let t1338 = if t1309 >= 0.0 { t1326 } else { t1336 };
+    out.2.flow_rod[0] = t1338;
+    let t1339 = if t1309 >= 0.0 { t1316 } else { t1315 };
+    out.2.offside_error[0] = t1339;
+    let t1340 = 400.0 * t1315;
+    let t1341 = if t1309 >= 0.0 { 0.0 } else { t1340 };
+    let t1342 = 400.0 * t1316;
+    let t1343 = if t1309 >= 0.0 { t1342 } else { 0.0 };
+    let t1344 = f64::min(0.0, t1341);
+    let t1345 = if state.dp_head[0] >= 92811740.14795586 { t1344 } else { t1341 };
+    let t1346 = f64::max(0.0, t1345);
+    let t1347 = if -92811740.14795586 >= state.dp_head[0] { t1346 } else { t1345 };
+    let t1348 = f64::min(0.0, t1343);
+    let t1349 = if state.dp_rod[0] >= 92811740.14795586 { t1348 } else { t1343 };
+    let t1350 = f64::max(0.0, t1349);
+    let t1351 = if -92811740.14795586 >= state.dp_rod[0] { t1350 } else { t1349 };
+    let t1352 = 0.0033333333333333335 * t1347;
+    let t1353 = state.dp_head[0] + t1352;
+    let t1354 = f64::max(-92811740.14795586, t1353);
+    let t1355 = f64::min(92811740.14795586, t1354);
+    out.0.dp_head[0] = t1355;
+    let t1356 = 0.0033333333333333335 * t1351;
+    let t1357 = state.dp_rod[0] + t1356;
+    let t1358 = f64::max(-92811740.14795586, t1357);
+    let t1359 = f64::min(92811740.14795586, t1358);
+    out.0.dp_rod[0] = t1359;
+    let t1360 = if t1337 >= 0.0 { t130 } else { t131 };
+    let t1361 = f64::max(500000.0, t1360);
+    let t1362 = libm::sqrt(t1361);
+    let t1363 = 1.0690449676496976e-7 * t1362;
+    let t1364 = t1337 / t1363;
+    let t1365 = f64::max(-1.0, t1364);
+    let t1366 = f64::min(1.0, t1365);
+    let t1367 = f64::max(-1.0, t1366);
+    let t1368 = f64::min(1.0, t1367);
+    out.0.spool_head[0].input = t1368;
+    out.1.u_head[0] = t1368;
+    let t1369 = if t1338 >= 0.0 { t145 } else { t146 };
+    let t1370 = f64::max(500000.0, t1369);
+    let t1371 = libm::sqrt(t1370);
+    let t1372 = 1.0690449676496976e-7 * t1371;
+    let t1373 = t1338 / t1372;
+    let t1374 = f64::max(-1.0, t1373);
+    let t1375 = f64::min(1.0, t1374);
+    let t1376 = f64::max(-1.0, t1375);
+    let t1377 = f64::min(1.0, t1376);
+    out.0.spool_rod[0].input = t1377;
+    out.1.u_rod[0] = t1377;
+    let t1378 = 643398.1754551897 / t75;
+    let t1379 = 439822.97150257096 / t79;
+    let t1380 = t83 - t1279;
+    let t1381 = 100.0 * t1380;
+    let t1382 = t1282 - t1381;
+    let t1383 = t1382 - state.dm[1];
+    let t1384 = 10000.0 * t71;
+    let t1385 = t1037 * t1384;
+    let t1386 = t1383 - t1385;
+    let t1387 = 1000.0 * t1380;
+    let t1388 = f64::min(0.0, t1387);
+    let t1389 = if state.dm[1] >= 256244.38354100575 { t1388 } else { t1387 };
+    let t1390 = f64::max(0.0, t1389);
+    let t1391 = if -256244.38354100575 >= state.dm[1] { t1390 } else { t1389 };
+    let t1392 = 0.0033333333333333335 * t1391;
+    let t1393 = state.dm[1] + t1392;
+    let t1394 = f64::max(-256244.38354100575, t1393);
+    let t1395 = f64::min(256244.38354100575, t1394);
+    out.0.dm[1] = t1395;
+    let t1396 = t85 + t498;
+    let t1397 = t85 + t501;
+    let t1398 = if 181.70350741116005 >= t1279 { -1.0 } else { state.mode[1] };
+    let t1399 = if t1279 >= 581.70350741116 { 1.0 } else { t1398 };
+    let t1400 = if t1279 >= 381.70350741116005 { 1.0 } else { -1.0 };
+    let t1401 = f64::abs(state.mode[1]);
+    let t1402 = if t1401 >= 0.5 { t1399 } else { t1400 };
+    let t1403 = if state.mode_timer[1] >= 0.04833333333333334 { 1.0 } else { 0.0 };
+    let t1404 = if t1403 >= 0.5 { t1402 } else { state.mode[1] };
+    out.0.mode[1] = t1404;
+    out.2.mode[1] = t1404;
+    let t1405 = t1404 - state.mode[1];
+    let t1406 = f64::abs(t1405);
+    let t1407 = if t1406 >= 0.5 { 0.0 } else { state.mode_timer[1] };
+    let t1408 = t1407 + 0.0033333333333333335;
+    let t1409 = f64::min(0.05, t1408);
+    out.0.mode_timer[1] = t1409;
+    let t1410 = m.p_head[1] - 1500000.0;
+    let t1411 = m.p_rod[1] - 1500000.0;
+    let t1412 = t75 / 800000000.0;
+    let t1413 = 40.0 * t1410;
+    let t1414 = state.dp_head[1] + t1413;
+    let t1415 = t1412 * t1414;
+    let t1416 = t1396 - t1415;
+    let t1417 = t79 / 800000000.0;
+    let t1418 = 40.0 * t1411;
+    let t1419 = state.dp_rod[1] + t1418;
+    let t1420 = t1417 * t1419;
+    let t1421 = t1397 + t1420;
+    let t1422 = t1397 - t1421;
+    let t1423 = t1379 * t1422;
+    let t1424 = t1386 + t1423;
+    let t1425 = t1424 / t1378;
+    let t1426 = t1396 + t1425;
+    let t1427 = t1416 - t1396;
+    let t1428 = t1378 * t1427;
+    let t1429 = t1428 - t1386;
+    let t1430 = t1429 / t1379;
+    let t1431 = t1397 - t1430;
+    let t1432 = if t1404 >= 0.0 { t1426 } else { t1416 };
+    out.2.flow_head[1] = t1432;
+    let t1433 = if t1404 >= 0.0 { t1421 } else { t1431 };
+    out.2.flow_rod[1] = t1433;
+    let t1434 = if t1404 >= 0.0 { t1411 } else { t1410 };
+    out.2.offside_error[1] = t1434;
+    let t1435 = 400.0 * t1410;
+    let t1436 = if t1404 >= 0.0 { 0.0 } else { t1435 };
+    let t1437 = 400.0 * t1411;
+    let t1438 = if t1404 >= 0.0 { t1437 } else { 0.0 };
+    let t1439 = f64::min(0.0, t1436);
+    let t1440 = if state.dp_head[1] >= 159306876.09408817 { t1439 } else { t1436 };
+    let t1441 = f64::max(0.0, t1440);
+    let t1442 = if -159306876.09408817 >= state.dp_head[1] { t1441 } else { t1440 };
+    let t1443 = f64::min(0.0, t1438);
+    let t1444 = if state.dp_rod[1] >= 159306876.09408817 { t1443 } else { t1438 };
+    let t1445 = f64::max(0.0, t1444);
+    let t1446 = if -159306876.09408817 >= state.dp_rod[1] { t1445 } else { t1444 };
+    let t1447 = 0.0033333333333333335 * t1442;
+    let t1448 = state.dp_head[1] + t1447;
+    let t1449 = f64::max(-159306876.09408817, t1448);
+    let t1450 = f64::min(159306876.09408817, t1449);
+    out.0.dp_head[1] = t1450;
+    let t1451 = 0.0033333333333333335 * t1446;
+    let t1452 = state.dp_rod[1] + t1451;
+    let t1453 = f64::max(-159306876.09408817, t1452);
+    let t1454 = f64::min(159306876.09408817, t1453);
+    out.0.dp_rod[1] = t1454;
+    let t1455 = if t1432 >= 0.0 { t164 } else { t165 };
+    let t1456 = f64::max(500000.0, t1455);
+    let t1457 = libm::sqrt(t1456);
+    let t1458 = 1.0690449676496976e-7 * t1457;
+    let t1459 = t1432 / t1458;
+    let t1460 = f64::max(-1.0, t1459);
+    let t1461 = f64::min(1.0, t1460);
+    let t1462 = f64::max(-1.0, t1461);
+    let t1463 = f64::min(1.0, t1462);
+    out.0.spool_head[1].input = t1463;
+    out.1.u_head[1] = t1463;
+    let t1464 = if t1433 >= 0.0 { t179 } else { t180 };
+    let t1465 = f64::max(500000.0, t1464);
+    let t1466 = libm::sqrt(t1465);
+    let t1467 = 1.0690449676496976e-7 * t1466;
+    let t1468 = t1433 / t1467;
+    let t1469 = f64::max(-1.0, t1468);
+    let t1470 = f64::min(1.0, t1469);
+    let t1471 = f64::max(-1.0, t1470);
+    let t1472 = f64::min(1.0, t1471);
+    out.0.spool_rod[1].input = t1472;
+    out.1.u_rod[1] = t1472;
+    let t1473 = 0.0033333333333333335 * t1031;
+    let t1474 = state.d1[0] + t1473;
+    let t1475 = f64::max(-115.0, t1474);
+    let t1476 = f64::min(115.0, t1475);
+    out.0.d1[0] = t1476;
+    let t1477 = 0.0033333333333333335 * t485;
+    let t1478 = -0.0033333333333333335 * t485;
+    let t1479 = libm::exp(t1478);
+    let t1480 = 0.0016666666666666668 * t485;
+    let t1481 = 1.0 - t1480;
+    let t1482 = t1477 * t1477;
+    let t1483 = 0.16666666666666666 * t1482;
+    let t1484 = t1481 + t1483;
+    let t1485 = 1.0 - t1479;
+    let t1486 = f64::max(0.001, t1477);
+    let t1487 = t1485 / t1486;
+    let t1488 = if t1477 >= 0.001 { t1487 } else { t1484 };
+    let t1489 = state.z1[0] * t1479;
+    let t1490 = 0.0033333333333333335 * t14;
+    let t1491 = t1488 * t1490;
+    let t1492 = t1489 + t1491;
+    let t1493 = f64::max(-1.0, t1492);
+    let t1494 = f64::min(1.0, t1493);
+    out.0.z1[0] = t1494;
+    let t1495 = state.z2[0] * t1479;
+    let t1496 = t1491 + t1495;
+    let t1497 = f64::max(-1.0, t1496);
+    let t1498 = f64::min(1.0, t1497);
+    out.0.z2[0] = t1498;
+    let t1499 = state.z_model[0] * t1479;
+    let t1500 = t1491 + t1499;
+    let t1501 = f64::max(-1.0, t1500);
+    let t1502 = f64::min(1.0, t1501);
+    out.0.z_model[0] = t1502;
+    let t1503 = 0.0033333333333333335 * t1042;
+    let t1504 = state.d1[1] + t1503;
+    let t1505 = f64::max(-48.0, t1504);
+    let t1506 = f64::min(48.0, t1505);
+    out.0.d1[1] = t1506;
+    let t1507 = 0.0033333333333333335 * t495;
+    let t1508 = -0.0033333333333333335 * t495;
+    let t1509 = libm::exp(t1508);
+    let t1510 = 0.0016666666666666668 * t495;
+    let t1511 = 1.0 - t1510;
+    let t1512 = t1507 * t1507;
+    let t1513 = 0.16666666666666666 * t1512;
+    let t1514 = t1511 + t1513;
+    let t1515 = 1.0 - t1509;
+    let t1516 = f64::max(0.001, t1507);
+    let t1517 = t1515 / t1516;
+    let t1518 = if t1507 >= 0.001 { t1517 } else { t1514 };
+    let t1519 = state.z1[1] * t1509;
+    let t1520 = 0.0033333333333333335 * t29;
+    let t1521 = t1518 * t1520;
+    let t1522 = t1519 + t1521;
+    let t1523 = f64::max(-1.0, t1522);
+    let t1524 = f64::min(1.0, t1523);
+    out.0.z1[1] = t1524;
+    let t1525 = state.z2[1] * t1509;
+    let t1526 = t1521 + t1525;
+    let t1527 = f64::max(-1.0, t1526);
+    let t1528 = f64::min(1.0, t1527);
+    out.0.z2[1] = t1528;
+    let t1529 = state.z_model[1] * t1509;
+    let t1530 = t1521 + t1529;
+    let t1531 = f64::max(-1.0, t1530);
+    let t1532 = f64::min(1.0, t1531);
+    out.0.z_model[1] = t1532;
 }
 
 /// The generated engine of `c1`: [`init`] and [`step`] of this module behind
@@ -2262,8 +2245,17 @@ impl ArcEngine<2> for C1Engine {
         state: &ArcState<f64, 2>,
         m: &ArcMeasurement<f64, 2>,
         r: &ArcReference<f64, 2>,
-    ) -> (ArcState<f64, 2>, ArcCommand<f64, 2>, ArcTelemetry<f64, 2>) {
+    ) -> ArcOutput<f64, 2> {
         step(state, m, r)
+    }
+    fn step_into(
+        &self,
+        state: &ArcState<f64, 2>,
+        m: &ArcMeasurement<f64, 2>,
+        r: &ArcReference<f64, 2>,
+        out: &mut ArcOutput<f64, 2>,
+    ) {
+        step_into(state, m, r, out);
     }
 }
 

@@ -6,8 +6,8 @@
 
 use hydrac_core::arc::filter::FilterState;
 use hydrac_core::arc::{
-    ArcCommand, ArcController, ArcEngine, ArcMeasurement, ArcReference, ArcState,
-    ArcTelemetry, ArcVariant,
+    ArcCommand, ArcController, ArcEngine, ArcMeasurement, ArcOutput, ArcReference,
+    ArcState, ArcTelemetry, ArcVariant,
 };
 
 /// Fingerprint of the model and parameters this code was traced for
@@ -22,88 +22,92 @@ pub const REST_POSITION: [f64; 2] = [0.0, 0.9599310885968813];
 /// state on the current signals, estimates at their nominal values, each cylinder's mode from its
 /// current force).
 ///
-/// Traced from `hydrac_core::arc::arc_init`. 78 operations after folding, CSE and DCE (23 add, 37
-/// mul, 2 div, 2 sqrt, 8 trig, 6 other); 846 as traced.
+/// Traced from `hydrac_core::arc::arc_init`. 84 operations after folding, CSE and DCE (25 add, 45
+/// mul, 2 div, 2 sqrt, 4 trig, 6 other); 846 as traced.
 #[must_use]
 pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
-    let t0 = m.q[0] + 1.3264502315156905;
-    let t1 = libm::cos(t0);
-    let t2 = libm::sin(t0);
-    let t3 = 0.22780000000000003 * t1;
-    let t4 = 0.22780000000000003 * t2;
-    let t5 = 0.47780000000000006 - t3;
-    let t6 = libm::sqrt(t5);
-    let t7 = 2.0 * t6;
-    let t8 = t4 / t7;
-    let t9 = t6 - 0.503;
-    let t10 = 0.0012566370614359175 * t9;
-    let t11 = t10 + 8e-5;
-    let t12 = f64::max(8.000000000000001e-6, t11);
-    let t13 = 0.8029999999999999 - t6;
-    let t14 = 0.0008765043503515525 * t13;
-    let t15 = t14 + 7.000000000000001e-5;
-    let t16 = f64::max(7.000000000000001e-6, t15);
-    let t17 = 0.0012566370614359175 * m.p_head[0];
-    let t18 = 0.0008765043503515525 * m.p_rod[0];
-    let t19 = t17 - t18;
-    let t20 = m.p_head[0] - m.p_rod[0];
-    let t21 = 1e-13 * t20;
-    let t22 = m.q[1] + 0.6981317007977318;
-    let t23 = libm::cos(t22);
-    let t24 = libm::sin(t22);
-    let t25 = 0.14209999999999998 * t23;
-    let t26 = 0.14209999999999998 * t24;
-    let t27 = 0.261125 - t25;
-    let t28 = libm::sqrt(t27);
-    let t29 = 2.0 * t28;
-    let t30 = t26 / t29;
-    let t31 = t28 - 0.38;
-    let t32 = 0.0008042477193189871 * t31;
-    let t33 = t32 + 7.000000000000001e-5;
-    let t34 = f64::max(7.000000000000001e-6, t33);
-    let t35 = 0.63 - t28;
-    let t36 = 0.0005497787143782137 * t35;
-    let t37 = t36 + 6e-5;
-    let t38 = f64::max(6e-6, t37);
-    let t39 = 0.0008042477193189871 * m.p_head[1];
-    let t40 = 0.0005497787143782137 * m.p_rod[1];
-    let t41 = t39 - t40;
-    let t42 = m.p_head[1] - m.p_rod[1];
-    let t43 = 1e-13 * t42;
-    let t44 = libm::sin(m.q[0]);
-    let t45 = libm::cos(m.q[0]);
-    let t46 = -9.81 * t44;
-    let t47 = 9.81 * t45;
-    let t48 = -98.10000000000001 * t45;
-    let t49 = libm::sin(m.q[1]);
-    let t50 = libm::cos(m.q[1]);
-    let t51 = t46 * t50;
-    let t52 = t47 * t49;
-    let t53 = t51 - t52;
-    let t54 = t46 * t49;
-    let t55 = t47 * t50;
-    let t56 = t54 + t55;
-    let t57 = 6.5001999999999995 * t56;
-    let t58 = -6.5001999999999995 * t56;
-    let t59 = 14.0 * t53;
-    let t60 = 14.0 * t56;
-    let t61 = t49 * t59;
-    let t62 = t50 * t60;
-    let t63 = t61 - t62;
-    let t64 = t58 + t63;
-    let t65 = t48 + t64;
-    let t66 = t8 * t19;
-    let t67 = t66 - t65;
-    let t68 = -1e-13 * t20;
-    let t69 = m.p_head[0] * t12;
-    let t70 = m.p_rod[0] * t16;
-    let t71 = t30 * t41;
-    let t72 = t57 + t71;
-    let t73 = -1e-13 * t42;
-    let t74 = m.p_head[1] * t34;
-    let t75 = m.p_rod[1] * t38;
-    let t76 = if t19 >= 570.1990666265474 { 1.0 } else { -1.0 };
-    let t77 = if t41 >= 381.70350741116005 { 1.0 } else { -1.0 };
+    let (t0, t1) = libm::sincos(m.q[0]);
+    let t2 = 0.24192189559966767 * t1;
+    let t3 = 0.9702957262759965 * t0;
+    let t4 = t2 - t3;
+    let t5 = 0.24192189559966767 * t0;
+    let t6 = 0.9702957262759965 * t1;
+    let t7 = t5 + t6;
+    let t8 = 0.22780000000000003 * t4;
+    let t9 = 0.22780000000000003 * t7;
+    let t10 = 0.47780000000000006 - t8;
+    let t11 = libm::sqrt(t10);
+    let t12 = 2.0 * t11;
+    let t13 = t9 / t12;
+    let t14 = t11 - 0.503;
+    let t15 = 0.0012566370614359175 * t14;
+    let t16 = t15 + 8e-5;
+    let t17 = f64::max(8.000000000000001e-6, t16);
+    let t18 = 0.8029999999999999 - t11;
+    let t19 = 0.0008765043503515525 * t18;
+    let t20 = t19 + 7.000000000000001e-5;
+    let t21 = f64::max(7.000000000000001e-6, t20);
+    let t22 = 0.0012566370614359175 * m.p_head[0];
+    let t23 = 0.0008765043503515525 * m.p_rod[0];
+    let t24 = t22 - t23;
+    let t25 = m.p_head[0] - m.p_rod[0];
+    let t26 = 1e-13 * t25;
+    let (t27, t28) = libm::sincos(m.q[1]);
+    let t29 = 0.766044443118978 * t28;
+    let t30 = 0.6427876096865393 * t27;
+    let t31 = t29 - t30;
+    let t32 = 0.766044443118978 * t27;
+    let t33 = 0.6427876096865393 * t28;
+    let t34 = t32 + t33;
+    let t35 = 0.14209999999999998 * t31;
+    let t36 = 0.14209999999999998 * t34;
+    let t37 = 0.261125 - t35;
+    let t38 = libm::sqrt(t37);
+    let t39 = 2.0 * t38;
+    let t40 = t36 / t39;
+    let t41 = t38 - 0.38;
+    let t42 = 0.0008042477193189871 * t41;
+    let t43 = t42 + 7.000000000000001e-5;
+    let t44 = f64::max(7.000000000000001e-6, t43);
+    let t45 = 0.63 - t38;
+    let t46 = 0.0005497787143782137 * t45;
+    let t47 = t46 + 6e-5;
+    let t48 = f64::max(6e-6, t47);
+    let t49 = 0.0008042477193189871 * m.p_head[1];
+    let t50 = 0.0005497787143782137 * m.p_rod[1];
+    let t51 = t49 - t50;
+    let t52 = m.p_head[1] - m.p_rod[1];
+    let t53 = 1e-13 * t52;
+    let t54 = -9.81 * t0;
+    let t55 = 9.81 * t1;
+    let t56 = -98.10000000000001 * t1;
+    let t57 = t54 * t28;
+    let t58 = t55 * t27;
+    let t59 = t57 - t58;
+    let t60 = t54 * t27;
+    let t61 = t55 * t28;
+    let t62 = t60 + t61;
+    let t63 = 6.5001999999999995 * t62;
+    let t64 = -6.5001999999999995 * t62;
+    let t65 = 14.0 * t59;
+    let t66 = 14.0 * t62;
+    let t67 = t27 * t65;
+    let t68 = t28 * t66;
+    let t69 = t67 - t68;
+    let t70 = t64 + t69;
+    let t71 = t56 + t70;
+    let t72 = t13 * t24;
+    let t73 = t72 - t71;
+    let t74 = -1e-13 * t25;
+    let t75 = m.p_head[0] * t17;
+    let t76 = m.p_rod[0] * t21;
+    let t77 = t40 * t51;
+    let t78 = t63 + t77;
+    let t79 = -1e-13 * t52;
+    let t80 = m.p_head[1] * t44;
+    let t81 = m.p_rod[1] * t48;
+    let t82 = if t24 >= 570.1990666265474 { 1.0 } else { -1.0 };
+    let t83 = if t51 >= 381.70350741116005 { 1.0 } else { -1.0 };
     ArcState {
         velocity: [
             FilterState {
@@ -120,29 +124,29 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
         measured_lag: [
             [
                 FilterState {
-                    value: t67,
+                    value: t73,
                     rate: 0.0,
-                    input: t67,
+                    input: t73,
                 },
                 FilterState {
-                    value: t68,
+                    value: t74,
                     rate: 0.0,
-                    input: t68,
+                    input: t74,
                 },
                 FilterState {
-                    value: t68,
+                    value: t74,
                     rate: 0.0,
-                    input: t68,
+                    input: t74,
                 },
                 FilterState {
-                    value: t69,
+                    value: t75,
                     rate: 0.0,
-                    input: t69,
+                    input: t75,
                 },
                 FilterState {
-                    value: t70,
+                    value: t76,
                     rate: 0.0,
-                    input: t70,
+                    input: t76,
                 },
                 FilterState {
                     value: m.p_head[0],
@@ -157,29 +161,29 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
             ],
             [
                 FilterState {
-                    value: t72,
+                    value: t78,
                     rate: 0.0,
-                    input: t72,
+                    input: t78,
                 },
                 FilterState {
-                    value: t73,
+                    value: t79,
                     rate: 0.0,
-                    input: t73,
+                    input: t79,
                 },
                 FilterState {
-                    value: t73,
+                    value: t79,
                     rate: 0.0,
-                    input: t73,
+                    input: t79,
                 },
                 FilterState {
-                    value: t74,
+                    value: t80,
                     rate: 0.0,
-                    input: t74,
+                    input: t80,
                 },
                 FilterState {
-                    value: t75,
+                    value: t81,
                     rate: 0.0,
-                    input: t75,
+                    input: t81,
                 },
                 FilterState {
                     value: m.p_head[1],
@@ -200,7 +204,7 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
         dp_head: [0.0, 0.0],
         dp_rod: [0.0, 0.0],
         dm: [0.0, 0.0],
-        mode: [t76, t77],
+        mode: [t82, t83],
         mode_timer: [0.05, 0.05],
         spool_head: [
             FilterState {
@@ -250,9 +254,9 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
         filter_mech: [
             [
                 FilterState {
-                    value: t67,
+                    value: t73,
                     rate: 0.0,
-                    input: t67,
+                    input: t73,
                 },
                 FilterState {
                     value: 0.0,
@@ -282,9 +286,9 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
             ],
             [
                 FilterState {
-                    value: t72,
+                    value: t78,
                     rate: 0.0,
-                    input: t72,
+                    input: t78,
                 },
                 FilterState {
                     value: 0.0,
@@ -316,14 +320,14 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
         filter_head: [
             [
                 FilterState {
-                    value: t68,
+                    value: t74,
                     rate: 0.0,
-                    input: t68,
+                    input: t74,
                 },
                 FilterState {
-                    value: t69,
+                    value: t75,
                     rate: 0.0,
-                    input: t69,
+                    input: t75,
                 },
                 FilterState {
                     value: 0.0,
@@ -333,14 +337,14 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
             ],
             [
                 FilterState {
-                    value: t73,
+                    value: t79,
                     rate: 0.0,
-                    input: t73,
+                    input: t79,
                 },
                 FilterState {
-                    value: t74,
+                    value: t80,
                     rate: 0.0,
-                    input: t74,
+                    input: t80,
                 },
                 FilterState {
                     value: 0.0,
@@ -352,14 +356,14 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
         filter_rod: [
             [
                 FilterState {
-                    value: t21,
+                    value: t26,
                     rate: 0.0,
-                    input: t21,
+                    input: t26,
                 },
                 FilterState {
-                    value: t70,
+                    value: t76,
                     rate: 0.0,
-                    input: t70,
+                    input: t76,
                 },
                 FilterState {
                     value: 0.0,
@@ -369,14 +373,14 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
             ],
             [
                 FilterState {
-                    value: t43,
+                    value: t53,
                     rate: 0.0,
-                    input: t43,
+                    input: t53,
                 },
                 FilterState {
-                    value: t75,
+                    value: t81,
                     rate: 0.0,
-                    input: t75,
+                    input: t81,
                 },
                 FilterState {
                     value: 0.0,
@@ -396,14 +400,87 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
 /// and the flow-to-spool inversion; integration of observers and compensations. Returns the next
 /// state, the spool commands and the telemetry.
 ///
-/// Traced from `hydrac_core::arc::arc_step`. 2063 operations after folding, CSE and DCE (772 add,
-/// 990 mul, 47 div, 22 sqrt, 10 trig, 222 other); 10118 as traced.
+/// Traced from `hydrac_core::arc::arc_step`. 2069 operations after folding, CSE and DCE (774 add,
+/// 998 mul, 47 div, 22 sqrt, 6 trig, 222 other); 10118 as traced.
 #[must_use]
 pub fn step(
     state: &ArcState<f64, 2>,
     m: &ArcMeasurement<f64, 2>,
     r: &ArcReference<f64, 2>,
-) -> (ArcState<f64, 2>, ArcCommand<f64, 2>, ArcTelemetry<f64, 2>) {
+) -> ArcOutput<f64, 2> {
+    let mut out = (ArcState::zero(), ArcCommand::zero(), ArcTelemetry::zero());
+    step_into(state, m, r, &mut out);
+    out
+}
+
+/// [`step`] writing the next state, the commands and the telemetry into `out`, each
+/// number as soon as it is computed (every number of `out` is written).
+#[inline]
+pub fn step_into(
+    state: &ArcState<f64, 2>,
+    m: &ArcMeasurement<f64, 2>,
+    r: &ArcReference<f64, 2>,
+    out: &mut ArcOutput<f64, 2>,
+) {
+    out.0.z1[0] = state.z1[0];
+    out.0.z1[1] = state.z1[1];
+    out.0.z2[0] = state.z2[0];
+    out.0.z2[1] = state.z2[1];
+    out.0.z_model[0] = state.z_model[0];
+    out.0.z_model[1] = state.z_model[1];
+    out.0.velocity[0].input = m.q[0];
+    out.0.velocity[1].input = m.q[1];
+    out.0.measured_lag[0][5].input = m.p_head[0];
+    out.0.measured_lag[1][5].input = m.p_head[1];
+    out.0.measured_lag[0][6].input = m.p_rod[0];
+    out.0.measured_lag[1][6].input = m.p_rod[1];
+    out.0.theta_mech[0][2] = 0.0;
+    out.0.theta_mech[1][2] = 0.0;
+    out.0.theta_head[0][1] = 0.0;
+    out.0.theta_head[1][1] = 0.0;
+    out.0.theta_rod[0][1] = 0.0;
+    out.0.theta_rod[1][1] = 0.0;
+    out.0.cov_mech[0][0][2] = 0.0;
+    out.0.cov_mech[0][1][2] = 0.0;
+    out.0.cov_mech[0][2][0] = 0.0;
+    out.0.cov_mech[0][2][1] = 0.0;
+    out.0.cov_mech[0][2][2] = 0.0;
+    out.0.cov_mech[0][2][3] = 0.0;
+    out.0.cov_mech[0][2][4] = 0.0;
+    out.0.cov_mech[0][3][2] = 0.0;
+    out.0.cov_mech[0][4][2] = 0.0;
+    out.0.cov_mech[1][0][2] = 0.0;
+    out.0.cov_mech[1][1][2] = 0.0;
+    out.0.cov_mech[1][2][0] = 0.0;
+    out.0.cov_mech[1][2][1] = 0.0;
+    out.0.cov_mech[1][2][2] = 0.0;
+    out.0.cov_mech[1][2][3] = 0.0;
+    out.0.cov_mech[1][2][4] = 0.0;
+    out.0.cov_mech[1][3][2] = 0.0;
+    out.0.cov_mech[1][4][2] = 0.0;
+    out.0.cov_head[0][0][0] = 0.0;
+    out.0.cov_head[0][0][1] = 0.0;
+    out.0.cov_head[0][1][0] = 0.0;
+    out.0.cov_head[0][1][1] = 0.0;
+    out.0.cov_head[1][0][0] = 0.0;
+    out.0.cov_head[1][0][1] = 0.0;
+    out.0.cov_head[1][1][0] = 0.0;
+    out.0.cov_head[1][1][1] = 0.0;
+    out.0.cov_rod[0][0][0] = 0.0;
+    out.0.cov_rod[0][0][1] = 0.0;
+    out.0.cov_rod[0][1][0] = 0.0;
+    out.0.cov_rod[0][1][1] = 0.0;
+    out.0.cov_rod[1][0][0] = 0.0;
+    out.0.cov_rod[1][0][1] = 0.0;
+    out.0.cov_rod[1][1][0] = 0.0;
+    out.0.cov_rod[1][1][1] = 0.0;
+    out.0.filter_mech[0][4].input = 0.0;
+    out.0.filter_mech[1][4].input = 0.0;
+    out.2.supply_pressure = 10000000.0;
+    out.0.theta_head[0][0] = 1.25e-9;
+    out.0.theta_head[1][0] = 1.25e-9;
+    out.0.theta_rod[0][0] = 1.25e-9;
+    out.0.theta_rod[1][0] = 1.25e-9;
     let t0 = m.q[0] - state.velocity[0].input;
     let t1 = 0.8996545629675095 * state.velocity[0].value;
     let t2 = 0.0020627441041496707 * state.velocity[0].rate;
@@ -412,6 +489,7 @@ pub fn step(
     let t5 = t3 + t4;
     let t6 = 0.03621456663365128 * t0;
     let t7 = t5 + t6;
+    out.0.velocity[0].value = t7;
     let t8 = -50.89617072159179 * state.velocity[0].value;
     let t9 = 0.3164274078226055 * state.velocity[0].rate;
     let t10 = t8 + t9;
@@ -419,6 +497,10 @@ pub fn step(
     let t12 = t10 + t11;
     let t13 = 30.103631109747127 * t0;
     let t14 = t12 + t13;
+    out.0.velocity[0].rate = t14;
+    out.0.filter_mech[0][3].input = t14;
+    out.0.filter_mech[0][5].input = t14;
+    out.2.qd_est[0] = t14;
     let t15 = m.q[1] - state.velocity[1].input;
     let t16 = 0.8996545629675095 * state.velocity[1].value;
     let t17 = 0.0020627441041496707 * state.velocity[1].rate;
@@ -427,6 +509,7 @@ pub fn step(
     let t20 = t18 + t19;
     let t21 = 0.03621456663365128 * t15;
     let t22 = t20 + t21;
+    out.0.velocity[1].value = t22;
     let t23 = -50.89617072159179 * state.velocity[1].value;
     let t24 = 0.3164274078226055 * state.velocity[1].rate;
     let t25 = t23 + t24;
@@ -434,2346 +517,2243 @@ pub fn step(
     let t27 = t25 + t26;
     let t28 = 30.103631109747127 * t15;
     let t29 = t27 + t28;
-    let t30 = m.q[0] + 1.3264502315156905;
-    let t31 = libm::cos(t30);
-    let t32 = libm::sin(t30);
-    let t33 = 0.22780000000000003 * t31;
-    let t34 = 0.22780000000000003 * t32;
-    let t35 = 0.47780000000000006 - t33;
-    let t36 = libm::sqrt(t35);
-    let t37 = 2.0 * t36;
-    let t38 = t34 / t37;
-    let t39 = t36 - 0.503;
-    let t40 = 0.0012566370614359175 * t39;
-    let t41 = t40 + 8e-5;
-    let t42 = f64::max(8.000000000000001e-6, t41);
-    let t43 = 0.8029999999999999 - t36;
-    let t44 = 0.0008765043503515525 * t43;
-    let t45 = t44 + 7.000000000000001e-5;
-    let t46 = f64::max(7.000000000000001e-6, t45);
-    let t47 = t14 * t38;
-    let t48 = 0.0012566370614359175 * m.p_head[0];
-    let t49 = 0.0008765043503515525 * m.p_rod[0];
-    let t50 = t48 - t49;
-    let t51 = m.p_head[0] - m.p_rod[0];
-    let t52 = 1e-13 * t51;
-    let t53 = m.q[1] + 0.6981317007977318;
-    let t54 = libm::cos(t53);
-    let t55 = libm::sin(t53);
-    let t56 = 0.14209999999999998 * t54;
-    let t57 = 0.14209999999999998 * t55;
-    let t58 = 0.261125 - t56;
-    let t59 = libm::sqrt(t58);
-    let t60 = 2.0 * t59;
-    let t61 = t57 / t60;
-    let t62 = t59 - 0.38;
-    let t63 = 0.0008042477193189871 * t62;
-    let t64 = t63 + 7.000000000000001e-5;
-    let t65 = f64::max(7.000000000000001e-6, t64);
-    let t66 = 0.63 - t59;
-    let t67 = 0.0005497787143782137 * t66;
-    let t68 = t67 + 6e-5;
-    let t69 = f64::max(6e-6, t68);
-    let t70 = t29 * t61;
-    let t71 = 0.0008042477193189871 * m.p_head[1];
-    let t72 = 0.0005497787143782137 * m.p_rod[1];
-    let t73 = t71 - t72;
-    let t74 = m.p_head[1] - m.p_rod[1];
-    let t75 = 1e-13 * t74;
-    let t76 = 0.576697876925431 * state.spool_head[0].value;
-    let t77 = 0.0012047845134958008 * state.spool_head[0].rate;
-    let t78 = t76 + t77;
-    let t79 = 0.4233021230745699 * state.spool_head[0].input;
-    let t80 = t78 + t79;
-    let t81 = -171.22675012937933 * state.spool_head[0].value;
-    let t82 = -0.05917240876977266 * state.spool_head[0].rate;
-    let t83 = t81 + t82;
-    let t84 = 171.22675012937924 * state.spool_head[0].input;
-    let t85 = t83 + t84;
-    let t86 = 0.576697876925431 * state.spool_rod[0].value;
-    let t87 = 0.0012047845134958008 * state.spool_rod[0].rate;
+    out.0.velocity[1].rate = t29;
+    out.0.filter_mech[1][3].input = t29;
+    out.0.filter_mech[1][5].input = t29;
+    out.2.qd_est[1] = t29;
+    let (t30, t31) = libm::sincos(m.q[0]);
+    let t32 = 0.24192189559966767 * t31;
+    let t33 = 0.9702957262759965 * t30;
+    let t34 = t32 - t33;
+    let t35 = 0.24192189559966767 * t30;
+    let t36 = 0.9702957262759965 * t31;
+    let t37 = t35 + t36;
+    let t38 = 0.22780000000000003 * t34;
+    let t39 = 0.22780000000000003 * t37;
+    let t40 = 0.47780000000000006 - t38;
+    let t41 = libm::sqrt(t40);
+    let t42 = 2.0 * t41;
+    let t43 = t39 / t42;
+    let t44 = t41 - 0.503;
+    let t45 = 0.0012566370614359175 * t44;
+    let t46 = t45 + 8e-5;
+    let t47 = f64::max(8.000000000000001e-6, t46);
+    let t48 = 0.8029999999999999 - t41;
+    let t49 = 0.0008765043503515525 * t48;
+    let t50 = t49 + 7.000000000000001e-5;
+    let t51 = f64::max(7.000000000000001e-6, t50);
+    let t52 = t14 * t43;
+    let t53 = 0.0012566370614359175 * m.p_head[0];
+    let t54 = 0.0008765043503515525 * m.p_rod[0];
+    let t55 = t53 - t54;
+    out.2.force[0] = t55;
+    let t56 = m.p_head[0] - m.p_rod[0];
+    let t57 = 1e-13 * t56;
+    let (t58, t59) = libm::sincos(m.q[1]);
+    let t60 = 0.766044443118978 * t59;
+    let t61 = 0.6427876096865393 * t58;
+    let t62 = t60 - t61;
+    let t63 = 0.766044443118978 * t58;
+    let t64 = 0.6427876096865393 * t59;
+    let t65 = t63 + t64;
+    let t66 = 0.14209999999999998 * t62;
+    let t67 = 0.14209999999999998 * t65;
+    let t68 = 0.261125 - t66;
+    let t69 = libm::sqrt(t68);
+    let t70 = 2.0 * t69;
+    let t71 = t67 / t70;
+    let t72 = t69 - 0.38;
+    let t73 = 0.0008042477193189871 * t72;
+    let t74 = t73 + 7.000000000000001e-5;
+    let t75 = f64::max(7.000000000000001e-6, t74);
+    let t76 = 0.63 - t69;
+    let t77 = 0.0005497787143782137 * t76;
+    let t78 = t77 + 6e-5;
+    let t79 = f64::max(6e-6, t78);
+    let t80 = t29 * t71;
+    let t81 = 0.0008042477193189871 * m.p_head[1];
+    let t82 = 0.0005497787143782137 * m.p_rod[1];
+    let t83 = t81 - t82;
+    out.2.force[1] = t83;
+    let t84 = m.p_head[1] - m.p_rod[1];
+    let t85 = 1e-13 * t84;
+    let t86 = 0.576697876925431 * state.spool_head[0].value;
+    let t87 = 0.0012047845134958008 * state.spool_head[0].rate;
     let t88 = t86 + t87;
-    let t89 = 0.4233021230745699 * state.spool_rod[0].input;
+    let t89 = 0.4233021230745699 * state.spool_head[0].input;
     let t90 = t88 + t89;
-    let t91 = -171.22675012937933 * state.spool_rod[0].value;
-    let t92 = -0.05917240876977266 * state.spool_rod[0].rate;
+    out.0.spool_head[0].value = t90;
+    let t91 = -171.22675012937933 * state.spool_head[0].value;
+    let t92 = -0.05917240876977266 * state.spool_head[0].rate;
     let t93 = t91 + t92;
-    let t94 = 171.22675012937924 * state.spool_rod[0].input;
+    let t94 = 171.22675012937924 * state.spool_head[0].input;
     let t95 = t93 + t94;
-    let t96 = 0.576697876925431 * state.spool_head[1].value;
-    let t97 = 0.0012047845134958008 * state.spool_head[1].rate;
+    out.0.spool_head[0].rate = t95;
+    let t96 = 0.576697876925431 * state.spool_rod[0].value;
+    let t97 = 0.0012047845134958008 * state.spool_rod[0].rate;
     let t98 = t96 + t97;
-    let t99 = 0.4233021230745699 * state.spool_head[1].input;
+    let t99 = 0.4233021230745699 * state.spool_rod[0].input;
     let t100 = t98 + t99;
-    let t101 = -171.22675012937933 * state.spool_head[1].value;
-    let t102 = -0.05917240876977266 * state.spool_head[1].rate;
+    out.0.spool_rod[0].value = t100;
+    let t101 = -171.22675012937933 * state.spool_rod[0].value;
+    let t102 = -0.05917240876977266 * state.spool_rod[0].rate;
     let t103 = t101 + t102;
-    let t104 = 171.22675012937924 * state.spool_head[1].input;
+    let t104 = 171.22675012937924 * state.spool_rod[0].input;
     let t105 = t103 + t104;
-    let t106 = 0.576697876925431 * state.spool_rod[1].value;
-    let t107 = 0.0012047845134958008 * state.spool_rod[1].rate;
+    out.0.spool_rod[0].rate = t105;
+    let t106 = 0.576697876925431 * state.spool_head[1].value;
+    let t107 = 0.0012047845134958008 * state.spool_head[1].rate;
     let t108 = t106 + t107;
-    let t109 = 0.4233021230745699 * state.spool_rod[1].input;
+    let t109 = 0.4233021230745699 * state.spool_head[1].input;
     let t110 = t108 + t109;
-    let t111 = -171.22675012937933 * state.spool_rod[1].value;
-    let t112 = -0.05917240876977266 * state.spool_rod[1].rate;
+    out.0.spool_head[1].value = t110;
+    let t111 = -171.22675012937933 * state.spool_head[1].value;
+    let t112 = -0.05917240876977266 * state.spool_head[1].rate;
     let t113 = t111 + t112;
-    let t114 = 171.22675012937924 * state.spool_rod[1].input;
+    let t114 = 171.22675012937924 * state.spool_head[1].input;
     let t115 = t113 + t114;
-    let t116 = f64::max(-1.0, t80);
-    let t117 = f64::min(1.0, t116);
-    let t118 = f64::max(-1.0, t90);
-    let t119 = f64::min(1.0, t118);
-    let t120 = 10000000.0 - m.p_head[0];
-    let t121 = m.p_head[0] - 200000.0;
-    let t122 = if t117 >= 0.0 { t120 } else { t121 };
-    let t123 = 1.0690449676496976e-7 * t117;
-    let t124 = f64::abs(t122);
-    let t125 = f64::max(50000.0, t124);
-    let t126 = libm::sqrt(t125);
-    let t127 = t122 / t126;
-    let t128 = t122 / 50000.0;
-    let t129 = t128 * t128;
-    let t130 = 5.0 - t129;
-    let t131 = t122 * t130;
-    let t132 = t131 / 894.4271909999159;
-    let t133 = if t124 >= 50000.0 { t127 } else { t132 };
-    let t134 = t123 * t133;
-    let t135 = m.p_rod[0] - 200000.0;
-    let t136 = 10000000.0 - m.p_rod[0];
-    let t137 = if t119 >= 0.0 { t135 } else { t136 };
-    let t138 = 1.0690449676496976e-7 * t119;
-    let t139 = f64::abs(t137);
-    let t140 = f64::max(50000.0, t139);
-    let t141 = libm::sqrt(t140);
-    let t142 = t137 / t141;
-    let t143 = t137 / 50000.0;
-    let t144 = t143 * t143;
-    let t145 = 5.0 - t144;
-    let t146 = t137 * t145;
-    let t147 = t146 / 894.4271909999159;
-    let t148 = if t139 >= 50000.0 { t142 } else { t147 };
-    let t149 = t138 * t148;
-    let t150 = f64::max(-1.0, t100);
-    let t151 = f64::min(1.0, t150);
-    let t152 = f64::max(-1.0, t110);
-    let t153 = f64::min(1.0, t152);
-    let t154 = 10000000.0 - m.p_head[1];
-    let t155 = m.p_head[1] - 200000.0;
-    let t156 = if t151 >= 0.0 { t154 } else { t155 };
-    let t157 = 1.0690449676496976e-7 * t151;
-    let t158 = f64::abs(t156);
-    let t159 = f64::max(50000.0, t158);
-    let t160 = libm::sqrt(t159);
-    let t161 = t156 / t160;
-    let t162 = t156 / 50000.0;
-    let t163 = t162 * t162;
-    let t164 = 5.0 - t163;
-    let t165 = t156 * t164;
-    let t166 = t165 / 894.4271909999159;
-    let t167 = if t158 >= 50000.0 { t161 } else { t166 };
-    let t168 = t157 * t167;
-    let t169 = m.p_rod[1] - 200000.0;
-    let t170 = 10000000.0 - m.p_rod[1];
-    let t171 = if t153 >= 0.0 { t169 } else { t170 };
-    let t172 = 1.0690449676496976e-7 * t153;
-    let t173 = f64::abs(t171);
-    let t174 = f64::max(50000.0, t173);
-    let t175 = libm::sqrt(t174);
-    let t176 = t171 / t175;
-    let t177 = t171 / 50000.0;
-    let t178 = t177 * t177;
-    let t179 = 5.0 - t178;
-    let t180 = t171 * t179;
-    let t181 = t180 / 894.4271909999159;
-    let t182 = if t173 >= 50000.0 { t176 } else { t181 };
-    let t183 = t172 * t182;
-    let t184 = libm::sin(m.q[0]);
-    let t185 = libm::cos(m.q[0]);
-    let t186 = t14 * t185;
-    let t187 = t14 * t184;
-    let t188 = libm::sin(m.q[1]);
-    let t189 = libm::cos(m.q[1]);
-    let t190 = t29 * t189;
-    let t191 = t29 * t188;
-    let t192 = 6.5001999999999995 * t189;
-    let t193 = -6.5001999999999995 * t191;
-    let t194 = -13.000399999999999 * t189;
-    let t195 = -13.000399999999999 * t191;
-    let t196 = 24.674742860000002 - t194;
-    let t197 = t192 + 4.00804286;
-    let t198 = -9.81 * t184;
-    let t199 = 9.81 * t185;
-    let t200 = -98.10000000000001 * t185;
-    let t201 = t189 * t198;
-    let t202 = t188 * t199;
-    let t203 = t201 - t202;
-    let t204 = t188 * t198;
-    let t205 = t189 * t199;
-    let t206 = t204 + t205;
-    let t207 = 6.5001999999999995 * t206;
-    let t208 = -6.5001999999999995 * t206;
-    let t209 = 14.0 * t203;
-    let t210 = 14.0 * t206;
-    let t211 = t188 * t209;
-    let t212 = t189 * t210;
-    let t213 = t211 - t212;
-    let t214 = t208 + t213;
-    let t215 = t200 + t214;
-    let t216 = t14 * t188;
-    let t217 = t14 * t189;
-    let t218 = t14 + t29;
-    let t219 = t29 * t217;
-    let t220 = t29 * t216;
-    let t221 = t203 + t219;
-    let t222 = t206 + t220;
-    let t223 = -6.5001999999999995 * t222;
-    let t224 = 14.0 * t221;
-    let t225 = 14.0 * t222;
-    let t226 = 14.0 * t216;
-    let t227 = -14.0 * t217;
-    let t228 = 6.5001999999999995 * t218;
-    let t229 = t227 - t228;
-    let t230 = t217 * t226;
-    let t231 = t216 * t229;
-    let t232 = t230 + t231;
-    let t233 = t218 * t229;
-    let t234 = t218 * t226;
-    let t235 = t223 - t232;
-    let t236 = t224 + t233;
-    let t237 = t225 - t234;
-    let t238 = t188 * t236;
-    let t239 = t189 * t237;
-    let t240 = t238 - t239;
-    let t241 = t235 + t240;
-    let t242 = t200 + t241;
-    let t243 = t14 * t196;
-    let t244 = t14 * t195;
-    let t245 = t29 * t197;
-    let t246 = t243 + t245;
-    let t247 = t29 * t193;
-    let t248 = t244 + t247;
-    let t249 = t242 - t215;
-    let t250 = t248 - t249;
-    let t251 = t14 * t197;
-    let t252 = t14 * t193;
-    let t253 = 4.00804286 * t29;
-    let t254 = t251 + t253;
-    let t255 = t235 - t208;
-    let t256 = t252 - t255;
-    let t257 = t38 * t50;
-    let t258 = t257 - t215;
-    let t259 = t134 - t52;
-    let t260 = t149 - t52;
-    let t261 = m.p_head[0] * t42;
-    let t262 = m.p_rod[0] * t46;
-    let t263 = t61 * t73;
-    let t264 = t207 + t263;
-    let t265 = t168 - t75;
-    let t266 = t183 - t75;
-    let t267 = m.p_head[1] * t65;
-    let t268 = m.p_rod[1] * t69;
-    let t269 = t258 - state.measured_lag[0][0].input;
-    let t270 = 0.8996545629675095 * state.measured_lag[0][0].value;
-    let t271 = 0.0020627441041496707 * state.measured_lag[0][0].rate;
-    let t272 = t270 + t271;
-    let t273 = 0.10034543703249044 * state.measured_lag[0][0].input;
-    let t274 = t272 + t273;
-    let t275 = 0.03621456663365128 * t269;
-    let t276 = t274 + t275;
-    let t277 = -50.89617072159179 * state.measured_lag[0][0].value;
-    let t278 = 0.3164274078226055 * state.measured_lag[0][0].rate;
-    let t279 = t277 + t278;
-    let t280 = 50.8961707215918 * state.measured_lag[0][0].input;
-    let t281 = t279 + t280;
-    let t282 = 30.103631109747127 * t269;
-    let t283 = t281 + t282;
-    let t284 = t259 - state.measured_lag[0][1].input;
-    let t285 = 0.8996545629675095 * state.measured_lag[0][1].value;
-    let t286 = 0.0020627441041496707 * state.measured_lag[0][1].rate;
+    out.0.spool_head[1].rate = t115;
+    let t116 = 0.576697876925431 * state.spool_rod[1].value;
+    let t117 = 0.0012047845134958008 * state.spool_rod[1].rate;
+    let t118 = t116 + t117;
+    let t119 = 0.4233021230745699 * state.spool_rod[1].input;
+    let t120 = t118 + t119;
+    out.0.spool_rod[1].value = t120;
+    let t121 = -171.22675012937933 * state.spool_rod[1].value;
+    let t122 = -0.05917240876977266 * state.spool_rod[1].rate;
+    let t123 = t121 + t122;
+    let t124 = 171.22675012937924 * state.spool_rod[1].input;
+    let t125 = t123 + t124;
+    out.0.spool_rod[1].rate = t125;
+    let t126 = f64::max(-1.0, t90);
+    let t127 = f64::min(1.0, t126);
+    let t128 = f64::max(-1.0, t100);
+    let t129 = f64::min(1.0, t128);
+    let t130 = 10000000.0 - m.p_head[0];
+    let t131 = m.p_head[0] - 200000.0;
+    let t132 = if t127 >= 0.0 { t130 } else { t131 };
+    let t133 = 1.0690449676496976e-7 * t127;
+    let t134 = f64::abs(t132);
+    let t135 = f64::max(50000.0, t134);
+    let t136 = libm::sqrt(t135);
+    let t137 = t132 / t136;
+    let t138 = t132 / 50000.0;
+    let t139 = t138 * t138;
+    let t140 = 5.0 - t139;
+    let t141 = t132 * t140;
+    let t142 = t141 / 894.4271909999159;
+    let t143 = if t134 >= 50000.0 { t137 } else { t142 };
+    let t144 = t133 * t143;
+    let t145 = m.p_rod[0] - 200000.0;
+    let t146 = 10000000.0 - m.p_rod[0];
+    let t147 = if t129 >= 0.0 { t145 } else { t146 };
+    let t148 = 1.0690449676496976e-7 * t129;
+    let t149 = f64::abs(t147);
+    let t150 = f64::max(50000.0, t149);
+    let t151 = libm::sqrt(t150);
+    let t152 = t147 / t151;
+    let t153 = t147 / 50000.0;
+    let t154 = t153 * t153;
+    let t155 = 5.0 - t154;
+    let t156 = t147 * t155;
+    let t157 = t156 / 894.4271909999159;
+    let t158 = if t149 >= 50000.0 { t152 } else { t157 };
+    let t159 = t148 * t158;
+    let t160 = f64::max(-1.0, t110);
+    let t161 = f64::min(1.0, t160);
+    let t162 = f64::max(-1.0, t120);
+    let t163 = f64::min(1.0, t162);
+    let t164 = 10000000.0 - m.p_head[1];
+    let t165 = m.p_head[1] - 200000.0;
+    let t166 = if t161 >= 0.0 { t164 } else { t165 };
+    let t167 = 1.0690449676496976e-7 * t161;
+    let t168 = f64::abs(t166);
+    let t169 = f64::max(50000.0, t168);
+    let t170 = libm::sqrt(t169);
+    let t171 = t166 / t170;
+    let t172 = t166 / 50000.0;
+    let t173 = t172 * t172;
+    let t174 = 5.0 - t173;
+    let t175 = t166 * t174;
+    let t176 = t175 / 894.4271909999159;
+    let t177 = if t168 >= 50000.0 { t171 } else { t176 };
+    let t178 = t167 * t177;
+    let t179 = m.p_rod[1] - 200000.0;
+    let t180 = 10000000.0 - m.p_rod[1];
+    let t181 = if t163 >= 0.0 { t179 } else { t180 };
+    let t182 = 1.0690449676496976e-7 * t163;
+    let t183 = f64::abs(t181);
+    let t184 = f64::max(50000.0, t183);
+    let t185 = libm::sqrt(t184);
+    let t186 = t181 / t185;
+    let t187 = t181 / 50000.0;
+    let t188 = t187 * t187;
+    let t189 = 5.0 - t188;
+    let t190 = t181 * t189;
+    let t191 = t190 / 894.4271909999159;
+    let t192 = if t183 >= 50000.0 { t186 } else { t191 };
+    let t193 = t182 * t192;
+    let t194 = t14 * t31;
+    let t195 = t14 * t30;
+    let t196 = t29 * t59;
+    let t197 = t29 * t58;
+    let t198 = 6.5001999999999995 * t59;
+    let t199 = -6.5001999999999995 * t197;
+    let t200 = -13.000399999999999 * t59;
+    let t201 = -13.000399999999999 * t197;
+    let t202 = 24.674742860000002 - t200;
+    let t203 = t198 + 4.00804286;
+    let t204 = -9.81 * t30;
+    let t205 = 9.81 * t31;
+    let t206 = -98.10000000000001 * t31;
+    let t207 = t59 * t204;
+    let t208 = t58 * t205;
+    let t209 = t207 - t208;
+    let t210 = t58 * t204;
+    let t211 = t59 * t205;
+    let t212 = t210 + t211;
+    let t213 = 6.5001999999999995 * t212;
+    let t214 = -6.5001999999999995 * t212;
+    let t215 = 14.0 * t209;
+    let t216 = 14.0 * t212;
+    let t217 = t58 * t215;
+    let t218 = t59 * t216;
+    let t219 = t217 - t218;
+    let t220 = t214 + t219;
+    let t221 = t206 + t220;
+    let t222 = t14 * t58;
+    let t223 = t14 * t59;
+    let t224 = t14 + t29;
+    let t225 = t29 * t223;
+    let t226 = t29 * t222;
+    let t227 = t209 + t225;
+    let t228 = t212 + t226;
+    let t229 = -6.5001999999999995 * t228;
+    let t230 = 14.0 * t227;
+    let t231 = 14.0 * t228;
+    let t232 = 14.0 * t222;
+    let t233 = -14.0 * t223;
+    let t234 = 6.5001999999999995 * t224;
+    let t235 = t233 - t234;
+    let t236 = t223 * t232;
+    let t237 = t222 * t235;
+    let t238 = t236 + t237;
+    let t239 = t224 * t235;
+    let t240 = t224 * t232;
+    let t241 = t229 - t238;
+    let t242 = t230 + t239;
+    let t243 = t231 - t240;
+    let t244 = t58 * t242;
+    let t245 = t59 * t243;
+    let t246 = t244 - t245;
+    let t247 = t241 + t246;
+    let t248 = t206 + t247;
+    let t249 = t14 * t202;
+    let t250 = t14 * t201;
+    let t251 = t29 * t203;
+    let t252 = t249 + t251;
+    out.0.filter_mech[0][1].input = t252;
+    let t253 = t29 * t199;
+    let t254 = t250 + t253;
+    let t255 = t248 - t221;
+    let t256 = t254 - t255;
+    let t257 = t14 * t203;
+    let t258 = t14 * t199;
+    let t259 = 4.00804286 * t29;
+    let t260 = t257 + t259;
+    out.0.filter_mech[1][1].input = t260;
+    let t261 = t241 - t214;
+    let t262 = t258 - t261;
+    let t263 = t43 * t55;
+    let t264 = t263 - t221;
+    out.0.measured_lag[0][0].input = t264;
+    let t265 = t144 - t57;
+    out.0.measured_lag[0][1].input = t265;
+    let t266 = t159 - t57;
+    out.0.measured_lag[0][2].input = t266;
+    let t267 = m.p_head[0] * t47;
+    out.0.measured_lag[0][3].input = t267;
+    let t268 = m.p_rod[0] * t51;
+    out.0.measured_lag[0][4].input = t268;
+    let t269 = t71 * t83;
+    let t270 = t213 + t269;
+    out.0.measured_lag[1][0].input = t270;
+    let t271 = t178 - t85;
+    out.0.measured_lag[1][1].input = t271;
+    let t272 = t193 - t85;
+    out.0.measured_lag[1][2].input = t272;
+    let t273 = m.p_head[1] * t75;
+    out.0.measured_lag[1][3].input = t273;
+    let t274 = m.p_rod[1] * t79;
+    out.0.measured_lag[1][4].input = t274;
+    let t275 = t264 - state.measured_lag[0][0].input;
+    let t276 = 0.8996545629675095 * state.measured_lag[0][0].value;
+    let t277 = 0.0020627441041496707 * state.measured_lag[0][0].rate;
+    let t278 = t276 + t277;
+    let t279 = 0.10034543703249044 * state.measured_lag[0][0].input;
+    let t280 = t278 + t279;
+    let t281 = 0.03621456663365128 * t275;
+    let t282 = t280 + t281;
+    out.0.measured_lag[0][0].value = t282;
+    let t283 = -50.89617072159179 * state.measured_lag[0][0].value;
+    let t284 = 0.3164274078226055 * state.measured_lag[0][0].rate;
+    let t285 = t283 + t284;
+    let t286 = 50.8961707215918 * state.measured_lag[0][0].input;
     let t287 = t285 + t286;
-    let t288 = 0.10034543703249044 * state.measured_lag[0][1].input;
+    let t288 = 30.103631109747127 * t275;
     let t289 = t287 + t288;
-    let t290 = 0.03621456663365128 * t284;
-    let t291 = t289 + t290;
-    let t292 = -50.89617072159179 * state.measured_lag[0][1].value;
-    let t293 = 0.3164274078226055 * state.measured_lag[0][1].rate;
-    let t294 = t292 + t293;
-    let t295 = 50.8961707215918 * state.measured_lag[0][1].input;
-    let t296 = t294 + t295;
-    let t297 = 30.103631109747127 * t284;
-    let t298 = t296 + t297;
-    let t299 = t260 - state.measured_lag[0][2].input;
-    let t300 = 0.8996545629675095 * state.measured_lag[0][2].value;
-    let t301 = 0.0020627441041496707 * state.measured_lag[0][2].rate;
+    out.0.measured_lag[0][0].rate = t289;
+    let t290 = t265 - state.measured_lag[0][1].input;
+    let t291 = 0.8996545629675095 * state.measured_lag[0][1].value;
+    let t292 = 0.0020627441041496707 * state.measured_lag[0][1].rate;
+    let t293 = t291 + t292;
+    let t294 = 0.10034543703249044 * state.measured_lag[0][1].input;
+    let t295 = t293 + t294;
+    let t296 = 0.03621456663365128 * t290;
+    let t297 = t295 + t296;
+    out.0.measured_lag[0][1].value = t297;
+    let t298 = -50.89617072159179 * state.measured_lag[0][1].value;
+    let t299 = 0.3164274078226055 * state.measured_lag[0][1].rate;
+    let t300 = t298 + t299;
+    let t301 = 50.8961707215918 * state.measured_lag[0][1].input;
     let t302 = t300 + t301;
-    let t303 = 0.10034543703249044 * state.measured_lag[0][2].input;
+    let t303 = 30.103631109747127 * t290;
     let t304 = t302 + t303;
-    let t305 = 0.03621456663365128 * t299;
-    let t306 = t304 + t305;
-    let t307 = -50.89617072159179 * state.measured_lag[0][2].value;
-    let t308 = 0.3164274078226055 * state.measured_lag[0][2].rate;
-    let t309 = t307 + t308;
-    let t310 = 50.8961707215918 * state.measured_lag[0][2].input;
-    let t311 = t309 + t310;
-    let t312 = 30.103631109747127 * t299;
-    let t313 = t311 + t312;
-    let t314 = t261 - state.measured_lag[0][3].input;
-    let t315 = 0.8996545629675095 * state.measured_lag[0][3].value;
-    let t316 = 0.0020627441041496707 * state.measured_lag[0][3].rate;
+    out.0.measured_lag[0][1].rate = t304;
+    let t305 = t266 - state.measured_lag[0][2].input;
+    let t306 = 0.8996545629675095 * state.measured_lag[0][2].value;
+    let t307 = 0.0020627441041496707 * state.measured_lag[0][2].rate;
+    let t308 = t306 + t307;
+    let t309 = 0.10034543703249044 * state.measured_lag[0][2].input;
+    let t310 = t308 + t309;
+    let t311 = 0.03621456663365128 * t305;
+    let t312 = t310 + t311;
+    out.0.measured_lag[0][2].value = t312;
+    let t313 = -50.89617072159179 * state.measured_lag[0][2].value;
+    let t314 = 0.3164274078226055 * state.measured_lag[0][2].rate;
+    let t315 = t313 + t314;
+    let t316 = 50.8961707215918 * state.measured_lag[0][2].input;
     let t317 = t315 + t316;
-    let t318 = 0.10034543703249044 * state.measured_lag[0][3].input;
+    let t318 = 30.103631109747127 * t305;
     let t319 = t317 + t318;
-    let t320 = 0.03621456663365128 * t314;
-    let t321 = t319 + t320;
-    let t322 = -50.89617072159179 * state.measured_lag[0][3].value;
-    let t323 = 0.3164274078226055 * state.measured_lag[0][3].rate;
-    let t324 = t322 + t323;
-    let t325 = 50.8961707215918 * state.measured_lag[0][3].input;
-    let t326 = t324 + t325;
-    let t327 = 30.103631109747127 * t314;
-    let t328 = t326 + t327;
-    let t329 = t262 - state.measured_lag[0][4].input;
-    let t330 = 0.8996545629675095 * state.measured_lag[0][4].value;
-    let t331 = 0.0020627441041496707 * state.measured_lag[0][4].rate;
+    out.0.measured_lag[0][2].rate = t319;
+    let t320 = t267 - state.measured_lag[0][3].input;
+    let t321 = 0.8996545629675095 * state.measured_lag[0][3].value;
+    let t322 = 0.0020627441041496707 * state.measured_lag[0][3].rate;
+    let t323 = t321 + t322;
+    let t324 = 0.10034543703249044 * state.measured_lag[0][3].input;
+    let t325 = t323 + t324;
+    let t326 = 0.03621456663365128 * t320;
+    let t327 = t325 + t326;
+    out.0.measured_lag[0][3].value = t327;
+    out.0.filter_head[0][1].input = t327;
+    let t328 = -50.89617072159179 * state.measured_lag[0][3].value;
+    let t329 = 0.3164274078226055 * state.measured_lag[0][3].rate;
+    let t330 = t328 + t329;
+    let t331 = 50.8961707215918 * state.measured_lag[0][3].input;
     let t332 = t330 + t331;
-    let t333 = 0.10034543703249044 * state.measured_lag[0][4].input;
+    let t333 = 30.103631109747127 * t320;
     let t334 = t332 + t333;
-    let t335 = 0.03621456663365128 * t329;
-    let t336 = t334 + t335;
-    let t337 = -50.89617072159179 * state.measured_lag[0][4].value;
-    let t338 = 0.3164274078226055 * state.measured_lag[0][4].rate;
-    let t339 = t337 + t338;
-    let t340 = 50.8961707215918 * state.measured_lag[0][4].input;
-    let t341 = t339 + t340;
-    let t342 = 30.103631109747127 * t329;
-    let t343 = t341 + t342;
-    let t344 = m.p_head[0] - state.measured_lag[0][5].input;
-    let t345 = 0.8996545629675095 * state.measured_lag[0][5].value;
-    let t346 = 0.0020627441041496707 * state.measured_lag[0][5].rate;
+    out.0.measured_lag[0][3].rate = t334;
+    let t335 = t268 - state.measured_lag[0][4].input;
+    let t336 = 0.8996545629675095 * state.measured_lag[0][4].value;
+    let t337 = 0.0020627441041496707 * state.measured_lag[0][4].rate;
+    let t338 = t336 + t337;
+    let t339 = 0.10034543703249044 * state.measured_lag[0][4].input;
+    let t340 = t338 + t339;
+    let t341 = 0.03621456663365128 * t335;
+    let t342 = t340 + t341;
+    out.0.measured_lag[0][4].value = t342;
+    out.0.filter_rod[0][1].input = t342;
+    let t343 = -50.89617072159179 * state.measured_lag[0][4].value;
+    let t344 = 0.3164274078226055 * state.measured_lag[0][4].rate;
+    let t345 = t343 + t344;
+    let t346 = 50.8961707215918 * state.measured_lag[0][4].input;
     let t347 = t345 + t346;
-    let t348 = 0.10034543703249044 * state.measured_lag[0][5].input;
+    let t348 = 30.103631109747127 * t335;
     let t349 = t347 + t348;
-    let t350 = 0.03621456663365128 * t344;
-    let t351 = t349 + t350;
-    let t352 = -50.89617072159179 * state.measured_lag[0][5].value;
-    let t353 = 0.3164274078226055 * state.measured_lag[0][5].rate;
-    let t354 = t352 + t353;
-    let t355 = 50.8961707215918 * state.measured_lag[0][5].input;
-    let t356 = t354 + t355;
-    let t357 = 30.103631109747127 * t344;
-    let t358 = t356 + t357;
-    let t359 = m.p_rod[0] - state.measured_lag[0][6].input;
-    let t360 = 0.8996545629675095 * state.measured_lag[0][6].value;
-    let t361 = 0.0020627441041496707 * state.measured_lag[0][6].rate;
+    out.0.measured_lag[0][4].rate = t349;
+    let t350 = m.p_head[0] - state.measured_lag[0][5].input;
+    let t351 = 0.8996545629675095 * state.measured_lag[0][5].value;
+    let t352 = 0.0020627441041496707 * state.measured_lag[0][5].rate;
+    let t353 = t351 + t352;
+    let t354 = 0.10034543703249044 * state.measured_lag[0][5].input;
+    let t355 = t353 + t354;
+    let t356 = 0.03621456663365128 * t350;
+    let t357 = t355 + t356;
+    out.0.measured_lag[0][5].value = t357;
+    let t358 = -50.89617072159179 * state.measured_lag[0][5].value;
+    let t359 = 0.3164274078226055 * state.measured_lag[0][5].rate;
+    let t360 = t358 + t359;
+    let t361 = 50.8961707215918 * state.measured_lag[0][5].input;
     let t362 = t360 + t361;
-    let t363 = 0.10034543703249044 * state.measured_lag[0][6].input;
+    let t363 = 30.103631109747127 * t350;
     let t364 = t362 + t363;
-    let t365 = 0.03621456663365128 * t359;
-    let t366 = t364 + t365;
-    let t367 = -50.89617072159179 * state.measured_lag[0][6].value;
-    let t368 = 0.3164274078226055 * state.measured_lag[0][6].rate;
-    let t369 = t367 + t368;
-    let t370 = 50.8961707215918 * state.measured_lag[0][6].input;
-    let t371 = t369 + t370;
-    let t372 = 30.103631109747127 * t359;
-    let t373 = t371 + t372;
-    let t374 = t264 - state.measured_lag[1][0].input;
-    let t375 = 0.8996545629675095 * state.measured_lag[1][0].value;
-    let t376 = 0.0020627441041496707 * state.measured_lag[1][0].rate;
+    out.0.measured_lag[0][5].rate = t364;
+    let t365 = m.p_rod[0] - state.measured_lag[0][6].input;
+    let t366 = 0.8996545629675095 * state.measured_lag[0][6].value;
+    let t367 = 0.0020627441041496707 * state.measured_lag[0][6].rate;
+    let t368 = t366 + t367;
+    let t369 = 0.10034543703249044 * state.measured_lag[0][6].input;
+    let t370 = t368 + t369;
+    let t371 = 0.03621456663365128 * t365;
+    let t372 = t370 + t371;
+    out.0.measured_lag[0][6].value = t372;
+    let t373 = -50.89617072159179 * state.measured_lag[0][6].value;
+    let t374 = 0.3164274078226055 * state.measured_lag[0][6].rate;
+    let t375 = t373 + t374;
+    let t376 = 50.8961707215918 * state.measured_lag[0][6].input;
     let t377 = t375 + t376;
-    let t378 = 0.10034543703249044 * state.measured_lag[1][0].input;
+    let t378 = 30.103631109747127 * t365;
     let t379 = t377 + t378;
-    let t380 = 0.03621456663365128 * t374;
-    let t381 = t379 + t380;
-    let t382 = -50.89617072159179 * state.measured_lag[1][0].value;
-    let t383 = 0.3164274078226055 * state.measured_lag[1][0].rate;
-    let t384 = t382 + t383;
-    let t385 = 50.8961707215918 * state.measured_lag[1][0].input;
-    let t386 = t384 + t385;
-    let t387 = 30.103631109747127 * t374;
-    let t388 = t386 + t387;
-    let t389 = t265 - state.measured_lag[1][1].input;
-    let t390 = 0.8996545629675095 * state.measured_lag[1][1].value;
-    let t391 = 0.0020627441041496707 * state.measured_lag[1][1].rate;
+    out.0.measured_lag[0][6].rate = t379;
+    let t380 = t270 - state.measured_lag[1][0].input;
+    let t381 = 0.8996545629675095 * state.measured_lag[1][0].value;
+    let t382 = 0.0020627441041496707 * state.measured_lag[1][0].rate;
+    let t383 = t381 + t382;
+    let t384 = 0.10034543703249044 * state.measured_lag[1][0].input;
+    let t385 = t383 + t384;
+    let t386 = 0.03621456663365128 * t380;
+    let t387 = t385 + t386;
+    out.0.measured_lag[1][0].value = t387;
+    let t388 = -50.89617072159179 * state.measured_lag[1][0].value;
+    let t389 = 0.3164274078226055 * state.measured_lag[1][0].rate;
+    let t390 = t388 + t389;
+    let t391 = 50.8961707215918 * state.measured_lag[1][0].input;
     let t392 = t390 + t391;
-    let t393 = 0.10034543703249044 * state.measured_lag[1][1].input;
+    let t393 = 30.103631109747127 * t380;
     let t394 = t392 + t393;
-    let t395 = 0.03621456663365128 * t389;
-    let t396 = t394 + t395;
-    let t397 = -50.89617072159179 * state.measured_lag[1][1].value;
-    let t398 = 0.3164274078226055 * state.measured_lag[1][1].rate;
-    let t399 = t397 + t398;
-    let t400 = 50.8961707215918 * state.measured_lag[1][1].input;
-    let t401 = t399 + t400;
-    let t402 = 30.103631109747127 * t389;
-    let t403 = t401 + t402;
-    let t404 = t266 - state.measured_lag[1][2].input;
-    let t405 = 0.8996545629675095 * state.measured_lag[1][2].value;
-    let t406 = 0.0020627441041496707 * state.measured_lag[1][2].rate;
+    out.0.measured_lag[1][0].rate = t394;
+    let t395 = t271 - state.measured_lag[1][1].input;
+    let t396 = 0.8996545629675095 * state.measured_lag[1][1].value;
+    let t397 = 0.0020627441041496707 * state.measured_lag[1][1].rate;
+    let t398 = t396 + t397;
+    let t399 = 0.10034543703249044 * state.measured_lag[1][1].input;
+    let t400 = t398 + t399;
+    let t401 = 0.03621456663365128 * t395;
+    let t402 = t400 + t401;
+    out.0.measured_lag[1][1].value = t402;
+    let t403 = -50.89617072159179 * state.measured_lag[1][1].value;
+    let t404 = 0.3164274078226055 * state.measured_lag[1][1].rate;
+    let t405 = t403 + t404;
+    let t406 = 50.8961707215918 * state.measured_lag[1][1].input;
     let t407 = t405 + t406;
-    let t408 = 0.10034543703249044 * state.measured_lag[1][2].input;
+    let t408 = 30.103631109747127 * t395;
     let t409 = t407 + t408;
-    let t410 = 0.03621456663365128 * t404;
-    let t411 = t409 + t410;
-    let t412 = -50.89617072159179 * state.measured_lag[1][2].value;
-    let t413 = 0.3164274078226055 * state.measured_lag[1][2].rate;
-    let t414 = t412 + t413;
-    let t415 = 50.8961707215918 * state.measured_lag[1][2].input;
-    let t416 = t414 + t415;
-    let t417 = 30.103631109747127 * t404;
-    let t418 = t416 + t417;
-    let t419 = t267 - state.measured_lag[1][3].input;
-    let t420 = 0.8996545629675095 * state.measured_lag[1][3].value;
-    let t421 = 0.0020627441041496707 * state.measured_lag[1][3].rate;
+    out.0.measured_lag[1][1].rate = t409;
+    let t410 = t272 - state.measured_lag[1][2].input;
+    let t411 = 0.8996545629675095 * state.measured_lag[1][2].value;
+    let t412 = 0.0020627441041496707 * state.measured_lag[1][2].rate;
+    let t413 = t411 + t412;
+    let t414 = 0.10034543703249044 * state.measured_lag[1][2].input;
+    let t415 = t413 + t414;
+    let t416 = 0.03621456663365128 * t410;
+    let t417 = t415 + t416;
+    out.0.measured_lag[1][2].value = t417;
+    let t418 = -50.89617072159179 * state.measured_lag[1][2].value;
+    let t419 = 0.3164274078226055 * state.measured_lag[1][2].rate;
+    let t420 = t418 + t419;
+    let t421 = 50.8961707215918 * state.measured_lag[1][2].input;
     let t422 = t420 + t421;
-    let t423 = 0.10034543703249044 * state.measured_lag[1][3].input;
+    let t423 = 30.103631109747127 * t410;
     let t424 = t422 + t423;
-    let t425 = 0.03621456663365128 * t419;
-    let t426 = t424 + t425;
-    let t427 = -50.89617072159179 * state.measured_lag[1][3].value;
-    let t428 = 0.3164274078226055 * state.measured_lag[1][3].rate;
-    let t429 = t427 + t428;
-    let t430 = 50.8961707215918 * state.measured_lag[1][3].input;
-    let t431 = t429 + t430;
-    let t432 = 30.103631109747127 * t419;
-    let t433 = t431 + t432;
-    let t434 = t268 - state.measured_lag[1][4].input;
-    let t435 = 0.8996545629675095 * state.measured_lag[1][4].value;
-    let t436 = 0.0020627441041496707 * state.measured_lag[1][4].rate;
+    out.0.measured_lag[1][2].rate = t424;
+    let t425 = t273 - state.measured_lag[1][3].input;
+    let t426 = 0.8996545629675095 * state.measured_lag[1][3].value;
+    let t427 = 0.0020627441041496707 * state.measured_lag[1][3].rate;
+    let t428 = t426 + t427;
+    let t429 = 0.10034543703249044 * state.measured_lag[1][3].input;
+    let t430 = t428 + t429;
+    let t431 = 0.03621456663365128 * t425;
+    let t432 = t430 + t431;
+    out.0.measured_lag[1][3].value = t432;
+    out.0.filter_head[1][1].input = t432;
+    let t433 = -50.89617072159179 * state.measured_lag[1][3].value;
+    let t434 = 0.3164274078226055 * state.measured_lag[1][3].rate;
+    let t435 = t433 + t434;
+    let t436 = 50.8961707215918 * state.measured_lag[1][3].input;
     let t437 = t435 + t436;
-    let t438 = 0.10034543703249044 * state.measured_lag[1][4].input;
+    let t438 = 30.103631109747127 * t425;
     let t439 = t437 + t438;
-    let t440 = 0.03621456663365128 * t434;
-    let t441 = t439 + t440;
-    let t442 = -50.89617072159179 * state.measured_lag[1][4].value;
-    let t443 = 0.3164274078226055 * state.measured_lag[1][4].rate;
-    let t444 = t442 + t443;
-    let t445 = 50.8961707215918 * state.measured_lag[1][4].input;
-    let t446 = t444 + t445;
-    let t447 = 30.103631109747127 * t434;
-    let t448 = t446 + t447;
-    let t449 = m.p_head[1] - state.measured_lag[1][5].input;
-    let t450 = 0.8996545629675095 * state.measured_lag[1][5].value;
-    let t451 = 0.0020627441041496707 * state.measured_lag[1][5].rate;
+    out.0.measured_lag[1][3].rate = t439;
+    let t440 = t274 - state.measured_lag[1][4].input;
+    let t441 = 0.8996545629675095 * state.measured_lag[1][4].value;
+    let t442 = 0.0020627441041496707 * state.measured_lag[1][4].rate;
+    let t443 = t441 + t442;
+    let t444 = 0.10034543703249044 * state.measured_lag[1][4].input;
+    let t445 = t443 + t444;
+    let t446 = 0.03621456663365128 * t440;
+    let t447 = t445 + t446;
+    out.0.measured_lag[1][4].value = t447;
+    out.0.filter_rod[1][1].input = t447;
+    let t448 = -50.89617072159179 * state.measured_lag[1][4].value;
+    let t449 = 0.3164274078226055 * state.measured_lag[1][4].rate;
+    let t450 = t448 + t449;
+    let t451 = 50.8961707215918 * state.measured_lag[1][4].input;
     let t452 = t450 + t451;
-    let t453 = 0.10034543703249044 * state.measured_lag[1][5].input;
+    let t453 = 30.103631109747127 * t440;
     let t454 = t452 + t453;
-    let t455 = 0.03621456663365128 * t449;
-    let t456 = t454 + t455;
-    let t457 = -50.89617072159179 * state.measured_lag[1][5].value;
-    let t458 = 0.3164274078226055 * state.measured_lag[1][5].rate;
-    let t459 = t457 + t458;
-    let t460 = 50.8961707215918 * state.measured_lag[1][5].input;
-    let t461 = t459 + t460;
-    let t462 = 30.103631109747127 * t449;
-    let t463 = t461 + t462;
-    let t464 = m.p_rod[1] - state.measured_lag[1][6].input;
-    let t465 = 0.8996545629675095 * state.measured_lag[1][6].value;
-    let t466 = 0.0020627441041496707 * state.measured_lag[1][6].rate;
+    out.0.measured_lag[1][4].rate = t454;
+    let t455 = m.p_head[1] - state.measured_lag[1][5].input;
+    let t456 = 0.8996545629675095 * state.measured_lag[1][5].value;
+    let t457 = 0.0020627441041496707 * state.measured_lag[1][5].rate;
+    let t458 = t456 + t457;
+    let t459 = 0.10034543703249044 * state.measured_lag[1][5].input;
+    let t460 = t458 + t459;
+    let t461 = 0.03621456663365128 * t455;
+    let t462 = t460 + t461;
+    out.0.measured_lag[1][5].value = t462;
+    let t463 = -50.89617072159179 * state.measured_lag[1][5].value;
+    let t464 = 0.3164274078226055 * state.measured_lag[1][5].rate;
+    let t465 = t463 + t464;
+    let t466 = 50.8961707215918 * state.measured_lag[1][5].input;
     let t467 = t465 + t466;
-    let t468 = 0.10034543703249044 * state.measured_lag[1][6].input;
+    let t468 = 30.103631109747127 * t455;
     let t469 = t467 + t468;
-    let t470 = 0.03621456663365128 * t464;
-    let t471 = t469 + t470;
-    let t472 = -50.89617072159179 * state.measured_lag[1][6].value;
-    let t473 = 0.3164274078226055 * state.measured_lag[1][6].rate;
-    let t474 = t472 + t473;
-    let t475 = 50.8961707215918 * state.measured_lag[1][6].input;
-    let t476 = t474 + t475;
-    let t477 = 30.103631109747127 * t464;
-    let t478 = t476 + t477;
-    let t479 = t14 / 0.01;
-    let t480 = libm::tanh(t479);
-    let t481 = 0.0012566370614359175 * t47;
-    let t482 = t291 - t481;
-    let t483 = t351 * t481;
-    let t484 = 0.0008765043503515525 * t47;
-    let t485 = t484 - t306;
-    let t486 = t366 * t484;
-    let t487 = t250 + t276;
-    let t488 = t29 / 0.01;
-    let t489 = libm::tanh(t488);
-    let t490 = 0.0008042477193189871 * t70;
-    let t491 = t396 - t490;
-    let t492 = t456 * t490;
-    let t493 = 0.0005497787143782137 * t70;
-    let t494 = t493 - t411;
-    let t495 = t471 * t493;
-    let t496 = t256 + t381;
-    let t497 = t487 - state.filter_mech[0][0].input;
-    let t498 = 0.9809022450726469 * state.filter_mech[0][0].value;
-    let t499 = 0.002703462324953453 * state.filter_mech[0][0].rate;
-    let t500 = t498 + t499;
-    let t501 = 0.01909775492735317 * state.filter_mech[0][0].input;
-    let t502 = t500 + t501;
-    let t503 = 0.00659117659521272 * t497;
-    let t504 = t502 + t503;
-    let t505 = -10.672841464215946 * state.filter_mech[0][0].value;
-    let t506 = 0.6411751498994247 * state.filter_mech[0][0].rate;
-    let t507 = t505 + t506;
-    let t508 = 10.672841464215946 * state.filter_mech[0][0].input;
-    let t509 = t507 + t508;
-    let t510 = 5.729326478205951 * t497;
-    let t511 = t509 + t510;
-    let t512 = t246 - state.filter_mech[0][1].input;
-    let t513 = 0.9809022450726469 * state.filter_mech[0][1].value;
-    let t514 = 0.002703462324953453 * state.filter_mech[0][1].rate;
+    out.0.measured_lag[1][5].rate = t469;
+    let t470 = m.p_rod[1] - state.measured_lag[1][6].input;
+    let t471 = 0.8996545629675095 * state.measured_lag[1][6].value;
+    let t472 = 0.0020627441041496707 * state.measured_lag[1][6].rate;
+    let t473 = t471 + t472;
+    let t474 = 0.10034543703249044 * state.measured_lag[1][6].input;
+    let t475 = t473 + t474;
+    let t476 = 0.03621456663365128 * t470;
+    let t477 = t475 + t476;
+    out.0.measured_lag[1][6].value = t477;
+    let t478 = -50.89617072159179 * state.measured_lag[1][6].value;
+    let t479 = 0.3164274078226055 * state.measured_lag[1][6].rate;
+    let t480 = t478 + t479;
+    let t481 = 50.8961707215918 * state.measured_lag[1][6].input;
+    let t482 = t480 + t481;
+    let t483 = 30.103631109747127 * t470;
+    let t484 = t482 + t483;
+    out.0.measured_lag[1][6].rate = t484;
+    let t485 = t14 / 0.01;
+    let t486 = libm::tanh(t485);
+    out.0.filter_mech[0][2].input = t486;
+    let t487 = 0.0012566370614359175 * t52;
+    let t488 = t297 - t487;
+    out.0.filter_head[0][0].input = t488;
+    let t489 = t357 * t487;
+    out.0.filter_head[0][2].input = t489;
+    let t490 = 0.0008765043503515525 * t52;
+    let t491 = t490 - t312;
+    out.0.filter_rod[0][0].input = t491;
+    let t492 = t372 * t490;
+    out.0.filter_rod[0][2].input = t492;
+    let t493 = t256 + t282;
+    out.0.filter_mech[0][0].input = t493;
+    let t494 = t29 / 0.01;
+    let t495 = libm::tanh(t494);
+    out.0.filter_mech[1][2].input = t495;
+    let t496 = 0.0008042477193189871 * t80;
+    let t497 = t402 - t496;
+    out.0.filter_head[1][0].input = t497;
+    let t498 = t462 * t496;
+    out.0.filter_head[1][2].input = t498;
+    let t499 = 0.0005497787143782137 * t80;
+    let t500 = t499 - t417;
+    out.0.filter_rod[1][0].input = t500;
+    let t501 = t477 * t499;
+    out.0.filter_rod[1][2].input = t501;
+    let t502 = t262 + t387;
+    out.0.filter_mech[1][0].input = t502;
+    let t503 = t493 - state.filter_mech[0][0].input;
+    let t504 = 0.9809022450726469 * state.filter_mech[0][0].value;
+    let t505 = 0.002703462324953453 * state.filter_mech[0][0].rate;
+    let t506 = t504 + t505;
+    let t507 = 0.01909775492735317 * state.filter_mech[0][0].input;
+    let t508 = t506 + t507;
+    let t509 = 0.00659117659521272 * t503;
+    let t510 = t508 + t509;
+    out.0.filter_mech[0][0].value = t510;
+    let t511 = -10.672841464215946 * state.filter_mech[0][0].value;
+    let t512 = 0.6411751498994247 * state.filter_mech[0][0].rate;
+    let t513 = t511 + t512;
+    let t514 = 10.672841464215946 * state.filter_mech[0][0].input;
     let t515 = t513 + t514;
-    let t516 = 0.01909775492735317 * state.filter_mech[0][1].input;
+    let t516 = 5.729326478205951 * t503;
     let t517 = t515 + t516;
-    let t518 = 0.00659117659521272 * t512;
-    let t519 = t517 + t518;
-    let t520 = -10.672841464215946 * state.filter_mech[0][1].value;
-    let t521 = 0.6411751498994247 * state.filter_mech[0][1].rate;
-    let t522 = t520 + t521;
-    let t523 = 10.672841464215946 * state.filter_mech[0][1].input;
-    let t524 = t522 + t523;
-    let t525 = 5.729326478205951 * t512;
-    let t526 = t524 + t525;
-    let t527 = t480 - state.filter_mech[0][2].input;
-    let t528 = 0.9809022450726469 * state.filter_mech[0][2].value;
-    let t529 = 0.002703462324953453 * state.filter_mech[0][2].rate;
+    out.0.filter_mech[0][0].rate = t517;
+    let t518 = t252 - state.filter_mech[0][1].input;
+    let t519 = 0.9809022450726469 * state.filter_mech[0][1].value;
+    let t520 = 0.002703462324953453 * state.filter_mech[0][1].rate;
+    let t521 = t519 + t520;
+    let t522 = 0.01909775492735317 * state.filter_mech[0][1].input;
+    let t523 = t521 + t522;
+    let t524 = 0.00659117659521272 * t518;
+    let t525 = t523 + t524;
+    out.0.filter_mech[0][1].value = t525;
+    let t526 = -10.672841464215946 * state.filter_mech[0][1].value;
+    let t527 = 0.6411751498994247 * state.filter_mech[0][1].rate;
+    let t528 = t526 + t527;
+    let t529 = 10.672841464215946 * state.filter_mech[0][1].input;
     let t530 = t528 + t529;
-    let t531 = 0.01909775492735317 * state.filter_mech[0][2].input;
+    let t531 = 5.729326478205951 * t518;
     let t532 = t530 + t531;
-    let t533 = 0.00659117659521272 * t527;
-    let t534 = t532 + t533;
-    let t535 = -10.672841464215946 * state.filter_mech[0][2].value;
-    let t536 = 0.6411751498994247 * state.filter_mech[0][2].rate;
-    let t537 = t535 + t536;
-    let t538 = 10.672841464215946 * state.filter_mech[0][2].input;
-    let t539 = t537 + t538;
-    let t540 = 5.729326478205951 * t527;
-    let t541 = t539 + t540;
-    let t542 = t14 - state.filter_mech[0][3].input;
-    let t543 = 0.9809022450726469 * state.filter_mech[0][3].value;
-    let t544 = 0.002703462324953453 * state.filter_mech[0][3].rate;
+    out.0.filter_mech[0][1].rate = t532;
+    let t533 = t486 - state.filter_mech[0][2].input;
+    let t534 = 0.9809022450726469 * state.filter_mech[0][2].value;
+    let t535 = 0.002703462324953453 * state.filter_mech[0][2].rate;
+    let t536 = t534 + t535;
+    let t537 = 0.01909775492735317 * state.filter_mech[0][2].input;
+    let t538 = t536 + t537;
+    let t539 = 0.00659117659521272 * t533;
+    let t540 = t538 + t539;
+    out.0.filter_mech[0][2].value = t540;
+    let t541 = -10.672841464215946 * state.filter_mech[0][2].value;
+    let t542 = 0.6411751498994247 * state.filter_mech[0][2].rate;
+    let t543 = t541 + t542;
+    let t544 = 10.672841464215946 * state.filter_mech[0][2].input;
     let t545 = t543 + t544;
-    let t546 = 0.01909775492735317 * state.filter_mech[0][3].input;
+    let t546 = 5.729326478205951 * t533;
     let t547 = t545 + t546;
-    let t548 = 0.00659117659521272 * t542;
-    let t549 = t547 + t548;
-    let t550 = -10.672841464215946 * state.filter_mech[0][3].value;
-    let t551 = 0.6411751498994247 * state.filter_mech[0][3].rate;
-    let t552 = t550 + t551;
-    let t553 = 10.672841464215946 * state.filter_mech[0][3].input;
-    let t554 = t552 + t553;
-    let t555 = 5.729326478205951 * t542;
-    let t556 = t554 + t555;
-    let t557 = 0.9809022450726469 * state.filter_mech[0][4].value;
-    let t558 = 0.002703462324953453 * state.filter_mech[0][4].rate;
-    let t559 = t557 + t558;
-    let t560 = 0.01909775492735317 * state.filter_mech[0][4].input;
-    let t561 = t559 + t560;
-    let t562 = -0.00659117659521272 * state.filter_mech[0][4].input;
-    let t563 = t561 + t562;
-    let t564 = -10.672841464215946 * state.filter_mech[0][4].value;
-    let t565 = 0.6411751498994247 * state.filter_mech[0][4].rate;
-    let t566 = t564 + t565;
-    let t567 = 10.672841464215946 * state.filter_mech[0][4].input;
-    let t568 = t566 + t567;
-    let t569 = -5.729326478205951 * state.filter_mech[0][4].input;
-    let t570 = t568 + t569;
-    let t571 = t14 - state.filter_mech[0][5].input;
-    let t572 = 0.9809022450726469 * state.filter_mech[0][5].value;
-    let t573 = 0.002703462324953453 * state.filter_mech[0][5].rate;
+    out.0.filter_mech[0][2].rate = t547;
+    let t548 = t14 - state.filter_mech[0][3].input;
+    let t549 = 0.9809022450726469 * state.filter_mech[0][3].value;
+    let t550 = 0.002703462324953453 * state.filter_mech[0][3].rate;
+    let t551 = t549 + t550;
+    let t552 = 0.01909775492735317 * state.filter_mech[0][3].input;
+    let t553 = t551 + t552;
+    let t554 = 0.00659117659521272 * t548;
+    let t555 = t553 + t554;
+    out.0.filter_mech[0][3].value = t555;
+    let t556 = -10.672841464215946 * state.filter_mech[0][3].value;
+    let t557 = 0.6411751498994247 * state.filter_mech[0][3].rate;
+    let t558 = t556 + t557;
+    let t559 = 10.672841464215946 * state.filter_mech[0][3].input;
+    let t560 = t558 + t559;
+    let t561 = 5.729326478205951 * t548;
+    let t562 = t560 + t561;
+    out.0.filter_mech[0][3].rate = t562;
+    let t563 = 0.9809022450726469 * state.filter_mech[0][4].value;
+    let t564 = 0.002703462324953453 * state.filter_mech[0][4].rate;
+    let t565 = t563 + t564;
+    let t566 = 0.01909775492735317 * state.filter_mech[0][4].input;
+    let t567 = t565 + t566;
+    let t568 = -0.00659117659521272 * state.filter_mech[0][4].input;
+    let t569 = t567 + t568;
+    out.0.filter_mech[0][4].value = t569;
+    let t570 = -10.672841464215946 * state.filter_mech[0][4].value;
+    let t571 = 0.6411751498994247 * state.filter_mech[0][4].rate;
+    let t572 = t570 + t571;
+    let t573 = 10.672841464215946 * state.filter_mech[0][4].input;
     let t574 = t572 + t573;
-    let t575 = 0.01909775492735317 * state.filter_mech[0][5].input;
+    let t575 = -5.729326478205951 * state.filter_mech[0][4].input;
     let t576 = t574 + t575;
-    let t577 = 0.00659117659521272 * t571;
-    let t578 = t576 + t577;
-    let t579 = -10.672841464215946 * state.filter_mech[0][5].value;
-    let t580 = 0.6411751498994247 * state.filter_mech[0][5].rate;
-    let t581 = t579 + t580;
-    let t582 = 10.672841464215946 * state.filter_mech[0][5].input;
-    let t583 = t581 + t582;
-    let t584 = 5.729326478205951 * t571;
-    let t585 = t583 + t584;
-    let t586 = t504 - t526;
-    let t587 = state.theta_mech[0][0] * t534;
-    let t588 = t586 - t587;
-    let t589 = state.theta_mech[0][1] * t549;
-    let t590 = t588 - t589;
-    let t591 = state.theta_mech[0][3] + t590;
-    let t592 = state.theta_mech[0][4] * t585;
-    let t593 = t591 - t592;
-    let t594 = 0.06666666666666667 * t593;
-    let t595 = 4.666666666666667 * t534;
-    let t596 = 7.333333333333333 * t549;
-    let t597 = 4.284195461751752 * t585;
-    let t598 = state.cov_mech[0][0][0] * t595;
-    let t599 = state.cov_mech[0][0][1] * t596;
-    let t600 = t598 + t599;
-    let t601 = -13.333333333333334 * state.cov_mech[0][0][3];
-    let t602 = t600 + t601;
-    let t603 = state.cov_mech[0][0][4] * t597;
-    let t604 = t602 + t603;
-    let t605 = state.cov_mech[0][1][0] * t595;
-    let t606 = state.cov_mech[0][1][1] * t596;
-    let t607 = t605 + t606;
-    let t608 = -13.333333333333334 * state.cov_mech[0][1][3];
-    let t609 = t607 + t608;
-    let t610 = state.cov_mech[0][1][4] * t597;
-    let t611 = t609 + t610;
-    let t612 = state.cov_mech[0][3][0] * t595;
-    let t613 = state.cov_mech[0][3][1] * t596;
-    let t614 = t612 + t613;
-    let t615 = -13.333333333333334 * state.cov_mech[0][3][3];
-    let t616 = t614 + t615;
-    let t617 = state.cov_mech[0][3][4] * t597;
-    let t618 = t616 + t617;
-    let t619 = state.cov_mech[0][4][0] * t595;
-    let t620 = state.cov_mech[0][4][1] * t596;
-    let t621 = t619 + t620;
-    let t622 = -13.333333333333334 * state.cov_mech[0][4][3];
-    let t623 = t621 + t622;
-    let t624 = state.cov_mech[0][4][4] * t597;
-    let t625 = t623 + t624;
-    let t626 = t595 * t604;
-    let t627 = t626 + 0.998;
-    let t628 = t596 * t611;
+    out.0.filter_mech[0][4].rate = t576;
+    let t577 = t14 - state.filter_mech[0][5].input;
+    let t578 = 0.9809022450726469 * state.filter_mech[0][5].value;
+    let t579 = 0.002703462324953453 * state.filter_mech[0][5].rate;
+    let t580 = t578 + t579;
+    let t581 = 0.01909775492735317 * state.filter_mech[0][5].input;
+    let t582 = t580 + t581;
+    let t583 = 0.00659117659521272 * t577;
+    let t584 = t582 + t583;
+    out.0.filter_mech[0][5].value = t584;
+    let t585 = -10.672841464215946 * state.filter_mech[0][5].value;
+    let t586 = 0.6411751498994247 * state.filter_mech[0][5].rate;
+    let t587 = t585 + t586;
+    let t588 = 10.672841464215946 * state.filter_mech[0][5].input;
+    let t589 = t587 + t588;
+    let t590 = 5.729326478205951 * t577;
+    let t591 = t589 + t590;
+    out.0.filter_mech[0][5].rate = t591;
+    let t592 = t510 - t532;
+    let t593 = state.theta_mech[0][0] * t540;
+    let t594 = t592 - t593;
+    let t595 = state.theta_mech[0][1] * t555;
+    let t596 = t594 - t595;
+    let t597 = state.theta_mech[0][3] + t596;
+    let t598 = state.theta_mech[0][4] * t591;
+    let t599 = t597 - t598;
+    let t600 = 0.06666666666666667 * t599;
+    let t601 = 4.666666666666667 * t540;
+    let t602 = 7.333333333333333 * t555;
+    let t603 = 4.284195461751752 * t591;
+    let t604 = state.cov_mech[0][0][0] * t601;
+    let t605 = state.cov_mech[0][0][1] * t602;
+    let t606 = t604 + t605;
+    let t607 = -13.333333333333334 * state.cov_mech[0][0][3];
+    let t608 = t606 + t607;
+    let t609 = state.cov_mech[0][0][4] * t603;
+    let t610 = t608 + t609;
+    let t611 = state.cov_mech[0][1][0] * t601;
+    let t612 = state.cov_mech[0][1][1] * t602;
+    let t613 = t611 + t612;
+    let t614 = -13.333333333333334 * state.cov_mech[0][1][3];
+    let t615 = t613 + t614;
+    let t616 = state.cov_mech[0][1][4] * t603;
+    let t617 = t615 + t616;
+    let t618 = state.cov_mech[0][3][0] * t601;
+    let t619 = state.cov_mech[0][3][1] * t602;
+    let t620 = t618 + t619;
+    let t621 = -13.333333333333334 * state.cov_mech[0][3][3];
+    let t622 = t620 + t621;
+    let t623 = state.cov_mech[0][3][4] * t603;
+    let t624 = t622 + t623;
+    let t625 = state.cov_mech[0][4][0] * t601;
+    let t626 = state.cov_mech[0][4][1] * t602;
+    let t627 = t625 + t626;
+    let t628 = -13.333333333333334 * state.cov_mech[0][4][3];
     let t629 = t627 + t628;
-    let t630 = -13.333333333333334 * t618;
+    let t630 = state.cov_mech[0][4][4] * t603;
     let t631 = t629 + t630;
-    let t632 = t597 * t625;
-    let t633 = t631 + t632;
-    let t634 = 1.0 / t633;
-    let t635 = t604 * t634;
-    let t636 = t594 * t635;
-    let t637 = 70.0 * t636;
-    let t638 = state.theta_mech[0][0] + t637;
-    let t639 = f64::max(10.0, t638);
-    let t640 = f64::min(80.0, t639);
-    let t641 = t611 * t634;
-    let t642 = t594 * t641;
-    let t643 = 110.0 * t642;
-    let t644 = state.theta_mech[0][1] + t643;
-    let t645 = f64::max(15.0, t644);
-    let t646 = f64::min(125.0, t645);
-    let t647 = t618 * t634;
-    let t648 = t594 * t647;
-    let t649 = 200.0 * t648;
-    let t650 = state.theta_mech[0][3] + t649;
-    let t651 = f64::max(-100.0, t650);
-    let t652 = f64::min(100.0, t651);
-    let t653 = t625 * t634;
-    let t654 = t594 * t653;
-    let t655 = 64.26293192627628 * t654;
-    let t656 = state.theta_mech[0][4] + t655;
-    let t657 = f64::max(-32.13146596313814, t656);
-    let t658 = f64::min(32.13146596313814, t657);
-    let t659 = t595 * t635;
-    let t660 = 1.0 - t659;
-    let t661 = t596 * t635;
-    let t662 = 13.333333333333334 * t635;
-    let t663 = t597 * t635;
-    let t664 = t595 * t641;
-    let t665 = t596 * t641;
+    let t632 = t601 * t610;
+    let t633 = t632 + 0.998;
+    let t634 = t602 * t617;
+    let t635 = t633 + t634;
+    let t636 = -13.333333333333334 * t624;
+    let t637 = t635 + t636;
+    let t638 = t603 * t631;
+    let t639 = t637 + t638;
+    let t640 = 1.0 / t639;
+    let t641 = t610 * t640;
+    let t642 = t600 * t641;
+    let t643 = 70.0 * t642;
+    let t644 = state.theta_mech[0][0] + t643;
+    let t645 = f64::max(10.0, t644);
+    let t646 = f64::min(80.0, t645);
+    out.0.theta_mech[0][0] = t646;
+    let t647 = t617 * t640;
+    let t648 = t600 * t647;
+    let t649 = 110.0 * t648;
+    let t650 = state.theta_mech[0][1] + t649;
+    let t651 = f64::max(15.0, t650);
+    let t652 = f64::min(125.0, t651);
+    out.0.theta_mech[0][1] = t652;
+    let t653 = t624 * t640;
+    let t654 = t600 * t653;
+    let t655 = 200.0 * t654;
+    let t656 = state.theta_mech[0][3] + t655;
+    let t657 = f64::max(-100.0, t656);
+    let t658 = f64::min(100.0, t657);
+    out.0.theta_mech[0][3] = t658;
+    let t659 = t631 * t640;
+    let t660 = t600 * t659;
+    let t661 = 64.26293192627628 * t660;
+    let t662 = state.theta_mech[0][4] + t661;
+    let t663 = f64::max(-32.13146596313814, t662);
+    let t664 = f64::min(32.13146596313814, t663);
+    out.0.theta_mech[0][4] = t664;
+    let t665 = t601 * t641;
     let t666 = 1.0 - t665;
-    let t667 = 13.333333333333334 * t641;
-    let t668 = t597 * t641;
-    let t669 = t595 * t647;
-    let t670 = t596 * t647;
-    let t671 = -13.333333333333334 * t647;
+    let t667 = t602 * t641;
+    let t668 = 13.333333333333334 * t641;
+    let t669 = t603 * t641;
+    let t670 = t601 * t647;
+    let t671 = t602 * t647;
     let t672 = 1.0 - t671;
-    let t673 = t597 * t647;
-    let t674 = t595 * t653;
-    let t675 = t596 * t653;
-    let t676 = 13.333333333333334 * t653;
-    let t677 = t597 * t653;
+    let t673 = 13.333333333333334 * t647;
+    let t674 = t603 * t647;
+    let t675 = t601 * t653;
+    let t676 = t602 * t653;
+    let t677 = -13.333333333333334 * t653;
     let t678 = 1.0 - t677;
-    let t679 = state.cov_mech[0][0][0] * t660;
-    let t680 = state.cov_mech[0][1][0] * t661;
-    let t681 = t679 - t680;
-    let t682 = state.cov_mech[0][3][0] * t662;
-    let t683 = t681 + t682;
-    let t684 = state.cov_mech[0][4][0] * t663;
-    let t685 = t683 - t684;
-    let t686 = state.cov_mech[0][0][1] * t660;
-    let t687 = state.cov_mech[0][1][1] * t661;
-    let t688 = t686 - t687;
-    let t689 = state.cov_mech[0][3][1] * t662;
-    let t690 = t688 + t689;
-    let t691 = state.cov_mech[0][4][1] * t663;
-    let t692 = t690 - t691;
-    let t693 = state.cov_mech[0][0][3] * t660;
-    let t694 = state.cov_mech[0][1][3] * t661;
-    let t695 = t693 - t694;
-    let t696 = state.cov_mech[0][3][3] * t662;
-    let t697 = t695 + t696;
-    let t698 = state.cov_mech[0][4][3] * t663;
-    let t699 = t697 - t698;
-    let t700 = state.cov_mech[0][0][4] * t660;
-    let t701 = state.cov_mech[0][1][4] * t661;
-    let t702 = t700 - t701;
-    let t703 = state.cov_mech[0][3][4] * t662;
-    let t704 = t702 + t703;
-    let t705 = state.cov_mech[0][4][4] * t663;
-    let t706 = t704 - t705;
-    let t707 = state.cov_mech[0][0][0] * t664;
-    let t708 = state.cov_mech[0][1][0] * t666;
-    let t709 = t708 - t707;
-    let t710 = state.cov_mech[0][3][0] * t667;
-    let t711 = t709 + t710;
-    let t712 = state.cov_mech[0][4][0] * t668;
-    let t713 = t711 - t712;
-    let t714 = state.cov_mech[0][0][1] * t664;
-    let t715 = state.cov_mech[0][1][1] * t666;
-    let t716 = t715 - t714;
-    let t717 = state.cov_mech[0][3][1] * t667;
-    let t718 = t716 + t717;
-    let t719 = state.cov_mech[0][4][1] * t668;
-    let t720 = t718 - t719;
-    let t721 = state.cov_mech[0][0][3] * t664;
-    let t722 = state.cov_mech[0][1][3] * t666;
-    let t723 = t722 - t721;
-    let t724 = state.cov_mech[0][3][3] * t667;
-    let t725 = t723 + t724;
-    let t726 = state.cov_mech[0][4][3] * t668;
-    let t727 = t725 - t726;
-    let t728 = state.cov_mech[0][0][4] * t664;
-    let t729 = state.cov_mech[0][1][4] * t666;
-    let t730 = t729 - t728;
-    let t731 = state.cov_mech[0][3][4] * t667;
-    let t732 = t730 + t731;
-    let t733 = state.cov_mech[0][4][4] * t668;
-    let t734 = t732 - t733;
-    let t735 = state.cov_mech[0][0][0] * t669;
-    let t736 = state.cov_mech[0][1][0] * t670;
-    let t737 = t735 + t736;
-    let t738 = state.cov_mech[0][3][0] * t672;
-    let t739 = t738 - t737;
-    let t740 = state.cov_mech[0][4][0] * t673;
-    let t741 = t739 - t740;
-    let t742 = state.cov_mech[0][0][1] * t669;
-    let t743 = state.cov_mech[0][1][1] * t670;
-    let t744 = t742 + t743;
-    let t745 = state.cov_mech[0][3][1] * t672;
-    let t746 = t745 - t744;
-    let t747 = state.cov_mech[0][4][1] * t673;
-    let t748 = t746 - t747;
-    let t749 = state.cov_mech[0][0][3] * t669;
-    let t750 = state.cov_mech[0][1][3] * t670;
-    let t751 = t749 + t750;
-    let t752 = state.cov_mech[0][3][3] * t672;
-    let t753 = t752 - t751;
-    let t754 = state.cov_mech[0][4][3] * t673;
-    let t755 = t753 - t754;
-    let t756 = state.cov_mech[0][0][4] * t669;
-    let t757 = state.cov_mech[0][1][4] * t670;
-    let t758 = t756 + t757;
-    let t759 = state.cov_mech[0][3][4] * t672;
-    let t760 = t759 - t758;
-    let t761 = state.cov_mech[0][4][4] * t673;
-    let t762 = t760 - t761;
-    let t763 = state.cov_mech[0][0][0] * t674;
-    let t764 = state.cov_mech[0][1][0] * t675;
-    let t765 = t763 + t764;
-    let t766 = state.cov_mech[0][3][0] * t676;
-    let t767 = t766 - t765;
-    let t768 = state.cov_mech[0][4][0] * t678;
-    let t769 = t767 + t768;
-    let t770 = state.cov_mech[0][0][1] * t674;
-    let t771 = state.cov_mech[0][1][1] * t675;
-    let t772 = t770 + t771;
-    let t773 = state.cov_mech[0][3][1] * t676;
-    let t774 = t773 - t772;
-    let t775 = state.cov_mech[0][4][1] * t678;
-    let t776 = t774 + t775;
-    let t777 = state.cov_mech[0][0][3] * t674;
-    let t778 = state.cov_mech[0][1][3] * t675;
-    let t779 = t777 + t778;
-    let t780 = state.cov_mech[0][3][3] * t676;
-    let t781 = t780 - t779;
-    let t782 = state.cov_mech[0][4][3] * t678;
-    let t783 = t781 + t782;
-    let t784 = state.cov_mech[0][0][4] * t674;
-    let t785 = state.cov_mech[0][1][4] * t675;
-    let t786 = t784 + t785;
-    let t787 = state.cov_mech[0][3][4] * t676;
-    let t788 = t787 - t786;
-    let t789 = state.cov_mech[0][4][4] * t678;
-    let t790 = t788 + t789;
-    let t791 = 0.998 * t635;
-    let t792 = t635 * t791;
-    let t793 = t660 * t685;
-    let t794 = t792 + t793;
-    let t795 = t661 * t692;
-    let t796 = t794 - t795;
-    let t797 = t662 * t699;
-    let t798 = t796 + t797;
-    let t799 = t663 * t706;
-    let t800 = t798 - t799;
-    let t801 = 1.002004008016032 * t800;
-    let t802 = t641 * t791;
-    let t803 = t664 * t685;
-    let t804 = t802 - t803;
-    let t805 = t666 * t692;
-    let t806 = t804 + t805;
-    let t807 = t667 * t699;
-    let t808 = t806 + t807;
-    let t809 = t668 * t706;
+    let t679 = t603 * t653;
+    let t680 = t601 * t659;
+    let t681 = t602 * t659;
+    let t682 = 13.333333333333334 * t659;
+    let t683 = t603 * t659;
+    let t684 = 1.0 - t683;
+    let t685 = state.cov_mech[0][0][0] * t666;
+    let t686 = state.cov_mech[0][1][0] * t667;
+    let t687 = t685 - t686;
+    let t688 = state.cov_mech[0][3][0] * t668;
+    let t689 = t687 + t688;
+    let t690 = state.cov_mech[0][4][0] * t669;
+    let t691 = t689 - t690;
+    let t692 = state.cov_mech[0][0][1] * t666;
+    let t693 = state.cov_mech[0][1][1] * t667;
+    let t694 = t692 - t693;
+    let t695 = state.cov_mech[0][3][1] * t668;
+    let t696 = t694 + t695;
+    let t697 = state.cov_mech[0][4][1] * t669;
+    let t698 = t696 - t697;
+    let t699 = state.cov_mech[0][0][3] * t666;
+    let t700 = state.cov_mech[0][1][3] * t667;
+    let t701 = t699 - t700;
+    let t702 = state.cov_mech[0][3][3] * t668;
+    let t703 = t701 + t702;
+    let t704 = state.cov_mech[0][4][3] * t669;
+    let t705 = t703 - t704;
+    let t706 = state.cov_mech[0][0][4] * t666;
+    let t707 = state.cov_mech[0][1][4] * t667;
+    let t708 = t706 - t707;
+    let t709 = state.cov_mech[0][3][4] * t668;
+    let t710 = t708 + t709;
+    let t711 = state.cov_mech[0][4][4] * t669;
+    let t712 = t710 - t711;
+    let t713 = state.cov_mech[0][0][0] * t670;
+    let t714 = state.cov_mech[0][1][0] * t672;
+    let t715 = t714 - t713;
+    let t716 = state.cov_mech[0][3][0] * t673;
+    let t717 = t715 + t716;
+    let t718 = state.cov_mech[0][4][0] * t674;
+    let t719 = t717 - t718;
+    let t720 = state.cov_mech[0][0][1] * t670;
+    let t721 = state.cov_mech[0][1][1] * t672;
+    let t722 = t721 - t720;
+    let t723 = state.cov_mech[0][3][1] * t673;
+    let t724 = t722 + t723;
+    let t725 = state.cov_mech[0][4][1] * t674;
+    let t726 = t724 - t725;
+    let t727 = state.cov_mech[0][0][3] * t670;
+    let t728 = state.cov_mech[0][1][3] * t672;
+    let t729 = t728 - t727;
+    let t730 = state.cov_mech[0][3][3] * t673;
+    let t731 = t729 + t730;
+    let t732 = state.cov_mech[0][4][3] * t674;
+    let t733 = t731 - t732;
+    let t734 = state.cov_mech[0][0][4] * t670;
+    let t735 = state.cov_mech[0][1][4] * t672;
+    let t736 = t735 - t734;
+    let t737 = state.cov_mech[0][3][4] * t673;
+    let t738 = t736 + t737;
+    let t739 = state.cov_mech[0][4][4] * t674;
+    let t740 = t738 - t739;
+    let t741 = state.cov_mech[0][0][0] * t675;
+    let t742 = state.cov_mech[0][1][0] * t676;
+    let t743 = t741 + t742;
+    let t744 = state.cov_mech[0][3][0] * t678;
+    let t745 = t744 - t743;
+    let t746 = state.cov_mech[0][4][0] * t679;
+    let t747 = t745 - t746;
+    let t748 = state.cov_mech[0][0][1] * t675;
+    let t749 = state.cov_mech[0][1][1] * t676;
+    let t750 = t748 + t749;
+    let t751 = state.cov_mech[0][3][1] * t678;
+    let t752 = t751 - t750;
+    let t753 = state.cov_mech[0][4][1] * t679;
+    let t754 = t752 - t753;
+    let t755 = state.cov_mech[0][0][3] * t675;
+    let t756 = state.cov_mech[0][1][3] * t676;
+    let t757 = t755 + t756;
+    let t758 = state.cov_mech[0][3][3] * t678;
+    let t759 = t758 - t757;
+    let t760 = state.cov_mech[0][4][3] * t679;
+    let t761 = t759 - t760;
+    let t762 = state.cov_mech[0][0][4] * t675;
+    let t763 = state.cov_mech[0][1][4] * t676;
+    let t764 = t762 + t763;
+    let t765 = state.cov_mech[0][3][4] * t678;
+    let t766 = t765 - t764;
+    let t767 = state.cov_mech[0][4][4] * t679;
+    let t768 = t766 - t767;
+    let t769 = state.cov_mech[0][0][0] * t680;
+    let t770 = state.cov_mech[0][1][0] * t681;
+    let t771 = t769 + t770;
+    let t772 = state.cov_mech[0][3][0] * t682;
+    let t773 = t772 - t771;
+    let t774 = state.cov_mech[0][4][0] * t684;
+    let t775 = t773 + t774;
+    let t776 = state.cov_mech[0][0][1] * t680;
+    let t777 = state.cov_mech[0][1][1] * t681;
+    let t778 = t776 + t777;
+    let t779 = state.cov_mech[0][3][1] * t682;
+    let t780 = t779 - t778;
+    let t781 = state.cov_mech[0][4][1] * t684;
+    let t782 = t780 + t781;
+    let t783 = state.cov_mech[0][0][3] * t680;
+    let t784 = state.cov_mech[0][1][3] * t681;
+    let t785 = t783 + t784;
+    let t786 = state.cov_mech[0][3][3] * t682;
+    let t787 = t786 - t785;
+    let t788 = state.cov_mech[0][4][3] * t684;
+    let t789 = t787 + t788;
+    let t790 = state.cov_mech[0][0][4] * t680;
+    let t791 = state.cov_mech[0][1][4] * t681;
+    let t792 = t790 + t791;
+    let t793 = state.cov_mech[0][3][4] * t682;
+    let t794 = t793 - t792;
+    let t795 = state.cov_mech[0][4][4] * t684;
+    let t796 = t794 + t795;
+    let t797 = 0.998 * t641;
+    let t798 = t641 * t797;
+    let t799 = t666 * t691;
+    let t800 = t798 + t799;
+    let t801 = t667 * t698;
+    let t802 = t800 - t801;
+    let t803 = t668 * t705;
+    let t804 = t802 + t803;
+    let t805 = t669 * t712;
+    let t806 = t804 - t805;
+    let t807 = 1.002004008016032 * t806;
+    let t808 = t647 * t797;
+    let t809 = t670 * t691;
     let t810 = t808 - t809;
-    let t811 = 1.002004008016032 * t810;
-    let t812 = t647 * t791;
-    let t813 = t669 * t685;
-    let t814 = t812 - t813;
-    let t815 = t670 * t692;
+    let t811 = t672 * t698;
+    let t812 = t810 + t811;
+    let t813 = t673 * t705;
+    let t814 = t812 + t813;
+    let t815 = t674 * t712;
     let t816 = t814 - t815;
-    let t817 = t672 * t699;
-    let t818 = t816 + t817;
-    let t819 = t673 * t706;
+    let t817 = 1.002004008016032 * t816;
+    let t818 = t653 * t797;
+    let t819 = t675 * t691;
     let t820 = t818 - t819;
-    let t821 = 1.002004008016032 * t820;
-    let t822 = t653 * t791;
-    let t823 = t674 * t685;
-    let t824 = t822 - t823;
-    let t825 = t675 * t692;
+    let t821 = t676 * t698;
+    let t822 = t820 - t821;
+    let t823 = t678 * t705;
+    let t824 = t822 + t823;
+    let t825 = t679 * t712;
     let t826 = t824 - t825;
-    let t827 = t676 * t699;
-    let t828 = t826 + t827;
-    let t829 = t678 * t706;
-    let t830 = t828 + t829;
-    let t831 = 1.002004008016032 * t830;
-    let t832 = 0.998 * t641;
-    let t833 = t641 * t832;
-    let t834 = t664 * t713;
-    let t835 = t833 - t834;
-    let t836 = t666 * t720;
-    let t837 = t835 + t836;
-    let t838 = t667 * t727;
-    let t839 = t837 + t838;
-    let t840 = t668 * t734;
+    let t827 = 1.002004008016032 * t826;
+    let t828 = t659 * t797;
+    let t829 = t680 * t691;
+    let t830 = t828 - t829;
+    let t831 = t681 * t698;
+    let t832 = t830 - t831;
+    let t833 = t682 * t705;
+    let t834 = t832 + t833;
+    let t835 = t684 * t712;
+    let t836 = t834 + t835;
+    let t837 = 1.002004008016032 * t836;
+    let t838 = 0.998 * t647;
+    let t839 = t647 * t838;
+    let t840 = t670 * t719;
     let t841 = t839 - t840;
-    let t842 = 1.002004008016032 * t841;
-    let t843 = t647 * t832;
-    let t844 = t669 * t713;
-    let t845 = t843 - t844;
-    let t846 = t670 * t720;
+    let t842 = t672 * t726;
+    let t843 = t841 + t842;
+    let t844 = t673 * t733;
+    let t845 = t843 + t844;
+    let t846 = t674 * t740;
     let t847 = t845 - t846;
-    let t848 = t672 * t727;
-    let t849 = t847 + t848;
-    let t850 = t673 * t734;
+    let t848 = 1.002004008016032 * t847;
+    let t849 = t653 * t838;
+    let t850 = t675 * t719;
     let t851 = t849 - t850;
-    let t852 = 1.002004008016032 * t851;
-    let t853 = t653 * t832;
-    let t854 = t674 * t713;
-    let t855 = t853 - t854;
-    let t856 = t675 * t720;
+    let t852 = t676 * t726;
+    let t853 = t851 - t852;
+    let t854 = t678 * t733;
+    let t855 = t853 + t854;
+    let t856 = t679 * t740;
     let t857 = t855 - t856;
-    let t858 = t676 * t727;
-    let t859 = t857 + t858;
-    let t860 = t678 * t734;
-    let t861 = t859 + t860;
-    let t862 = 1.002004008016032 * t861;
-    let t863 = 0.998 * t647;
-    let t864 = t647 * t863;
-    let t865 = t669 * t741;
-    let t866 = t864 - t865;
-    let t867 = t670 * t748;
-    let t868 = t866 - t867;
-    let t869 = t672 * t755;
-    let t870 = t868 + t869;
-    let t871 = t673 * t762;
+    let t858 = 1.002004008016032 * t857;
+    let t859 = t659 * t838;
+    let t860 = t680 * t719;
+    let t861 = t859 - t860;
+    let t862 = t681 * t726;
+    let t863 = t861 - t862;
+    let t864 = t682 * t733;
+    let t865 = t863 + t864;
+    let t866 = t684 * t740;
+    let t867 = t865 + t866;
+    let t868 = 1.002004008016032 * t867;
+    let t869 = 0.998 * t653;
+    let t870 = t653 * t869;
+    let t871 = t675 * t747;
     let t872 = t870 - t871;
-    let t873 = 1.002004008016032 * t872;
-    let t874 = t653 * t863;
-    let t875 = t674 * t741;
-    let t876 = t874 - t875;
-    let t877 = t675 * t748;
+    let t873 = t676 * t754;
+    let t874 = t872 - t873;
+    let t875 = t678 * t761;
+    let t876 = t874 + t875;
+    let t877 = t679 * t768;
     let t878 = t876 - t877;
-    let t879 = t676 * t755;
-    let t880 = t878 + t879;
-    let t881 = t678 * t762;
-    let t882 = t880 + t881;
-    let t883 = 1.002004008016032 * t882;
-    let t884 = 0.998 * t653;
-    let t885 = t653 * t884;
-    let t886 = t674 * t769;
-    let t887 = t885 - t886;
-    let t888 = t675 * t776;
-    let t889 = t887 - t888;
-    let t890 = t676 * t783;
-    let t891 = t889 + t890;
-    let t892 = t678 * t790;
-    let t893 = t891 + t892;
-    let t894 = 1.002004008016032 * t893;
-    let t895 = f64::max(0.0, t801);
-    let t896 = f64::max(0.0, t842);
+    let t879 = 1.002004008016032 * t878;
+    let t880 = t659 * t869;
+    let t881 = t680 * t747;
+    let t882 = t880 - t881;
+    let t883 = t681 * t754;
+    let t884 = t882 - t883;
+    let t885 = t682 * t761;
+    let t886 = t884 + t885;
+    let t887 = t684 * t768;
+    let t888 = t886 + t887;
+    let t889 = 1.002004008016032 * t888;
+    let t890 = 0.998 * t659;
+    let t891 = t659 * t890;
+    let t892 = t680 * t775;
+    let t893 = t891 - t892;
+    let t894 = t681 * t782;
+    let t895 = t893 - t894;
+    let t896 = t682 * t789;
     let t897 = t895 + t896;
-    let t898 = f64::max(0.0, t873);
+    let t898 = t684 * t796;
     let t899 = t897 + t898;
-    let t900 = f64::max(0.0, t894);
-    let t901 = t899 + t900;
-    let t902 = t895 * t896;
-    let t903 = libm::sqrt(t902);
-    let t904 = -t903;
-    let t905 = f64::max(t811, t904);
-    let t906 = f64::min(t903, t905);
-    let t907 = t895 * t898;
-    let t908 = libm::sqrt(t907);
-    let t909 = -t908;
-    let t910 = f64::max(t821, t909);
-    let t911 = f64::min(t908, t910);
-    let t912 = t895 * t900;
-    let t913 = libm::sqrt(t912);
-    let t914 = -t913;
-    let t915 = f64::max(t831, t914);
-    let t916 = f64::min(t913, t915);
-    let t917 = t896 * t898;
-    let t918 = libm::sqrt(t917);
-    let t919 = -t918;
-    let t920 = f64::max(t852, t919);
-    let t921 = f64::min(t918, t920);
-    let t922 = t896 * t900;
-    let t923 = libm::sqrt(t922);
-    let t924 = -t923;
-    let t925 = f64::max(t862, t924);
-    let t926 = f64::min(t923, t925);
-    let t927 = t898 * t900;
-    let t928 = libm::sqrt(t927);
-    let t929 = -t928;
-    let t930 = f64::max(t883, t929);
-    let t931 = f64::min(t928, t930);
-    let t932 = if 1000.0 >= t901 { t895 } else { state.cov_mech[0][0][0] };
-    let t933 = if 1000.0 >= t901 { t906 } else { state.cov_mech[0][0][1] };
-    let t934 = if 1000.0 >= t901 { t911 } else { state.cov_mech[0][0][3] };
-    let t935 = if 1000.0 >= t901 { t916 } else { state.cov_mech[0][0][4] };
-    let t936 = if 1000.0 >= t901 { t906 } else { state.cov_mech[0][1][0] };
-    let t937 = if 1000.0 >= t901 { t896 } else { state.cov_mech[0][1][1] };
-    let t938 = if 1000.0 >= t901 { t921 } else { state.cov_mech[0][1][3] };
-    let t939 = if 1000.0 >= t901 { t926 } else { state.cov_mech[0][1][4] };
-    let t940 = if 1000.0 >= t901 { t911 } else { state.cov_mech[0][3][0] };
-    let t941 = if 1000.0 >= t901 { t921 } else { state.cov_mech[0][3][1] };
-    let t942 = if 1000.0 >= t901 { t898 } else { state.cov_mech[0][3][3] };
-    let t943 = if 1000.0 >= t901 { t931 } else { state.cov_mech[0][3][4] };
-    let t944 = if 1000.0 >= t901 { t916 } else { state.cov_mech[0][4][0] };
-    let t945 = if 1000.0 >= t901 { t926 } else { state.cov_mech[0][4][1] };
-    let t946 = if 1000.0 >= t901 { t931 } else { state.cov_mech[0][4][3] };
-    let t947 = if 1000.0 >= t901 { t900 } else { state.cov_mech[0][4][4] };
-    let t948 = t482 - state.filter_head[0][0].input;
-    let t949 = 0.9809022450726469 * state.filter_head[0][0].value;
-    let t950 = 0.002703462324953453 * state.filter_head[0][0].rate;
-    let t951 = t949 + t950;
-    let t952 = 0.01909775492735317 * state.filter_head[0][0].input;
-    let t953 = t951 + t952;
-    let t954 = 0.00659117659521272 * t948;
-    let t955 = t953 + t954;
-    let t956 = -10.672841464215946 * state.filter_head[0][0].value;
-    let t957 = 0.6411751498994247 * state.filter_head[0][0].rate;
-    let t958 = t956 + t957;
-    let t959 = 10.672841464215946 * state.filter_head[0][0].input;
-    let t960 = t958 + t959;
-    let t961 = 5.729326478205951 * t948;
-    let t962 = t960 + t961;
-    let t963 = t485 - state.filter_rod[0][0].input;
-    let t964 = 0.9809022450726469 * state.filter_rod[0][0].value;
-    let t965 = 0.002703462324953453 * state.filter_rod[0][0].rate;
+    let t900 = 1.002004008016032 * t899;
+    let t901 = f64::max(0.0, t807);
+    let t902 = f64::max(0.0, t848);
+    let t903 = t901 + t902;
+    let t904 = f64::max(0.0, t879);
+    let t905 = t903 + t904;
+    let t906 = f64::max(0.0, t900);
+    let t907 = t905 + t906;
+    let t908 = t901 * t902;
+    let t909 = libm::sqrt(t908);
+    let t910 = -t909;
+    let t911 = f64::max(t817, t910);
+    let t912 = f64::min(t909, t911);
+    let t913 = t901 * t904;
+    let t914 = libm::sqrt(t913);
+    let t915 = -t914;
+    let t916 = f64::max(t827, t915);
+    let t917 = f64::min(t914, t916);
+    let t918 = t901 * t906;
+    let t919 = libm::sqrt(t918);
+    let t920 = -t919;
+    let t921 = f64::max(t837, t920);
+    let t922 = f64::min(t919, t921);
+    let t923 = t902 * t904;
+    let t924 = libm::sqrt(t923);
+    let t925 = -t924;
+    let t926 = f64::max(t858, t925);
+    let t927 = f64::min(t924, t926);
+    let t928 = t902 * t906;
+    let t929 = libm::sqrt(t928);
+    let t930 = -t929;
+    let t931 = f64::max(t868, t930);
+    let t932 = f64::min(t929, t931);
+    let t933 = t904 * t906;
+    let t934 = libm::sqrt(t933);
+    let t935 = -t934;
+    let t936 = f64::max(t889, t935);
+    let t937 = f64::min(t934, t936);
+    let t938 = if 1000.0 >= t907 { t901 } else { state.cov_mech[0][0][0] };
+    out.0.cov_mech[0][0][0] = t938;
+    let t939 = if 1000.0 >= t907 { t912 } else { state.cov_mech[0][0][1] };
+    out.0.cov_mech[0][0][1] = t939;
+    let t940 = if 1000.0 >= t907 { t917 } else { state.cov_mech[0][0][3] };
+    out.0.cov_mech[0][0][3] = t940;
+    let t941 = if 1000.0 >= t907 { t922 } else { state.cov_mech[0][0][4] };
+    out.0.cov_mech[0][0][4] = t941;
+    let t942 = if 1000.0 >= t907 { t912 } else { state.cov_mech[0][1][0] };
+    out.0.cov_mech[0][1][0] = t942;
+    let t943 = if 1000.0 >= t907 { t902 } else { state.cov_mech[0][1][1] };
+    out.0.cov_mech[0][1][1] = t943;
+    let t944 = if 1000.0 >= t907 { t927 } else { state.cov_mech[0][1][3] };
+    out.0.cov_mech[0][1][3] = t944;
+    let t945 = if 1000.0 >= t907 { t932 } else { state.cov_mech[0][1][4] };
+    out.0.cov_mech[0][1][4] = t945;
+    let t946 = if 1000.0 >= t907 { t917 } else { state.cov_mech[0][3][0] };
+    out.0.cov_mech[0][3][0] = t946;
+    let t947 = if 1000.0 >= t907 { t927 } else { state.cov_mech[0][3][1] };
+    out.0.cov_mech[0][3][1] = t947;
+    let t948 = if 1000.0 >= t907 { t904 } else { state.cov_mech[0][3][3] };
+    out.0.cov_mech[0][3][3] = t948;
+    let t949 = if 1000.0 >= t907 { t937 } else { state.cov_mech[0][3][4] };
+    out.0.cov_mech[0][3][4] = t949;
+    let t950 = if 1000.0 >= t907 { t922 } else { state.cov_mech[0][4][0] };
+    out.0.cov_mech[0][4][0] = t950;
+    let t951 = if 1000.0 >= t907 { t932 } else { state.cov_mech[0][4][1] };
+    out.0.cov_mech[0][4][1] = t951;
+    let t952 = if 1000.0 >= t907 { t937 } else { state.cov_mech[0][4][3] };
+    out.0.cov_mech[0][4][3] = t952;
+    let t953 = if 1000.0 >= t907 { t906 } else { state.cov_mech[0][4][4] };
+    out.0.cov_mech[0][4][4] = t953;
+    let t954 = t488 - state.filter_head[0][0].input;
+    let t955 = 0.9809022450726469 * state.filter_head[0][0].value;
+    let t956 = 0.002703462324953453 * state.filter_head[0][0].rate;
+    let t957 = t955 + t956;
+    let t958 = 0.01909775492735317 * state.filter_head[0][0].input;
+    let t959 = t957 + t958;
+    let t960 = 0.00659117659521272 * t954;
+    let t961 = t959 + t960;
+    out.0.filter_head[0][0].value = t961;
+    let t962 = -10.672841464215946 * state.filter_head[0][0].value;
+    let t963 = 0.6411751498994247 * state.filter_head[0][0].rate;
+    let t964 = t962 + t963;
+    let t965 = 10.672841464215946 * state.filter_head[0][0].input;
     let t966 = t964 + t965;
-    let t967 = 0.01909775492735317 * state.filter_rod[0][0].input;
+    let t967 = 5.729326478205951 * t954;
     let t968 = t966 + t967;
-    let t969 = 0.00659117659521272 * t963;
-    let t970 = t968 + t969;
-    let t971 = -10.672841464215946 * state.filter_rod[0][0].value;
-    let t972 = 0.6411751498994247 * state.filter_rod[0][0].rate;
-    let t973 = t971 + t972;
-    let t974 = 10.672841464215946 * state.filter_rod[0][0].input;
-    let t975 = t973 + t974;
-    let t976 = 5.729326478205951 * t963;
-    let t977 = t975 + t976;
-    let t978 = t321 - state.filter_head[0][1].input;
-    let t979 = 0.9809022450726469 * state.filter_head[0][1].value;
-    let t980 = 0.002703462324953453 * state.filter_head[0][1].rate;
+    out.0.filter_head[0][0].rate = t968;
+    let t969 = t491 - state.filter_rod[0][0].input;
+    let t970 = 0.9809022450726469 * state.filter_rod[0][0].value;
+    let t971 = 0.002703462324953453 * state.filter_rod[0][0].rate;
+    let t972 = t970 + t971;
+    let t973 = 0.01909775492735317 * state.filter_rod[0][0].input;
+    let t974 = t972 + t973;
+    let t975 = 0.00659117659521272 * t969;
+    let t976 = t974 + t975;
+    out.0.filter_rod[0][0].value = t976;
+    let t977 = -10.672841464215946 * state.filter_rod[0][0].value;
+    let t978 = 0.6411751498994247 * state.filter_rod[0][0].rate;
+    let t979 = t977 + t978;
+    let t980 = 10.672841464215946 * state.filter_rod[0][0].input;
     let t981 = t979 + t980;
-    let t982 = 0.01909775492735317 * state.filter_head[0][1].input;
+    let t982 = 5.729326478205951 * t969;
     let t983 = t981 + t982;
-    let t984 = 0.00659117659521272 * t978;
-    let t985 = t983 + t984;
-    let t986 = -10.672841464215946 * state.filter_head[0][1].value;
-    let t987 = 0.6411751498994247 * state.filter_head[0][1].rate;
-    let t988 = t986 + t987;
-    let t989 = 10.672841464215946 * state.filter_head[0][1].input;
-    let t990 = t988 + t989;
-    let t991 = 5.729326478205951 * t978;
-    let t992 = t990 + t991;
-    let t993 = t336 - state.filter_rod[0][1].input;
-    let t994 = 0.9809022450726469 * state.filter_rod[0][1].value;
-    let t995 = 0.002703462324953453 * state.filter_rod[0][1].rate;
+    out.0.filter_rod[0][0].rate = t983;
+    let t984 = t327 - state.filter_head[0][1].input;
+    let t985 = 0.9809022450726469 * state.filter_head[0][1].value;
+    let t986 = 0.002703462324953453 * state.filter_head[0][1].rate;
+    let t987 = t985 + t986;
+    let t988 = 0.01909775492735317 * state.filter_head[0][1].input;
+    let t989 = t987 + t988;
+    let t990 = 0.00659117659521272 * t984;
+    let t991 = t989 + t990;
+    out.0.filter_head[0][1].value = t991;
+    let t992 = -10.672841464215946 * state.filter_head[0][1].value;
+    let t993 = 0.6411751498994247 * state.filter_head[0][1].rate;
+    let t994 = t992 + t993;
+    let t995 = 10.672841464215946 * state.filter_head[0][1].input;
     let t996 = t994 + t995;
-    let t997 = 0.01909775492735317 * state.filter_rod[0][1].input;
+    let t997 = 5.729326478205951 * t984;
     let t998 = t996 + t997;
-    let t999 = 0.00659117659521272 * t993;
-    let t1000 = t998 + t999;
-    let t1001 = -10.672841464215946 * state.filter_rod[0][1].value;
-    let t1002 = 0.6411751498994247 * state.filter_rod[0][1].rate;
-    let t1003 = t1001 + t1002;
-    let t1004 = 10.672841464215946 * state.filter_rod[0][1].input;
-    let t1005 = t1003 + t1004;
-    let t1006 = 5.729326478205951 * t993;
-    let t1007 = t1005 + t1006;
-    let t1008 = t483 - state.filter_head[0][2].input;
-    let t1009 = 0.9809022450726469 * state.filter_head[0][2].value;
-    let t1010 = 0.002703462324953453 * state.filter_head[0][2].rate;
+    out.0.filter_head[0][1].rate = t998;
+    let t999 = t342 - state.filter_rod[0][1].input;
+    let t1000 = 0.9809022450726469 * state.filter_rod[0][1].value;
+    let t1001 = 0.002703462324953453 * state.filter_rod[0][1].rate;
+    let t1002 = t1000 + t1001;
+    let t1003 = 0.01909775492735317 * state.filter_rod[0][1].input;
+    let t1004 = t1002 + t1003;
+    let t1005 = 0.00659117659521272 * t999;
+    let t1006 = t1004 + t1005;
+    out.0.filter_rod[0][1].value = t1006;
+    let t1007 = -10.672841464215946 * state.filter_rod[0][1].value;
+    let t1008 = 0.6411751498994247 * state.filter_rod[0][1].rate;
+    let t1009 = t1007 + t1008;
+    let t1010 = 10.672841464215946 * state.filter_rod[0][1].input;
     let t1011 = t1009 + t1010;
-    let t1012 = 0.01909775492735317 * state.filter_head[0][2].input;
+    let t1012 = 5.729326478205951 * t999;
     let t1013 = t1011 + t1012;
-    let t1014 = 0.00659117659521272 * t1008;
-    let t1015 = t1013 + t1014;
-    let t1016 = -10.672841464215946 * state.filter_head[0][2].value;
-    let t1017 = 0.6411751498994247 * state.filter_head[0][2].rate;
-    let t1018 = t1016 + t1017;
-    let t1019 = 10.672841464215946 * state.filter_head[0][2].input;
-    let t1020 = t1018 + t1019;
-    let t1021 = 5.729326478205951 * t1008;
-    let t1022 = t1020 + t1021;
-    let t1023 = t486 - state.filter_rod[0][2].input;
-    let t1024 = 0.9809022450726469 * state.filter_rod[0][2].value;
-    let t1025 = 0.002703462324953453 * state.filter_rod[0][2].rate;
+    out.0.filter_rod[0][1].rate = t1013;
+    let t1014 = t489 - state.filter_head[0][2].input;
+    let t1015 = 0.9809022450726469 * state.filter_head[0][2].value;
+    let t1016 = 0.002703462324953453 * state.filter_head[0][2].rate;
+    let t1017 = t1015 + t1016;
+    let t1018 = 0.01909775492735317 * state.filter_head[0][2].input;
+    let t1019 = t1017 + t1018;
+    let t1020 = 0.00659117659521272 * t1014;
+    let t1021 = t1019 + t1020;
+    out.0.filter_head[0][2].value = t1021;
+    let t1022 = -10.672841464215946 * state.filter_head[0][2].value;
+    let t1023 = 0.6411751498994247 * state.filter_head[0][2].rate;
+    let t1024 = t1022 + t1023;
+    let t1025 = 10.672841464215946 * state.filter_head[0][2].input;
     let t1026 = t1024 + t1025;
-    let t1027 = 0.01909775492735317 * state.filter_rod[0][2].input;
+    let t1027 = 5.729326478205951 * t1014;
     let t1028 = t1026 + t1027;
-    let t1029 = 0.00659117659521272 * t1023;
-    let t1030 = t1028 + t1029;
-    let t1031 = -10.672841464215946 * state.filter_rod[0][2].value;
-    let t1032 = 0.6411751498994247 * state.filter_rod[0][2].rate;
-    let t1033 = t1031 + t1032;
-    let t1034 = 10.672841464215946 * state.filter_rod[0][2].input;
-    let t1035 = t1033 + t1034;
-    let t1036 = 5.729326478205951 * t1023;
-    let t1037 = t1035 + t1036;
-    let t1038 = t496 - state.filter_mech[1][0].input;
-    let t1039 = 0.9809022450726469 * state.filter_mech[1][0].value;
-    let t1040 = 0.002703462324953453 * state.filter_mech[1][0].rate;
+    out.0.filter_head[0][2].rate = t1028;
+    let t1029 = t492 - state.filter_rod[0][2].input;
+    let t1030 = 0.9809022450726469 * state.filter_rod[0][2].value;
+    let t1031 = 0.002703462324953453 * state.filter_rod[0][2].rate;
+    let t1032 = t1030 + t1031;
+    let t1033 = 0.01909775492735317 * state.filter_rod[0][2].input;
+    let t1034 = t1032 + t1033;
+    let t1035 = 0.00659117659521272 * t1029;
+    let t1036 = t1034 + t1035;
+    out.0.filter_rod[0][2].value = t1036;
+    let t1037 = -10.672841464215946 * state.filter_rod[0][2].value;
+    let t1038 = 0.6411751498994247 * state.filter_rod[0][2].rate;
+    let t1039 = t1037 + t1038;
+    let t1040 = 10.672841464215946 * state.filter_rod[0][2].input;
     let t1041 = t1039 + t1040;
-    let t1042 = 0.01909775492735317 * state.filter_mech[1][0].input;
+    let t1042 = 5.729326478205951 * t1029;
     let t1043 = t1041 + t1042;
-    let t1044 = 0.00659117659521272 * t1038;
-    let t1045 = t1043 + t1044;
-    let t1046 = -10.672841464215946 * state.filter_mech[1][0].value;
-    let t1047 = 0.6411751498994247 * state.filter_mech[1][0].rate;
-    let t1048 = t1046 + t1047;
-    let t1049 = 10.672841464215946 * state.filter_mech[1][0].input;
-    let t1050 = t1048 + t1049;
-    let t1051 = 5.729326478205951 * t1038;
-    let t1052 = t1050 + t1051;
-    let t1053 = t254 - state.filter_mech[1][1].input;
-    let t1054 = 0.9809022450726469 * state.filter_mech[1][1].value;
-    let t1055 = 0.002703462324953453 * state.filter_mech[1][1].rate;
+    out.0.filter_rod[0][2].rate = t1043;
+    let t1044 = t502 - state.filter_mech[1][0].input;
+    let t1045 = 0.9809022450726469 * state.filter_mech[1][0].value;
+    let t1046 = 0.002703462324953453 * state.filter_mech[1][0].rate;
+    let t1047 = t1045 + t1046;
+    let t1048 = 0.01909775492735317 * state.filter_mech[1][0].input;
+    let t1049 = t1047 + t1048;
+    let t1050 = 0.00659117659521272 * t1044;
+    let t1051 = t1049 + t1050;
+    out.0.filter_mech[1][0].value = t1051;
+    let t1052 = -10.672841464215946 * state.filter_mech[1][0].value;
+    let t1053 = 0.6411751498994247 * state.filter_mech[1][0].rate;
+    let t1054 = t1052 + t1053;
+    let t1055 = 10.672841464215946 * state.filter_mech[1][0].input;
     let t1056 = t1054 + t1055;
-    let t1057 = 0.01909775492735317 * state.filter_mech[1][1].input;
+    let t1057 = 5.729326478205951 * t1044;
     let t1058 = t1056 + t1057;
-    let t1059 = 0.00659117659521272 * t1053;
-    let t1060 = t1058 + t1059;
-    let t1061 = -10.672841464215946 * state.filter_mech[1][1].value;
-    let t1062 = 0.6411751498994247 * state.filter_mech[1][1].rate;
-    let t1063 = t1061 + t1062;
-    let t1064 = 10.672841464215946 * state.filter_mech[1][1].input;
-    let t1065 = t1063 + t1064;
-    let t1066 = 5.729326478205951 * t1053;
-    let t1067 = t1065 + t1066;
-    let t1068 = t489 - state.filter_mech[1][2].input;
-    let t1069 = 0.9809022450726469 * state.filter_mech[1][2].value;
-    let t1070 = 0.002703462324953453 * state.filter_mech[1][2].rate;
+    out.0.filter_mech[1][0].rate = t1058;
+    let t1059 = t260 - state.filter_mech[1][1].input;
+    let t1060 = 0.9809022450726469 * state.filter_mech[1][1].value;
+    let t1061 = 0.002703462324953453 * state.filter_mech[1][1].rate;
+    let t1062 = t1060 + t1061;
+    let t1063 = 0.01909775492735317 * state.filter_mech[1][1].input;
+    let t1064 = t1062 + t1063;
+    let t1065 = 0.00659117659521272 * t1059;
+    let t1066 = t1064 + t1065;
+    out.0.filter_mech[1][1].value = t1066;
+    let t1067 = -10.672841464215946 * state.filter_mech[1][1].value;
+    let t1068 = 0.6411751498994247 * state.filter_mech[1][1].rate;
+    let t1069 = t1067 + t1068;
+    let t1070 = 10.672841464215946 * state.filter_mech[1][1].input;
     let t1071 = t1069 + t1070;
-    let t1072 = 0.01909775492735317 * state.filter_mech[1][2].input;
+    let t1072 = 5.729326478205951 * t1059;
     let t1073 = t1071 + t1072;
-    let t1074 = 0.00659117659521272 * t1068;
-    let t1075 = t1073 + t1074;
-    let t1076 = -10.672841464215946 * state.filter_mech[1][2].value;
-    let t1077 = 0.6411751498994247 * state.filter_mech[1][2].rate;
-    let t1078 = t1076 + t1077;
-    let t1079 = 10.672841464215946 * state.filter_mech[1][2].input;
-    let t1080 = t1078 + t1079;
-    let t1081 = 5.729326478205951 * t1068;
-    let t1082 = t1080 + t1081;
-    let t1083 = t29 - state.filter_mech[1][3].input;
-    let t1084 = 0.9809022450726469 * state.filter_mech[1][3].value;
-    let t1085 = 0.002703462324953453 * state.filter_mech[1][3].rate;
+    out.0.filter_mech[1][1].rate = t1073;
+    let t1074 = t495 - state.filter_mech[1][2].input;
+    let t1075 = 0.9809022450726469 * state.filter_mech[1][2].value;
+    let t1076 = 0.002703462324953453 * state.filter_mech[1][2].rate;
+    let t1077 = t1075 + t1076;
+    let t1078 = 0.01909775492735317 * state.filter_mech[1][2].input;
+    let t1079 = t1077 + t1078;
+    let t1080 = 0.00659117659521272 * t1074;
+    let t1081 = t1079 + t1080;
+    out.0.filter_mech[1][2].value = t1081;
+    let t1082 = -10.672841464215946 * state.filter_mech[1][2].value;
+    let t1083 = 0.6411751498994247 * state.filter_mech[1][2].rate;
+    let t1084 = t1082 + t1083;
+    let t1085 = 10.672841464215946 * state.filter_mech[1][2].input;
     let t1086 = t1084 + t1085;
-    let t1087 = 0.01909775492735317 * state.filter_mech[1][3].input;
+    let t1087 = 5.729326478205951 * t1074;
     let t1088 = t1086 + t1087;
-    let t1089 = 0.00659117659521272 * t1083;
-    let t1090 = t1088 + t1089;
-    let t1091 = -10.672841464215946 * state.filter_mech[1][3].value;
-    let t1092 = 0.6411751498994247 * state.filter_mech[1][3].rate;
-    let t1093 = t1091 + t1092;
-    let t1094 = 10.672841464215946 * state.filter_mech[1][3].input;
-    let t1095 = t1093 + t1094;
-    let t1096 = 5.729326478205951 * t1083;
-    let t1097 = t1095 + t1096;
-    let t1098 = 0.9809022450726469 * state.filter_mech[1][4].value;
-    let t1099 = 0.002703462324953453 * state.filter_mech[1][4].rate;
-    let t1100 = t1098 + t1099;
-    let t1101 = 0.01909775492735317 * state.filter_mech[1][4].input;
-    let t1102 = t1100 + t1101;
-    let t1103 = -0.00659117659521272 * state.filter_mech[1][4].input;
-    let t1104 = t1102 + t1103;
-    let t1105 = -10.672841464215946 * state.filter_mech[1][4].value;
-    let t1106 = 0.6411751498994247 * state.filter_mech[1][4].rate;
-    let t1107 = t1105 + t1106;
-    let t1108 = 10.672841464215946 * state.filter_mech[1][4].input;
-    let t1109 = t1107 + t1108;
-    let t1110 = -5.729326478205951 * state.filter_mech[1][4].input;
-    let t1111 = t1109 + t1110;
-    let t1112 = t29 - state.filter_mech[1][5].input;
-    let t1113 = 0.9809022450726469 * state.filter_mech[1][5].value;
-    let t1114 = 0.002703462324953453 * state.filter_mech[1][5].rate;
+    out.0.filter_mech[1][2].rate = t1088;
+    let t1089 = t29 - state.filter_mech[1][3].input;
+    let t1090 = 0.9809022450726469 * state.filter_mech[1][3].value;
+    let t1091 = 0.002703462324953453 * state.filter_mech[1][3].rate;
+    let t1092 = t1090 + t1091;
+    let t1093 = 0.01909775492735317 * state.filter_mech[1][3].input;
+    let t1094 = t1092 + t1093;
+    let t1095 = 0.00659117659521272 * t1089;
+    let t1096 = t1094 + t1095;
+    out.0.filter_mech[1][3].value = t1096;
+    let t1097 = -10.672841464215946 * state.filter_mech[1][3].value;
+    let t1098 = 0.6411751498994247 * state.filter_mech[1][3].rate;
+    let t1099 = t1097 + t1098;
+    let t1100 = 10.672841464215946 * state.filter_mech[1][3].input;
+    let t1101 = t1099 + t1100;
+    let t1102 = 5.729326478205951 * t1089;
+    let t1103 = t1101 + t1102;
+    out.0.filter_mech[1][3].rate = t1103;
+    let t1104 = 0.9809022450726469 * state.filter_mech[1][4].value;
+    let t1105 = 0.002703462324953453 * state.filter_mech[1][4].rate;
+    let t1106 = t1104 + t1105;
+    let t1107 = 0.01909775492735317 * state.filter_mech[1][4].input;
+    let t1108 = t1106 + t1107;
+    let t1109 = -0.00659117659521272 * state.filter_mech[1][4].input;
+    let t1110 = t1108 + t1109;
+    out.0.filter_mech[1][4].value = t1110;
+    let t1111 = -10.672841464215946 * state.filter_mech[1][4].value;
+    let t1112 = 0.6411751498994247 * state.filter_mech[1][4].rate;
+    let t1113 = t1111 + t1112;
+    let t1114 = 10.672841464215946 * state.filter_mech[1][4].input;
     let t1115 = t1113 + t1114;
-    let t1116 = 0.01909775492735317 * state.filter_mech[1][5].input;
+    let t1116 = -5.729326478205951 * state.filter_mech[1][4].input;
     let t1117 = t1115 + t1116;
-    let t1118 = 0.00659117659521272 * t1112;
-    let t1119 = t1117 + t1118;
-    let t1120 = -10.672841464215946 * state.filter_mech[1][5].value;
-    let t1121 = 0.6411751498994247 * state.filter_mech[1][5].rate;
-    let t1122 = t1120 + t1121;
-    let t1123 = 10.672841464215946 * state.filter_mech[1][5].input;
-    let t1124 = t1122 + t1123;
-    let t1125 = 5.729326478205951 * t1112;
-    let t1126 = t1124 + t1125;
-    let t1127 = t1045 - t1067;
-    let t1128 = state.theta_mech[1][0] * t1075;
-    let t1129 = t1127 - t1128;
-    let t1130 = state.theta_mech[1][1] * t1090;
-    let t1131 = t1129 - t1130;
-    let t1132 = state.theta_mech[1][3] + t1131;
-    let t1133 = state.theta_mech[1][4] * t1126;
-    let t1134 = t1132 - t1133;
-    let t1135 = 0.125 * t1134;
-    let t1136 = 5.0 * t1075;
-    let t1137 = 5.5 * t1090;
-    let t1138 = 1.002010715 * t1126;
-    let t1139 = state.cov_mech[1][0][0] * t1136;
-    let t1140 = state.cov_mech[1][0][1] * t1137;
-    let t1141 = t1139 + t1140;
-    let t1142 = -10.0 * state.cov_mech[1][0][3];
-    let t1143 = t1141 + t1142;
-    let t1144 = state.cov_mech[1][0][4] * t1138;
-    let t1145 = t1143 + t1144;
-    let t1146 = state.cov_mech[1][1][0] * t1136;
-    let t1147 = state.cov_mech[1][1][1] * t1137;
-    let t1148 = t1146 + t1147;
-    let t1149 = -10.0 * state.cov_mech[1][1][3];
-    let t1150 = t1148 + t1149;
-    let t1151 = state.cov_mech[1][1][4] * t1138;
-    let t1152 = t1150 + t1151;
-    let t1153 = state.cov_mech[1][3][0] * t1136;
-    let t1154 = state.cov_mech[1][3][1] * t1137;
-    let t1155 = t1153 + t1154;
-    let t1156 = -10.0 * state.cov_mech[1][3][3];
-    let t1157 = t1155 + t1156;
-    let t1158 = state.cov_mech[1][3][4] * t1138;
-    let t1159 = t1157 + t1158;
-    let t1160 = state.cov_mech[1][4][0] * t1136;
-    let t1161 = state.cov_mech[1][4][1] * t1137;
-    let t1162 = t1160 + t1161;
-    let t1163 = -10.0 * state.cov_mech[1][4][3];
-    let t1164 = t1162 + t1163;
-    let t1165 = state.cov_mech[1][4][4] * t1138;
-    let t1166 = t1164 + t1165;
-    let t1167 = t1136 * t1145;
-    let t1168 = t1167 + 0.998;
-    let t1169 = t1137 * t1152;
+    out.0.filter_mech[1][4].rate = t1117;
+    let t1118 = t29 - state.filter_mech[1][5].input;
+    let t1119 = 0.9809022450726469 * state.filter_mech[1][5].value;
+    let t1120 = 0.002703462324953453 * state.filter_mech[1][5].rate;
+    let t1121 = t1119 + t1120;
+    let t1122 = 0.01909775492735317 * state.filter_mech[1][5].input;
+    let t1123 = t1121 + t1122;
+    let t1124 = 0.00659117659521272 * t1118;
+    let t1125 = t1123 + t1124;
+    out.0.filter_mech[1][5].value = t1125;
+    let t1126 = -10.672841464215946 * state.filter_mech[1][5].value;
+    let t1127 = 0.6411751498994247 * state.filter_mech[1][5].rate;
+    let t1128 = t1126 + t1127;
+    let t1129 = 10.672841464215946 * state.filter_mech[1][5].input;
+    let t1130 = t1128 + t1129;
+    let t1131 = 5.729326478205951 * t1118;
+    let t1132 = t1130 + t1131;
+    out.0.filter_mech[1][5].rate = t1132;
+    let t1133 = t1051 - t1073;
+    let t1134 = state.theta_mech[1][0] * t1081;
+    let t1135 = t1133 - t1134;
+    let t1136 = state.theta_mech[1][1] * t1096;
+    let t1137 = t1135 - t1136;
+    let t1138 = state.theta_mech[1][3] + t1137;
+    let t1139 = state.theta_mech[1][4] * t1132;
+    let t1140 = t1138 - t1139;
+    let t1141 = 0.125 * t1140;
+    let t1142 = 5.0 * t1081;
+    let t1143 = 5.5 * t1096;
+    let t1144 = 1.002010715 * t1132;
+    let t1145 = state.cov_mech[1][0][0] * t1142;
+    let t1146 = state.cov_mech[1][0][1] * t1143;
+    let t1147 = t1145 + t1146;
+    let t1148 = -10.0 * state.cov_mech[1][0][3];
+    let t1149 = t1147 + t1148;
+    let t1150 = state.cov_mech[1][0][4] * t1144;
+    let t1151 = t1149 + t1150;
+    let t1152 = state.cov_mech[1][1][0] * t1142;
+    let t1153 = state.cov_mech[1][1][1] * t1143;
+    let t1154 = t1152 + t1153;
+    let t1155 = -10.0 * state.cov_mech[1][1][3];
+    let t1156 = t1154 + t1155;
+    let t1157 = state.cov_mech[1][1][4] * t1144;
+    let t1158 = t1156 + t1157;
+    let t1159 = state.cov_mech[1][3][0] * t1142;
+    let t1160 = state.cov_mech[1][3][1] * t1143;
+    let t1161 = t1159 + t1160;
+    let t1162 = -10.0 * state.cov_mech[1][3][3];
+    let t1163 = t1161 + t1162;
+    let t1164 = state.cov_mech[1][3][4] * t1144;
+    let t1165 = t1163 + t1164;
+    let t1166 = state.cov_mech[1][4][0] * t1142;
+    let t1167 = state.cov_mech[1][4][1] * t1143;
+    let t1168 = t1166 + t1167;
+    let t1169 = -10.0 * state.cov_mech[1][4][3];
     let t1170 = t1168 + t1169;
-    let t1171 = -10.0 * t1159;
+    let t1171 = state.cov_mech[1][4][4] * t1144;
     let t1172 = t1170 + t1171;
-    let t1173 = t1138 * t1166;
-    let t1174 = t1172 + t1173;
-    let t1175 = 1.0 / t1174;
-    let t1176 = t1145 * t1175;
-    let t1177 = t1135 * t1176;
-    let t1178 = 40.0 * t1177;
-    let t1179 = state.theta_mech[1][0] + t1178;
-    let t1180 = f64::max(5.0, t1179);
-    let t1181 = f64::min(45.0, t1180);
-    let t1182 = t1152 * t1175;
-    let t1183 = t1135 * t1182;
-    let t1184 = 44.0 * t1183;
-    let t1185 = state.theta_mech[1][1] + t1184;
-    let t1186 = f64::max(6.0, t1185);
-    let t1187 = f64::min(50.0, t1186);
-    let t1188 = t1159 * t1175;
-    let t1189 = t1135 * t1188;
-    let t1190 = 80.0 * t1189;
-    let t1191 = state.theta_mech[1][3] + t1190;
-    let t1192 = f64::max(-40.0, t1191);
-    let t1193 = f64::min(40.0, t1192);
-    let t1194 = t1166 * t1175;
-    let t1195 = t1135 * t1194;
-    let t1196 = 8.01608572 * t1195;
-    let t1197 = state.theta_mech[1][4] + t1196;
-    let t1198 = f64::max(-4.00804286, t1197);
-    let t1199 = f64::min(4.00804286, t1198);
-    let t1200 = t1136 * t1176;
-    let t1201 = 1.0 - t1200;
-    let t1202 = t1137 * t1176;
-    let t1203 = 10.0 * t1176;
-    let t1204 = t1138 * t1176;
-    let t1205 = t1136 * t1182;
-    let t1206 = t1137 * t1182;
+    let t1173 = t1142 * t1151;
+    let t1174 = t1173 + 0.998;
+    let t1175 = t1143 * t1158;
+    let t1176 = t1174 + t1175;
+    let t1177 = -10.0 * t1165;
+    let t1178 = t1176 + t1177;
+    let t1179 = t1144 * t1172;
+    let t1180 = t1178 + t1179;
+    let t1181 = 1.0 / t1180;
+    let t1182 = t1151 * t1181;
+    let t1183 = t1141 * t1182;
+    let t1184 = 40.0 * t1183;
+    let t1185 = state.theta_mech[1][0] + t1184;
+    let t1186 = f64::max(5.0, t1185);
+    let t1187 = f64::min(45.0, t1186);
+    out.0.theta_mech[1][0] = t1187;
+    let t1188 = t1158 * t1181;
+    let t1189 = t1141 * t1188;
+    let t1190 = 44.0 * t1189;
+    let t1191 = state.theta_mech[1][1] + t1190;
+    let t1192 = f64::max(6.0, t1191);
+    let t1193 = f64::min(50.0, t1192);
+    out.0.theta_mech[1][1] = t1193;
+    let t1194 = t1165 * t1181;
+    let t1195 = t1141 * t1194;
+    let t1196 = 80.0 * t1195;
+    let t1197 = state.theta_mech[1][3] + t1196;
+    let t1198 = f64::max(-40.0, t1197);
+    let t1199 = f64::min(40.0, t1198);
+    out.0.theta_mech[1][3] = t1199;
+    let t1200 = t1172 * t1181;
+    let t1201 = t1141 * t1200;
+    let t1202 = 8.01608572 * t1201;
+    let t1203 = state.theta_mech[1][4] + t1202;
+    let t1204 = f64::max(-4.00804286, t1203);
+    let t1205 = f64::min(4.00804286, t1204);
+    out.0.theta_mech[1][4] = t1205;
+    let t1206 = t1142 * t1182;
     let t1207 = 1.0 - t1206;
-    let t1208 = 10.0 * t1182;
-    let t1209 = t1138 * t1182;
-    let t1210 = t1136 * t1188;
-    let t1211 = t1137 * t1188;
-    let t1212 = -10.0 * t1188;
+    let t1208 = t1143 * t1182;
+    let t1209 = 10.0 * t1182;
+    let t1210 = t1144 * t1182;
+    let t1211 = t1142 * t1188;
+    let t1212 = t1143 * t1188;
     let t1213 = 1.0 - t1212;
-    let t1214 = t1138 * t1188;
-    let t1215 = t1136 * t1194;
-    let t1216 = t1137 * t1194;
-    let t1217 = 10.0 * t1194;
-    let t1218 = t1138 * t1194;
+    let t1214 = 10.0 * t1188;
+    let t1215 = t1144 * t1188;
+    let t1216 = t1142 * t1194;
+    let t1217 = t1143 * t1194;
+    let t1218 = -10.0 * t1194;
     let t1219 = 1.0 - t1218;
-    let t1220 = state.cov_mech[1][0][0] * t1201;
-    let t1221 = state.cov_mech[1][1][0] * t1202;
-    let t1222 = t1220 - t1221;
-    let t1223 = state.cov_mech[1][3][0] * t1203;
-    let t1224 = t1222 + t1223;
-    let t1225 = state.cov_mech[1][4][0] * t1204;
-    let t1226 = t1224 - t1225;
-    let t1227 = state.cov_mech[1][0][1] * t1201;
-    let t1228 = state.cov_mech[1][1][1] * t1202;
-    let t1229 = t1227 - t1228;
-    let t1230 = state.cov_mech[1][3][1] * t1203;
-    let t1231 = t1229 + t1230;
-    let t1232 = state.cov_mech[1][4][1] * t1204;
-    let t1233 = t1231 - t1232;
-    let t1234 = state.cov_mech[1][0][3] * t1201;
-    let t1235 = state.cov_mech[1][1][3] * t1202;
-    let t1236 = t1234 - t1235;
-    let t1237 = state.cov_mech[1][3][3] * t1203;
-    let t1238 = t1236 + t1237;
-    let t1239 = state.cov_mech[1][4][3] * t1204;
-    let t1240 = t1238 - t1239;
-    let t1241 = state.cov_mech[1][0][4] * t1201;
-    let t1242 = state.cov_mech[1][1][4] * t1202;
-    let t1243 = t1241 - t1242;
-    let t1244 = state.cov_mech[1][3][4] * t1203;
-    let t1245 = t1243 + t1244;
-    let t1246 = state.cov_mech[1][4][4] * t1204;
-    let t1247 = t1245 - t1246;
-    let t1248 = state.cov_mech[1][0][0] * t1205;
-    let t1249 = state.cov_mech[1][1][0] * t1207;
-    let t1250 = t1249 - t1248;
-    let t1251 = state.cov_mech[1][3][0] * t1208;
-    let t1252 = t1250 + t1251;
-    let t1253 = state.cov_mech[1][4][0] * t1209;
-    let t1254 = t1252 - t1253;
-    let t1255 = state.cov_mech[1][0][1] * t1205;
-    let t1256 = state.cov_mech[1][1][1] * t1207;
-    let t1257 = t1256 - t1255;
-    let t1258 = state.cov_mech[1][3][1] * t1208;
-    let t1259 = t1257 + t1258;
-    let t1260 = state.cov_mech[1][4][1] * t1209;
-    let t1261 = t1259 - t1260;
-    let t1262 = state.cov_mech[1][0][3] * t1205;
-    let t1263 = state.cov_mech[1][1][3] * t1207;
-    let t1264 = t1263 - t1262;
-    let t1265 = state.cov_mech[1][3][3] * t1208;
-    let t1266 = t1264 + t1265;
-    let t1267 = state.cov_mech[1][4][3] * t1209;
-    let t1268 = t1266 - t1267;
-    let t1269 = state.cov_mech[1][0][4] * t1205;
-    let t1270 = state.cov_mech[1][1][4] * t1207;
-    let t1271 = t1270 - t1269;
-    let t1272 = state.cov_mech[1][3][4] * t1208;
-    let t1273 = t1271 + t1272;
-    let t1274 = state.cov_mech[1][4][4] * t1209;
-    let t1275 = t1273 - t1274;
-    let t1276 = state.cov_mech[1][0][0] * t1210;
-    let t1277 = state.cov_mech[1][1][0] * t1211;
-    let t1278 = t1276 + t1277;
-    let t1279 = state.cov_mech[1][3][0] * t1213;
-    let t1280 = t1279 - t1278;
-    let t1281 = state.cov_mech[1][4][0] * t1214;
-    let t1282 = t1280 - t1281;
-    let t1283 = state.cov_mech[1][0][1] * t1210;
-    let t1284 = state.cov_mech[1][1][1] * t1211;
-    let t1285 = t1283 + t1284;
-    let t1286 = state.cov_mech[1][3][1] * t1213;
-    let t1287 = t1286 - t1285;
-    let t1288 = state.cov_mech[1][4][1] * t1214;
-    let t1289 = t1287 - t1288;
-    let t1290 = state.cov_mech[1][0][3] * t1210;
-    let t1291 = state.cov_mech[1][1][3] * t1211;
-    let t1292 = t1290 + t1291;
-    let t1293 = state.cov_mech[1][3][3] * t1213;
-    let t1294 = t1293 - t1292;
-    let t1295 = state.cov_mech[1][4][3] * t1214;
-    let t1296 = t1294 - t1295;
-    let t1297 = state.cov_mech[1][0][4] * t1210;
-    let t1298 = state.cov_mech[1][1][4] * t1211;
-    let t1299 = t1297 + t1298;
-    let t1300 = state.cov_mech[1][3][4] * t1213;
-    let t1301 = t1300 - t1299;
-    let t1302 = state.cov_mech[1][4][4] * t1214;
-    let t1303 = t1301 - t1302;
-    let t1304 = state.cov_mech[1][0][0] * t1215;
-    let t1305 = state.cov_mech[1][1][0] * t1216;
-    let t1306 = t1304 + t1305;
-    let t1307 = state.cov_mech[1][3][0] * t1217;
-    let t1308 = t1307 - t1306;
-    let t1309 = state.cov_mech[1][4][0] * t1219;
-    let t1310 = t1308 + t1309;
-    let t1311 = state.cov_mech[1][0][1] * t1215;
-    let t1312 = state.cov_mech[1][1][1] * t1216;
-    let t1313 = t1311 + t1312;
-    let t1314 = state.cov_mech[1][3][1] * t1217;
-    let t1315 = t1314 - t1313;
-    let t1316 = state.cov_mech[1][4][1] * t1219;
-    let t1317 = t1315 + t1316;
-    let t1318 = state.cov_mech[1][0][3] * t1215;
-    let t1319 = state.cov_mech[1][1][3] * t1216;
-    let t1320 = t1318 + t1319;
-    let t1321 = state.cov_mech[1][3][3] * t1217;
-    let t1322 = t1321 - t1320;
-    let t1323 = state.cov_mech[1][4][3] * t1219;
-    let t1324 = t1322 + t1323;
-    let t1325 = state.cov_mech[1][0][4] * t1215;
-    let t1326 = state.cov_mech[1][1][4] * t1216;
-    let t1327 = t1325 + t1326;
-    let t1328 = state.cov_mech[1][3][4] * t1217;
-    let t1329 = t1328 - t1327;
-    let t1330 = state.cov_mech[1][4][4] * t1219;
-    let t1331 = t1329 + t1330;
-    let t1332 = 0.998 * t1176;
-    let t1333 = t1176 * t1332;
-    let t1334 = t1201 * t1226;
-    let t1335 = t1333 + t1334;
-    let t1336 = t1202 * t1233;
-    let t1337 = t1335 - t1336;
-    let t1338 = t1203 * t1240;
-    let t1339 = t1337 + t1338;
-    let t1340 = t1204 * t1247;
-    let t1341 = t1339 - t1340;
-    let t1342 = 1.002004008016032 * t1341;
-    let t1343 = t1182 * t1332;
-    let t1344 = t1205 * t1226;
-    let t1345 = t1343 - t1344;
-    let t1346 = t1207 * t1233;
-    let t1347 = t1345 + t1346;
-    let t1348 = t1208 * t1240;
-    let t1349 = t1347 + t1348;
-    let t1350 = t1209 * t1247;
+    let t1220 = t1144 * t1194;
+    let t1221 = t1142 * t1200;
+    let t1222 = t1143 * t1200;
+    let t1223 = 10.0 * t1200;
+    let t1224 = t1144 * t1200;
+    let t1225 = 1.0 - t1224;
+    let t1226 = state.cov_mech[1][0][0] * t1207;
+    let t1227 = state.cov_mech[1][1][0] * t1208;
+    let t1228 = t1226 - t1227;
+    let t1229 = state.cov_mech[1][3][0] * t1209;
+    let t1230 = t1228 + t1229;
+    let t1231 = state.cov_mech[1][4][0] * t1210;
+    let t1232 = t1230 - t1231;
+    let t1233 = state.cov_mech[1][0][1] * t1207;
+    let t1234 = state.cov_mech[1][1][1] * t1208;
+    let t1235 = t1233 - t1234;
+    let t1236 = state.cov_mech[1][3][1] * t1209;
+    let t1237 = t1235 + t1236;
+    let t1238 = state.cov_mech[1][4][1] * t1210;
+    let t1239 = t1237 - t1238;
+    let t1240 = state.cov_mech[1][0][3] * t1207;
+    let t1241 = state.cov_mech[1][1][3] * t1208;
+    let t1242 = t1240 - t1241;
+    let t1243 = state.cov_mech[1][3][3] * t1209;
+    let t1244 = t1242 + t1243;
+    let t1245 = state.cov_mech[1][4][3] * t1210;
+    let t1246 = t1244 - t1245;
+    let t1247 = state.cov_mech[1][0][4] * t1207;
+    let t1248 = state.cov_mech[1][1][4] * t1208;
+    let t1249 = t1247 - t1248;
+    let t1250 = state.cov_mech[1][3][4] * t1209;
+    let t1251 = t1249 + t1250;
+    let t1252 = state.cov_mech[1][4][4] * t1210;
+    let t1253 = t1251 - t1252;
+    let t1254 = state.cov_mech[1][0][0] * t1211;
+    let t1255 = state.cov_mech[1][1][0] * t1213;
+    let t1256 = t1255 - t1254;
+    let t1257 = state.cov_mech[1][3][0] * t1214;
+    let t1258 = t1256 + t1257;
+    let t1259 = state.cov_mech[1][4][0] * t1215;
+    let t1260 = t1258 - t1259;
+    let t1261 = state.cov_mech[1][0][1] * t1211;
+    let t1262 = state.cov_mech[1][1][1] * t1213;
+    let t1263 = t1262 - t1261;
+    let t1264 = state.cov_mech[1][3][1] * t1214;
+    let t1265 = t1263 + t1264;
+    let t1266 = state.cov_mech[1][4][1] * t1215;
+    let t1267 = t1265 - t1266;
+    let t1268 = state.cov_mech[1][0][3] * t1211;
+    let t1269 = state.cov_mech[1][1][3] * t1213;
+    let t1270 = t1269 - t1268;
+    let t1271 = state.cov_mech[1][3][3] * t1214;
+    let t1272 = t1270 + t1271;
+    let t1273 = state.cov_mech[1][4][3] * t1215;
+    let t1274 = t1272 - t1273;
+    let t1275 = state.cov_mech[1][0][4] * t1211;
+    let t1276 = state.cov_mech[1][1][4] * t1213;
+    let t1277 = t1276 - t1275;
+    let t1278 = state.cov_mech[1][3][4] * t1214;
+    let t1279 = t1277 + t1278;
+    let t1280 = state.cov_mech[1][4][4] * t1215;
+    let t1281 = t1279 - t1280;
+    let t1282 = state.cov_mech[1][0][0] * t1216;
+    let t1283 = state.cov_mech[1][1][0] * t1217;
+    let t1284 = t1282 + t1283;
+    let t1285 = state.cov_mech[1][3][0] * t1219;
+    let t1286 = t1285 - t1284;
+    let t1287 = state.cov_mech[1][4][0] * t1220;
+    let t1288 = t1286 - t1287;
+    let t1289 = state.cov_mech[1][0][1] * t1216;
+    let t1290 = state.cov_mech[1][1][1] * t1217;
+    let t1291 = t1289 + t1290;
+    let t1292 = state.cov_mech[1][3][1] * t1219;
+    let t1293 = t1292 - t1291;
+    let t1294 = state.cov_mech[1][4][1] * t1220;
+    let t1295 = t1293 - t1294;
+    let t1296 = state.cov_mech[1][0][3] * t1216;
+    let t1297 = state.cov_mech[1][1][3] * t1217;
+    let t1298 = t1296 + t1297;
+    let t1299 = state.cov_mech[1][3][3] * t1219;
+    let t1300 = t1299 - t1298;
+    let t1301 = state.cov_mech[1][4][3] * t1220;
+    let t1302 = t1300 - t1301;
+    let t1303 = state.cov_mech[1][0][4] * t1216;
+    let t1304 = state.cov_mech[1][1][4] * t1217;
+    let t1305 = t1303 + t1304;
+    let t1306 = state.cov_mech[1][3][4] * t1219;
+    let t1307 = t1306 - t1305;
+    let t1308 = state.cov_mech[1][4][4] * t1220;
+    let t1309 = t1307 - t1308;
+    let t1310 = state.cov_mech[1][0][0] * t1221;
+    let t1311 = state.cov_mech[1][1][0] * t1222;
+    let t1312 = t1310 + t1311;
+    let t1313 = state.cov_mech[1][3][0] * t1223;
+    let t1314 = t1313 - t1312;
+    let t1315 = state.cov_mech[1][4][0] * t1225;
+    let t1316 = t1314 + t1315;
+    let t1317 = state.cov_mech[1][0][1] * t1221;
+    let t1318 = state.cov_mech[1][1][1] * t1222;
+    let t1319 = t1317 + t1318;
+    let t1320 = state.cov_mech[1][3][1] * t1223;
+    let t1321 = t1320 - t1319;
+    let t1322 = state.cov_mech[1][4][1] * t1225;
+    let t1323 = t1321 + t1322;
+    let t1324 = state.cov_mech[1][0][3] * t1221;
+    let t1325 = state.cov_mech[1][1][3] * t1222;
+    let t1326 = t1324 + t1325;
+    let t1327 = state.cov_mech[1][3][3] * t1223;
+    let t1328 = t1327 - t1326;
+    let t1329 = state.cov_mech[1][4][3] * t1225;
+    let t1330 = t1328 + t1329;
+    let t1331 = state.cov_mech[1][0][4] * t1221;
+    let t1332 = state.cov_mech[1][1][4] * t1222;
+    let t1333 = t1331 + t1332;
+    let t1334 = state.cov_mech[1][3][4] * t1223;
+    let t1335 = t1334 - t1333;
+    let t1336 = state.cov_mech[1][4][4] * t1225;
+    let t1337 = t1335 + t1336;
+    let t1338 = 0.998 * t1182;
+    let t1339 = t1182 * t1338;
+    let t1340 = t1207 * t1232;
+    let t1341 = t1339 + t1340;
+    let t1342 = t1208 * t1239;
+    let t1343 = t1341 - t1342;
+    let t1344 = t1209 * t1246;
+    let t1345 = t1343 + t1344;
+    let t1346 = t1210 * t1253;
+    let t1347 = t1345 - t1346;
+    let t1348 = 1.002004008016032 * t1347;
+    let t1349 = t1188 * t1338;
+    let t1350 = t1211 * t1232;
     let t1351 = t1349 - t1350;
-    let t1352 = 1.002004008016032 * t1351;
-    let t1353 = t1188 * t1332;
-    let t1354 = t1210 * t1226;
-    let t1355 = t1353 - t1354;
-    let t1356 = t1211 * t1233;
+    let t1352 = t1213 * t1239;
+    let t1353 = t1351 + t1352;
+    let t1354 = t1214 * t1246;
+    let t1355 = t1353 + t1354;
+    let t1356 = t1215 * t1253;
     let t1357 = t1355 - t1356;
-    let t1358 = t1213 * t1240;
-    let t1359 = t1357 + t1358;
-    let t1360 = t1214 * t1247;
+    let t1358 = 1.002004008016032 * t1357;
+    let t1359 = t1194 * t1338;
+    let t1360 = t1216 * t1232;
     let t1361 = t1359 - t1360;
-    let t1362 = 1.002004008016032 * t1361;
-    let t1363 = t1194 * t1332;
-    let t1364 = t1215 * t1226;
-    let t1365 = t1363 - t1364;
-    let t1366 = t1216 * t1233;
+    let t1362 = t1217 * t1239;
+    let t1363 = t1361 - t1362;
+    let t1364 = t1219 * t1246;
+    let t1365 = t1363 + t1364;
+    let t1366 = t1220 * t1253;
     let t1367 = t1365 - t1366;
-    let t1368 = t1217 * t1240;
-    let t1369 = t1367 + t1368;
-    let t1370 = t1219 * t1247;
-    let t1371 = t1369 + t1370;
-    let t1372 = 1.002004008016032 * t1371;
-    let t1373 = 0.998 * t1182;
-    let t1374 = t1182 * t1373;
-    let t1375 = t1205 * t1254;
-    let t1376 = t1374 - t1375;
-    let t1377 = t1207 * t1261;
-    let t1378 = t1376 + t1377;
-    let t1379 = t1208 * t1268;
-    let t1380 = t1378 + t1379;
-    let t1381 = t1209 * t1275;
+    let t1368 = 1.002004008016032 * t1367;
+    let t1369 = t1200 * t1338;
+    let t1370 = t1221 * t1232;
+    let t1371 = t1369 - t1370;
+    let t1372 = t1222 * t1239;
+    let t1373 = t1371 - t1372;
+    let t1374 = t1223 * t1246;
+    let t1375 = t1373 + t1374;
+    let t1376 = t1225 * t1253;
+    let t1377 = t1375 + t1376;
+    let t1378 = 1.002004008016032 * t1377;
+    let t1379 = 0.998 * t1188;
+    let t1380 = t1188 * t1379;
+    let t1381 = t1211 * t1260;
     let t1382 = t1380 - t1381;
-    let t1383 = 1.002004008016032 * t1382;
-    let t1384 = t1188 * t1373;
-    let t1385 = t1210 * t1254;
-    let t1386 = t1384 - t1385;
-    let t1387 = t1211 * t1261;
+    let t1383 = t1213 * t1267;
+    let t1384 = t1382 + t1383;
+    let t1385 = t1214 * t1274;
+    let t1386 = t1384 + t1385;
+    let t1387 = t1215 * t1281;
     let t1388 = t1386 - t1387;
-    let t1389 = t1213 * t1268;
-    let t1390 = t1388 + t1389;
-    let t1391 = t1214 * t1275;
+    let t1389 = 1.002004008016032 * t1388;
+    let t1390 = t1194 * t1379;
+    let t1391 = t1216 * t1260;
     let t1392 = t1390 - t1391;
-    let t1393 = 1.002004008016032 * t1392;
-    let t1394 = t1194 * t1373;
-    let t1395 = t1215 * t1254;
-    let t1396 = t1394 - t1395;
-    let t1397 = t1216 * t1261;
+    let t1393 = t1217 * t1267;
+    let t1394 = t1392 - t1393;
+    let t1395 = t1219 * t1274;
+    let t1396 = t1394 + t1395;
+    let t1397 = t1220 * t1281;
     let t1398 = t1396 - t1397;
-    let t1399 = t1217 * t1268;
-    let t1400 = t1398 + t1399;
-    let t1401 = t1219 * t1275;
-    let t1402 = t1400 + t1401;
-    let t1403 = 1.002004008016032 * t1402;
-    let t1404 = 0.998 * t1188;
-    let t1405 = t1188 * t1404;
-    let t1406 = t1210 * t1282;
-    let t1407 = t1405 - t1406;
-    let t1408 = t1211 * t1289;
-    let t1409 = t1407 - t1408;
-    let t1410 = t1213 * t1296;
-    let t1411 = t1409 + t1410;
-    let t1412 = t1214 * t1303;
+    let t1399 = 1.002004008016032 * t1398;
+    let t1400 = t1200 * t1379;
+    let t1401 = t1221 * t1260;
+    let t1402 = t1400 - t1401;
+    let t1403 = t1222 * t1267;
+    let t1404 = t1402 - t1403;
+    let t1405 = t1223 * t1274;
+    let t1406 = t1404 + t1405;
+    let t1407 = t1225 * t1281;
+    let t1408 = t1406 + t1407;
+    let t1409 = 1.002004008016032 * t1408;
+    let t1410 = 0.998 * t1194;
+    let t1411 = t1194 * t1410;
+    let t1412 = t1216 * t1288;
     let t1413 = t1411 - t1412;
-    let t1414 = 1.002004008016032 * t1413;
-    let t1415 = t1194 * t1404;
-    let t1416 = t1215 * t1282;
-    let t1417 = t1415 - t1416;
-    let t1418 = t1216 * t1289;
+    let t1414 = t1217 * t1295;
+    let t1415 = t1413 - t1414;
+    let t1416 = t1219 * t1302;
+    let t1417 = t1415 + t1416;
+    let t1418 = t1220 * t1309;
     let t1419 = t1417 - t1418;
-    let t1420 = t1217 * t1296;
-    let t1421 = t1419 + t1420;
-    let t1422 = t1219 * t1303;
-    let t1423 = t1421 + t1422;
-    let t1424 = 1.002004008016032 * t1423;
-    let t1425 = 0.998 * t1194;
-    let t1426 = t1194 * t1425;
-    let t1427 = t1215 * t1310;
-    let t1428 = t1426 - t1427;
-    let t1429 = t1216 * t1317;
-    let t1430 = t1428 - t1429;
-    let t1431 = t1217 * t1324;
-    let t1432 = t1430 + t1431;
-    let t1433 = t1219 * t1331;
-    let t1434 = t1432 + t1433;
-    let t1435 = 1.002004008016032 * t1434;
-    let t1436 = f64::max(0.0, t1342);
-    let t1437 = f64::max(0.0, t1383);
+    let t1420 = 1.002004008016032 * t1419;
+    let t1421 = t1200 * t1410;
+    let t1422 = t1221 * t1288;
+    let t1423 = t1421 - t1422;
+    let t1424 = t1222 * t1295;
+    let t1425 = t1423 - t1424;
+    let t1426 = t1223 * t1302;
+    let t1427 = t1425 + t1426;
+    let t1428 = t1225 * t1309;
+    let t1429 = t1427 + t1428;
+    let t1430 = 1.002004008016032 * t1429;
+    let t1431 = 0.998 * t1200;
+    let t1432 = t1200 * t1431;
+    let t1433 = t1221 * t1316;
+    let t1434 = t1432 - t1433;
+    let t1435 = t1222 * t1323;
+    let t1436 = t1434 - t1435;
+    let t1437 = t1223 * t1330;
     let t1438 = t1436 + t1437;
-    let t1439 = f64::max(0.0, t1414);
+    let t1439 = t1225 * t1337;
     let t1440 = t1438 + t1439;
-    let t1441 = f64::max(0.0, t1435);
-    let t1442 = t1440 + t1441;
-    let t1443 = t1436 * t1437;
-    let t1444 = libm::sqrt(t1443);
-    let t1445 = -t1444;
-    let t1446 = f64::max(t1352, t1445);
-    let t1447 = f64::min(t1444, t1446);
-    let t1448 = t1436 * t1439;
-    let t1449 = libm::sqrt(t1448);
-    let t1450 = -t1449;
-    let t1451 = f64::max(t1362, t1450);
-    let t1452 = f64::min(t1449, t1451);
-    let t1453 = t1436 * t1441;
-    let t1454 = libm::sqrt(t1453);
-    let t1455 = -t1454;
-    let t1456 = f64::max(t1372, t1455);
-    let t1457 = f64::min(t1454, t1456);
-    let t1458 = t1437 * t1439;
-    let t1459 = libm::sqrt(t1458);
-    let t1460 = -t1459;
-    let t1461 = f64::max(t1393, t1460);
-    let t1462 = f64::min(t1459, t1461);
-    let t1463 = t1437 * t1441;
-    let t1464 = libm::sqrt(t1463);
-    let t1465 = -t1464;
-    let t1466 = f64::max(t1403, t1465);
-    let t1467 = f64::min(t1464, t1466);
-    let t1468 = t1439 * t1441;
-    let t1469 = libm::sqrt(t1468);
-    let t1470 = -t1469;
-    let t1471 = f64::max(t1424, t1470);
-    let t1472 = f64::min(t1469, t1471);
-    let t1473 = if 1000.0 >= t1442 { t1436 } else { state.cov_mech[1][0][0] };
-    let t1474 = if 1000.0 >= t1442 { t1447 } else { state.cov_mech[1][0][1] };
-    let t1475 = if 1000.0 >= t1442 { t1452 } else { state.cov_mech[1][0][3] };
-    let t1476 = if 1000.0 >= t1442 { t1457 } else { state.cov_mech[1][0][4] };
-    let t1477 = if 1000.0 >= t1442 { t1447 } else { state.cov_mech[1][1][0] };
-    let t1478 = if 1000.0 >= t1442 { t1437 } else { state.cov_mech[1][1][1] };
-    let t1479 = if 1000.0 >= t1442 { t1462 } else { state.cov_mech[1][1][3] };
-    let t1480 = if 1000.0 >= t1442 { t1467 } else { state.cov_mech[1][1][4] };
-    let t1481 = if 1000.0 >= t1442 { t1452 } else { state.cov_mech[1][3][0] };
-    let t1482 = if 1000.0 >= t1442 { t1462 } else { state.cov_mech[1][3][1] };
-    let t1483 = if 1000.0 >= t1442 { t1439 } else { state.cov_mech[1][3][3] };
-    let t1484 = if 1000.0 >= t1442 { t1472 } else { state.cov_mech[1][3][4] };
-    let t1485 = if 1000.0 >= t1442 { t1457 } else { state.cov_mech[1][4][0] };
-    let t1486 = if 1000.0 >= t1442 { t1467 } else { state.cov_mech[1][4][1] };
-    let t1487 = if 1000.0 >= t1442 { t1472 } else { state.cov_mech[1][4][3] };
-    let t1488 = if 1000.0 >= t1442 { t1441 } else { state.cov_mech[1][4][4] };
-    let t1489 = t491 - state.filter_head[1][0].input;
-    let t1490 = 0.9809022450726469 * state.filter_head[1][0].value;
-    let t1491 = 0.002703462324953453 * state.filter_head[1][0].rate;
-    let t1492 = t1490 + t1491;
-    let t1493 = 0.01909775492735317 * state.filter_head[1][0].input;
-    let t1494 = t1492 + t1493;
-    let t1495 = 0.00659117659521272 * t1489;
-    let t1496 = t1494 + t1495;
-    let t1497 = -10.672841464215946 * state.filter_head[1][0].value;
-    let t1498 = 0.6411751498994247 * state.filter_head[1][0].rate;
-    let t1499 = t1497 + t1498;
-    let t1500 = 10.672841464215946 * state.filter_head[1][0].input;
-    let t1501 = t1499 + t1500;
-    let t1502 = 5.729326478205951 * t1489;
-    let t1503 = t1501 + t1502;
-    let t1504 = t494 - state.filter_rod[1][0].input;
-    let t1505 = 0.9809022450726469 * state.filter_rod[1][0].value;
-    let t1506 = 0.002703462324953453 * state.filter_rod[1][0].rate;
+    let t1441 = 1.002004008016032 * t1440;
+    let t1442 = f64::max(0.0, t1348);
+    let t1443 = f64::max(0.0, t1389);
+    let t1444 = t1442 + t1443;
+    let t1445 = f64::max(0.0, t1420);
+    let t1446 = t1444 + t1445;
+    let t1447 = f64::max(0.0, t1441);
+    let t1448 = t1446 + t1447;
+    let t1449 = t1442 * t1443;
+    let t1450 = libm::sqrt(t1449);
+    let t1451 = -t1450;
+    let t1452 = f64::max(t1358, t1451);
+    let t1453 = f64::min(t1450, t1452);
+    let t1454 = t1442 * t1445;
+    let t1455 = libm::sqrt(t1454);
+    let t1456 = -t1455;
+    let t1457 = f64::max(t1368, t1456);
+    let t1458 = f64::min(t1455, t1457);
+    let t1459 = t1442 * t1447;
+    let t1460 = libm::sqrt(t1459);
+    let t1461 = -t1460;
+    let t1462 = f64::max(t1378, t1461);
+    let t1463 = f64::min(t1460, t1462);
+    let t1464 = t1443 * t1445;
+    let t1465 = libm::sqrt(t1464);
+    let t1466 = -t1465;
+    let t1467 = f64::max(t1399, t1466);
+    let t1468 = f64::min(t1465, t1467);
+    let t1469 = t1443 * t1447;
+    let t1470 = libm::sqrt(t1469);
+    let t1471 = -t1470;
+    let t1472 = f64::max(t1409, t1471);
+    let t1473 = f64::min(t1470, t1472);
+    let t1474 = t1445 * t1447;
+    let t1475 = libm::sqrt(t1474);
+    let t1476 = -t1475;
+    let t1477 = f64::max(t1430, t1476);
+    let t1478 = f64::min(t1475, t1477);
+    let t1479 = if 1000.0 >= t1448 { t1442 } else { state.cov_mech[1][0][0] };
+    out.0.cov_mech[1][0][0] = t1479;
+    let t1480 = if 1000.0 >= t1448 { t1453 } else { state.cov_mech[1][0][1] };
+    out.0.cov_mech[1][0][1] = t1480;
+    let t1481 = if 1000.0 >= t1448 { t1458 } else { state.cov_mech[1][0][3] };
+    out.0.cov_mech[1][0][3] = t1481;
+    let t1482 = if 1000.0 >= t1448 { t1463 } else { state.cov_mech[1][0][4] };
+    out.0.cov_mech[1][0][4] = t1482;
+    let t1483 = if 1000.0 >= t1448 { t1453 } else { state.cov_mech[1][1][0] };
+    out.0.cov_mech[1][1][0] = t1483;
+    let t1484 = if 1000.0 >= t1448 { t1443 } else { state.cov_mech[1][1][1] };
+    out.0.cov_mech[1][1][1] = t1484;
+    let t1485 = if 1000.0 >= t1448 { t1468 } else { state.cov_mech[1][1][3] };
+    out.0.cov_mech[1][1][3] = t1485;
+    let t1486 = if 1000.0 >= t1448 { t1473 } else { state.cov_mech[1][1][4] };
+    out.0.cov_mech[1][1][4] = t1486;
+    let t1487 = if 1000.0 >= t1448 { t1458 } else { state.cov_mech[1][3][0] };
+    out.0.cov_mech[1][3][0] = t1487;
+    let t1488 = if 1000.0 >= t1448 { t1468 } else { state.cov_mech[1][3][1] };
+    out.0.cov_mech[1][3][1] = t1488;
+    let t1489 = if 1000.0 >= t1448 { t1445 } else { state.cov_mech[1][3][3] };
+    out.0.cov_mech[1][3][3] = t1489;
+    let t1490 = if 1000.0 >= t1448 { t1478 } else { state.cov_mech[1][3][4] };
+    out.0.cov_mech[1][3][4] = t1490;
+    let t1491 = if 1000.0 >= t1448 { t1463 } else { state.cov_mech[1][4][0] };
+    out.0.cov_mech[1][4][0] = t1491;
+    let t1492 = if 1000.0 >= t1448 { t1473 } else { state.cov_mech[1][4][1] };
+    out.0.cov_mech[1][4][1] = t1492;
+    let t1493 = if 1000.0 >= t1448 { t1478 } else { state.cov_mech[1][4][3] };
+    out.0.cov_mech[1][4][3] = t1493;
+    let t1494 = if 1000.0 >= t1448 { t1447 } else { state.cov_mech[1][4][4] };
+    out.0.cov_mech[1][4][4] = t1494;
+    let t1495 = t497 - state.filter_head[1][0].input;
+    let t1496 = 0.9809022450726469 * state.filter_head[1][0].value;
+    let t1497 = 0.002703462324953453 * state.filter_head[1][0].rate;
+    let t1498 = t1496 + t1497;
+    let t1499 = 0.01909775492735317 * state.filter_head[1][0].input;
+    let t1500 = t1498 + t1499;
+    let t1501 = 0.00659117659521272 * t1495;
+    let t1502 = t1500 + t1501;
+    out.0.filter_head[1][0].value = t1502;
+    let t1503 = -10.672841464215946 * state.filter_head[1][0].value;
+    let t1504 = 0.6411751498994247 * state.filter_head[1][0].rate;
+    let t1505 = t1503 + t1504;
+    let t1506 = 10.672841464215946 * state.filter_head[1][0].input;
     let t1507 = t1505 + t1506;
-    let t1508 = 0.01909775492735317 * state.filter_rod[1][0].input;
+    let t1508 = 5.729326478205951 * t1495;
     let t1509 = t1507 + t1508;
-    let t1510 = 0.00659117659521272 * t1504;
-    let t1511 = t1509 + t1510;
-    let t1512 = -10.672841464215946 * state.filter_rod[1][0].value;
-    let t1513 = 0.6411751498994247 * state.filter_rod[1][0].rate;
-    let t1514 = t1512 + t1513;
-    let t1515 = 10.672841464215946 * state.filter_rod[1][0].input;
-    let t1516 = t1514 + t1515;
-    let t1517 = 5.729326478205951 * t1504;
-    let t1518 = t1516 + t1517;
-    let t1519 = t426 - state.filter_head[1][1].input;
-    let t1520 = 0.9809022450726469 * state.filter_head[1][1].value;
-    let t1521 = 0.002703462324953453 * state.filter_head[1][1].rate;
+    out.0.filter_head[1][0].rate = t1509;
+    let t1510 = t500 - state.filter_rod[1][0].input;
+    let t1511 = 0.9809022450726469 * state.filter_rod[1][0].value;
+    let t1512 = 0.002703462324953453 * state.filter_rod[1][0].rate;
+    let t1513 = t1511 + t1512;
+    let t1514 = 0.01909775492735317 * state.filter_rod[1][0].input;
+    let t1515 = t1513 + t1514;
+    let t1516 = 0.00659117659521272 * t1510;
+    let t1517 = t1515 + t1516;
+    out.0.filter_rod[1][0].value = t1517;
+    let t1518 = -10.672841464215946 * state.filter_rod[1][0].value;
+    let t1519 = 0.6411751498994247 * state.filter_rod[1][0].rate;
+    let t1520 = t1518 + t1519;
+    let t1521 = 10.672841464215946 * state.filter_rod[1][0].input;
     let t1522 = t1520 + t1521;
-    let t1523 = 0.01909775492735317 * state.filter_head[1][1].input;
+    let t1523 = 5.729326478205951 * t1510;
     let t1524 = t1522 + t1523;
-    let t1525 = 0.00659117659521272 * t1519;
-    let t1526 = t1524 + t1525;
-    let t1527 = -10.672841464215946 * state.filter_head[1][1].value;
-    let t1528 = 0.6411751498994247 * state.filter_head[1][1].rate;
-    let t1529 = t1527 + t1528;
-    let t1530 = 10.672841464215946 * state.filter_head[1][1].input;
-    let t1531 = t1529 + t1530;
-    let t1532 = 5.729326478205951 * t1519;
-    let t1533 = t1531 + t1532;
-    let t1534 = t441 - state.filter_rod[1][1].input;
-    let t1535 = 0.9809022450726469 * state.filter_rod[1][1].value;
-    let t1536 = 0.002703462324953453 * state.filter_rod[1][1].rate;
+    out.0.filter_rod[1][0].rate = t1524;
+    let t1525 = t432 - state.filter_head[1][1].input;
+    let t1526 = 0.9809022450726469 * state.filter_head[1][1].value;
+    let t1527 = 0.002703462324953453 * state.filter_head[1][1].rate;
+    let t1528 = t1526 + t1527;
+    let t1529 = 0.01909775492735317 * state.filter_head[1][1].input;
+    let t1530 = t1528 + t1529;
+    let t1531 = 0.00659117659521272 * t1525;
+    let t1532 = t1530 + t1531;
+    out.0.filter_head[1][1].value = t1532;
+    let t1533 = -10.672841464215946 * state.filter_head[1][1].value;
+    let t1534 = 0.6411751498994247 * state.filter_head[1][1].rate;
+    let t1535 = t1533 + t1534;
+    let t1536 = 10.672841464215946 * state.filter_head[1][1].input;
     let t1537 = t1535 + t1536;
-    let t1538 = 0.01909775492735317 * state.filter_rod[1][1].input;
+    let t1538 = 5.729326478205951 * t1525;
     let t1539 = t1537 + t1538;
-    let t1540 = 0.00659117659521272 * t1534;
-    let t1541 = t1539 + t1540;
-    let t1542 = -10.672841464215946 * state.filter_rod[1][1].value;
-    let t1543 = 0.6411751498994247 * state.filter_rod[1][1].rate;
-    let t1544 = t1542 + t1543;
-    let t1545 = 10.672841464215946 * state.filter_rod[1][1].input;
-    let t1546 = t1544 + t1545;
-    let t1547 = 5.729326478205951 * t1534;
-    let t1548 = t1546 + t1547;
-    let t1549 = t492 - state.filter_head[1][2].input;
-    let t1550 = 0.9809022450726469 * state.filter_head[1][2].value;
-    let t1551 = 0.002703462324953453 * state.filter_head[1][2].rate;
+    out.0.filter_head[1][1].rate = t1539;
+    let t1540 = t447 - state.filter_rod[1][1].input;
+    let t1541 = 0.9809022450726469 * state.filter_rod[1][1].value;
+    let t1542 = 0.002703462324953453 * state.filter_rod[1][1].rate;
+    let t1543 = t1541 + t1542;
+    let t1544 = 0.01909775492735317 * state.filter_rod[1][1].input;
+    let t1545 = t1543 + t1544;
+    let t1546 = 0.00659117659521272 * t1540;
+    let t1547 = t1545 + t1546;
+    out.0.filter_rod[1][1].value = t1547;
+    let t1548 = -10.672841464215946 * state.filter_rod[1][1].value;
+    let t1549 = 0.6411751498994247 * state.filter_rod[1][1].rate;
+    let t1550 = t1548 + t1549;
+    let t1551 = 10.672841464215946 * state.filter_rod[1][1].input;
     let t1552 = t1550 + t1551;
-    let t1553 = 0.01909775492735317 * state.filter_head[1][2].input;
+    let t1553 = 5.729326478205951 * t1540;
     let t1554 = t1552 + t1553;
-    let t1555 = 0.00659117659521272 * t1549;
-    let t1556 = t1554 + t1555;
-    let t1557 = -10.672841464215946 * state.filter_head[1][2].value;
-    let t1558 = 0.6411751498994247 * state.filter_head[1][2].rate;
-    let t1559 = t1557 + t1558;
-    let t1560 = 10.672841464215946 * state.filter_head[1][2].input;
-    let t1561 = t1559 + t1560;
-    let t1562 = 5.729326478205951 * t1549;
-    let t1563 = t1561 + t1562;
-    let t1564 = t495 - state.filter_rod[1][2].input;
-    let t1565 = 0.9809022450726469 * state.filter_rod[1][2].value;
-    let t1566 = 0.002703462324953453 * state.filter_rod[1][2].rate;
+    out.0.filter_rod[1][1].rate = t1554;
+    let t1555 = t498 - state.filter_head[1][2].input;
+    let t1556 = 0.9809022450726469 * state.filter_head[1][2].value;
+    let t1557 = 0.002703462324953453 * state.filter_head[1][2].rate;
+    let t1558 = t1556 + t1557;
+    let t1559 = 0.01909775492735317 * state.filter_head[1][2].input;
+    let t1560 = t1558 + t1559;
+    let t1561 = 0.00659117659521272 * t1555;
+    let t1562 = t1560 + t1561;
+    out.0.filter_head[1][2].value = t1562;
+    let t1563 = -10.672841464215946 * state.filter_head[1][2].value;
+    let t1564 = 0.6411751498994247 * state.filter_head[1][2].rate;
+    let t1565 = t1563 + t1564;
+    let t1566 = 10.672841464215946 * state.filter_head[1][2].input;
     let t1567 = t1565 + t1566;
-    let t1568 = 0.01909775492735317 * state.filter_rod[1][2].input;
+    let t1568 = 5.729326478205951 * t1555;
     let t1569 = t1567 + t1568;
-    let t1570 = 0.00659117659521272 * t1564;
-    let t1571 = t1569 + t1570;
-    let t1572 = -10.672841464215946 * state.filter_rod[1][2].value;
-    let t1573 = 0.6411751498994247 * state.filter_rod[1][2].rate;
-    let t1574 = t1572 + t1573;
-    let t1575 = 10.672841464215946 * state.filter_rod[1][2].input;
-    let t1576 = t1574 + t1575;
-    let t1577 = 5.729326478205951 * t1564;
-    let t1578 = t1576 + t1577;
-    let t1579 = m.q[0] - r.q[0];
-    let t1580 = 15.0 * t1579;
-    let t1581 = r.qd[0] - t1580;
-    let t1582 = t14 - t1581;
-    let t1583 = 1500.0 * t1582;
-    let t1584 = f64::min(0.0, t1583);
-    let t1585 = if state.d1[0] >= 115.0 { t1584 } else { t1583 };
-    let t1586 = f64::max(0.0, t1585);
-    let t1587 = if -115.0 >= state.d1[0] { t1586 } else { t1585 };
-    let t1588 = t480 * t640;
-    let t1589 = t14 * t646;
-    let t1590 = t1588 + t1589;
-    let t1591 = t652 - t1590;
-    let t1592 = t1591 - t242;
-    let t1593 = t257 + t1592;
-    let t1594 = m.q[1] - r.q[1];
-    let t1595 = 15.0 * t1594;
-    let t1596 = r.qd[1] - t1595;
-    let t1597 = t29 - t1596;
-    let t1598 = 200.0 * t1597;
-    let t1599 = f64::min(0.0, t1598);
-    let t1600 = if state.d1[1] >= 48.0 { t1599 } else { t1598 };
-    let t1601 = f64::max(0.0, t1600);
-    let t1602 = if -48.0 >= state.d1[1] { t1601 } else { t1600 };
-    let t1603 = t489 * t1181;
-    let t1604 = t29 * t1187;
-    let t1605 = t1603 + t1604;
-    let t1606 = t1193 - t1605;
-    let t1607 = t1606 - t235;
-    let t1608 = t263 + t1607;
-    let t1609 = t197 / t196;
-    let t1610 = t1609 * t1609;
-    let t1611 = t196 * t1610;
-    let t1612 = 4.00804286 - t1611;
-    let t1613 = t1593 * t1609;
-    let t1614 = t1608 - t1613;
-    let t1615 = t1593 / t196;
-    let t1616 = t1614 / t1612;
-    let t1617 = t1609 * t1616;
-    let t1618 = t1615 - t1617;
-    let t1619 = t14 - r.qd[0];
-    let t1620 = 15.0 * t1619;
-    let t1621 = r.qdd[0] - t1620;
-    let t1622 = t29 - r.qd[1];
-    let t1623 = 15.0 * t1622;
-    let t1624 = r.qdd[1] - t1623;
-    let t1625 = t1621 - r.qdd[0];
+    out.0.filter_head[1][2].rate = t1569;
+    let t1570 = t501 - state.filter_rod[1][2].input;
+    let t1571 = 0.9809022450726469 * state.filter_rod[1][2].value;
+    let t1572 = 0.002703462324953453 * state.filter_rod[1][2].rate;
+    let t1573 = t1571 + t1572;
+    let t1574 = 0.01909775492735317 * state.filter_rod[1][2].input;
+    let t1575 = t1573 + t1574;
+    let t1576 = 0.00659117659521272 * t1570;
+    let t1577 = t1575 + t1576;
+    out.0.filter_rod[1][2].value = t1577;
+    let t1578 = -10.672841464215946 * state.filter_rod[1][2].value;
+    let t1579 = 0.6411751498994247 * state.filter_rod[1][2].rate;
+    let t1580 = t1578 + t1579;
+    let t1581 = 10.672841464215946 * state.filter_rod[1][2].input;
+    let t1582 = t1580 + t1581;
+    let t1583 = 5.729326478205951 * t1570;
+    let t1584 = t1582 + t1583;
+    out.0.filter_rod[1][2].rate = t1584;
+    let t1585 = m.q[0] - r.q[0];
+    out.2.e1[0] = t1585;
+    let t1586 = 15.0 * t1585;
+    let t1587 = r.qd[0] - t1586;
+    let t1588 = t14 - t1587;
+    out.2.e2[0] = t1588;
+    let t1589 = 1500.0 * t1588;
+    let t1590 = f64::min(0.0, t1589);
+    let t1591 = if state.d1[0] >= 115.0 { t1590 } else { t1589 };
+    let t1592 = f64::max(0.0, t1591);
+    let t1593 = if -115.0 >= state.d1[0] { t1592 } else { t1591 };
+    let t1594 = t486 * t646;
+    let t1595 = t14 * t652;
+    let t1596 = t1594 + t1595;
+    out.2.friction_est[0] = t1596;
+    let t1597 = t658 - t1596;
+    let t1598 = t1597 - t248;
+    let t1599 = t263 + t1598;
+    let t1600 = m.q[1] - r.q[1];
+    out.2.e1[1] = t1600;
+    let t1601 = 15.0 * t1600;
+    let t1602 = r.qd[1] - t1601;
+    let t1603 = t29 - t1602;
+    out.2.e2[1] = t1603;
+    let t1604 = 200.0 * t1603;
+    let t1605 = f64::min(0.0, t1604);
+    let t1606 = if state.d1[1] >= 48.0 { t1605 } else { t1604 };
+    let t1607 = f64::max(0.0, t1606);
+    let t1608 = if -48.0 >= state.d1[1] { t1607 } else { t1606 };
+    let t1609 = t495 * t1187;
+    let t1610 = t29 * t1193;
+    let t1611 = t1609 + t1610;
+    out.2.friction_est[1] = t1611;
+    let t1612 = t1199 - t1611;
+    let t1613 = t1612 - t241;
+    let t1614 = t269 + t1613;
+    let t1615 = t203 / t202;
+    let t1616 = t1615 * t1615;
+    let t1617 = t202 * t1616;
+    let t1618 = 4.00804286 - t1617;
+    let t1619 = t1599 * t1615;
+    let t1620 = t1614 - t1619;
+    let t1621 = t1599 / t202;
+    let t1622 = t1620 / t1618;
+    out.2.qdd_pred[1] = t1622;
+    let t1623 = t1615 * t1622;
+    let t1624 = t1621 - t1623;
+    out.2.qdd_pred[0] = t1624;
+    let t1625 = t14 - r.qd[0];
     let t1626 = 15.0 * t1625;
-    let t1627 = r.qddd[0] - t1626;
-    let t1628 = t1621 / 0.01;
-    let t1629 = t480 * t480;
-    let t1630 = 1.0 - t1629;
-    let t1631 = t1628 * t1630;
-    let t1632 = t640 * t1631;
-    let t1633 = t646 * t1621;
-    let t1634 = t1632 + t1633;
-    let t1635 = t1624 - r.qdd[1];
-    let t1636 = 15.0 * t1635;
-    let t1637 = r.qddd[1] - t1636;
-    let t1638 = t1624 / 0.01;
-    let t1639 = t489 * t489;
-    let t1640 = 1.0 - t1639;
-    let t1641 = t1638 * t1640;
-    let t1642 = t1181 * t1641;
-    let t1643 = t1187 * t1624;
-    let t1644 = t1642 + t1643;
-    let t1645 = -9.81 * t186;
-    let t1646 = -9.81 * t187;
-    let t1647 = 6.6667000000000005 * t1621;
-    let t1648 = 6.6667000000000005 * t1627;
-    let t1649 = 98.10000000000001 * t187;
-    let t1650 = t200 + t1647;
-    let t1651 = t1648 + t1649;
-    let t1652 = t1620 - r.qdd[0];
-    let t1653 = t188 * t1652;
-    let t1654 = t14 * t190;
-    let t1655 = t1654 - t1653;
-    let t1656 = t189 * t1652;
-    let t1657 = t14 * t191;
-    let t1658 = t1656 + t1657;
-    let t1659 = t1621 + t1624;
-    let t1660 = t1580 - r.qd[0];
-    let t1661 = t188 * t1660;
-    let t1662 = t190 * t1660;
-    let t1663 = t1653 + t1662;
-    let t1664 = t189 * t1660;
-    let t1665 = t191 * t1660;
-    let t1666 = t1656 - t1665;
-    let t1667 = t1581 + t1596;
-    let t1668 = t199 - t1621;
-    let t1669 = t1646 - t1627;
-    let t1670 = t189 * t1645;
-    let t1671 = t191 * t198;
-    let t1672 = t1670 - t1671;
-    let t1673 = t188 * t1668;
-    let t1674 = t188 * t1669;
-    let t1675 = t190 * t1668;
-    let t1676 = t1674 + t1675;
-    let t1677 = t201 - t1673;
-    let t1678 = t1672 - t1676;
-    let t1679 = t188 * t1645;
-    let t1680 = t190 * t198;
-    let t1681 = t1679 + t1680;
-    let t1682 = t189 * t1668;
-    let t1683 = t189 * t1669;
-    let t1684 = t191 * t1668;
-    let t1685 = t1683 - t1684;
-    let t1686 = t204 + t1682;
-    let t1687 = t1681 + t1685;
-    let t1688 = t1627 + t1637;
-    let t1689 = t217 * t1596;
-    let t1690 = t217 * t1624;
-    let t1691 = t1596 * t1658;
-    let t1692 = t1690 - t1691;
-    let t1693 = t216 * t1596;
-    let t1694 = t216 * t1624;
-    let t1695 = t1596 * t1655;
-    let t1696 = t1694 + t1695;
-    let t1697 = t1677 + t1689;
-    let t1698 = t1678 + t1692;
-    let t1699 = t1686 + t1693;
-    let t1700 = t1687 + t1696;
-    let t1701 = 4.00804286 * t1659;
-    let t1702 = 14.0 * t1655;
-    let t1703 = 14.0 * t1658;
-    let t1704 = 6.5001999999999995 * t1659;
-    let t1705 = t1703 - t1704;
-    let t1706 = -14.0 * t1661;
-    let t1707 = -14.0 * t1663;
-    let t1708 = 14.0 * t1664;
-    let t1709 = 14.0 * t1666;
-    let t1710 = 6.5001999999999995 * t1667;
-    let t1711 = t1708 - t1710;
-    let t1712 = t1709 - t1704;
-    let t1713 = t217 * t1706;
-    let t1714 = t217 * t1707;
-    let t1715 = t1658 * t1706;
-    let t1716 = t1715 - t1714;
-    let t1717 = t216 * t1711;
-    let t1718 = t216 * t1712;
-    let t1719 = t1655 * t1711;
-    let t1720 = t1718 + t1719;
-    let t1721 = t1713 + t1717;
-    let t1722 = t1716 - t1720;
-    let t1723 = t218 * t1711;
-    let t1724 = t218 * t1712;
-    let t1725 = t1659 * t1711;
+    let t1627 = r.qdd[0] - t1626;
+    let t1628 = t29 - r.qd[1];
+    let t1629 = 15.0 * t1628;
+    let t1630 = r.qdd[1] - t1629;
+    let t1631 = t1627 - r.qdd[0];
+    let t1632 = 15.0 * t1631;
+    let t1633 = r.qddd[0] - t1632;
+    let t1634 = t1627 / 0.01;
+    let t1635 = t486 * t486;
+    let t1636 = 1.0 - t1635;
+    let t1637 = t1634 * t1636;
+    let t1638 = t646 * t1637;
+    let t1639 = t652 * t1627;
+    let t1640 = t1638 + t1639;
+    let t1641 = t1630 - r.qdd[1];
+    let t1642 = 15.0 * t1641;
+    let t1643 = r.qddd[1] - t1642;
+    let t1644 = t1630 / 0.01;
+    let t1645 = t495 * t495;
+    let t1646 = 1.0 - t1645;
+    let t1647 = t1644 * t1646;
+    let t1648 = t1187 * t1647;
+    let t1649 = t1193 * t1630;
+    let t1650 = t1648 + t1649;
+    let t1651 = -9.81 * t194;
+    let t1652 = -9.81 * t195;
+    let t1653 = 6.6667000000000005 * t1627;
+    let t1654 = 6.6667000000000005 * t1633;
+    let t1655 = 98.10000000000001 * t195;
+    let t1656 = t206 + t1653;
+    let t1657 = t1654 + t1655;
+    let t1658 = t1626 - r.qdd[0];
+    let t1659 = t58 * t1658;
+    let t1660 = t14 * t196;
+    let t1661 = t1660 - t1659;
+    let t1662 = t59 * t1658;
+    let t1663 = t14 * t197;
+    let t1664 = t1662 + t1663;
+    let t1665 = t1627 + t1630;
+    let t1666 = t1586 - r.qd[0];
+    let t1667 = t58 * t1666;
+    let t1668 = t196 * t1666;
+    let t1669 = t1659 + t1668;
+    let t1670 = t59 * t1666;
+    let t1671 = t197 * t1666;
+    let t1672 = t1662 - t1671;
+    let t1673 = t1587 + t1602;
+    let t1674 = t205 - t1627;
+    let t1675 = t1652 - t1633;
+    let t1676 = t59 * t1651;
+    let t1677 = t197 * t204;
+    let t1678 = t1676 - t1677;
+    let t1679 = t58 * t1674;
+    let t1680 = t58 * t1675;
+    let t1681 = t196 * t1674;
+    let t1682 = t1680 + t1681;
+    let t1683 = t207 - t1679;
+    let t1684 = t1678 - t1682;
+    let t1685 = t58 * t1651;
+    let t1686 = t196 * t204;
+    let t1687 = t1685 + t1686;
+    let t1688 = t59 * t1674;
+    let t1689 = t59 * t1675;
+    let t1690 = t197 * t1674;
+    let t1691 = t1689 - t1690;
+    let t1692 = t210 + t1688;
+    let t1693 = t1687 + t1691;
+    let t1694 = t1633 + t1643;
+    let t1695 = t223 * t1602;
+    let t1696 = t223 * t1630;
+    let t1697 = t1602 * t1664;
+    let t1698 = t1696 - t1697;
+    let t1699 = t222 * t1602;
+    let t1700 = t222 * t1630;
+    let t1701 = t1602 * t1661;
+    let t1702 = t1700 + t1701;
+    let t1703 = t1683 + t1695;
+    let t1704 = t1684 + t1698;
+    let t1705 = t1692 + t1699;
+    let t1706 = t1693 + t1702;
+    let t1707 = 4.00804286 * t1665;
+    let t1708 = 14.0 * t1661;
+    let t1709 = 14.0 * t1664;
+    let t1710 = 6.5001999999999995 * t1665;
+    let t1711 = t1709 - t1710;
+    let t1712 = -14.0 * t1667;
+    let t1713 = -14.0 * t1669;
+    let t1714 = 14.0 * t1670;
+    let t1715 = 14.0 * t1672;
+    let t1716 = 6.5001999999999995 * t1673;
+    let t1717 = t1714 - t1716;
+    let t1718 = t1715 - t1710;
+    let t1719 = t223 * t1712;
+    let t1720 = t223 * t1713;
+    let t1721 = t1664 * t1712;
+    let t1722 = t1721 - t1720;
+    let t1723 = t222 * t1717;
+    let t1724 = t222 * t1718;
+    let t1725 = t1661 * t1717;
     let t1726 = t1724 + t1725;
-    let t1727 = t218 * t1706;
-    let t1728 = t218 * t1707;
-    let t1729 = t1659 * t1706;
-    let t1730 = t1728 + t1729;
-    let t1731 = t226 * t1664;
-    let t1732 = t1664 * t1702;
-    let t1733 = t226 * t1666;
-    let t1734 = t1732 + t1733;
-    let t1735 = t229 * t1661;
-    let t1736 = t1661 * t1705;
-    let t1737 = t229 * t1663;
-    let t1738 = t1736 + t1737;
-    let t1739 = t1731 + t1735;
-    let t1740 = t1734 + t1738;
-    let t1741 = t229 * t1667;
-    let t1742 = t1667 * t1705;
-    let t1743 = t229 * t1659;
+    let t1727 = t1719 + t1723;
+    let t1728 = t1722 - t1726;
+    let t1729 = t224 * t1717;
+    let t1730 = t224 * t1718;
+    let t1731 = t1665 * t1717;
+    let t1732 = t1730 + t1731;
+    let t1733 = t224 * t1712;
+    let t1734 = t224 * t1713;
+    let t1735 = t1665 * t1712;
+    let t1736 = t1734 + t1735;
+    let t1737 = t232 * t1670;
+    let t1738 = t1670 * t1708;
+    let t1739 = t232 * t1672;
+    let t1740 = t1738 + t1739;
+    let t1741 = t235 * t1667;
+    let t1742 = t1667 * t1711;
+    let t1743 = t235 * t1669;
     let t1744 = t1742 + t1743;
-    let t1745 = t226 * t1667;
-    let t1746 = t1667 * t1702;
-    let t1747 = t226 * t1659;
-    let t1748 = t1746 + t1747;
-    let t1749 = t1739 - t1721;
-    let t1750 = t1722 + t1740;
-    let t1751 = t1723 + t1741;
-    let t1752 = t1726 + t1744;
-    let t1753 = t1727 + t1745;
-    let t1754 = t1730 + t1748;
-    let t1755 = t218 * t1664;
-    let t1756 = t218 * t1666;
-    let t1757 = t1659 * t1664;
-    let t1758 = t1756 + t1757;
-    let t1759 = t218 * t1661;
-    let t1760 = t218 * t1663;
-    let t1761 = t1659 * t1661;
-    let t1762 = t1760 + t1761;
-    let t1763 = t217 * t1667;
-    let t1764 = t217 * t1659;
-    let t1765 = t1658 * t1667;
-    let t1766 = t1764 - t1765;
-    let t1767 = t216 * t1667;
-    let t1768 = t216 * t1659;
-    let t1769 = t1655 * t1667;
-    let t1770 = t1768 + t1769;
-    let t1771 = t1755 + t1763;
-    let t1772 = t1758 + t1766;
-    let t1773 = t1759 + t1767;
-    let t1774 = t1762 + t1770;
-    let t1775 = -6.5001999999999995 * t1773;
-    let t1776 = -6.5001999999999995 * t1774;
-    let t1777 = 14.0 * t1771;
-    let t1778 = 14.0 * t1772;
-    let t1779 = 14.0 * t1773;
-    let t1780 = 14.0 * t1774;
-    let t1781 = t1749 - t1775;
-    let t1782 = t1750 - t1776;
-    let t1783 = t1751 - t1777;
-    let t1784 = t1752 - t1778;
-    let t1785 = t1753 + t1779;
-    let t1786 = t1754 + t1780;
-    let t1787 = 4.00804286 * t1688;
-    let t1788 = -6.5001999999999995 * t1699;
-    let t1789 = -6.5001999999999995 * t1700;
-    let t1790 = t1701 + t1788;
-    let t1791 = t1787 + t1789;
-    let t1792 = 14.0 * t1697;
-    let t1793 = 14.0 * t1698;
-    let t1794 = 14.0 * t1699;
-    let t1795 = 14.0 * t1700;
-    let t1796 = 6.5001999999999995 * t1688;
-    let t1797 = t1794 - t1704;
-    let t1798 = t1795 - t1796;
-    let t1799 = 0.5 * t1781;
-    let t1800 = 0.5 * t1782;
-    let t1801 = 0.5 * t1783;
-    let t1802 = 0.5 * t1784;
-    let t1803 = -0.5 * t1785;
-    let t1804 = -0.5 * t1786;
-    let t1805 = t1790 + t1799;
-    let t1806 = t1791 + t1800;
-    let t1807 = t1792 + t1801;
-    let t1808 = t1793 + t1802;
-    let t1809 = t1797 + t1803;
-    let t1810 = t1798 + t1804;
-    let t1811 = t188 * t1807;
-    let t1812 = t188 * t1808;
-    let t1813 = t190 * t1807;
-    let t1814 = t1812 + t1813;
-    let t1815 = t189 * t1809;
-    let t1816 = t189 * t1810;
-    let t1817 = t191 * t1809;
-    let t1818 = t1816 - t1817;
-    let t1819 = t1811 - t1815;
-    let t1820 = t1814 - t1818;
-    let t1821 = t1805 + t1819;
-    let t1822 = t1806 + t1820;
-    let t1823 = t1650 + t1821;
-    let t1824 = t1651 + t1822;
-    let t1825 = t1590 + t1823;
-    let t1826 = t1634 + t1824;
-    let t1827 = t1825 - t652;
-    let t1828 = t1827 - state.d1[0];
-    let t1829 = t1826 - t1587;
-    let t1830 = 1000.0 * t1582;
-    let t1831 = t1828 - t1830;
-    let t1832 = t14 * t32;
-    let t1833 = t14 * t31;
-    let t1834 = 0.22780000000000003 * t1832;
-    let t1835 = 0.22780000000000003 * t1833;
-    let t1836 = t1834 / t37;
-    let t1837 = 2.0 * t1836;
-    let t1838 = t38 * t1837;
-    let t1839 = t1835 - t1838;
-    let t1840 = t1839 / t37;
-    let t1841 = t1831 / t38;
-    let t1842 = t1840 * t1841;
-    let t1843 = t1829 - t1842;
-    let t1844 = t1843 / t38;
-    let t1845 = t1605 + t1805;
-    let t1846 = t1644 + t1806;
-    let t1847 = t1845 - t1193;
-    let t1848 = t1847 - state.d1[1];
-    let t1849 = t1846 - t1602;
-    let t1850 = 125.0 * t1597;
-    let t1851 = t1848 - t1850;
-    let t1852 = t29 * t55;
-    let t1853 = t29 * t54;
-    let t1854 = 0.14209999999999998 * t1852;
-    let t1855 = 0.14209999999999998 * t1853;
-    let t1856 = t1854 / t60;
-    let t1857 = 2.0 * t1856;
-    let t1858 = t61 * t1857;
-    let t1859 = t1855 - t1858;
-    let t1860 = t1859 / t60;
-    let t1861 = t1851 / t61;
-    let t1862 = t1860 * t1861;
-    let t1863 = t1849 - t1862;
-    let t1864 = t1863 / t61;
-    let t1865 = 1005309.6491487339 / t42;
-    let t1866 = 701203.480281242 / t46;
-    let t1867 = t50 - t1841;
-    let t1868 = 100.0 * t1867;
-    let t1869 = t1844 - t1868;
-    let t1870 = t1869 - state.dm[0];
-    let t1871 = 10000.0 * t38;
-    let t1872 = t1582 * t1871;
-    let t1873 = t1870 - t1872;
-    let t1874 = 1000.0 * t1867;
-    let t1875 = f64::min(0.0, t1874);
-    let t1876 = if state.dm[0] >= 233261.34481256243 { t1875 } else { t1874 };
-    let t1877 = f64::max(0.0, t1876);
-    let t1878 = if -233261.34481256243 >= state.dm[0] { t1877 } else { t1876 };
-    let t1879 = 0.0033333333333333335 * t1878;
-    let t1880 = state.dm[0] + t1879;
-    let t1881 = f64::max(-233261.34481256243, t1880);
-    let t1882 = f64::min(233261.34481256243, t1881);
-    let t1883 = t52 + t481;
-    let t1884 = t52 + t484;
-    let t1885 = if 370.1990666265474 >= t1841 { -1.0 } else { state.mode[0] };
-    let t1886 = if t1841 >= 770.1990666265474 { 1.0 } else { t1885 };
-    let t1887 = if t1841 >= 570.1990666265474 { 1.0 } else { -1.0 };
-    let t1888 = f64::abs(state.mode[0]);
-    let t1889 = if t1888 >= 0.5 { t1886 } else { t1887 };
-    let t1890 = if state.mode_timer[0] >= 0.04833333333333334 { 1.0 } else { 0.0 };
-    let t1891 = if t1890 >= 0.5 { t1889 } else { state.mode[0] };
-    let t1892 = t1891 - state.mode[0];
-    let t1893 = f64::abs(t1892);
-    let t1894 = if t1893 >= 0.5 { 0.0 } else { state.mode_timer[0] };
-    let t1895 = t1894 + 0.0033333333333333335;
-    let t1896 = f64::min(0.05, t1895);
-    let t1897 = m.p_head[0] - 1500000.0;
-    let t1898 = m.p_rod[0] - 1500000.0;
-    let t1899 = t42 / 800000000.0;
-    let t1900 = 40.0 * t1897;
-    let t1901 = state.dp_head[0] + t1900;
-    let t1902 = t1899 * t1901;
-    let t1903 = t1883 - t1902;
-    let t1904 = t46 / 800000000.0;
-    let t1905 = 40.0 * t1898;
-    let t1906 = state.dp_rod[0] + t1905;
-    let t1907 = t1904 * t1906;
-    let t1908 = t1884 + t1907;
-    let t1909 = t1884 - t1908;
-    let t1910 = t1866 * t1909;
-    let t1911 = t1873 + t1910;
-    let t1912 = t1911 / t1865;
-    let t1913 = t1883 + t1912;
-    let t1914 = t1903 - t1883;
-    let t1915 = t1865 * t1914;
-    let t1916 = t1915 - t1873;
-    let t1917 = t1916 / t1866;
-    let t1918 = t1884 - t1917;
-    let t1919 = if t1891 >= 0.0 { t1913 } else { t1903 };
-    let t1920 = if t1891 >= 0.0 { t1908 } else { t1918 };
-    let t1921 = if t1891 >= 0.0 { t1898 } else { t1897 };
-    let t1922 = 400.0 * t1897;
-    let t1923 = if t1891 >= 0.0 { 0.0 } else { t1922 };
-    let t1924 = 400.0 * t1898;
-    let t1925 = if t1891 >= 0.0 { t1924 } else { 0.0 };
-    let t1926 = f64::min(0.0, t1923);
-    let t1927 = if state.dp_head[0] >= 92811740.14795586 { t1926 } else { t1923 };
-    let t1928 = f64::max(0.0, t1927);
-    let t1929 = if -92811740.14795586 >= state.dp_head[0] { t1928 } else { t1927 };
-    let t1930 = f64::min(0.0, t1925);
-    let t1931 = if state.dp_rod[0] >= 92811740.14795586 { t1930 } else { t1925 };
-    let t1932 = f64::max(0.0, t1931);
-    let t1933 = if -92811740.14795586 >= state.dp_rod[0] { t1932 } else { t1931 };
-    let t1934 = 0.0033333333333333335 * t1929;
-    let t1935 = state.dp_head[0] + t1934;
-    let t1936 = f64::max(-92811740.14795586, t1935);
-    let t1937 = f64::min(92811740.14795586, t1936);
-    let t1938 = 0.0033333333333333335 * t1933;
-    let t1939 = state.dp_rod[0] + t1938;
-    let t1940 = f64::max(-92811740.14795586, t1939);
-    let t1941 = f64::min(92811740.14795586, t1940);
-    let t1942 = if t1919 >= 0.0 { t120 } else { t121 };
-    let t1943 = f64::max(500000.0, t1942);
-    let t1944 = libm::sqrt(t1943);
-    let t1945 = 1.0690449676496976e-7 * t1944;
-    let t1946 = t1919 / t1945;
-    let t1947 = f64::max(-1.0, t1946);
-    let t1948 = f64::min(1.0, t1947);
-    let t1949 = f64::max(-1.0, t1948);
-    let t1950 = f64::min(1.0, t1949);
-    let t1951 = if t1920 >= 0.0 { t135 } else { t136 };
-    let t1952 = f64::max(500000.0, t1951);
-    let t1953 = libm::sqrt(t1952);
-    let t1954 = 1.0690449676496976e-7 * t1953;
-    let t1955 = t1920 / t1954;
-    let t1956 = f64::max(-1.0, t1955);
-    let t1957 = f64::min(1.0, t1956);
-    let t1958 = f64::max(-1.0, t1957);
-    let t1959 = f64::min(1.0, t1958);
-    let t1960 = 643398.1754551897 / t65;
-    let t1961 = 439822.97150257096 / t69;
-    let t1962 = t73 - t1861;
-    let t1963 = 100.0 * t1962;
-    let t1964 = t1864 - t1963;
-    let t1965 = t1964 - state.dm[1];
-    let t1966 = 10000.0 * t61;
-    let t1967 = t1597 * t1966;
-    let t1968 = t1965 - t1967;
-    let t1969 = 1000.0 * t1962;
-    let t1970 = f64::min(0.0, t1969);
-    let t1971 = if state.dm[1] >= 256244.38354100575 { t1970 } else { t1969 };
-    let t1972 = f64::max(0.0, t1971);
-    let t1973 = if -256244.38354100575 >= state.dm[1] { t1972 } else { t1971 };
-    let t1974 = 0.0033333333333333335 * t1973;
-    let t1975 = state.dm[1] + t1974;
-    let t1976 = f64::max(-256244.38354100575, t1975);
-    let t1977 = f64::min(256244.38354100575, t1976);
-    let t1978 = t75 + t490;
-    let t1979 = t75 + t493;
-    let t1980 = if 181.70350741116005 >= t1861 { -1.0 } else { state.mode[1] };
-    let t1981 = if t1861 >= 581.70350741116 { 1.0 } else { t1980 };
-    let t1982 = if t1861 >= 381.70350741116005 { 1.0 } else { -1.0 };
-    let t1983 = f64::abs(state.mode[1]);
-    let t1984 = if t1983 >= 0.5 { t1981 } else { t1982 };
-    let t1985 = if state.mode_timer[1] >= 0.04833333333333334 { 1.0 } else { 0.0 };
-    let t1986 = if t1985 >= 0.5 { t1984 } else { state.mode[1] };
-    let t1987 = t1986 - state.mode[1];
-    let t1988 = f64::abs(t1987);
-    let t1989 = if t1988 >= 0.5 { 0.0 } else { state.mode_timer[1] };
-    let t1990 = t1989 + 0.0033333333333333335;
-    let t1991 = f64::min(0.05, t1990);
-    let t1992 = m.p_head[1] - 1500000.0;
-    let t1993 = m.p_rod[1] - 1500000.0;
-    let t1994 = t65 / 800000000.0;
-    let t1995 = 40.0 * t1992;
-    let t1996 = state.dp_head[1] + t1995;
-    let t1997 = t1994 * t1996;
-    let t1998 = t1978 - t1997;
-    let t1999 = t69 / 800000000.0;
-    let t2000 = 40.0 * t1993;
-    let t2001 = state.dp_rod[1] + t2000;
-    let t2002 = t1999 * t2001;
-    let t2003 = t1979 + t2002;
-    let t2004 = t1979 - t2003;
-    let t2005 = t1961 * t2004;
-    let t2006 = t1968 + t2005;
-    let t2007 = t2006 / t1960;
-    let t2008 = t1978 + t2007;
-    let t2009 = t1998 - t1978;
-    let t2010 = t1960 * t2009;
-    let t2011 = t2010 - t1968;
-    let t2012 = t2011 / t1961;
-    let t2013 = t1979 - t2012;
-    let t2014 = if t1986 >= 0.0 { t2008 } else { t1998 };
-    let t2015 = if t1986 >= 0.0 { t2003 } else { t2013 };
-    let t2016 = if t1986 >= 0.0 { t1993 } else { t1992 };
-    let t2017 = 400.0 * t1992;
-    let t2018 = if t1986 >= 0.0 { 0.0 } else { t2017 };
-    let t2019 = 400.0 * t1993;
-    let t2020 = if t1986 >= 0.0 { t2019 } else { 0.0 };
-    let t2021 = f64::min(0.0, t2018);
-    let t2022 = if state.dp_head[1] >= 159306876.09408817 { t2021 } else { t2018 };
-    let t2023 = f64::max(0.0, t2022);
-    let t2024 = if -159306876.09408817 >= state.dp_head[1] { t2023 } else { t2022 };
-    let t2025 = f64::min(0.0, t2020);
-    let t2026 = if state.dp_rod[1] >= 159306876.09408817 { t2025 } else { t2020 };
-    let t2027 = f64::max(0.0, t2026);
-    let t2028 = if -159306876.09408817 >= state.dp_rod[1] { t2027 } else { t2026 };
-    let t2029 = 0.0033333333333333335 * t2024;
-    let t2030 = state.dp_head[1] + t2029;
-    let t2031 = f64::max(-159306876.09408817, t2030);
-    let t2032 = f64::min(159306876.09408817, t2031);
-    let t2033 = 0.0033333333333333335 * t2028;
-    let t2034 = state.dp_rod[1] + t2033;
-    let t2035 = f64::max(-159306876.09408817, t2034);
-    let t2036 = f64::min(159306876.09408817, t2035);
-    let t2037 = if t2014 >= 0.0 { t154 } else { t155 };
-    let t2038 = f64::max(500000.0, t2037);
-    let t2039 = libm::sqrt(t2038);
-    let t2040 = 1.0690449676496976e-7 * t2039;
-    let t2041 = t2014 / t2040;
-    let t2042 = f64::max(-1.0, t2041);
-    let t2043 = f64::min(1.0, t2042);
-    let t2044 = f64::max(-1.0, t2043);
-    let t2045 = f64::min(1.0, t2044);
-    let t2046 = if t2015 >= 0.0 { t169 } else { t170 };
-    let t2047 = f64::max(500000.0, t2046);
-    let t2048 = libm::sqrt(t2047);
-    let t2049 = 1.0690449676496976e-7 * t2048;
-    let t2050 = t2015 / t2049;
-    let t2051 = f64::max(-1.0, t2050);
-    let t2052 = f64::min(1.0, t2051);
-    let t2053 = f64::max(-1.0, t2052);
-    let t2054 = f64::min(1.0, t2053);
-    let t2055 = 0.0033333333333333335 * t1587;
-    let t2056 = state.d1[0] + t2055;
-    let t2057 = f64::max(-115.0, t2056);
-    let t2058 = f64::min(115.0, t2057);
-    let t2059 = 0.0033333333333333335 * t1602;
-    let t2060 = state.d1[1] + t2059;
-    let t2061 = f64::max(-48.0, t2060);
-    let t2062 = f64::min(48.0, t2061);
-    (
-        ArcState {
-            velocity: [
-                FilterState {
-                    value: t7,
-                    rate: t14,
-                    input: m.q[0],
-                },
-                FilterState {
-                    value: t22,
-                    rate: t29,
-                    input: m.q[1],
-                },
-            ],
-            measured_lag: [
-                [
-                    FilterState {
-                        value: t276,
-                        rate: t283,
-                        input: t258,
-                    },
-                    FilterState {
-                        value: t291,
-                        rate: t298,
-                        input: t259,
-                    },
-                    FilterState {
-                        value: t306,
-                        rate: t313,
-                        input: t260,
-                    },
-                    FilterState {
-                        value: t321,
-                        rate: t328,
-                        input: t261,
-                    },
-                    FilterState {
-                        value: t336,
-                        rate: t343,
-                        input: t262,
-                    },
-                    FilterState {
-                        value: t351,
-                        rate: t358,
-                        input: m.p_head[0],
-                    },
-                    FilterState {
-                        value: t366,
-                        rate: t373,
-                        input: m.p_rod[0],
-                    },
-                ],
-                [
-                    FilterState {
-                        value: t381,
-                        rate: t388,
-                        input: t264,
-                    },
-                    FilterState {
-                        value: t396,
-                        rate: t403,
-                        input: t265,
-                    },
-                    FilterState {
-                        value: t411,
-                        rate: t418,
-                        input: t266,
-                    },
-                    FilterState {
-                        value: t426,
-                        rate: t433,
-                        input: t267,
-                    },
-                    FilterState {
-                        value: t441,
-                        rate: t448,
-                        input: t268,
-                    },
-                    FilterState {
-                        value: t456,
-                        rate: t463,
-                        input: m.p_head[1],
-                    },
-                    FilterState {
-                        value: t471,
-                        rate: t478,
-                        input: m.p_rod[1],
-                    },
-                ],
-            ],
-            z1: [state.z1[0], state.z1[1]],
-            z2: [state.z2[0], state.z2[1]],
-            z_model: [state.z_model[0], state.z_model[1]],
-            d1: [t2058, t2062],
-            dp_head: [t1937, t2032],
-            dp_rod: [t1941, t2036],
-            dm: [t1882, t1977],
-            mode: [t1891, t1986],
-            mode_timer: [t1896, t1991],
-            spool_head: [
-                FilterState {
-                    value: t80,
-                    rate: t85,
-                    input: t1950,
-                },
-                FilterState {
-                    value: t100,
-                    rate: t105,
-                    input: t2045,
-                },
-            ],
-            spool_rod: [
-                FilterState {
-                    value: t90,
-                    rate: t95,
-                    input: t1959,
-                },
-                FilterState {
-                    value: t110,
-                    rate: t115,
-                    input: t2054,
-                },
-            ],
-            theta_mech: [
-                [t640, t646, 0.0, t652, t658],
-                [t1181, t1187, 0.0, t1193, t1199],
-            ],
-            theta_head: [[1.25e-9, 0.0], [1.25e-9, 0.0]],
-            theta_rod: [[1.25e-9, 0.0], [1.25e-9, 0.0]],
-            cov_mech: [
-                [
-                    [t932, t933, 0.0, t934, t935],
-                    [t936, t937, 0.0, t938, t939],
-                    [0.0, 0.0, 0.0, 0.0, 0.0],
-                    [t940, t941, 0.0, t942, t943],
-                    [t944, t945, 0.0, t946, t947],
-                ],
-                [
-                    [t1473, t1474, 0.0, t1475, t1476],
-                    [t1477, t1478, 0.0, t1479, t1480],
-                    [0.0, 0.0, 0.0, 0.0, 0.0],
-                    [t1481, t1482, 0.0, t1483, t1484],
-                    [t1485, t1486, 0.0, t1487, t1488],
-                ],
-            ],
-            cov_head: [[[0.0, 0.0], [0.0, 0.0]], [[0.0, 0.0], [0.0, 0.0]]],
-            cov_rod: [[[0.0, 0.0], [0.0, 0.0]], [[0.0, 0.0], [0.0, 0.0]]],
-            filter_mech: [
-                [
-                    FilterState {
-                        value: t504,
-                        rate: t511,
-                        input: t487,
-                    },
-                    FilterState {
-                        value: t519,
-                        rate: t526,
-                        input: t246,
-                    },
-                    FilterState {
-                        value: t534,
-                        rate: t541,
-                        input: t480,
-                    },
-                    FilterState {
-                        value: t549,
-                        rate: t556,
-                        input: t14,
-                    },
-                    FilterState {
-                        value: t563,
-                        rate: t570,
-                        input: 0.0,
-                    },
-                    FilterState {
-                        value: t578,
-                        rate: t585,
-                        input: t14,
-                    },
-                ],
-                [
-                    FilterState {
-                        value: t1045,
-                        rate: t1052,
-                        input: t496,
-                    },
-                    FilterState {
-                        value: t1060,
-                        rate: t1067,
-                        input: t254,
-                    },
-                    FilterState {
-                        value: t1075,
-                        rate: t1082,
-                        input: t489,
-                    },
-                    FilterState {
-                        value: t1090,
-                        rate: t1097,
-                        input: t29,
-                    },
-                    FilterState {
-                        value: t1104,
-                        rate: t1111,
-                        input: 0.0,
-                    },
-                    FilterState {
-                        value: t1119,
-                        rate: t1126,
-                        input: t29,
-                    },
-                ],
-            ],
-            filter_head: [
-                [
-                    FilterState {
-                        value: t955,
-                        rate: t962,
-                        input: t482,
-                    },
-                    FilterState {
-                        value: t985,
-                        rate: t992,
-                        input: t321,
-                    },
-                    FilterState {
-                        value: t1015,
-                        rate: t1022,
-                        input: t483,
-                    },
-                ],
-                [
-                    FilterState {
-                        value: t1496,
-                        rate: t1503,
-                        input: t491,
-                    },
-                    FilterState {
-                        value: t1526,
-                        rate: t1533,
-                        input: t426,
-                    },
-                    FilterState {
-                        value: t1556,
-                        rate: t1563,
-                        input: t492,
-                    },
-                ],
-            ],
-            filter_rod: [
-                [
-                    FilterState {
-                        value: t970,
-                        rate: t977,
-                        input: t485,
-                    },
-                    FilterState {
-                        value: t1000,
-                        rate: t1007,
-                        input: t336,
-                    },
-                    FilterState {
-                        value: t1030,
-                        rate: t1037,
-                        input: t486,
-                    },
-                ],
-                [
-                    FilterState {
-                        value: t1511,
-                        rate: t1518,
-                        input: t494,
-                    },
-                    FilterState {
-                        value: t1541,
-                        rate: t1548,
-                        input: t441,
-                    },
-                    FilterState {
-                        value: t1571,
-                        rate: t1578,
-                        input: t495,
-                    },
-                ],
-            ],
-        },
-        ArcCommand {
-            u_head: [t1950, t2045],
-            u_rod: [t1959, t2054],
-        },
-        ArcTelemetry {
-            e1: [t1579, t1594],
-            e2: [t1582, t1597],
-            qd_est: [t14, t29],
-            qdd_pred: [t1618, t1616],
-            friction_est: [t1590, t1605],
-            tau_d: [t1831, t1851],
-            force_desired: [t1841, t1861],
-            force_desired_rate: [t1844, t1864],
-            force: [t50, t73],
-            mode: [t1891, t1986],
-            flow_head: [t1919, t2014],
-            flow_rod: [t1920, t2015],
-            offside_error: [t1921, t2016],
-            supply_pressure: 10000000.0,
-        },
-    )
+    let t1745 = t1737 + t1741;
+    let t1746 = t1740 + t1744;
+    let t1747 = t235 * t1673;
+    let t1748 = t1673 * t1711;
+    let t1749 = t235 * t1665;
+    let t1750 = t1748 + t1749;
+    let t1751 = t232 * t1673;
+    let t1752 = t1673 * t1708;
+    let t1753 = t232 * t1665;
+    let t1754 = t1752 + t1753;
+    let t1755 = t1745 - t1727;
+    let t1756 = t1728 + t1746;
+    let t1757 = t1729 + t1747;
+    let t1758 = t1732 + t1750;
+    let t1759 = t1733 + t1751;
+    let t1760 = t1736 + t1754;
+    let t1761 = t224 * t1670;
+    let t1762 = t224 * t1672;
+    let t1763 = t1665 * t1670;
+    let t1764 = t1762 + t1763;
+    let t1765 = t224 * t1667;
+    let t1766 = t224 * t1669;
+    let t1767 = t1665 * t1667;
+    let t1768 = t1766 + t1767;
+    let t1769 = t223 * t1673;
+    let t1770 = t223 * t1665;
+    let t1771 = t1664 * t1673;
+    let t1772 = t1770 - t1771;
+    let t1773 = t222 * t1673;
+    let t1774 = t222 * t1665;
+    let t1775 = t1661 * t1673;
+    let t1776 = t1774 + t1775;
+    let t1777 = t1761 + t1769;
+    let t1778 = t1764 + t1772;
+    let t1779 = t1765 + t1773;
+    let t1780 = t1768 + t1776;
+    let t1781 = -6.5001999999999995 * t1779;
+    let t1782 = -6.5001999999999995 * t1780;
+    let t1783 = 14.0 * t1777;
+    let t1784 = 14.0 * t1778;
+    let t1785 = 14.0 * t1779;
+    let t1786 = 14.0 * t1780;
+    let t1787 = t1755 - t1781;
+    let t1788 = t1756 - t1782;
+    let t1789 = t1757 - t1783;
+    let t1790 = t1758 - t1784;
+    let t1791 = t1759 + t1785;
+    let t1792 = t1760 + t1786;
+    let t1793 = 4.00804286 * t1694;
+    let t1794 = -6.5001999999999995 * t1705;
+    let t1795 = -6.5001999999999995 * t1706;
+    let t1796 = t1707 + t1794;
+    let t1797 = t1793 + t1795;
+    let t1798 = 14.0 * t1703;
+    let t1799 = 14.0 * t1704;
+    let t1800 = 14.0 * t1705;
+    let t1801 = 14.0 * t1706;
+    let t1802 = 6.5001999999999995 * t1694;
+    let t1803 = t1800 - t1710;
+    let t1804 = t1801 - t1802;
+    let t1805 = 0.5 * t1787;
+    let t1806 = 0.5 * t1788;
+    let t1807 = 0.5 * t1789;
+    let t1808 = 0.5 * t1790;
+    let t1809 = -0.5 * t1791;
+    let t1810 = -0.5 * t1792;
+    let t1811 = t1796 + t1805;
+    let t1812 = t1797 + t1806;
+    let t1813 = t1798 + t1807;
+    let t1814 = t1799 + t1808;
+    let t1815 = t1803 + t1809;
+    let t1816 = t1804 + t1810;
+    let t1817 = t58 * t1813;
+    let t1818 = t58 * t1814;
+    let t1819 = t196 * t1813;
+    let t1820 = t1818 + t1819;
+    let t1821 = t59 * t1815;
+    let t1822 = t59 * t1816;
+    let t1823 = t197 * t1815;
+    let t1824 = t1822 - t1823;
+    let t1825 = t1817 - t1821;
+    let t1826 = t1820 - t1824;
+    let t1827 = t1811 + t1825;
+    let t1828 = t1812 + t1826;
+    let t1829 = t1656 + t1827;
+    let t1830 = t1657 + t1828;
+    let t1831 = t1596 + t1829;
+    let t1832 = t1640 + t1830;
+    let t1833 = t1831 - t658;
+    let t1834 = t1833 - state.d1[0];
+    let t1835 = t1832 - t1593;
+    let t1836 = 1000.0 * t1588;
+    let t1837 = t1834 - t1836;
+    out.2.tau_d[0] = t1837;
+    let t1838 = t14 * t37;
+    let t1839 = t14 * t34;
+    let t1840 = 0.22780000000000003 * t1838;
+    let t1841 = 0.22780000000000003 * t1839;
+    let t1842 = t1840 / t42;
+    let t1843 = 2.0 * t1842;
+    let t1844 = t43 * t1843;
+    let t1845 = t1841 - t1844;
+    let t1846 = t1845 / t42;
+    let t1847 = t1837 / t43;
+    out.2.force_desired[0] = t1847;
+    let t1848 = t1846 * t1847;
+    let t1849 = t1835 - t1848;
+    let t1850 = t1849 / t43;
+    out.2.force_desired_rate[0] = t1850;
+    let t1851 = t1611 + t1811;
+    let t1852 = t1650 + t1812;
+    let t1853 = t1851 - t1199;
+    let t1854 = t1853 - state.d1[1];
+    let t1855 = t1852 - t1608;
+    let t1856 = 125.0 * t1603;
+    let t1857 = t1854 - t1856;
+    out.2.tau_d[1] = t1857;
+    let t1858 = t29 * t65;
+    let t1859 = t29 * t62;
+    let t1860 = 0.14209999999999998 * t1858;
+    let t1861 = 0.14209999999999998 * t1859;
+    let t1862 = t1860 / t70;
+    let t1863 = 2.0 * t1862;
+    let t1864 = t71 * t1863;
+    let t1865 = t1861 - t1864;
+    let t1866 = t1865 / t70;
+    let t1867 = t1857 / t71;
+    out.2.force_desired[1] = t1867;
+    let t1868 = t1866 * t1867;
+    let t1869 = t1855 - t1868;
+    let t1870 = t1869 / t71;
+    out.2.force_desired_rate[1] = t1870;
+    let t1871 = 1005309.6491487339 / t47;
+    let t1872 = 701203.480281242 / t51;
+    let t1873 = t55 - t1847;
+    let t1874 = 100.0 * t1873;
+    let t1875 = t1850 - t1874;
+    let t1876 = t1875 - state.dm[0];
+    let t1877 = 10000.0 * t43;
+    let t1878 = t1588 * t1877;
+    let t1879 = t1876 - t1878;
+    let t1880 = 1000.0 * t1873;
+    let t1881 = f64::min(0.0, t1880);
+    let t1882 = if state.dm[0] >= 233261.34481256243 { t1881 } else { t1880 };
+    let t1883 = f64::max(0.0, t1882);
+    let t1884 = if -233261.34481256243 >= state.dm[0] { t1883 } else { t1882 };
+    let t1885 = 0.0033333333333333335 * t1884;
+    let t1886 = state.dm[0] + t1885;
+    let t1887 = f64::max(-233261.34481256243, t1886);
+    let t1888 = f64::min(233261.34481256243, t1887);
+    out.0.dm[0] = t1888;
+    let t1889 = t57 + t487;
+    let t1890 = t57 + t490;
+    let t1891 = if 370.1990666265474 >= t1847 { -1.0 } else { state.mode[0] };
+    let t1892 = if t1847 >= 770.1990666265474 { 1.0 } else { t1891 };
+    let t1893 = if t1847 >= 570.1990666265474 { 1.0 } else { -1.0 };
+    let t1894 = f64::abs(state.mode[0]);
+    let t1895 = if t1894 >= 0.5 { t1892 } else { t1893 };
+    let t1896 = if state.mode_timer[0] >= 0.04833333333333334 { 1.0 } else { 0.0 };
+    let t1897 = if t1896 >= 0.5 { t1895 } else { state.mode[0] };
+    out.0.mode[0] = t1897;
+    out.2.mode[0] = t1897;
+    let t1898 = t1897 - state.mode[0];
+    let t1899 = f64::abs(t1898);
+    let t1900 = if t1899 >= 0.5 { 0.0 } else { state.mode_timer[0] };
+    let t1901 = t1900 + 0.0033333333333333335;
+    let t1902 = f64::min(0.05, t1901);
+    out.0.mode_timer[0] = t1902;
+    let t1903 = m.p_head[0] - 1500000.0;
+    let t1904 = m.p_rod[0] - 1500000.0;
+    let t1905 = t47 / 800000000.0;
+    let t1906 = 40.0 * t1903;
+    let t1907 = state.dp_head[0] + t1906;
+    let t1908 = t1905 * t1907;
+    let t1909 = t1889 - t1908;
+    let t1910 = t51 / 800000000.0;
+    let t1911 = 40.0 * t1904;
+    let t1912 = state.dp_rod[0] + t1911;
+    let t1913 = t1910 * t1912;
+    let t1914 = t1890 + t1913;
+    let t1915 = t1890 - t1914;
+    let t1916 = t1872 * t1915;
+    let t1917 = t1879 + t1916;
+    let t1918 = t1917 / t1871;
+    let t1919 = t1889 + t1918;
+    let t1920 = t1909 - t1889;
+    let t1921 = t1871 * t1920;
+    let t1922 = t1921 - t1879;
+    let t1923 = t1922 / t1872;
+    let t1924 = t1890 - t1923;
+    let t1925 = if t1897 >= 0.0 { t1919 } else { t1909 };
+    out.2.flow_head[0] = t1925;
+    let t1926 = if t1897 >= 0.0 { t1914 } else { t1924 };
+    out.2.flow_rod[0] = t1926;
+    let t1927 = if t1897 >= 0.0 { t1904 } else { t1903 };
+    out.2.offside_error[0] = t1927;
+    let t1928 = 400.0 * t1903;
+    let t1929 = if t1897 >= 0.0 { 0.0 } else { t1928 };
+    let t1930 = 400.0 * t1904;
+    let t1931 = if t1897 >= 0.0 { t1930 } else { 0.0 };
+    let t1932 = f64::min(0.0, t1929);
+    let t1933 = if state.dp_head[0] >= 92811740.14795586 { t1932 } else { t1929 };
+    let t1934 = f64::max(0.0, t1933);
+    let t1935 = if -92811740.14795586 >= state.dp_head[0] { t1934 } else { t1933 };
+    let t1936 = f64::min(0.0, t1931);
+    let t1937 = if state.dp_rod[0] >= 92811740.14795586 { t1936 } else { t1931 };
+    let t1938 = f64::max(0.0, t1937);
+    let t1939 = if -92811740.14795586 >= state.dp_rod[0] { t1938 } else { t1937 };
+    let t1940 = 0.0033333333333333335 * t1935;
+    let t1941 = state.dp_head[0] + t1940;
+    let t1942 = f64::max(-92811740.14795586, t1941);
+    let t1943 = f64::min(92811740.14795586, t1942);
+    out.0.dp_head[0] = t1943;
+    let t1944 = 0.0033333333333333335 * t1939;
+    let t1945 = state.dp_rod[0] + t1944;
+    let t1946 = f64::max(-92811740.14795586, t1945);
+    let t1947 = f64::min(92811740.14795586, t1946);
+    out.0.dp_rod[0] = t1947;
+    let t1948 = if t1925 >= 0.0 { t130 } else { t131 };
+    let t1949 = f64::max(500000.0, t1948);
+    let t1950 = libm::sqrt(t1949);
+    let t1951 = 1.0690449676496976e-7 * t1950;
+    let t1952 = t1925 / t1951;
+    let t1953 = f64::max(-1.0, t1952);
+    let t1954 = f64::min(1.0, t1953);
+    let t1955 = f64::max(-1.0, t1954);
+    let t1956 = f64::min(1.0, t1955);
+    out.0.spool_head[0].input = t1956;
+    out.1.u_head[0] = t1956;
+    let t1957 = if t1926 >= 0.0 { t145 } else { t146 };
+    let t1958 = f64::max(500000.0, t1957);
+    let t1959 = libm::sqrt(t1958);
+    let t1960 = 1.0690449676496976e-7 * t1959;
+    let t1961 = t1926 / t1960;
+    let t1962 = f64::max(-1.0, t1961);
+    let t1963 = f64::min(1.0, t1962);
+    let t1964 = f64::max(-1.0, t1963);
+    let t1965 = f64::min(1.0, t1964);
+    out.0.spool_rod[0].input = t1965;
+    out.1.u_rod[0] = t1965;
+    let t1966 = 643398.1754551897 / t75;
+    let t1967 = 439822.97150257096 / t79;
+    let t1968 = t83 - t1867;
+    let t1969 = 100.0 * t1968;
+    let t1970 = t1870 - t1969;
+    let t1971 = t1970 - state.dm[1];
+    let t1972 = 10000.0 * t71;
+    let t1973 = t1603 * t1972;
+    let t1974 = t1971 - t1973;
+    let t1975 = 1000.0 * t1968;
+    let t1976 = f64::min(0.0, t1975);
+    let t1977 = if state.dm[1] >= 256244.38354100575 { t1976 } else { t1975 };
+    let t1978 = f64::max(0.0, t1977);
+    let t1979 = if -256244.38354100575 >= state.dm[1] { t1978 } else { t1977 };
+    let t1980 = 0.0033333333333333335 * t1979;
+    let t1981 = state.dm[1] + t1980;
+    let t1982 = f64::max(-256244.38354100575, t1981);
+    let t1983 = f64::min(256244.38354100575, t1982);
+    out.0.dm[1] = t1983;
+    let t1984 = t85 + t496;
+    let t1985 = t85 + t499;
+    let t1986 = if 181.70350741116005 >= t1867 { -1.0 } else { state.mode[1] };
+    let t1987 = if t1867 >= 581.70350741116 { 1.0 } else { t1986 };
+    let t1988 = if t1867 >= 381.70350741116005 { 1.0 } else { -1.0 };
+    let t1989 = f64::abs(state.mode[1]);
+    let t1990 = if t1989 >= 0.5 { t1987 } else { t1988 };
+    let t1991 = if state.mode_timer[1] >= 0.04833333333333334 { 1.0 } else { 0.0 };
+    let t1992 = if t1991 >= 0.5 { t1990 } else { state.mode[1] };
+    out.0.mode[1] = t1992;
+    out.2.mode[1] = t1992;
+    let t1993 = t1992 - state.mode[1];
+    let t1994 = f64::abs(t1993);
+    let t1995 = if t1994 >= 0.5 { 0.0 } else { state.mode_timer[1] };
+    let t1996 = t1995 + 0.0033333333333333335;
+    let t1997 = f64::min(0.05, t1996);
+    out.0.mode_timer[1] = t1997;
+    let t1998 = m.p_head[1] - 1500000.0;
+    let t1999 = m.p_rod[1] - 1500000.0;
+    let t2000 = t75 / 800000000.0;
+    let t2001 = 40.0 * t1998;
+    let t2002 = state.dp_head[1] + t2001;
+    let t2003 = t2000 * t2002;
+    let t2004 = t1984 - t2003;
+    let t2005 = t79 / 800000000.0;
+    let t2006 = 40.0 * t1999;
+    let t2007 = state.dp_rod[1] + t2006;
+    let t2008 = t2005 * t2007;
+    let t2009 = t1985 + t2008;
+    let t2010 = t1985 - t2009;
+    let t2011 = t1967 * t2010;
+    let t2012 = t1974 + t2011;
+    let t2013 = t2012 / t1966;
+    let t2014 = t1984 + t2013;
+    let t2015 = t2004 - t1984;
+    let t2016 = t1966 * t2015;
+    let t2017 = t2016 - t1974;
+    let t2018 = t2017 / t1967;
+    let t2019 = t1985 - t2018;
+    let t2020 = if t1992 >= 0.0 { t2014 } else { t2004 };
+    out.2.flow_head[1] = t2020;
+    let t2021 = if t1992 >= 0.0 { t2009 } else { t2019 };
+    out.2.flow_rod[1] = t2021;
+    let t2022 = if t1992 >= 0.0 { t1999 } else { t1998 };
+    out.2.offside_error[1] = t2022;
+    let t2023 = 400.0 * t1998;
+    let t2024 = if t1992 >= 0.0 { 0.0 } else { t2023 };
+    let t2025 = 400.0 * t1999;
+    let t2026 = if t1992 >= 0.0 { t2025 } else { 0.0 };
+    let t2027 = f64::min(0.0, t2024);
+    let t2028 = if state.dp_head[1] >= 159306876.09408817 { t2027 } else { t2024 };
+    let t2029 = f64::max(0.0, t2028);
+    let t2030 = if -159306876.09408817 >= state.dp_head[1] { t2029 } else { t2028 };
+    let t2031 = f64::min(0.0, t2026);
+    let t2032 = if state.dp_rod[1] >= 159306876.09408817 { t2031 } else { t2026 };
+    let t2033 = f64::max(0.0, t2032);
+    let t2034 = if -159306876.09408817 >= state.dp_rod[1] { t2033 } else { t2032 };
+    let t2035 = 0.0033333333333333335 * t2030;
+    let t2036 = state.dp_head[1] + t2035;
+    let t2037 = f64::max(-159306876.09408817, t2036);
+    let t2038 = f64::min(159306876.09408817, t2037);
+    out.0.dp_head[1] = t2038;
+    let t2039 = 0.0033333333333333335 * t2034;
+    let t2040 = state.dp_rod[1] + t2039;
+    let t2041 = f64::max(-159306876.09408817, t2040);
+    let t2042 = f64::min(159306876.09408817, t2041);
+    out.0.dp_rod[1] = t2042;
+    let t2043 = if t2020 >= 0.0 { t164 } else { t165 };
+    let t2044 = f64::max(500000.0, t2043);
+    let t2045 = libm::sqrt(t2044);
+    let t2046 = 1.0690449676496976e-7 * t2045;
+    let t2047 = t2020 / t2046;
+    let t2048 = f64::max(-1.0, t2047);
+    let t2049 = f64::min(1.0, t2048);
+    let t2050 = f64::max(-1.0, t2049);
+    let t2051 = f64::min(1.0, t2050);
+    out.0.spool_head[1].input = t2051;
+    out.1.u_head[1] = t2051;
+    let t2052 = if t2021 >= 0.0 { t179 } else { t180 };
+    let t2053 = f64::max(500000.0, t2052);
+    let t2054 = libm::sqrt(t2053);
+    let t2055 = 1.0690449676496976e-7 * t2054;
+    let t2056 = t2021 / t2055;
+    let t2057 = f64::max(-1.0, t2056);
+    let t2058 = f64::min(1.0, t2057);
+    let t2059 = f64::max(-1.0, t2058);
+    let t2060 = f64::min(1.0, t2059);
+    out.0.spool_rod[1].input = t2060;
+    out.1.u_rod[1] = t2060;
+    let t2061 = 0.0033333333333333335 * t1593;
+    let t2062 = state.d1[0] + t2061;
+    let t2063 = f64::max(-115.0, t2062);
+    let t2064 = f64::min(115.0, t2063);
+    out.0.d1[0] = t2064;
+    let t2065 = 0.0033333333333333335 * t1608;
+    let t2066 = state.d1[1] + t2065;
+    let t2067 = f64::max(-48.0, t2066);
+    let t2068 = f64::min(48.0, t2067);
+    out.0.d1[1] = t2068;
 }
 
 /// The generated engine of `c2`: [`init`] and [`step`] of this module behind
@@ -2799,8 +2779,17 @@ impl ArcEngine<2> for C2Engine {
         state: &ArcState<f64, 2>,
         m: &ArcMeasurement<f64, 2>,
         r: &ArcReference<f64, 2>,
-    ) -> (ArcState<f64, 2>, ArcCommand<f64, 2>, ArcTelemetry<f64, 2>) {
+    ) -> ArcOutput<f64, 2> {
         step(state, m, r)
+    }
+    fn step_into(
+        &self,
+        state: &ArcState<f64, 2>,
+        m: &ArcMeasurement<f64, 2>,
+        r: &ArcReference<f64, 2>,
+        out: &mut ArcOutput<f64, 2>,
+    ) {
+        step_into(state, m, r, out);
     }
 }
 

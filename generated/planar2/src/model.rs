@@ -14,15 +14,13 @@ pub fn rnea(q: &[f64; 2], qd: &[f64; 2], qdd: &[f64; 2]) -> [f64; 2] {
     let [q0, q1] = *q;
     let [qd0, qd1] = *qd;
     let [qdd0, qdd1] = *qdd;
-    let t0 = libm::sin(q0);
-    let t1 = libm::cos(q0);
+    let (t0, t1) = libm::sincos(q0);
     let t2 = -9.81 * t0;
     let t3 = 9.81 * t1;
     let t4 = 6.6667000000000005 * qdd0;
     let t5 = -98.10000000000001 * t1;
     let t6 = t4 + t5;
-    let t7 = libm::sin(q1);
-    let t8 = libm::cos(q1);
+    let (t7, t8) = libm::sincos(q1);
     let t9 = qd0 * t7;
     let t10 = qd0 * t8;
     let t11 = qd0 + qd1;
@@ -82,15 +80,13 @@ pub fn passivity_rnea(
     let [v0, v1] = *v;
     let [w0, w1] = *w;
     let [a0, a1] = *a;
-    let t0 = libm::sin(q0);
-    let t1 = libm::cos(q0);
+    let (t0, t1) = libm::sincos(q0);
     let t2 = -9.81 * t0;
     let t3 = 9.81 * t1;
     let t4 = 6.6667000000000005 * a0;
     let t5 = -98.10000000000001 * t1;
     let t6 = t4 + t5;
-    let t7 = libm::sin(q1);
-    let t8 = libm::cos(q1);
+    let (t7, t8) = libm::sincos(q1);
     let t9 = v0 * t7;
     let t10 = v0 * t8;
     let t11 = v0 + v1;
@@ -186,13 +182,11 @@ pub fn mass_matrix(q: &[f64; 2]) -> [[f64; 2]; 2] {
 #[must_use]
 pub fn gravity(q: &[f64; 2]) -> [f64; 2] {
     let [q0, q1] = *q;
-    let t0 = libm::sin(q0);
-    let t1 = libm::cos(q0);
+    let (t0, t1) = libm::sincos(q0);
     let t2 = -9.81 * t0;
     let t3 = 9.81 * t1;
     let t4 = -98.10000000000001 * t1;
-    let t5 = libm::sin(q1);
-    let t6 = libm::cos(q1);
+    let (t5, t6) = libm::sincos(q1);
     let t7 = t2 * t6;
     let t8 = t3 * t5;
     let t9 = t7 - t8;
@@ -239,8 +233,7 @@ pub fn cylinder_lengths(q: &[f64; 2]) -> [f64; 2] {
 pub fn cylinder_jacobians(q: &[f64; 2]) -> [f64; 2] {
     let [q0, q1] = *q;
     let t0 = q0 + 1.3264502315156905;
-    let t1 = libm::cos(t0);
-    let t2 = libm::sin(t0);
+    let (t2, t1) = libm::sincos(t0);
     let t3 = 0.22780000000000003 * t1;
     let t4 = 0.22780000000000003 * t2;
     let t5 = 0.47780000000000006 - t3;
@@ -248,8 +241,7 @@ pub fn cylinder_jacobians(q: &[f64; 2]) -> [f64; 2] {
     let t7 = 2.0 * t6;
     let t8 = t4 / t7;
     let t9 = q1 + 0.6981317007977318;
-    let t10 = libm::cos(t9);
-    let t11 = libm::sin(t9);
+    let (t11, t10) = libm::sincos(t9);
     let t12 = 0.14209999999999998 * t10;
     let t13 = 0.14209999999999998 * t11;
     let t14 = 0.261125 - t12;

@@ -15,8 +15,7 @@ pub fn rnea(q: &[f64; 4], qd: &[f64; 4], qdd: &[f64; 4]) -> [f64; 4] {
     let [qd0, qd1, qd2, qd3] = *qd;
     let [qdd0, qdd1, qdd2, qdd3] = *qdd;
     let t0 = 1.9600000000000002 * qdd0;
-    let t1 = libm::sin(q1);
-    let t2 = libm::cos(q1);
+    let (t1, t2) = libm::sincos(q1);
     let t3 = qd0 * t1;
     let t4 = qd0 * t2;
     let t5 = 0.15 * qd0;
@@ -82,8 +81,7 @@ pub fn rnea(q: &[f64; 4], qd: &[f64; 4], qdd: &[f64; 4]) -> [f64; 4] {
     let t65 = t28 + t53;
     let t66 = t29 + t60;
     let t67 = t34 + t63;
-    let t68 = libm::sin(q2);
-    let t69 = libm::cos(q2);
+    let (t68, t69) = libm::sincos(q2);
     let t70 = t3 * t69;
     let t71 = t4 * t68;
     let t72 = t70 + t71;
@@ -209,8 +207,7 @@ pub fn rnea(q: &[f64; 4], qd: &[f64; 4], qdd: &[f64; 4]) -> [f64; 4] {
     let t192 = t130 - t182;
     let t193 = t131 + t185;
     let t194 = t132 + t188;
-    let t195 = libm::sin(q3);
-    let t196 = libm::cos(q3);
+    let (t195, t196) = libm::sincos(q3);
     let t197 = t72 * t196;
     let t198 = t75 * t195;
     let t199 = t197 + t198;
@@ -410,8 +407,7 @@ pub fn passivity_rnea(
     let [w0, w1, w2, w3] = *w;
     let [a0, a1, a2, a3] = *a;
     let t0 = 1.9600000000000002 * a0;
-    let t1 = libm::sin(q1);
-    let t2 = libm::cos(q1);
+    let (t1, t2) = libm::sincos(q1);
     let t3 = v0 * t1;
     let t4 = v0 * t2;
     let t5 = 0.15 * v0;
@@ -548,8 +544,7 @@ pub fn passivity_rnea(
     let t136 = t124 + t132;
     let t137 = t125 + t133;
     let t138 = t130 + t134;
-    let t139 = libm::sin(q2);
-    let t140 = libm::cos(q2);
+    let (t139, t140) = libm::sincos(q2);
     let t141 = t3 * t140;
     let t142 = t4 * t139;
     let t143 = t141 + t142;
@@ -817,8 +812,7 @@ pub fn passivity_rnea(
     let t405 = t393 + t399;
     let t406 = t394 + t400;
     let t407 = t395 + t401;
-    let t408 = libm::sin(q3);
-    let t409 = libm::cos(q3);
+    let (t408, t409) = libm::sincos(q3);
     let t410 = t143 * t409;
     let t411 = t146 * t408;
     let t412 = t410 + t411;
@@ -1155,12 +1149,9 @@ pub fn passivity_rnea(
 #[must_use]
 pub fn mass_matrix(q: &[f64; 4]) -> [[f64; 4]; 4] {
     let [_, q1, q2, q3] = *q;
-    let t0 = libm::sin(q1);
-    let t1 = libm::cos(q1);
-    let t2 = libm::sin(q2);
-    let t3 = libm::cos(q2);
-    let t4 = libm::sin(q3);
-    let t5 = libm::cos(q3);
+    let (t0, t1) = libm::sincos(q1);
+    let (t2, t3) = libm::sincos(q2);
+    let (t4, t5) = libm::sincos(q3);
     let t6 = 1.7999999999999998 * t5;
     let t7 = 0.96 * t4;
     let t8 = t6 + t7;
@@ -1299,15 +1290,13 @@ pub fn mass_matrix(q: &[f64; 4]) -> [[f64; 4]; 4] {
 #[must_use]
 pub fn gravity(q: &[f64; 4]) -> [f64; 4] {
     let [_, q1, q2, q3] = *q;
-    let t0 = libm::sin(q1);
-    let t1 = libm::cos(q1);
+    let (t0, t1) = libm::sincos(q1);
     let t2 = 9.81 * t0;
     let t3 = 9.81 * t1;
     let t4 = 13.2435 * t0;
     let t5 = 242.79750000000004 * t1;
     let t6 = t4 - t5;
-    let t7 = libm::sin(q2);
-    let t8 = libm::cos(q2);
+    let (t7, t8) = libm::sincos(q2);
     let t9 = t2 * t8;
     let t10 = t3 * t7;
     let t11 = t9 + t10;
@@ -1319,8 +1308,7 @@ pub fn gravity(q: &[f64; 4]) -> [f64; 4] {
     let t17 = t15 - t16;
     let t18 = 25.0 * t11;
     let t19 = 25.0 * t14;
-    let t20 = libm::sin(q3);
-    let t21 = libm::cos(q3);
+    let (t20, t21) = libm::sincos(q3);
     let t22 = t11 * t21;
     let t23 = t14 * t20;
     let t24 = t22 + t23;
@@ -1375,10 +1363,9 @@ pub fn cylinder_lengths(q: &[f64; 4]) -> [f64; 4] {
     let t10 = 0.4736250000000001 - t9;
     let t11 = libm::sqrt(t10);
     let t12 = q3 + 1.5184364492350666;
-    let t13 = libm::cos(t12);
+    let (t16, t13) = libm::sincos(t12);
     let t14 = 0.1 * t13;
     let t15 = t14 + 0.14;
-    let t16 = libm::sin(t12);
     let t17 = 0.1 * t16;
     let t18 = t15 * t15;
     let t19 = t17 * t17;
@@ -1416,8 +1403,7 @@ pub fn cylinder_lengths(q: &[f64; 4]) -> [f64; 4] {
 pub fn cylinder_jacobians(q: &[f64; 4]) -> [f64; 4] {
     let [_, q1, q2, q3] = *q;
     let t0 = q1 + 0.8115781021773633;
-    let t1 = libm::cos(t0);
-    let t2 = libm::sin(t0);
+    let (t2, t1) = libm::sincos(t0);
     let t3 = 0.39 * t1;
     let t4 = 0.39 * t2;
     let t5 = 0.6301 - t3;
@@ -1425,8 +1411,7 @@ pub fn cylinder_jacobians(q: &[f64; 4]) -> [f64; 4] {
     let t7 = 2.0 * t6;
     let t8 = t4 / t7;
     let t9 = q2 + 2.3858650874762484;
-    let t10 = libm::cos(t9);
-    let t11 = libm::sin(t9);
+    let (t11, t10) = libm::sincos(t9);
     let t12 = 0.2574 * t10;
     let t13 = 0.2574 * t11;
     let t14 = 0.4736250000000001 - t12;
@@ -1434,8 +1419,7 @@ pub fn cylinder_jacobians(q: &[f64; 4]) -> [f64; 4] {
     let t16 = 2.0 * t15;
     let t17 = t13 / t16;
     let t18 = q3 + 1.5184364492350666;
-    let t19 = libm::cos(t18);
-    let t20 = libm::sin(t18);
+    let (t20, t19) = libm::sincos(t18);
     let t21 = 0.1 * t19;
     let t22 = 0.1 * t20;
     let t23 = -0.1 * t20;

@@ -17,8 +17,7 @@ pub fn rnea(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let t0 = 0.29900000000000004 * qdd0;
     let t1 = 1.6 * qdd0;
     let t2 = 1.6 * qd0;
-    let t3 = libm::sin(q1);
-    let t4 = libm::cos(q1);
+    let (t3, t4) = libm::sincos(q1);
     let t5 = qd0 * t3;
     let t6 = qd0 * t4;
     let t7 = 0.2 * qd0;
@@ -61,8 +60,7 @@ pub fn rnea(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let t44 = t21 + t36;
     let t45 = t22 + t39;
     let t46 = t25 - t42;
-    let t47 = libm::sin(q2);
-    let t48 = libm::cos(q2);
+    let (t47, t48) = libm::sincos(q2);
     let t49 = t5 * t48;
     let t50 = t6 * t47;
     let t51 = t49 + t50;
@@ -164,8 +162,7 @@ pub fn rnea(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let t147 = t93 - t137;
     let t148 = t98 + t140;
     let t149 = t99 + t143;
-    let t150 = libm::sin(q3);
-    let t151 = libm::cos(q3);
+    let (t150, t151) = libm::sincos(q3);
     let t152 = t51 * t151;
     let t153 = t54 * t150;
     let t154 = t152 + t153;
@@ -272,8 +269,7 @@ pub fn rnea(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let t255 = t201 - t245;
     let t256 = t206 + t248;
     let t257 = t207 + t251;
-    let t258 = libm::sin(q4);
-    let t259 = libm::cos(q4);
+    let (t258, t259) = libm::sincos(q4);
     let t260 = t154 * t259;
     let t261 = t168 * t258;
     let t262 = t260 - t261;
@@ -380,8 +376,7 @@ pub fn rnea(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let t363 = t309 - t353;
     let t364 = t314 + t356;
     let t365 = t315 + t359;
-    let t366 = libm::sin(q5);
-    let t367 = libm::cos(q5);
+    let (t366, t367) = libm::sincos(q5);
     let t368 = t265 * t367;
     let t369 = t276 * t366;
     let t370 = t369 - t368;
@@ -599,8 +594,7 @@ pub fn passivity_rnea(
     let t1 = 1.6 * w0;
     let t2 = 0.29900000000000004 * a0;
     let t3 = 1.6 * a0;
-    let t4 = libm::sin(q1);
-    let t5 = libm::cos(q1);
+    let (t4, t5) = libm::sincos(q1);
     let t6 = v0 * t4;
     let t7 = v0 * t5;
     let t8 = 0.2 * v0;
@@ -691,8 +685,7 @@ pub fn passivity_rnea(
     let t93 = t83 + t89;
     let t94 = t84 + t90;
     let t95 = t87 + t91;
-    let t96 = libm::sin(q2);
-    let t97 = libm::cos(q2);
+    let (t96, t97) = libm::sincos(q2);
     let t98 = t6 * t97;
     let t99 = t7 * t96;
     let t100 = t98 + t99;
@@ -912,8 +905,7 @@ pub fn passivity_rnea(
     let t314 = t298 + t308;
     let t315 = t303 + t309;
     let t316 = t304 + t310;
-    let t317 = libm::sin(q3);
-    let t318 = libm::cos(q3);
+    let (t317, t318) = libm::sincos(q3);
     let t319 = t100 * t318;
     let t320 = t103 * t317;
     let t321 = t319 + t320;
@@ -1143,8 +1135,7 @@ pub fn passivity_rnea(
     let t545 = t529 + t539;
     let t546 = t534 + t540;
     let t547 = t535 + t541;
-    let t548 = libm::sin(q4);
-    let t549 = libm::cos(q4);
+    let (t548, t549) = libm::sincos(q4);
     let t550 = t321 * t549;
     let t551 = t335 * t548;
     let t552 = t550 - t551;
@@ -1374,8 +1365,7 @@ pub fn passivity_rnea(
     let t776 = t760 + t770;
     let t777 = t765 + t771;
     let t778 = t766 + t772;
-    let t779 = libm::sin(q5);
-    let t780 = libm::cos(q5);
+    let (t779, t780) = libm::sincos(q5);
     let t781 = t555 * t780;
     let t782 = t566 * t779;
     let t783 = t782 - t781;
@@ -1697,16 +1687,11 @@ pub fn passivity_rnea(
 #[must_use]
 pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let [_, q1, q2, q3, q4, q5] = *q;
-    let t0 = libm::sin(q1);
-    let t1 = libm::cos(q1);
-    let t2 = libm::sin(q2);
-    let t3 = libm::cos(q2);
-    let t4 = libm::sin(q3);
-    let t5 = libm::cos(q3);
-    let t6 = libm::sin(q4);
-    let t7 = libm::cos(q4);
-    let t8 = libm::sin(q5);
-    let t9 = libm::cos(q5);
+    let (t0, t1) = libm::sincos(q1);
+    let (t2, t3) = libm::sincos(q2);
+    let (t4, t5) = libm::sincos(q3);
+    let (t6, t7) = libm::sincos(q4);
+    let (t8, t9) = libm::sincos(q5);
     let t10 = 0.1423 * t9;
     let t11 = 0.1423 * t8;
     let t12 = -0.1423 * t8;
@@ -1964,13 +1949,11 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
 #[must_use]
 pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let [_, q1, q2, q3, q4, q5] = *q;
-    let t0 = libm::sin(q1);
-    let t1 = libm::cos(q1);
+    let (t0, t1) = libm::sincos(q1);
     let t2 = 9.81 * t0;
     let t3 = 9.81 * t1;
     let t4 = -78.48 * t1;
-    let t5 = libm::sin(q2);
-    let t6 = libm::cos(q2);
+    let (t5, t6) = libm::sincos(q2);
     let t7 = t2 * t6;
     let t8 = t3 * t5;
     let t9 = t7 + t8;
@@ -1980,8 +1963,7 @@ pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let t13 = -4.5 * t12;
     let t14 = 18.0 * t9;
     let t15 = 18.0 * t12;
-    let t16 = libm::sin(q3);
-    let t17 = libm::cos(q3);
+    let (t16, t17) = libm::sincos(q3);
     let t18 = t9 * t17;
     let t19 = t12 * t16;
     let t20 = t18 + t19;
@@ -1991,16 +1973,14 @@ pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let t24 = -0.48 * t23;
     let t25 = 8.0 * t20;
     let t26 = 8.0 * t23;
-    let t27 = libm::sin(q4);
-    let t28 = libm::cos(q4);
+    let (t27, t28) = libm::sincos(q4);
     let t29 = t20 * t28;
     let t30 = t20 * t27;
     let t31 = -0.42 * t23;
     let t32 = -0.42 * t30;
     let t33 = -7.0 * t30;
     let t34 = 7.0 * t23;
-    let t35 = libm::sin(q5);
-    let t36 = libm::cos(q5);
+    let (t35, t36) = libm::sincos(q5);
     let t37 = t30 * t36;
     let t38 = t23 * t35;
     let t39 = t38 - t37;
@@ -2126,8 +2106,7 @@ pub fn cylinder_lengths(q: &[f64; 6]) -> [f64; 6] {
 pub fn cylinder_jacobians(q: &[f64; 6]) -> [f64; 6] {
     let [_, q1, q2, _, _, _] = *q;
     let t0 = q1 + 1.0332349171806432;
-    let t1 = libm::cos(t0);
-    let t2 = libm::sin(t0);
+    let (t2, t1) = libm::sincos(t0);
     let t3 = 0.1482 * t1;
     let t4 = 0.1482 * t2;
     let t5 = 0.3418 - t3;
@@ -2135,8 +2114,7 @@ pub fn cylinder_jacobians(q: &[f64; 6]) -> [f64; 6] {
     let t7 = 2.0 * t6;
     let t8 = t4 / t7;
     let t9 = q2 + 2.960078411382383;
-    let t10 = libm::cos(t9);
-    let t11 = libm::sin(t9);
+    let (t11, t10) = libm::sincos(t9);
     let t12 = 0.20295000000000002 * t10;
     let t13 = 0.20295000000000002 * t11;
     let t14 = 0.40545 - t12;

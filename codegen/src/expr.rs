@@ -45,7 +45,7 @@ use std::collections::HashMap;
 
 use hydrac_core::Scalar;
 
-use crate::graph::{Arg, Graph, Node, NodeId, Op, OpCounts, share_shifted_trig};
+use crate::graph::{Arg, Graph, Node, NodeId, Op, OpCounts, live_subgraph, share_shifted_trig};
 
 /// Constants closer than this to 0 or ±1 are snapped to it.
 pub const SNAP: f64 = 1e-15;
@@ -583,41 +583,12 @@ impl Trace {
         for o in outputs {
             assert_eq!(o.session, arena.session, "output Expr from another Trace");
         }
-        let n = arena.nodes.len();
-        let mut live = vec![false; n];
-        for o in outputs {
-            live[o.id as usize] = true;
-        }
-        for i in (0..n).rev() {
-            if live[i] {
-                for a in arena.nodes[i].operands() {
-                    live[a.index()] = true;
-                }
-            }
-        }
-        let mut map = vec![NodeId(u32::MAX); n];
-        let mut nodes = Vec::new();
-        for (i, node) in arena.nodes.iter().enumerate() {
-            if !live[i] {
-                continue;
-            }
-            let mut node = *node;
-            if let Node::Op(_, args) = &mut node {
-                for a in args.iter_mut() {
-                    *a = if live[a.index()] {
-                        map[a.index()]
-                    } else {
-                        NodeId(0)
-                    };
-                }
-            }
-            map[i] = NodeId(nodes.len() as u32);
-            nodes.push(node);
-        }
+        let ids: Vec<NodeId> = outputs.iter().map(|o| NodeId(o.id)).collect();
+        let (nodes, outputs) = live_subgraph(&arena.nodes, &ids);
         let graph = Graph {
             args: arena.args,
             nodes,
-            outputs: outputs.iter().map(|o| map[o.id as usize]).collect(),
+            outputs,
             traced: arena.traced,
             snapped: arena.snapped,
         };

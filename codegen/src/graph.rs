@@ -405,37 +405,48 @@ impl Builder {
     /// The live part of the built nodes as a graph with `from`'s arguments
     /// and statistics.
     fn finish(self, from: &Graph, outputs: Vec<NodeId>) -> Graph {
-        let mut live = vec![false; self.nodes.len()];
-        for o in &outputs {
-            live[o.index()] = true;
-        }
-        for i in (0..self.nodes.len()).rev() {
-            if live[i] {
-                for a in self.nodes[i].operands() {
-                    live[a.index()] = true;
-                }
-            }
-        }
-        let mut map = vec![NodeId(0); self.nodes.len()];
-        let mut nodes = Vec::new();
-        for (i, mut node) in self.nodes.into_iter().enumerate() {
-            if !live[i] {
-                continue;
-            }
-            if let Node::Op(op, args) = &mut node {
-                for a in args.iter_mut().take(op.arity()) {
-                    *a = map[a.index()];
-                }
-            }
-            map[i] = NodeId(nodes.len() as u32);
-            nodes.push(node);
-        }
+        let (nodes, outputs) = live_subgraph(&self.nodes, &outputs);
         Graph {
             args: from.args.clone(),
             nodes,
-            outputs: outputs.iter().map(|o| map[o.index()]).collect(),
+            outputs,
             traced: from.traced,
             snapped: from.snapped,
         }
     }
+}
+
+/// Dead-code elimination: the nodes reachable from `outputs`, in their
+/// order (so still topological), densely renumbered, and the outputs' new
+/// ids.
+pub(crate) fn live_subgraph(nodes: &[Node], outputs: &[NodeId]) -> (Vec<Node>, Vec<NodeId>) {
+    let mut live = vec![false; nodes.len()];
+    for o in outputs {
+        live[o.index()] = true;
+    }
+    for i in (0..nodes.len()).rev() {
+        if live[i] {
+            for a in nodes[i].operands() {
+                live[a.index()] = true;
+            }
+        }
+    }
+    let mut map = vec![NodeId(u32::MAX); nodes.len()];
+    let mut kept = Vec::new();
+    for (i, node) in nodes.iter().enumerate() {
+        if !live[i] {
+            continue;
+        }
+        let mut node = *node;
+        if let Node::Op(op, args) = &mut node {
+            // Unused operand slots stay NodeId(0).
+            for a in args.iter_mut().take(op.arity()) {
+                *a = map[a.index()];
+            }
+        }
+        map[i] = NodeId(kept.len() as u32);
+        kept.push(node);
+    }
+    let outputs = outputs.iter().map(|o| map[o.index()]).collect();
+    (kept, outputs)
 }

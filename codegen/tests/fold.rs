@@ -1,6 +1,7 @@
 //! The optimizer's rules one at a time: constant folding and snapping,
 //! identities, negation absorption, canonical operand order (CSE), DCE,
-//! operation counts, and misuse of the tracing session.
+//! operation counts, the angle-addition pass, the emitter's `sincos` and
+//! in-place stores, and misuse of the tracing session.
 
 use core::f64::consts::{FRAC_PI_2, PI};
 
@@ -257,4 +258,80 @@ fn input_names_cannot_clash_with_temporaries() {
 fn input_names_cannot_end_in_a_digit() {
     let t = Trace::new();
     let _ = t.input::<12>("q1");
+}
+
+#[test]
+fn shifted_angles_reuse_the_angles_trigonometry() {
+    let t = Trace::new();
+    let [x] = t.input::<1>("x");
+    let outs = [
+        (x + c(0.8)).sin(),
+        (x + c(0.8)).cos(),
+        x.sin(),
+        (x - c(0.3)).cos(),
+    ];
+    let g = t.finish(&outs);
+    // sin x and cos x only: the shifted calls became angle-addition products.
+    assert_eq!(g.counts().trig, 2);
+    for v in [-2.5, -0.1, 0.0, 0.7, 3.0] {
+        let want = [
+            libm::sin(v + 0.8),
+            libm::cos(v + 0.8),
+            libm::sin(v),
+            libm::cos(v - 0.3),
+        ];
+        for (got, want) in g.eval(&[&[v]]).iter().zip(want) {
+            assert!(
+                (got - want).abs() <= 4.0 * f64::EPSILON,
+                "{v}: {got} vs {want}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_shifted_angle_alone_keeps_its_call() {
+    // Without sin x or cos x in the graph the rewrite would add calls.
+    let t = Trace::new();
+    let [x] = t.input::<1>("x");
+    let g = t.finish(&[(x + c(0.8)).sin(), (x + c(0.8)).cos()]);
+    assert_eq!(g.counts().trig, 2);
+    assert_eq!(g.counts().add, 1);
+    // Without CSE nothing is shared, so nothing is rewritten either.
+    let t = Trace::with_options(TraceOptions { cse: false });
+    let [x] = t.input::<1>("x");
+    let g = t.finish(&[(x + c(0.8)).sin(), x.sin(), x.cos()]);
+    assert_eq!(g.counts().trig, 3);
+}
+
+#[test]
+fn sin_and_cos_of_one_angle_are_emitted_as_one_sincos() {
+    let t = Trace::new();
+    let [x, y] = t.input::<2>("x");
+    let g = t.finish(&[x.sin() * y, x.cos(), y.sin()]);
+    let text = hydrac_codegen::emit::body_with(&g, |outs| quote::quote!([#(#outs),*])).to_string();
+    let text: String = text.split_whitespace().collect();
+    assert_eq!(text.matches("libm::sincos(x0)").count(), 1, "{text}");
+    assert_eq!(text.matches("libm::sin(x1)").count(), 1, "{text}");
+    assert!(!text.contains("libm::cos("), "{text}");
+}
+
+#[test]
+fn outputs_are_stored_into_their_places_right_after_their_let() {
+    let t = Trace::new();
+    let [x, y] = t.input::<2>("x");
+    let p = x * y;
+    let g = t.finish(&[p + x, x, p]);
+    let places = [
+        quote::quote!(out.a),
+        quote::quote!(out.b),
+        quote::quote!(out.c[0]),
+    ];
+    let text = hydrac_codegen::emit::body_into(&g, &places).to_string();
+    let text: String = text.split_whitespace().collect();
+    // Inputs first; each computed value stored right after its definition.
+    assert!(
+        text.ends_with("out.b=x0;lett0=x0*x1;out.c[0]=t0;lett1=x0+t0;out.a=t1;"),
+        "{text}"
+    );
 }

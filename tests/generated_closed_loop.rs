@@ -92,6 +92,8 @@ fn worst_difference(a: &Metrics, b: &Metrics) -> f64 {
         .map(|(x, y)| {
             if x == y {
                 0.0
+            } else if x.is_nan() || y.is_nan() {
+                f64::INFINITY
             } else {
                 (x - y).abs() / x.abs().max(y.abs())
             }
@@ -101,18 +103,21 @@ fn worst_difference(a: &Metrics, b: &Metrics) -> f64 {
 
 /// 1e-9 relative, except for a loop that amplifies rounding: where one ulp
 /// on the encoder readings moves the direct engine's own metrics by more
-/// than 1e-7 (`sensitivity`), ten times that. Those are subsea6's C2 and
+/// than 1e-7 (`sensitivity`), ten times that, at most [`LOOSEST`]. Those are subsea6's C2 and
 /// coupled-valve runs, which track the wrist with errors of ~0.1 rad: there
 /// a rounding-level difference grows over the 20 s to 1e-7..1e-6, whether
 /// it comes from the other engine or from one ulp on the readings. A
 /// generated engine that computed something else would differ by far more.
 fn tolerance(sensitivity: f64) -> f64 {
     if sensitivity > 1e-7 {
-        10.0 * sensitivity
+        (10.0 * sensitivity).min(LOOSEST)
     } else {
         TOLERANCE
     }
 }
+
+/// No run may differ by more than this, however sensitive its loop.
+const LOOSEST: f64 = 1e-5;
 
 fn assert_equal(spec: &str, [generated, direct, perturbed]: &[Comparison; 3]) {
     let mut worst = 0.0_f64;
@@ -150,6 +155,7 @@ fn assert_equal(spec: &str, [generated, direct, perturbed]: &[Comparison; 3]) {
         "{spec}: generated vs direct closed loop, worst relative metric difference {worst:.2e}"
     );
 }
+
 macro_rules! closed_loop {
     ($name:ident, $krate:ident, $n:literal) => {
         #[test]

@@ -1,7 +1,9 @@
 //! Differential test of the controller compiler: the generated C1, C2 and
 //! coupled-valve engines of every shipped spec (compiled
-//! `generated/<name>/src/{c1,c2,coupled}.rs`) against the direct engine
-//! (`hydrac_core::arc::arc_step` over `f64`), 10,000 steps each.
+//! `generated/<name>/src/{c1,c2,coupled}.rs`, their `step_into` writing
+//! into an output filled with NaN, so a number left unwritten fails)
+//! against the direct engine (`hydrac_core::arc::arc_step` over `f64`),
+//! 10,000 steps each.
 //!
 //! Inputs: a random walk of the measurement and reference through the
 //! joint ranges and chamber pressures from tank to above supply, with the
@@ -156,7 +158,12 @@ fn run<const N: usize>(
     variant: ArcVariant,
     generated_fingerprint: u64,
     init: fn(&ArcMeasurement<f64, N>) -> ArcState<f64, N>,
-    step: fn(&ArcState<f64, N>, &ArcMeasurement<f64, N>, &ArcReference<f64, N>) -> StepOut<N>,
+    step_into: fn(
+        &ArcState<f64, N>,
+        &ArcMeasurement<f64, N>,
+        &ArcReference<f64, N>,
+        &mut StepOut<N>,
+    ),
 ) {
     let c = checked(spec);
     let model: Model<N> = hydrac_spec::model::model_with_capacity::<N>(&c).expect("model");
@@ -240,7 +247,14 @@ fn run<const N: usize>(
                 state.d1[i] = rng.uniform(-1.2 * d, 1.2 * d);
             }
         }
-        let gen_out = step(&state, &m, &r);
+        // Filled with NaN: a number `step_into` does not write fails the
+        // comparison (what `ArcController`'s reused buffers rely on).
+        let mut gen_out: StepOut<N> = (
+            ArcState::splat(f64::NAN),
+            ArcCommand::splat(f64::NAN),
+            ArcTelemetry::splat(f64::NAN),
+        );
+        step_into(&state, &m, &r, &mut gen_out);
         let direct_out = arc_step(&model, &params, &state, &m, &r);
         let errors = errors.get_or_insert_with(|| Errors::new(places(&direct_out)));
         values(&gen_out, &mut g);
@@ -338,7 +352,7 @@ macro_rules! spec_tests {
                     ArcVariant::C1Lugre,
                     $krate::c1::FINGERPRINT,
                     $krate::c1::init,
-                    $krate::c1::step,
+                    $krate::c1::step_into,
                 );
             }
 
@@ -349,7 +363,7 @@ macro_rules! spec_tests {
                     ArcVariant::C2CoulombViscous,
                     $krate::c2::FINGERPRINT,
                     $krate::c2::init,
-                    $krate::c2::step,
+                    $krate::c2::step_into,
                 );
             }
 
@@ -360,7 +374,7 @@ macro_rules! spec_tests {
                     ArcVariant::CoupledValve,
                     $krate::coupled::FINGERPRINT,
                     $krate::coupled::init,
-                    $krate::coupled::step,
+                    $krate::coupled::step_into,
                 );
             }
         }

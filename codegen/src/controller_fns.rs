@@ -6,8 +6,9 @@
 //! direct engine runs. The state, measurement, reference, command and
 //! telemetry are hydrac-core's own structs; [`Shape`] declares each of
 //! their numbers as an input read from its place (`state.z1[0]`) and
-//! rebuilds the outputs as struct literals, field by field, with an
-//! exhaustive destructuring so a new field in core cannot be forgotten.
+//! lists the outputs field by field, with an exhaustive destructuring so a
+//! new field in core cannot be forgotten: `init` returns them as a struct
+//! literal, `step_into` stores each into its place.
 
 use hydrac_core::Model;
 use hydrac_core::arc::filter::FilterState;
@@ -23,8 +24,9 @@ use crate::expr::{Expr, Trace, TraceOptions};
 use crate::graph::{Graph, OpCounts};
 use crate::krate::wrap;
 
-/// The structure of a traced value: where each output number goes in the
-/// emitted struct literal. Leaves are numbered in depth-first order.
+/// The structure of a traced value: where each output number goes, in the
+/// emitted struct literal or as a place. Leaves are numbered in depth-first
+/// order.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Tree {
     /// One number.
@@ -481,7 +483,7 @@ fn counts_text(c: OpCounts, traced: OpCounts) -> String {
 }
 
 /// The module file of one traced controller (`src/c1.rs`, ...) for spec
-/// `spec`: `init`, `step`, the engine type implementing
+/// `spec`: `init`, `step`, `step_into`, the engine type implementing
 /// `hydrac_core::arc::ArcEngine`, and the controller type.
 pub fn controller_module(c: &TracedController, spec: &str) -> TokenStream {
     let (module, engine, ty) = variant_names(c.variant);
@@ -546,8 +548,8 @@ pub fn controller_module(c: &TracedController, spec: &str) -> TokenStream {
          direct engine only for a spec with the same fingerprint."
     )]);
     let engine_doc = doc_attrs(&[format!(
-        "The generated engine of `{module}`: [`init`] and [`step`] of this module behind \
-         `hydrac_core::arc::ArcEngine`."
+        "The generated engine of `{module}`: [`init`], [`step`] and [`step_into`] of this \
+         module behind `hydrac_core::arc::ArcEngine`."
     )]);
     let ty_doc = doc_attrs(&[format!(
         "Controller `{module}` of `{spec}` (implements `hydrac_core::Controller<{}>`); build it \
@@ -589,7 +591,6 @@ pub fn controller_module(c: &TracedController, spec: &str) -> TokenStream {
 
         /// [`step`] writing the next state, the commands and the telemetry into `out`, each
         /// number as soon as it is computed (every number of `out` is written).
-        #[inline]
         pub fn step_into(
             state: &ArcState<f64, #n>,
             m: &ArcMeasurement<f64, #n>,

@@ -255,10 +255,12 @@ pub fn body_with(graph: &Graph, result: impl FnOnce(&[TokenStream]) -> TokenStre
 /// `places[k]` (`out.0.z1[0]`) as soon as its value is computed, instead of
 /// building one result at the end: a value then lives from its `let` to its
 /// store, not to the end of a function thousands of statements long, which
-/// spares the register allocator hundreds of spills.
+/// spares the register allocator hundreds of spills. Panics unless there is
+/// one place per output (a bug of the caller, not of user input).
 pub fn body_into(graph: &Graph, places: &[TokenStream]) -> TokenStream {
     let names = Names::new(graph);
     let destructure = destructure(graph, &names);
+    assert_eq!(graph.outputs.len(), places.len(), "one place per output");
     let mut stores: Vec<Vec<&TokenStream>> = vec![Vec::new(); graph.nodes.len()];
     for (&o, place) in graph.outputs.iter().zip(places) {
         stores[o.index()].push(place);

@@ -32,7 +32,9 @@
 //!   These reorder roundings only; the differential tests bound the effect.
 //! - After dead-code elimination, `sin(x ± c)`/`cos(x ± c)` are expanded by
 //!   angle addition where `sin x` or `cos x` is computed anyway
-//!   ([`share_shifted_trig`](crate::graph::share_shifted_trig)).
+//!   ([`share_shifted_trig`](crate::graph::share_shifted_trig)): exact in
+//!   real arithmetic; in `f64` it drops the rounding of `x ± c` and adds
+//!   those of the rounded `sin c`, `cos c` and the products.
 //! - Commutative operations (`+`, `·`, min, max) order their operands
 //!   canonically, so hash-consing makes `a·b` and `b·a` one node: common
 //!   subexpression elimination comes for free. Dead code is dropped when the
@@ -594,7 +596,7 @@ impl Trace {
         };
         // A trace without CSE shows what sharing saves; the pass shares.
         if arena.options.cse {
-            share_shifted_trig(&graph)
+            share_shifted_trig(graph)
         } else {
             graph
         }

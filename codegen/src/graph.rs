@@ -310,7 +310,7 @@ impl Graph {
 /// dynamics computes anyway). Applied per angle `x` only where it removes
 /// more libm calls than it adds. Exact in real arithmetic; in `f64` it no
 /// longer rounds `x ± c` before the call.
-pub fn share_shifted_trig(g: &Graph) -> Graph {
+pub fn share_shifted_trig(g: Graph) -> Graph {
     let constant = |id: NodeId| g.nodes[id.index()].constant();
     // The angle x and the signed offset c of a node `x + c` / `x − c`.
     let shifted = |id: NodeId| match g.nodes[id.index()] {
@@ -342,7 +342,7 @@ pub fn share_shifted_trig(g: &Graph) -> Graph {
         }
     }
     if rewrite.is_empty() {
-        return g.clone();
+        return g;
     }
     let mut b = Builder::default();
     let mut map = vec![NodeId(0); g.nodes.len()];
@@ -373,7 +373,7 @@ pub fn share_shifted_trig(g: &Graph) -> Graph {
     }
     let outputs: Vec<NodeId> = g.outputs.iter().map(|o| map[o.index()]).collect();
     // The rewritten calls (and `x ± c`, if nothing else uses it) are dead now.
-    b.finish(g, outputs)
+    b.finish(&g, outputs)
 }
 
 /// Builds a graph node by node, sharing identical nodes.

@@ -335,3 +335,29 @@ fn outputs_are_stored_into_their_places_right_after_their_let() {
         "{text}"
     );
 }
+
+#[test]
+fn cos_before_sin_is_one_sincos_too() {
+    let t = Trace::new();
+    let [x] = t.input::<1>("x");
+    let g = t.finish(&[x.cos(), x.sin() * c(3.0)]);
+    let text = hydrac_codegen::emit::body_with(&g, |outs| quote::quote!([#(#outs),*])).to_string();
+    let text: String = text.split_whitespace().collect();
+    // The cos node comes first; the tuple still binds (sin, cos).
+    assert!(text.contains("let(t1,t0)=libm::sincos(x0);"), "{text}");
+    for v in [-1.0, 0.4, 2.0] {
+        let out = g.eval(&[&[v]]);
+        assert_eq!((out[0], out[1]), (libm::cos(v), 3.0 * libm::sin(v)));
+    }
+}
+
+#[test]
+fn an_angle_subtracted_from_a_constant_is_not_shifted() {
+    // c − x is not x ± c: sin(c − x) keeps its call even beside sin x.
+    let t = Trace::new();
+    let [x] = t.input::<1>("x");
+    let g = t.finish(&[(c(0.8) - x).sin(), (c(0.8) - x).cos(), x.sin(), x.cos()]);
+    assert_eq!(g.counts().trig, 4);
+    let out = g.eval(&[&[0.3]]);
+    assert_eq!(out[0], libm::sin(0.8 - 0.3));
+}

@@ -461,8 +461,17 @@ impl<S: Scalar, const N: usize> ArcState<S, N> {
     /// Every number zero: filters at rest at 0, estimates, covariances,
     /// modes and timers 0.
     pub fn zero() -> Self {
-        let z = zeros::<S, N>();
-        let rest = FilterState::zero();
+        Self::splat(S::zero())
+    }
+
+    /// Every number `v` (a NaN fill shows what a step leaves unwritten).
+    pub fn splat(v: S) -> Self {
+        let z = [v; N];
+        let rest = FilterState {
+            value: v,
+            rate: v,
+            input: v,
+        };
         ArcState {
             velocity: [rest; N],
             measured_lag: [[rest; LAG_CHANNELS]; N],
@@ -477,12 +486,12 @@ impl<S: Scalar, const N: usize> ArcState<S, N> {
             mode_timer: z,
             spool_head: [rest; N],
             spool_rod: [rest; N],
-            theta_mech: [[S::zero(); MECH_PARAMS]; N],
-            theta_head: [[S::zero(); 2]; N],
-            theta_rod: [[S::zero(); 2]; N],
-            cov_mech: [[[S::zero(); MECH_PARAMS]; MECH_PARAMS]; N],
-            cov_head: [[[S::zero(); 2]; 2]; N],
-            cov_rod: [[[S::zero(); 2]; 2]; N],
+            theta_mech: [[v; MECH_PARAMS]; N],
+            theta_head: [[v; 2]; N],
+            theta_rod: [[v; 2]; N],
+            cov_mech: [[[v; MECH_PARAMS]; MECH_PARAMS]; N],
+            cov_head: [[[v; 2]; 2]; N],
+            cov_rod: [[[v; 2]; 2]; N],
             filter_mech: [[rest; MECH_CHANNELS]; N],
             filter_head: [[rest; CHAMBER_CHANNELS]; N],
             filter_rod: [[rest; CHAMBER_CHANNELS]; N],
@@ -549,9 +558,14 @@ pub struct ArcCommand<S, const N: usize> {
 impl<S: Scalar, const N: usize> ArcCommand<S, N> {
     /// Both spools closed.
     pub fn zero() -> Self {
+        Self::splat(S::zero())
+    }
+
+    /// Every number `v`.
+    pub fn splat(v: S) -> Self {
         ArcCommand {
-            u_head: zeros::<S, N>(),
-            u_rod: zeros::<S, N>(),
+            u_head: [v; N],
+            u_rod: [v; N],
         }
     }
 }
@@ -592,7 +606,12 @@ pub struct ArcTelemetry<S, const N: usize> {
 impl<S: Scalar, const N: usize> ArcTelemetry<S, N> {
     /// Every number zero.
     pub fn zero() -> Self {
-        let z = zeros::<S, N>();
+        Self::splat(S::zero())
+    }
+
+    /// Every number `v`.
+    pub fn splat(v: S) -> Self {
+        let z = [v; N];
         ArcTelemetry {
             e1: z,
             e2: z,
@@ -607,7 +626,7 @@ impl<S: Scalar, const N: usize> ArcTelemetry<S, N> {
             flow_head: z,
             flow_rod: z,
             offside_error: z,
-            supply_pressure: S::zero(),
+            supply_pressure: v,
         }
     }
 }
@@ -1220,7 +1239,7 @@ impl<const N: usize> ArcEngine<N> for DirectEngine<N> {
         state: &ArcState<f64, N>,
         m: &ArcMeasurement<f64, N>,
         r: &ArcReference<f64, N>,
-    ) -> (ArcState<f64, N>, ArcCommand<f64, N>, ArcTelemetry<f64, N>) {
+    ) -> ArcOutput<f64, N> {
         arc_step(&self.model, &self.params, state, m, r)
     }
 }

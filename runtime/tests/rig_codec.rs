@@ -116,9 +116,14 @@ proptest! {
         prop_assert_eq!(start, l.start_bit);
     }
 
-    /// Every integer raw value decodes and encodes back to the same bits.
+    /// Every integer raw value decodes and encodes back to the same bits,
+    /// for signals up to 50 bits. Decoding rounds `raw·scale + offset` and
+    /// encoding `(v − offset)/scale`, so `r` is off by at most about
+    /// `(3·|raw| + |offset/scale|)·2⁻⁵³`: below ½ (exact rounding back)
+    /// for |raw| < 2⁵⁰ with these offsets and scales, not for 51–52 bits
+    /// (a 52-bit raw with scale 1e-6 came back one off).
     #[test]
-    fn integer_values_round_trip(l in int_layout(52), raw in any::<u64>(), background in any::<[u8; 8]>()) {
+    fn integer_values_round_trip(l in int_layout(50), raw in any::<u64>(), background in any::<[u8; 8]>()) {
         let mut data = background;
         l.put_raw(&mut data, raw);
         let v = l.decode(&data);

@@ -837,7 +837,6 @@ pub fn step(
 
 /// [`step`] writing the next state, the commands and the telemetry into `out`, each
 /// number as soon as it is computed (every number of `out` is written).
-#[inline]
 pub fn step_into(
     state: &ArcState<f64, 4>,
     m: &ArcMeasurement<f64, 4>,
@@ -7072,7 +7071,7 @@ pub fn step_into(
     out.0.z_model[3] = t5699;
 }
 
-/// The generated engine of `c1`: [`init`] and [`step`] of this module behind
+/// The generated engine of `c1`: [`init`], [`step`] and [`step_into`] of this module behind
 /// `hydrac_core::arc::ArcEngine`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct C1Engine;

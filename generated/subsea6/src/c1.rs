@@ -1132,7 +1132,6 @@ pub fn step(
 
 /// [`step`] writing the next state, the commands and the telemetry into `out`, each
 /// number as soon as it is computed (every number of `out` is written).
-#[inline]
 pub fn step_into(
     state: &ArcState<f64, 6>,
     m: &ArcMeasurement<f64, 6>,
@@ -14044,7 +14043,7 @@ pub fn step_into(
     out.0.z_model[5] = t12114;
 }
 
-/// The generated engine of `c1`: [`init`] and [`step`] of this module behind
+/// The generated engine of `c1`: [`init`], [`step`] and [`step_into`] of this module behind
 /// `hydrac_core::arc::ArcEngine`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct C1Engine;

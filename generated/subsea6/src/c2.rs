@@ -1130,7 +1130,6 @@ pub fn step(
 
 /// [`step`] writing the next state, the commands and the telemetry into `out`, each
 /// number as soon as it is computed (every number of `out` is written).
-#[inline]
 pub fn step_into(
     state: &ArcState<f64, 6>,
     m: &ArcMeasurement<f64, 6>,
@@ -10289,7 +10288,7 @@ pub fn step_into(
     out.0.d1[5] = t8361;
 }
 
-/// The generated engine of `c2`: [`init`] and [`step`] of this module behind
+/// The generated engine of `c2`: [`init`], [`step`] and [`step_into`] of this module behind
 /// `hydrac_core::arc::ArcEngine`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct C2Engine;

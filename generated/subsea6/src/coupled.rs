@@ -1125,7 +1125,6 @@ pub fn step(
 
 /// [`step`] writing the next state, the commands and the telemetry into `out`, each
 /// number as soon as it is computed (every number of `out` is written).
-#[inline]
 pub fn step_into(
     state: &ArcState<f64, 6>,
     m: &ArcMeasurement<f64, 6>,
@@ -13809,7 +13808,7 @@ pub fn step_into(
     out.0.z_model[5] = t11886;
 }
 
-/// The generated engine of `coupled`: [`init`] and [`step`] of this module behind
+/// The generated engine of `coupled`: [`init`], [`step`] and [`step_into`] of this module behind
 /// `hydrac_core::arc::ArcEngine`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct CoupledEngine;

@@ -2061,6 +2061,19 @@ impl Validator {
                     );
                     continue;
                 }
+                let (scale, offset) = (s.scale.unwrap_or(1.0), s.offset.unwrap_or(0.0));
+                if !integer_survives_f64(len, scale, offset) {
+                    self.warn(
+                        format!("{sp}.length"),
+                        s.length.loc,
+                        format!(
+                            "a {len}-bit integer signal with scale {scale:?} and offset {offset:?} \
+                             does not survive the f64 round trip exactly: raw counts above 2^50 \
+                             can come back one count off"
+                        ),
+                        "use at most 50 bits, or scale 1 and offset 0 with at most 53 bits",
+                    );
+                }
                 let order = s.byte_order.unwrap_or(ByteOrder::LittleEndian);
                 match signal_bits(s.start_bit.value, len, order, dlc) {
                     Err(why) => self.err(format!("{sp}.start_bit"), s.start_bit.loc, format!("signal does not fit the {dlc}-byte frame: {why}"), "check start_bit, length and byte_order (DBC convention: big-endian start bit is the MSB)"),
@@ -2337,6 +2350,15 @@ fn dimension_is(q: Option<Dimension>, d: Dimension) -> bool {
 }
 
 use pest::error::LineColLocation as pest_position;
+
+/// Whether every raw count of a `len`-bit integer signal decodes to an f64
+/// (`raw·scale + offset`) that encodes back (`round((v − offset)/scale)`)
+/// to the same count. The two roundings err by about
+/// (3·|raw| + |offset/scale|)·2⁻⁵³, below ½ for |raw| < 2⁵⁰; with scale 1
+/// and offset 0 every count up to 2⁵³ is exact.
+fn integer_survives_f64(len: u16, scale: f64, offset: f64) -> bool {
+    len <= 50 || (scale == 1.0 && offset == 0.0 && len <= 53)
+}
 
 #[cfg(test)]
 mod tests {

@@ -2,9 +2,10 @@
 //! paper's Table 1, all joints, offside statistics, energies), optionally
 //! writing CSV logs, SVG figures and the JSON into a directory.
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
+
+use crate::load_checked;
 
 use hydrac_runtime::compare::{
     self, CompareError, CompareOptions, render_text, to_json, write_outputs,
@@ -36,23 +37,6 @@ pub struct CompareArgs {
     pub engine: crate::engines::EngineChoice,
 }
 
-/// Loads and checks a spec; prints the diagnostics and returns the exit code
-/// on failure (2 for I/O, 1 for an invalid spec).
-pub fn load_checked(path: &std::path::Path) -> Result<hydrac_spec::Checked, ExitCode> {
-    let outcome = hydrac_spec::load(path).map_err(|e| {
-        eprintln!("error: {e}");
-        ExitCode::from(2)
-    })?;
-    match outcome.result {
-        Ok(c) => Ok(c),
-        Err(diags) => {
-            let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
-            eprint!("{}", diags.render_with(&outcome.sources, color));
-            Err(ExitCode::from(1))
-        }
-    }
-}
-
 /// The exit code of a failed comparison or sweep: 2 for an unknown
 /// experiment or controller and I/O, 1 for a spec the simulator cannot set up.
 pub fn error_code(e: &CompareError) -> ExitCode {
@@ -75,12 +59,7 @@ pub fn compare(args: &CompareArgs) -> ExitCode {
         Ok(c) => c,
         Err(code) => return code,
     };
-    match checked.joints.len() {
-        0..=2 => compare_with::<2>(&checked, args),
-        3..=4 => compare_with::<4>(&checked, args),
-        5..=6 => compare_with::<6>(&checked, args),
-        _ => compare_with::<{ hydrac_core::MAX_DOF }>(&checked, args),
-    }
+    dispatch!(checked, compare_with, &checked, args)
 }
 
 fn compare_with<const N: usize>(checked: &hydrac_spec::Checked, args: &CompareArgs) -> ExitCode {

@@ -20,6 +20,19 @@ use serde_json::json;
 
 use hydrac_spec::{reference, schema, summary};
 
+/// Runs `f::<N>(args)` with the model capacity N that holds the checked
+/// spec: the smallest of 2, 4, 6, 12.
+macro_rules! dispatch {
+    ($checked:expr, $f:ident, $($arg:expr),*) => {
+        match $checked.joints.len() {
+            0..=2 => $f::<2>($($arg),*),
+            3..=4 => $f::<4>($($arg),*),
+            5..=6 => $f::<6>($($arg),*),
+            _ => $f::<{ hydrac_core::MAX_DOF }>($($arg),*),
+        }
+    };
+}
+
 mod compare_cmd;
 pub mod engines;
 mod new_cmd;
@@ -509,32 +522,40 @@ struct SimArgs {
 /// (unknown experiment or controller included), 3 when the run diverged
 /// (the log written so far is flushed).
 fn sim(args: &SimArgs) -> ExitCode {
-    let outcome = match hydrac_spec::load(&args.spec) {
-        Ok(o) => o,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let checked = match &outcome.result {
+    let checked = match load_checked(&args.spec) {
         Ok(c) => c,
+        Err(code) => return code,
+    };
+    dispatch!(checked, sim_with, &checked, args)
+}
+
+/// Loads and checks a spec; prints the diagnostics and returns the exit code
+/// on failure (2 for I/O, 1 for an invalid spec).
+fn load_checked(path: &std::path::Path) -> Result<hydrac_spec::Checked, ExitCode> {
+    let outcome = hydrac_spec::load(path).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(2)
+    })?;
+    match outcome.result {
+        Ok(c) => Ok(c),
         Err(diags) => {
             let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
             eprint!("{}", diags.render_with(&outcome.sources, color));
-            return ExitCode::from(1);
+            Err(ExitCode::from(1))
         }
-    };
-    // The model capacity N: the smallest of 2, 4, 6, 12 that holds the spec.
-    match checked.joints.len() {
-        0..=2 => sim_with::<2>(checked, args),
-        3..=4 => sim_with::<4>(checked, args),
-        5..=6 => sim_with::<6>(checked, args),
-        _ => sim_with::<{ hydrac_core::MAX_DOF }>(checked, args),
     }
 }
 
+/// Says that `name` is no controller and lists those there are; exit 2.
+fn unknown_controller(name: &str) -> ExitCode {
+    eprintln!(
+        "error: no controller `{name}`; available: {}",
+        hydrac_runtime::controllers::CONTROLLERS.join(", ")
+    );
+    ExitCode::from(2)
+}
+
 fn sim_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SimArgs) -> ExitCode {
-    use hydrac_runtime::controllers::CONTROLLERS;
     use hydrac_runtime::report::{RunInfo, figures, metrics_json, summary_table};
     use hydrac_runtime::sim::{Progress, SetupError, SimError, SimOptions, SimSetup, simulate};
     use hydrac_runtime::sim_log::{CsvLog, Traces};
@@ -575,14 +596,7 @@ fn sim_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SimArgs) -> E
     let built = engines::build_named::<N>(args.engine, &args.controller, checked, &setup.nominal);
     let mut controller = match built {
         Ok(c) => c,
-        Err(_) => {
-            eprintln!(
-                "error: no controller `{}`; available: {}",
-                args.controller,
-                CONTROLLERS.join(", ")
-            );
-            return ExitCode::from(2);
-        }
+        Err(_) => return unknown_controller(&args.controller),
     };
     let stem = format!(
         "{}_{experiment}_{}",

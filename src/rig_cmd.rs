@@ -9,7 +9,6 @@
 //! SIGINT/SIGTERM), 3 (`emulate` only) the emulated plant diverged. A second
 //! SIGINT while the first is being handled exits at once with 130.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -18,7 +17,6 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use clap::{Args, ValueEnum};
 
 use hydrac_core::{Controller, Model};
-use hydrac_runtime::controllers::CONTROLLERS;
 use hydrac_runtime::rig::bus::{Bus, MemTime, mem_bus};
 use hydrac_runtime::rig::candump::CandumpLog;
 use hydrac_runtime::rig::logs::{EventLog, PeriodCsv};
@@ -31,6 +29,8 @@ use hydrac_runtime::rig::{
 };
 use hydrac_runtime::sim::SimSetup;
 use hydrac_spec::{Checked, DirReader};
+
+use crate::{load_checked, unknown_controller};
 
 /// Exit code: a fault put the rig into the safe state.
 const EXIT_FAULT: u8 = 4;
@@ -84,7 +84,8 @@ pub struct RigArgs {
     /// pose it finds until `--duration` or a stop.
     #[arg(long)]
     pub experiment: Option<String>,
-    /// The controller: pid, c1, c2 or coupled (the direct engine).
+    /// The controller: pid, c1, c2 or coupled (generated when a compiled
+    /// controller's fingerprint matches the spec, else the direct engine).
     #[arg(long, default_value = "c1")]
     pub controller: String,
     /// Run everything (sensors, controller, safety, logs) but send the
@@ -147,28 +148,17 @@ pub struct EmulateArgs {
     pub out: Option<PathBuf>,
 }
 
+/// [`load_checked`], and the spec must have a `rig` section.
 fn load(path: &Path) -> Result<Checked, ExitCode> {
-    let outcome = hydrac_spec::load(path).map_err(|e| {
-        eprintln!("error: {e}");
-        ExitCode::from(2)
-    })?;
-    match outcome.result {
-        Ok(c) => {
-            if c.spec.rig.is_none() {
-                eprintln!(
-                    "error: {} has no `rig` section (the CAN map)",
-                    path.display()
-                );
-                return Err(ExitCode::from(1));
-            }
-            Ok(c)
-        }
-        Err(diags) => {
-            let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
-            eprint!("{}", diags.render_with(&outcome.sources, color));
-            Err(ExitCode::from(1))
-        }
+    let c = load_checked(path)?;
+    if c.spec.rig.is_none() {
+        eprintln!(
+            "error: {} has no `rig` section (the CAN map)",
+            path.display()
+        );
+        return Err(ExitCode::from(1));
     }
+    Ok(c)
 }
 
 fn spec_dir(spec: &Path) -> &Path {
@@ -213,18 +203,6 @@ fn open_bus(iface: &str) -> Result<Box<dyn Bus>, ExitCode> {
         );
         Err(ExitCode::from(2))
     }
-}
-
-/// The model capacity N for a spec: the smallest of 2, 4, 6, 12.
-macro_rules! dispatch {
-    ($checked:expr, $f:ident, $($arg:expr),*) => {
-        match $checked.joints.len() {
-            0..=2 => $f::<2>($($arg),*),
-            3..=4 => $f::<4>($($arg),*),
-            5..=6 => $f::<6>($($arg),*),
-            _ => $f::<{ hydrac_core::MAX_DOF }>($($arg),*),
-        }
-    };
 }
 
 /// `hydrac rig` (see the [module docs](self) for the exit codes).
@@ -275,14 +253,7 @@ fn rig_with<const N: usize>(checked: &Checked, args: &RigArgs) -> ExitCode {
     };
     let controller = match controller_factory::<N>(&args.controller, checked, &nominal) {
         Ok(c) => c,
-        Err(_) => {
-            eprintln!(
-                "error: no controller `{}`; available: {}",
-                args.controller,
-                CONTROLLERS.join(", ")
-            );
-            return ExitCode::from(2);
-        }
+        Err(_) => return unknown_controller(&args.controller),
     };
     let plan = match &args.experiment {
         Some(name) => match ReferencePlan::experiment(checked, name, spec_dir(&args.spec)) {

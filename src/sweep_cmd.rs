@@ -10,7 +10,8 @@ use hydrac_runtime::compare::{CONTENDERS, contender};
 use hydrac_runtime::sim::SimOptions;
 use hydrac_runtime::sweep::{self, SweepOptions, render_text, simulations, to_json};
 
-use crate::compare_cmd::{error_code, load_checked};
+use crate::compare_cmd::error_code;
+use crate::load_checked;
 
 /// The arguments of `hydrac sweep`.
 #[derive(clap::Args, Debug)]
@@ -47,12 +48,7 @@ pub fn sweep(args: &SweepArgs) -> ExitCode {
         Ok(c) => c,
         Err(code) => return code,
     };
-    match checked.joints.len() {
-        0..=2 => sweep_with::<2>(&checked, args),
-        3..=4 => sweep_with::<4>(&checked, args),
-        5..=6 => sweep_with::<6>(&checked, args),
-        _ => sweep_with::<{ hydrac_core::MAX_DOF }>(&checked, args),
-    }
+    dispatch!(checked, sweep_with, &checked, args)
 }
 
 fn sweep_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SweepArgs) -> ExitCode {

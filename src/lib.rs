@@ -416,13 +416,15 @@ fn generate(path: &std::path::Path, out: Option<PathBuf>, check: bool, stats: bo
              {:<20} {:>7} {:>7} {:>7} | emitted: {:>5} {:>5} {:>5} {:>5} {:>5} {:>5}\n",
             "function", "traced", "folded", "emitted", "add", "mul", "div", "sqrt", "trig", "other"
         );
-        for r in &rows {
-            let e = r.emitted;
-            text.push_str(&format!(
+        let row = |name: &str,
+                   traced: hydrac_codegen::OpCounts,
+                   folded: hydrac_codegen::OpCounts,
+                   e: hydrac_codegen::OpCounts| {
+            format!(
                 "{:<20} {:>7} {:>7} {:>7} |          {:>5} {:>5} {:>5} {:>5} {:>5} {:>5}\n",
-                r.function.name(),
-                r.traced.total(),
-                r.folded.total(),
+                name,
+                traced.total(),
+                folded.total(),
                 e.total(),
                 e.add,
                 e.mul,
@@ -430,7 +432,10 @@ fn generate(path: &std::path::Path, out: Option<PathBuf>, check: bool, stats: bo
                 e.sqrt,
                 e.trig,
                 e.other
-            ));
+            )
+        };
+        for r in &rows {
+            text.push_str(&row(r.function.name(), r.traced, r.folded, r.emitted));
         }
         let crows = match hydrac_codegen::krate::controller_stats_all(&model, &controllers) {
             Ok(r) => r,
@@ -440,20 +445,8 @@ fn generate(path: &std::path::Path, out: Option<PathBuf>, check: bool, stats: bo
             }
         };
         for r in &crows {
-            let e = r.emitted;
-            text.push_str(&format!(
-                "{:<20} {:>7} {:>7} {:>7} |          {:>5} {:>5} {:>5} {:>5} {:>5} {:>5}\n",
-                format!("{}::{}", r.variant.name(), r.function.name()),
-                r.traced.total(),
-                r.folded.total(),
-                e.total(),
-                e.add,
-                e.mul,
-                e.div,
-                e.sqrt,
-                e.trig,
-                e.other
-            ));
+            let name = format!("{}::{}", r.variant.name(), r.function.name());
+            text.push_str(&row(&name, r.traced, r.folded, r.emitted));
         }
         let snapped: usize = rows.iter().map(|r| r.snapped).sum::<usize>()
             + crows.iter().map(|r| r.snapped).sum::<usize>();

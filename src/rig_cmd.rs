@@ -286,12 +286,7 @@ fn rig_with<const N: usize>(checked: &Checked, args: &RigArgs) -> ExitCode {
     config.duration = args.duration;
     config.dry_run = args.dry_run;
     config.startup_timeout = args.startup_timeout.max(period);
-    let actuated: [bool; N] = core::array::from_fn(|i| {
-        nominal
-            .joints()
-            .get(i)
-            .is_some_and(|j| j.actuator.is_some())
-    });
+    let actuated = nominal.actuated();
     let iface = args.iface.clone().unwrap_or_else(|| {
         checked
             .spec

@@ -279,6 +279,12 @@ impl<const N: usize> Model<N> {
         &mut self.joints[..self.dof]
     }
 
+    /// Which slots hold a joint driven by a cylinder (false for passive
+    /// joints and beyond `dof`).
+    pub fn actuated(&self) -> [bool; N] {
+        core::array::from_fn(|i| self.joints().get(i).is_some_and(|j| j.actuator.is_some()))
+    }
+
     /// Mid-range position of every joint (0 beyond `dof`).
     pub fn mid_range(&self) -> [f64; N] {
         let mut q = [0.0; N];

@@ -231,17 +231,7 @@ impl<const N: usize> SimSetup<N> {
         let plant = true_model::<N>(checked).map_err(SetupError::Model)?;
         let experiment =
             Experiment::from_checked(checked, name, spec_dir).map_err(SetupError::Experiment)?;
-        let tracked: Vec<usize> = experiment
-            .joints
-            .iter()
-            .map(|p| {
-                checked
-                    .joints
-                    .iter()
-                    .position(|j| j.name.value == p.name)
-                    .unwrap_or(0)
-            })
-            .collect();
+        let tracked = experiment.joint_slots(checked);
         let prismatic = tracked
             .iter()
             .map(|&i| checked.joints[i].kind.value == hydrac_spec::schema::JointKind::Prismatic)
@@ -1261,13 +1251,7 @@ fn run_loop<const N: usize, C: Controller<N> + ?Sized, O: Observer<N> + ?Sized>(
     let n = setup.tracked.len();
     let mut x = setup.initial_state();
     let hold = x.q;
-    let actuated: [bool; N] = core::array::from_fn(|i| {
-        setup
-            .plant
-            .joints()
-            .get(i)
-            .is_some_and(|j| j.actuator.is_some())
-    });
+    let actuated = setup.plant.actuated();
     let report =
         |integ: &Integrator<N>, coarse: &MetricsRecorder, fine: &MetricsRecorder, k, x| RunReport {
             metrics: merge(coarse.finish(), fine.finish()),

@@ -775,6 +775,21 @@ pub struct Experiment {
 }
 
 impl Experiment {
+    /// The model slot of each entry of [`Experiment::joints`]: its joint's
+    /// index in `checked.joints` (the controller's arrays).
+    pub fn joint_slots(&self, checked: &Checked) -> Vec<usize> {
+        self.joints
+            .iter()
+            .map(|p| {
+                checked
+                    .joints
+                    .iter()
+                    .position(|j| j.name.value == p.name)
+                    .unwrap_or(0)
+            })
+            .collect()
+    }
+
     /// The experiment `name` of a checked spec; CSV files are read relative to
     /// `spec_dir`.
     pub fn from_checked(

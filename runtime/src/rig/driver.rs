@@ -112,17 +112,7 @@ impl ReferencePlan {
         spec_dir: &Path,
     ) -> Result<Self, TrajectoryError> {
         let e = Experiment::from_checked(checked, name, spec_dir)?;
-        let tracked = e
-            .joints
-            .iter()
-            .map(|p| {
-                checked
-                    .joints
-                    .iter()
-                    .position(|j| j.name.value == p.name)
-                    .unwrap_or(0)
-            })
-            .collect();
+        let tracked = e.joint_slots(checked);
         Ok(ReferencePlan {
             experiment: Some(e),
             tracked,

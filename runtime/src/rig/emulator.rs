@@ -159,13 +159,7 @@ impl<const N: usize, B: Bus> Emulator<N, B> {
         );
         let x = setup.initial_state();
         let noise = Gaussian::new(config.seed.unwrap_or(setup.experiment.seed));
-        let actuated: [bool; N] = core::array::from_fn(|i| {
-            setup
-                .plant
-                .joints()
-                .get(i)
-                .is_some_and(|j| j.actuator.is_some())
-        });
+        let actuated = setup.plant.actuated();
         let rx_indices: Vec<usize> = map.frames_of(Direction::Rx).collect();
         let has_sensors = rx_indices
             .iter()

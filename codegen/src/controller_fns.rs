@@ -212,7 +212,7 @@ macro_rules! shape_struct {
 shape_struct!(FilterState [] { value, rate, input });
 shape_struct!(ArcState [N] {
     velocity, measured_lag, z1, z2, z_model, d1, dp_head, dp_rod, dm, mode, mode_timer,
-    spool_head, spool_rod, theta_mech, theta_head, theta_rod, cov_mech, cov_head, cov_rod,
+    spool_head, spool_rod, queue_head, queue_rod, theta_mech, theta_head, theta_rod, cov_mech, cov_head, cov_rod,
     filter_mech, filter_head, filter_rod,
 });
 shape_struct!(ArcMeasurement [N] { q, p_head, p_rod });
@@ -425,6 +425,7 @@ pub fn exact_params<const N: usize, const M: usize>(p: &ArcParams<M>) -> Option<
         regressor_filter: p.regressor_filter,
         adaptation: p.adaptation,
         force_rate: p.force_rate,
+        latency_periods: p.latency_periods,
     })
 }
 

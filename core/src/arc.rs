@@ -218,6 +218,11 @@ pub struct JointArcParams {
     pub head_spool: SecondOrderFilter,
     /// Spool model of the rod valve.
     pub rod_spool: SecondOrderFilter,
+    /// With a fractional latency `f·T`: the head spool model over `f·T`
+    /// (previous command) and over `(1 − f)·T` (the command that arrived).
+    pub head_spool_split: Option<[SecondOrderFilter; 2]>,
+    /// The same for the rod spool.
+    pub rod_spool_split: Option<[SecondOrderFilter; 2]>,
 }
 
 /// Controller-wide settings from which [`ArcParams::from_model`] builds the
@@ -245,6 +250,28 @@ pub struct ArcSettings {
     pub regressor_bandwidth: f64,
     /// RLS settings.
     pub adaptation: AdaptationSettings,
+    /// Sensor-to-valve latency, s (0 … [`MAX_LATENCY_PERIODS`] periods).
+    pub latency: f64,
+}
+
+/// The largest sensor-to-valve latency the law models, in control periods.
+pub const MAX_LATENCY_PERIODS: usize = 4;
+/// Length of the command queue in [`ArcState`]: the commands of the last
+/// `MAX_LATENCY_PERIODS + 1` periods.
+pub const COMMAND_QUEUE: usize = MAX_LATENCY_PERIODS + 1;
+
+/// A latency as whole control periods `m` and a fraction `f ∈ [0, 1)`
+/// (`L = (m + f)·T`), whole periods snapped within 1e-9 of a period and
+/// clamped to [`MAX_LATENCY_PERIODS`].
+pub fn latency_periods(latency: f64, period: f64) -> (usize, f64) {
+    let ratio = (latency / period).clamp(0.0, MAX_LATENCY_PERIODS as f64);
+    let whole = libm::round(ratio);
+    if libm::fabs(ratio - whole) < 1e-9 {
+        (whole as usize, 0.0)
+    } else {
+        let m = libm::floor(ratio);
+        (m as usize, ratio - m)
+    }
 }
 
 /// The complete, resolved parameters of the law for a model of capacity `N`.
@@ -272,6 +299,9 @@ pub struct ArcParams<const N: usize> {
     pub adaptation: AdaptationSettings,
     /// The acceleration used in `Ḟ_Ldc`.
     pub force_rate: ForceRateAcceleration,
+    /// Whole control periods of the sensor-to-valve latency (`m` of
+    /// [`latency_periods`]); the fraction is in the joints' `*_spool_split`.
+    pub latency_periods: usize,
 }
 
 /// Default fraction of a joint's largest torque used as the d̂1 bound when
@@ -298,6 +328,7 @@ impl<const N: usize> ArcParams<N> {
         let tank = model.hydraulics.tank;
         let beta = model.hydraulics.bulk_modulus;
         let unused_spool = SecondOrderFilter::new(1.0, 1.0, period);
+        let (latency_whole, fraction) = latency_periods(settings.latency, period);
         let mm = mass_matrix(model, &model.mid_range());
         let mid_inertia: [f64; N] = core::array::from_fn(|i| mm[i][i]);
         let joints = core::array::from_fn(|i| {
@@ -314,6 +345,8 @@ impl<const N: usize> ArcParams<N> {
                 flow_residual: 1e-6,
                 head_spool: unused_spool,
                 rod_spool: unused_spool,
+                head_spool_split: None,
+                rod_spool_split: None,
             };
             let Some(j) = model.joints().get(i) else {
                 return p;
@@ -365,6 +398,20 @@ impl<const N: usize> ArcParams<N> {
                 };
                 p.head_spool = spool(&a.head_valve);
                 p.rod_spool = spool(&a.rod_valve);
+                if fraction > 0.0 {
+                    let split = |v: &crate::hydraulics::Valve| {
+                        [
+                            SecondOrderFilter::new(v.natural_frequency, v.damping, fraction * period),
+                            SecondOrderFilter::new(
+                                v.natural_frequency,
+                                v.damping,
+                                (1.0 - fraction) * period,
+                            ),
+                        ]
+                    };
+                    p.head_spool_split = Some(split(&a.head_valve));
+                    p.rod_spool_split = Some(split(&a.rod_valve));
+                }
             }
             p
         });
@@ -388,6 +435,7 @@ impl<const N: usize> ArcParams<N> {
             ),
             adaptation: settings.adaptation,
             force_rate: ForceRateAcceleration::Reference,
+            latency_periods: latency_whole,
         }
     }
 }
@@ -436,6 +484,12 @@ pub struct ArcState<S, const N: usize> {
     pub spool_head: [FilterState<S>; N],
     /// Rod spool model.
     pub spool_rod: [FilterState<S>; N],
+    /// Head spool commands in flight, newest first: entry `j` is the
+    /// command sent `j + 1` periods ago (the valve acts on it after the
+    /// latency).
+    pub queue_head: [[S; COMMAND_QUEUE]; N],
+    /// Rod spool commands in flight.
+    pub queue_rod: [[S; COMMAND_QUEUE]; N],
     /// Mechanical estimates (C1 `[σ0, σ1, σ2, D_Fn, ΔM]`, C2
     /// `[θc, θv, 0, D_Fn, ΔM]`).
     pub theta_mech: [[S; MECH_PARAMS]; N],
@@ -486,6 +540,8 @@ impl<S: Scalar, const N: usize> ArcState<S, N> {
             mode_timer: z,
             spool_head: [rest; N],
             spool_rod: [rest; N],
+            queue_head: [[v; COMMAND_QUEUE]; N],
+            queue_rod: [[v; COMMAND_QUEUE]; N],
             theta_mech: [[v; MECH_PARAMS]; N],
             theta_head: [[v; 2]; N],
             theta_rod: [[v; 2]; N],
@@ -794,6 +850,29 @@ pub fn arc_init<S: Scalar, const N: usize>(
     s
 }
 
+/// A spool model over the period that just ended, with the commands that
+/// acted on the valve in it: with latency `(m + f)·T` the command sent
+/// `m + 1` periods ago (`queue[m]`), preceded over the first `f·T` by the
+/// one before it (`queue[m + 1]`). `input` ends as the acting command.
+fn spool_over_period<S: Scalar>(
+    whole: &SecondOrderFilter,
+    split: Option<&[SecondOrderFilter; 2]>,
+    spool: &FilterState<S>,
+    queue: &[S; COMMAND_QUEUE],
+    periods: usize,
+) -> FilterState<S> {
+    let m = periods.min(COMMAND_QUEUE - 1);
+    let held = |s: &FilterState<S>, u: S| FilterState { input: u, ..*s };
+    match split {
+        Some([early, late]) => {
+            let before = queue[(m + 1).min(COMMAND_QUEUE - 1)];
+            let mid = early.step_held(&held(spool, before));
+            late.step_held(&held(&mid, queue[m]))
+        }
+        None => whole.step_held(&held(spool, queue[m])),
+    }
+}
+
 /// `F0 = (A_i − A_o)·p_c`: the force with both chambers at the offside
 /// pressure, the centre of the mode hysteresis band.
 pub fn offside_force(a: &crate::model::Actuator, offside_pressure: f64) -> f64 {
@@ -832,8 +911,20 @@ pub fn arc_step<S: Scalar, const N: usize>(
     for (i, j) in model.joints().iter().enumerate() {
         if j.actuator.is_some() {
             let p = &params.joints[i];
-            next.spool_head[i] = p.head_spool.step_held(&state.spool_head[i]);
-            next.spool_rod[i] = p.rod_spool.step_held(&state.spool_rod[i]);
+            next.spool_head[i] = spool_over_period(
+                &p.head_spool,
+                p.head_spool_split.as_ref(),
+                &state.spool_head[i],
+                &state.queue_head[i],
+                params.latency_periods,
+            );
+            next.spool_rod[i] = spool_over_period(
+                &p.rod_spool,
+                p.rod_spool_split.as_ref(),
+                &state.spool_rod[i],
+                &state.queue_rod[i],
+                params.latency_periods,
+            );
             let d = inlet_demand(
                 next.spool_head[i].value,
                 m.p_head[i],
@@ -1143,8 +1234,12 @@ pub fn arc_step<S: Scalar, const N: usize>(
         };
         tel.flow_head[i] = qi;
         tel.flow_rod[i] = qo;
-        next.spool_head[i].input = cmd.u_head[i];
-        next.spool_rod[i].input = cmd.u_rod[i];
+        for k in (1..COMMAND_QUEUE).rev() {
+            next.queue_head[i][k] = state.queue_head[i][k - 1];
+            next.queue_rod[i][k] = state.queue_rod[i][k - 1];
+        }
+        next.queue_head[i][0] = cmd.u_head[i];
+        next.queue_rod[i][0] = cmd.u_rod[i];
     }
 
     // 8. Integrate observers and compensations to the next period.

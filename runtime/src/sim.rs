@@ -66,8 +66,19 @@
 //! noise (`sensors.pressure_noise`). Normals come from one ChaCha8 stream
 //! seeded by the experiment's `seed` (or [`SimOptions::seed`]), drawn in a
 //! fixed order (per joint: q, p_head, p_rod) whether or not a noise is zero,
-//! so a seed gives the same run everywhere. The command is held until
-//! `t_{k+1}` (no computation delay).
+//! so a seed gives the same run everywhere.
+//!
+//! # Latency
+//!
+//! A command computed from the samples at `t_k` reaches the valves at
+//! `t_k + L`, with `L` the spec's `control.latency` (default one control
+//! period, as on a CAN rig and in the rig emulator; [`SimOptions::latency`]
+//! overrides it, `0` is the ideal timing). With `L = m·T + f·T`
+//! (`0 ≤ f < 1`) the valves see `u_{k−m−1}` over `[t_k, t_k + f·T)` and
+//! `u_{k−m}` over `[t_k + f·T, t_{k+1})`; a fractional latency splits the
+//! period's integration at the switch, so no step straddles it. Before
+//! the first command arrives the valves are closed. Each command is then
+//! held until the next one arrives (zero-order hold).
 //!
 //! # Metrics
 //!
@@ -149,6 +160,9 @@ pub struct SimOptions {
     /// Sensor noise on (false: the controller sees the true state, still
     /// quantized).
     pub noise: bool,
+    /// Sensor-to-valve latency, s; `None` takes the spec's
+    /// (`control.latency`, default one control period).
+    pub latency: Option<f64>,
 }
 
 impl Default for SimOptions {
@@ -159,6 +173,7 @@ impl Default for SimOptions {
             seed: None,
             duration: None,
             noise: true,
+            latency: None,
         }
     }
 }
@@ -213,6 +228,8 @@ pub struct SimSetup<const N: usize> {
     pub prismatic: Vec<bool>,
     /// Control rate, Hz.
     pub control_rate: f64,
+    /// Sensor-to-valve latency, s (the spec's `control.latency`).
+    pub latency: f64,
     /// Sensors.
     pub sensors: SensorModel,
     /// How pressure regulation and load sensing are scored.
@@ -267,6 +284,7 @@ impl<const N: usize> SimSetup<N> {
             tracked,
             prismatic,
             control_rate: checked.spec.control.rate.si,
+            latency: hydrac_spec::controller_params::latency(checked),
             sensors,
             metrics,
         })
@@ -551,6 +569,23 @@ impl<const N: usize> Integrator<N> {
             },
             end_stop_contacts: 0,
             stroke_safe,
+        }
+    }
+
+    /// Changes the step to `h` (the spool propagators follow); a no-op when
+    /// it is the current step.
+    pub fn set_step(&mut self, h: f64) {
+        if h == self.h {
+            return;
+        }
+        self.h = h;
+        for (i, j) in self.model.joints().iter().enumerate() {
+            if let Some(a) = &j.actuator {
+                self.spool_head[i] =
+                    spool_propagator(a.head_valve.natural_frequency, a.head_valve.damping, h);
+                self.spool_rod[i] =
+                    spool_propagator(a.rod_valve.natural_frequency, a.rod_valve.damping, h);
+            }
         }
     }
 
@@ -1252,6 +1287,7 @@ fn run_loop<const N: usize, C: Controller<N> + ?Sized, O: Observer<N> + ?Sized>(
     let mut x = setup.initial_state();
     let hold = x.q;
     let actuated = setup.plant.actuated();
+    let mut delay = CommandDelay::new(options.latency.unwrap_or(setup.latency), period);
     let report =
         |integ: &Integrator<N>, coarse: &MetricsRecorder, fine: &MetricsRecorder, k, x| RunReport {
             metrics: merge(coarse.finish(), fine.finish()),
@@ -1276,16 +1312,28 @@ fn run_loop<const N: usize, C: Controller<N> + ?Sized, O: Observer<N> + ?Sized>(
                 cmd.u_rod[i] = 0.0;
             }
         }
-        let u = integ.input(&cmd);
+        delay.push(cmd);
+        let (u_early, u_late) = (integ.input(&delay.early()), integ.input(&delay.late()));
+        let u = if delay.split.is_some() {
+            u_early
+        } else {
+            u_late
+        };
         let xk = x;
         let sig_k = if k < periods {
             let mut sig_k = None;
-            for s in 0..substeps {
-                let before = x;
-                let sig = integ.step(&mut x, &u);
-                let d = SampleData::new(setup, &before, &sig, None, None);
-                fine.record(&d.sample(n, t + f64::from(s) * h, &sig));
-                sig_k.get_or_insert(sig);
+            let mut ts = t;
+            for &(steps, step, late) in delay.segments(substeps, h).iter().flatten() {
+                integ.set_step(step);
+                let u = if late { &u_late } else { &u_early };
+                for _ in 0..steps {
+                    let before = x;
+                    let sig = integ.step(&mut x, u);
+                    let d = SampleData::new(setup, &before, &sig, None, None);
+                    fine.record(&d.sample(n, ts, &sig));
+                    sig_k.get_or_insert(sig);
+                    ts += step;
+                }
             }
             sig_k.unwrap_or_else(|| plant_derivative(&setup.plant, &xk, &u).1)
         } else {
@@ -1322,6 +1370,70 @@ fn run_loop<const N: usize, C: Controller<N> + ?Sized, O: Observer<N> + ?Sized>(
         }
     }
     Ok(report(&integ, &coarse, &fine, periods, x))
+}
+
+/// The commands in flight between the controller and the valves (see the
+/// [module docs](self#latency)).
+#[derive(Debug, Clone)]
+struct CommandDelay<const N: usize> {
+    /// Whole periods of the latency (m).
+    periods: usize,
+    /// The fractional part f·T as a share of the period, when not 0.
+    split: Option<f64>,
+    /// The last `m + 2` commands, newest last (closed before the first).
+    queue: std::collections::VecDeque<Command<N>>,
+}
+
+impl<const N: usize> CommandDelay<N> {
+    fn new(latency: f64, period: f64) -> Self {
+        let ratio = (latency / period).max(0.0);
+        // Snap to whole periods within rounding (1e-9 of a period).
+        let whole = ratio.round();
+        let (periods, split) = if (ratio - whole).abs() < 1e-9 {
+            (whole as usize, None)
+        } else {
+            (ratio.floor() as usize, Some(ratio - ratio.floor()))
+        };
+        let queue = std::iter::repeat_n(Command::CLOSED, periods + 2).collect();
+        CommandDelay {
+            periods,
+            split,
+            queue,
+        }
+    }
+
+    /// Records the command computed this period.
+    fn push(&mut self, c: Command<N>) {
+        self.queue.pop_front();
+        self.queue.push_back(c);
+    }
+
+    /// The command acting at the start of this period (`u_{k−m−1}`).
+    fn early(&self) -> Command<N> {
+        self.queue[self.queue.len() - self.periods - 2]
+    }
+
+    /// The command acting from `t_k + f·T` on (`u_{k−m}`).
+    fn late(&self) -> Command<N> {
+        self.queue[self.queue.len() - self.periods - 1]
+    }
+
+    /// The period's integration as (steps, step size, late command?)
+    /// segments: `substeps` steps of `h`, or with a fractional latency two
+    /// segments that end on the switch, their step counts in proportion
+    /// (at least one each).
+    fn segments(&self, substeps: u32, h: f64) -> [Option<(u32, f64, bool)>; 2] {
+        let Some(f) = self.split else {
+            return [Some((substeps, h, true)), None];
+        };
+        let period = h * f64::from(substeps);
+        let first = ((f * f64::from(substeps)).round() as u32).clamp(1, substeps.max(2) - 1);
+        let second = substeps.max(2) - first;
+        [
+            Some((first, f * period / f64::from(first), false)),
+            Some((second, (1.0 - f) * period / f64::from(second), true)),
+        ]
+    }
 }
 
 /// Tracking and offside metrics of `coarse` with the energies of `fine`.

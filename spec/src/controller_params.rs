@@ -38,6 +38,19 @@ pub const DEFAULT_ESTIMATOR_DAMPING: f64 = 0.9;
 /// filters then run but nothing adapts), Hz.
 pub const DEFAULT_REGRESSOR_FILTER: f64 = 10.0;
 
+/// The largest `control.latency`, in control periods, the controller's
+/// command queue holds.
+pub const MAX_LATENCY_PERIODS: f64 = hydrac_core::arc::MAX_LATENCY_PERIODS as f64;
+
+/// The spec's sensor-to-valve latency, s: `control.latency`, default one
+/// control period.
+pub fn latency(c: &Checked) -> f64 {
+    c.spec
+        .control
+        .latency
+        .map_or(1.0 / c.spec.control.rate.si, |l| l.si)
+}
+
 /// The core variant of a spec variant (`None` for the PID baseline, which
 /// is not this law).
 pub fn arc_variant(v: Variant) -> Option<ArcVariant> {
@@ -109,6 +122,7 @@ pub fn arc_settings(c: &Checked) -> ArcSettings {
             forgetting: a.forgetting.si,
             covariance_bound: a.covariance_bound.si,
         }),
+        latency: latency(c),
     }
 }
 

@@ -68,6 +68,14 @@ pub struct Spec {
 pub struct Control {
     /// Control (sampling) rate, e.g. `300 Hz`.
     pub rate: Q<Frequency>,
+    /// Sensor-to-valve latency: the time from sampling the sensors to the
+    /// valves acting on the command computed from them (CAN transport,
+    /// computation, amplifier). The simulator applies every command this
+    /// much later and the controller's spool model knows it. At most four
+    /// control periods. Default: one control period, which is how a CAN rig
+    /// (and the rig emulator) behaves.
+    #[serde(default)]
+    pub latency: Option<Q<Time>>,
 }
 
 /// Where to read links and joints from a URDF file.

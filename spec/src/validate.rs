@@ -382,12 +382,39 @@ impl Validator {
         self.cylinders(spec, joints);
         self.hydraulics(spec);
         self.friction(spec);
+        self.latency(spec);
         self.sensors(spec, joints);
         self.uncertainty(spec);
         self.controller(spec, joints);
         self.experiments(spec, joints, files);
         if let Some(rig) = &spec.rig {
             self.rig(spec, rig, joints, sources, files);
+        }
+    }
+
+    /// `control.latency`: zero up to the controller's command queue.
+    fn latency(&mut self, spec: &Spec) {
+        let Some(l) = &spec.control.latency else {
+            return;
+        };
+        if !self.positive(l, "control.latency", "latency", true) {
+            return;
+        }
+        let rate = spec.control.rate.si;
+        if rate > 0.0 {
+            let periods = l.si * rate;
+            let max = crate::controller_params::MAX_LATENCY_PERIODS;
+            if periods > max + 1e-9 {
+                self.err(
+                    "control.latency",
+                    l.loc,
+                    format!(
+                        "latency {:.3} ms is {periods:.2} control periods; the controller holds at most {max} in flight",
+                        l.si * 1e3
+                    ),
+                    format!("a sensor-to-valve delay of more than {max} periods leaves no room for a force loop; check the unit (ms) or raise control.rate"),
+                );
+            }
         }
     }
 

@@ -157,6 +157,7 @@ pub fn settings() -> ArcSettings {
             forgetting: 0.998,
             covariance_bound: 1000.0,
         },
+        latency: 1.0 / 300.0,
     }
 }
 

@@ -15,7 +15,7 @@ use hydrac_core::arc::{
 /// Fingerprint of the model and parameters this code was traced for
 /// (`hydrac_codegen::controller_fns::fingerprint`): the CLI runs [`C1`] in place of the direct
 /// engine only for a spec with the same fingerprint.
-pub const FINGERPRINT: u64 = 5180921207097899137;
+pub const FINGERPRINT: u64 = 3022819347878108775;
 
 /// The joints' mid-range positions: the pose the state starts at before the first reset.
 pub const REST_POSITION: [f64; 2] = [0.0, 0.9599310885968813];
@@ -232,6 +232,8 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
                 input: 0.0,
             },
         ],
+        queue_head: [[0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0, 0.0]],
+        queue_rod: [[0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0, 0.0]],
         theta_mech: [[0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0, 0.0]],
         theta_head: [[1.25e-9, 0.0], [1.25e-9, 0.0]],
         theta_rod: [[1.25e-9, 0.0], [1.25e-9, 0.0]],
@@ -425,6 +427,26 @@ pub fn step_into(
 ) {
     out.0.filter_mech[0][2].input = state.z_model[0];
     out.0.filter_mech[1][2].input = state.z_model[1];
+    out.0.queue_head[0][1] = state.queue_head[0][0];
+    out.0.spool_head[0].input = state.queue_head[0][1];
+    out.0.queue_head[0][2] = state.queue_head[0][1];
+    out.0.queue_head[0][3] = state.queue_head[0][2];
+    out.0.queue_head[0][4] = state.queue_head[0][3];
+    out.0.queue_head[1][1] = state.queue_head[1][0];
+    out.0.spool_head[1].input = state.queue_head[1][1];
+    out.0.queue_head[1][2] = state.queue_head[1][1];
+    out.0.queue_head[1][3] = state.queue_head[1][2];
+    out.0.queue_head[1][4] = state.queue_head[1][3];
+    out.0.queue_rod[0][1] = state.queue_rod[0][0];
+    out.0.spool_rod[0].input = state.queue_rod[0][1];
+    out.0.queue_rod[0][2] = state.queue_rod[0][1];
+    out.0.queue_rod[0][3] = state.queue_rod[0][2];
+    out.0.queue_rod[0][4] = state.queue_rod[0][3];
+    out.0.queue_rod[1][1] = state.queue_rod[1][0];
+    out.0.spool_rod[1].input = state.queue_rod[1][1];
+    out.0.queue_rod[1][2] = state.queue_rod[1][1];
+    out.0.queue_rod[1][3] = state.queue_rod[1][2];
+    out.0.queue_rod[1][4] = state.queue_rod[1][3];
     out.0.velocity[0].input = m.q[0];
     out.0.velocity[1].input = m.q[1];
     out.0.measured_lag[0][5].input = m.p_head[0];
@@ -605,49 +627,49 @@ pub fn step_into(
     let t86 = 0.576697876925431 * state.spool_head[0].value;
     let t87 = 0.0012047845134958008 * state.spool_head[0].rate;
     let t88 = t86 + t87;
-    let t89 = 0.4233021230745699 * state.spool_head[0].input;
+    let t89 = 0.4233021230745699 * state.queue_head[0][1];
     let t90 = t88 + t89;
     out.0.spool_head[0].value = t90;
     let t91 = -171.22675012937933 * state.spool_head[0].value;
     let t92 = -0.05917240876977266 * state.spool_head[0].rate;
     let t93 = t91 + t92;
-    let t94 = 171.22675012937924 * state.spool_head[0].input;
+    let t94 = 171.22675012937924 * state.queue_head[0][1];
     let t95 = t93 + t94;
     out.0.spool_head[0].rate = t95;
     let t96 = 0.576697876925431 * state.spool_rod[0].value;
     let t97 = 0.0012047845134958008 * state.spool_rod[0].rate;
     let t98 = t96 + t97;
-    let t99 = 0.4233021230745699 * state.spool_rod[0].input;
+    let t99 = 0.4233021230745699 * state.queue_rod[0][1];
     let t100 = t98 + t99;
     out.0.spool_rod[0].value = t100;
     let t101 = -171.22675012937933 * state.spool_rod[0].value;
     let t102 = -0.05917240876977266 * state.spool_rod[0].rate;
     let t103 = t101 + t102;
-    let t104 = 171.22675012937924 * state.spool_rod[0].input;
+    let t104 = 171.22675012937924 * state.queue_rod[0][1];
     let t105 = t103 + t104;
     out.0.spool_rod[0].rate = t105;
     let t106 = 0.576697876925431 * state.spool_head[1].value;
     let t107 = 0.0012047845134958008 * state.spool_head[1].rate;
     let t108 = t106 + t107;
-    let t109 = 0.4233021230745699 * state.spool_head[1].input;
+    let t109 = 0.4233021230745699 * state.queue_head[1][1];
     let t110 = t108 + t109;
     out.0.spool_head[1].value = t110;
     let t111 = -171.22675012937933 * state.spool_head[1].value;
     let t112 = -0.05917240876977266 * state.spool_head[1].rate;
     let t113 = t111 + t112;
-    let t114 = 171.22675012937924 * state.spool_head[1].input;
+    let t114 = 171.22675012937924 * state.queue_head[1][1];
     let t115 = t113 + t114;
     out.0.spool_head[1].rate = t115;
     let t116 = 0.576697876925431 * state.spool_rod[1].value;
     let t117 = 0.0012047845134958008 * state.spool_rod[1].rate;
     let t118 = t116 + t117;
-    let t119 = 0.4233021230745699 * state.spool_rod[1].input;
+    let t119 = 0.4233021230745699 * state.queue_rod[1][1];
     let t120 = t118 + t119;
     out.0.spool_rod[1].value = t120;
     let t121 = -171.22675012937933 * state.spool_rod[1].value;
     let t122 = -0.05917240876977266 * state.spool_rod[1].rate;
     let t123 = t121 + t122;
-    let t124 = 171.22675012937924 * state.spool_rod[1].input;
+    let t124 = 171.22675012937924 * state.queue_rod[1][1];
     let t125 = t123 + t124;
     out.0.spool_rod[1].rate = t125;
     let t126 = f64::max(-1.0, t90);
@@ -2030,7 +2052,7 @@ pub fn step_into(
     let t1366 = f64::min(1.0, t1365);
     let t1367 = f64::max(-1.0, t1366);
     let t1368 = f64::min(1.0, t1367);
-    out.0.spool_head[0].input = t1368;
+    out.0.queue_head[0][0] = t1368;
     out.1.u_head[0] = t1368;
     let t1369 = if t1338 >= 0.0 { t145 } else { t146 };
     let t1370 = f64::max(500000.0, t1369);
@@ -2041,7 +2063,7 @@ pub fn step_into(
     let t1375 = f64::min(1.0, t1374);
     let t1376 = f64::max(-1.0, t1375);
     let t1377 = f64::min(1.0, t1376);
-    out.0.spool_rod[0].input = t1377;
+    out.0.queue_rod[0][0] = t1377;
     out.1.u_rod[0] = t1377;
     let t1378 = 643398.1754551897 / t75;
     let t1379 = 439822.97150257096 / t79;
@@ -2138,7 +2160,7 @@ pub fn step_into(
     let t1461 = f64::min(1.0, t1460);
     let t1462 = f64::max(-1.0, t1461);
     let t1463 = f64::min(1.0, t1462);
-    out.0.spool_head[1].input = t1463;
+    out.0.queue_head[1][0] = t1463;
     out.1.u_head[1] = t1463;
     let t1464 = if t1433 >= 0.0 { t179 } else { t180 };
     let t1465 = f64::max(500000.0, t1464);
@@ -2149,7 +2171,7 @@ pub fn step_into(
     let t1470 = f64::min(1.0, t1469);
     let t1471 = f64::max(-1.0, t1470);
     let t1472 = f64::min(1.0, t1471);
-    out.0.spool_rod[1].input = t1472;
+    out.0.queue_rod[1][0] = t1472;
     out.1.u_rod[1] = t1472;
     let t1473 = 0.0033333333333333335 * t1031;
     let t1474 = state.d1[0] + t1473;

@@ -13,7 +13,7 @@ use hydrac_core::arc::{
 /// Fingerprint of the model and parameters this code was traced for
 /// (`hydrac_codegen::controller_fns::fingerprint`): the CLI runs [`C2`] in place of the direct
 /// engine only for a spec with the same fingerprint.
-pub const FINGERPRINT: u64 = 8474686253876134985;
+pub const FINGERPRINT: u64 = 12031680016835871035;
 
 /// The joints' mid-range positions: the pose the state starts at before the first reset.
 pub const REST_POSITION: [f64; 2] = [0.0, 0.9599310885968813];
@@ -230,6 +230,8 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
                 input: 0.0,
             },
         ],
+        queue_head: [[0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0, 0.0]],
+        queue_rod: [[0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0, 0.0]],
         theta_mech: [[32.0, 50.0, 0.0, 0.0, 0.0], [18.0, 20.0, 0.0, 0.0, 0.0]],
         theta_head: [[1.25e-9, 0.0], [1.25e-9, 0.0]],
         theta_rod: [[1.25e-9, 0.0], [1.25e-9, 0.0]],
@@ -427,6 +429,26 @@ pub fn step_into(
     out.0.z2[1] = state.z2[1];
     out.0.z_model[0] = state.z_model[0];
     out.0.z_model[1] = state.z_model[1];
+    out.0.queue_head[0][1] = state.queue_head[0][0];
+    out.0.spool_head[0].input = state.queue_head[0][1];
+    out.0.queue_head[0][2] = state.queue_head[0][1];
+    out.0.queue_head[0][3] = state.queue_head[0][2];
+    out.0.queue_head[0][4] = state.queue_head[0][3];
+    out.0.queue_head[1][1] = state.queue_head[1][0];
+    out.0.spool_head[1].input = state.queue_head[1][1];
+    out.0.queue_head[1][2] = state.queue_head[1][1];
+    out.0.queue_head[1][3] = state.queue_head[1][2];
+    out.0.queue_head[1][4] = state.queue_head[1][3];
+    out.0.queue_rod[0][1] = state.queue_rod[0][0];
+    out.0.spool_rod[0].input = state.queue_rod[0][1];
+    out.0.queue_rod[0][2] = state.queue_rod[0][1];
+    out.0.queue_rod[0][3] = state.queue_rod[0][2];
+    out.0.queue_rod[0][4] = state.queue_rod[0][3];
+    out.0.queue_rod[1][1] = state.queue_rod[1][0];
+    out.0.spool_rod[1].input = state.queue_rod[1][1];
+    out.0.queue_rod[1][2] = state.queue_rod[1][1];
+    out.0.queue_rod[1][3] = state.queue_rod[1][2];
+    out.0.queue_rod[1][4] = state.queue_rod[1][3];
     out.0.velocity[0].input = m.q[0];
     out.0.velocity[1].input = m.q[1];
     out.0.measured_lag[0][5].input = m.p_head[0];
@@ -579,49 +601,49 @@ pub fn step_into(
     let t86 = 0.576697876925431 * state.spool_head[0].value;
     let t87 = 0.0012047845134958008 * state.spool_head[0].rate;
     let t88 = t86 + t87;
-    let t89 = 0.4233021230745699 * state.spool_head[0].input;
+    let t89 = 0.4233021230745699 * state.queue_head[0][1];
     let t90 = t88 + t89;
     out.0.spool_head[0].value = t90;
     let t91 = -171.22675012937933 * state.spool_head[0].value;
     let t92 = -0.05917240876977266 * state.spool_head[0].rate;
     let t93 = t91 + t92;
-    let t94 = 171.22675012937924 * state.spool_head[0].input;
+    let t94 = 171.22675012937924 * state.queue_head[0][1];
     let t95 = t93 + t94;
     out.0.spool_head[0].rate = t95;
     let t96 = 0.576697876925431 * state.spool_rod[0].value;
     let t97 = 0.0012047845134958008 * state.spool_rod[0].rate;
     let t98 = t96 + t97;
-    let t99 = 0.4233021230745699 * state.spool_rod[0].input;
+    let t99 = 0.4233021230745699 * state.queue_rod[0][1];
     let t100 = t98 + t99;
     out.0.spool_rod[0].value = t100;
     let t101 = -171.22675012937933 * state.spool_rod[0].value;
     let t102 = -0.05917240876977266 * state.spool_rod[0].rate;
     let t103 = t101 + t102;
-    let t104 = 171.22675012937924 * state.spool_rod[0].input;
+    let t104 = 171.22675012937924 * state.queue_rod[0][1];
     let t105 = t103 + t104;
     out.0.spool_rod[0].rate = t105;
     let t106 = 0.576697876925431 * state.spool_head[1].value;
     let t107 = 0.0012047845134958008 * state.spool_head[1].rate;
     let t108 = t106 + t107;
-    let t109 = 0.4233021230745699 * state.spool_head[1].input;
+    let t109 = 0.4233021230745699 * state.queue_head[1][1];
     let t110 = t108 + t109;
     out.0.spool_head[1].value = t110;
     let t111 = -171.22675012937933 * state.spool_head[1].value;
     let t112 = -0.05917240876977266 * state.spool_head[1].rate;
     let t113 = t111 + t112;
-    let t114 = 171.22675012937924 * state.spool_head[1].input;
+    let t114 = 171.22675012937924 * state.queue_head[1][1];
     let t115 = t113 + t114;
     out.0.spool_head[1].rate = t115;
     let t116 = 0.576697876925431 * state.spool_rod[1].value;
     let t117 = 0.0012047845134958008 * state.spool_rod[1].rate;
     let t118 = t116 + t117;
-    let t119 = 0.4233021230745699 * state.spool_rod[1].input;
+    let t119 = 0.4233021230745699 * state.queue_rod[1][1];
     let t120 = t118 + t119;
     out.0.spool_rod[1].value = t120;
     let t121 = -171.22675012937933 * state.spool_rod[1].value;
     let t122 = -0.05917240876977266 * state.spool_rod[1].rate;
     let t123 = t121 + t122;
-    let t124 = 171.22675012937924 * state.spool_rod[1].input;
+    let t124 = 171.22675012937924 * state.queue_rod[1][1];
     let t125 = t123 + t124;
     out.0.spool_rod[1].rate = t125;
     let t126 = f64::max(-1.0, t90);
@@ -2622,7 +2644,7 @@ pub fn step_into(
     let t1954 = f64::min(1.0, t1953);
     let t1955 = f64::max(-1.0, t1954);
     let t1956 = f64::min(1.0, t1955);
-    out.0.spool_head[0].input = t1956;
+    out.0.queue_head[0][0] = t1956;
     out.1.u_head[0] = t1956;
     let t1957 = if t1926 >= 0.0 { t145 } else { t146 };
     let t1958 = f64::max(500000.0, t1957);
@@ -2633,7 +2655,7 @@ pub fn step_into(
     let t1963 = f64::min(1.0, t1962);
     let t1964 = f64::max(-1.0, t1963);
     let t1965 = f64::min(1.0, t1964);
-    out.0.spool_rod[0].input = t1965;
+    out.0.queue_rod[0][0] = t1965;
     out.1.u_rod[0] = t1965;
     let t1966 = 643398.1754551897 / t75;
     let t1967 = 439822.97150257096 / t79;
@@ -2730,7 +2752,7 @@ pub fn step_into(
     let t2049 = f64::min(1.0, t2048);
     let t2050 = f64::max(-1.0, t2049);
     let t2051 = f64::min(1.0, t2050);
-    out.0.spool_head[1].input = t2051;
+    out.0.queue_head[1][0] = t2051;
     out.1.u_head[1] = t2051;
     let t2052 = if t2021 >= 0.0 { t179 } else { t180 };
     let t2053 = f64::max(500000.0, t2052);
@@ -2741,7 +2763,7 @@ pub fn step_into(
     let t2058 = f64::min(1.0, t2057);
     let t2059 = f64::max(-1.0, t2058);
     let t2060 = f64::min(1.0, t2059);
-    out.0.spool_rod[1].input = t2060;
+    out.0.queue_rod[1][0] = t2060;
     out.1.u_rod[1] = t2060;
     let t2061 = 0.0033333333333333335 * t1593;
     let t2062 = state.d1[0] + t2061;

@@ -14,7 +14,7 @@ use hydrac_core::arc::{
 /// Fingerprint of the model and parameters this code was traced for
 /// (`hydrac_codegen::controller_fns::fingerprint`): the CLI runs [`Coupled`] in place of the direct
 /// engine only for a spec with the same fingerprint.
-pub const FINGERPRINT: u64 = 17757377967534876616;
+pub const FINGERPRINT: u64 = 17060824079100395966;
 
 /// The joints' mid-range positions: the pose the state starts at before the first reset.
 pub const REST_POSITION: [f64; 2] = [0.0, 0.9599310885968813];
@@ -229,6 +229,8 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
                 input: 0.0,
             },
         ],
+        queue_head: [[0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0, 0.0]],
+        queue_rod: [[0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0, 0.0]],
         theta_mech: [[0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0, 0.0]],
         theta_head: [[1.25e-9, 0.0], [1.25e-9, 0.0]],
         theta_rod: [[1.25e-9, 0.0], [1.25e-9, 0.0]],
@@ -430,6 +432,26 @@ pub fn step_into(
     out.0.mode[1] = state.mode[1];
     out.0.mode_timer[0] = state.mode_timer[0];
     out.0.mode_timer[1] = state.mode_timer[1];
+    out.0.queue_head[0][1] = state.queue_head[0][0];
+    out.0.spool_head[0].input = state.queue_head[0][1];
+    out.0.queue_head[0][2] = state.queue_head[0][1];
+    out.0.queue_head[0][3] = state.queue_head[0][2];
+    out.0.queue_head[0][4] = state.queue_head[0][3];
+    out.0.queue_head[1][1] = state.queue_head[1][0];
+    out.0.spool_head[1].input = state.queue_head[1][1];
+    out.0.queue_head[1][2] = state.queue_head[1][1];
+    out.0.queue_head[1][3] = state.queue_head[1][2];
+    out.0.queue_head[1][4] = state.queue_head[1][3];
+    out.0.queue_rod[0][1] = state.queue_rod[0][0];
+    out.0.spool_rod[0].input = state.queue_rod[0][1];
+    out.0.queue_rod[0][2] = state.queue_rod[0][1];
+    out.0.queue_rod[0][3] = state.queue_rod[0][2];
+    out.0.queue_rod[0][4] = state.queue_rod[0][3];
+    out.0.queue_rod[1][1] = state.queue_rod[1][0];
+    out.0.spool_rod[1].input = state.queue_rod[1][1];
+    out.0.queue_rod[1][2] = state.queue_rod[1][1];
+    out.0.queue_rod[1][3] = state.queue_rod[1][2];
+    out.0.queue_rod[1][4] = state.queue_rod[1][3];
     out.0.velocity[0].input = m.q[0];
     out.0.velocity[1].input = m.q[1];
     out.0.measured_lag[0][5].input = m.p_head[0];
@@ -614,49 +636,49 @@ pub fn step_into(
     let t86 = 0.576697876925431 * state.spool_head[0].value;
     let t87 = 0.0012047845134958008 * state.spool_head[0].rate;
     let t88 = t86 + t87;
-    let t89 = 0.4233021230745699 * state.spool_head[0].input;
+    let t89 = 0.4233021230745699 * state.queue_head[0][1];
     let t90 = t88 + t89;
     out.0.spool_head[0].value = t90;
     let t91 = -171.22675012937933 * state.spool_head[0].value;
     let t92 = -0.05917240876977266 * state.spool_head[0].rate;
     let t93 = t91 + t92;
-    let t94 = 171.22675012937924 * state.spool_head[0].input;
+    let t94 = 171.22675012937924 * state.queue_head[0][1];
     let t95 = t93 + t94;
     out.0.spool_head[0].rate = t95;
     let t96 = 0.576697876925431 * state.spool_rod[0].value;
     let t97 = 0.0012047845134958008 * state.spool_rod[0].rate;
     let t98 = t96 + t97;
-    let t99 = 0.4233021230745699 * state.spool_rod[0].input;
+    let t99 = 0.4233021230745699 * state.queue_rod[0][1];
     let t100 = t98 + t99;
     out.0.spool_rod[0].value = t100;
     let t101 = -171.22675012937933 * state.spool_rod[0].value;
     let t102 = -0.05917240876977266 * state.spool_rod[0].rate;
     let t103 = t101 + t102;
-    let t104 = 171.22675012937924 * state.spool_rod[0].input;
+    let t104 = 171.22675012937924 * state.queue_rod[0][1];
     let t105 = t103 + t104;
     out.0.spool_rod[0].rate = t105;
     let t106 = 0.576697876925431 * state.spool_head[1].value;
     let t107 = 0.0012047845134958008 * state.spool_head[1].rate;
     let t108 = t106 + t107;
-    let t109 = 0.4233021230745699 * state.spool_head[1].input;
+    let t109 = 0.4233021230745699 * state.queue_head[1][1];
     let t110 = t108 + t109;
     out.0.spool_head[1].value = t110;
     let t111 = -171.22675012937933 * state.spool_head[1].value;
     let t112 = -0.05917240876977266 * state.spool_head[1].rate;
     let t113 = t111 + t112;
-    let t114 = 171.22675012937924 * state.spool_head[1].input;
+    let t114 = 171.22675012937924 * state.queue_head[1][1];
     let t115 = t113 + t114;
     out.0.spool_head[1].rate = t115;
     let t116 = 0.576697876925431 * state.spool_rod[1].value;
     let t117 = 0.0012047845134958008 * state.spool_rod[1].rate;
     let t118 = t116 + t117;
-    let t119 = 0.4233021230745699 * state.spool_rod[1].input;
+    let t119 = 0.4233021230745699 * state.queue_rod[1][1];
     let t120 = t118 + t119;
     out.0.spool_rod[1].value = t120;
     let t121 = -171.22675012937933 * state.spool_rod[1].value;
     let t122 = -0.05917240876977266 * state.spool_rod[1].rate;
     let t123 = t121 + t122;
-    let t124 = 171.22675012937924 * state.spool_rod[1].input;
+    let t124 = 171.22675012937924 * state.queue_rod[1][1];
     let t125 = t123 + t124;
     out.0.spool_rod[1].rate = t125;
     let t126 = f64::max(-1.0, t90);
@@ -1991,8 +2013,8 @@ pub fn step_into(
     let t1326 = f64::min(1.0, t1325);
     let t1327 = f64::max(-1.0, t1326);
     let t1328 = f64::min(1.0, t1327);
-    out.0.spool_head[0].input = t1328;
-    out.0.spool_rod[0].input = t1328;
+    out.0.queue_head[0][0] = t1328;
+    out.0.queue_rod[0][0] = t1328;
     out.1.u_head[0] = t1328;
     out.1.u_rod[0] = t1328;
     let t1329 = if t1328 >= 0.0 { 1.0 } else { 0.0 };
@@ -2055,8 +2077,8 @@ pub fn step_into(
     let t1383 = f64::min(1.0, t1382);
     let t1384 = f64::max(-1.0, t1383);
     let t1385 = f64::min(1.0, t1384);
-    out.0.spool_head[1].input = t1385;
-    out.0.spool_rod[1].input = t1385;
+    out.0.queue_head[1][0] = t1385;
+    out.0.queue_rod[1][0] = t1385;
     out.1.u_head[1] = t1385;
     out.1.u_rod[1] = t1385;
     let t1386 = if t1385 >= 0.0 { 1.0 } else { 0.0 };

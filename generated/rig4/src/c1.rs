@@ -15,7 +15,7 @@ use hydrac_core::arc::{
 /// Fingerprint of the model and parameters this code was traced for
 /// (`hydrac_codegen::controller_fns::fingerprint`): the CLI runs [`C1`] in place of the direct
 /// engine only for a spec with the same fingerprint.
-pub const FINGERPRINT: u64 = 2024781186156860917;
+pub const FINGERPRINT: u64 = 4083993625764900879;
 
 /// The joints' mid-range positions: the pose the state starts at before the first reset.
 pub const REST_POSITION: [f64; 4] = [
@@ -491,6 +491,18 @@ pub fn init(m: &ArcMeasurement<f64, 4>) -> ArcState<f64, 4> {
                 input: 0.0,
             },
         ],
+        queue_head: [
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+        ],
+        queue_rod: [
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+        ],
         theta_mech: [
             [40000.0, 250.0, 100.0, 0.0, 0.0],
             [80000.0, 500.0, 150.0, 0.0, 0.0],
@@ -847,6 +859,46 @@ pub fn step_into(
     out.0.filter_mech[1][2].input = state.z_model[1];
     out.0.filter_mech[2][2].input = state.z_model[2];
     out.0.filter_mech[3][2].input = state.z_model[3];
+    out.0.queue_head[0][1] = state.queue_head[0][0];
+    out.0.spool_head[0].input = state.queue_head[0][1];
+    out.0.queue_head[0][2] = state.queue_head[0][1];
+    out.0.queue_head[0][3] = state.queue_head[0][2];
+    out.0.queue_head[0][4] = state.queue_head[0][3];
+    out.0.queue_head[1][1] = state.queue_head[1][0];
+    out.0.spool_head[1].input = state.queue_head[1][1];
+    out.0.queue_head[1][2] = state.queue_head[1][1];
+    out.0.queue_head[1][3] = state.queue_head[1][2];
+    out.0.queue_head[1][4] = state.queue_head[1][3];
+    out.0.queue_head[2][1] = state.queue_head[2][0];
+    out.0.spool_head[2].input = state.queue_head[2][1];
+    out.0.queue_head[2][2] = state.queue_head[2][1];
+    out.0.queue_head[2][3] = state.queue_head[2][2];
+    out.0.queue_head[2][4] = state.queue_head[2][3];
+    out.0.queue_head[3][1] = state.queue_head[3][0];
+    out.0.spool_head[3].input = state.queue_head[3][1];
+    out.0.queue_head[3][2] = state.queue_head[3][1];
+    out.0.queue_head[3][3] = state.queue_head[3][2];
+    out.0.queue_head[3][4] = state.queue_head[3][3];
+    out.0.queue_rod[0][1] = state.queue_rod[0][0];
+    out.0.spool_rod[0].input = state.queue_rod[0][1];
+    out.0.queue_rod[0][2] = state.queue_rod[0][1];
+    out.0.queue_rod[0][3] = state.queue_rod[0][2];
+    out.0.queue_rod[0][4] = state.queue_rod[0][3];
+    out.0.queue_rod[1][1] = state.queue_rod[1][0];
+    out.0.spool_rod[1].input = state.queue_rod[1][1];
+    out.0.queue_rod[1][2] = state.queue_rod[1][1];
+    out.0.queue_rod[1][3] = state.queue_rod[1][2];
+    out.0.queue_rod[1][4] = state.queue_rod[1][3];
+    out.0.queue_rod[2][1] = state.queue_rod[2][0];
+    out.0.spool_rod[2].input = state.queue_rod[2][1];
+    out.0.queue_rod[2][2] = state.queue_rod[2][1];
+    out.0.queue_rod[2][3] = state.queue_rod[2][2];
+    out.0.queue_rod[2][4] = state.queue_rod[2][3];
+    out.0.queue_rod[3][1] = state.queue_rod[3][0];
+    out.0.spool_rod[3].input = state.queue_rod[3][1];
+    out.0.queue_rod[3][2] = state.queue_rod[3][1];
+    out.0.queue_rod[3][3] = state.queue_rod[3][2];
+    out.0.queue_rod[3][4] = state.queue_rod[3][3];
     out.0.velocity[0].input = m.q[0];
     out.0.velocity[1].input = m.q[1];
     out.0.velocity[2].input = m.q[2];
@@ -1244,97 +1296,97 @@ pub fn step_into(
     let t232 = 0.576697876925431 * state.spool_head[0].value;
     let t233 = 0.0012047845134958008 * state.spool_head[0].rate;
     let t234 = t232 + t233;
-    let t235 = 0.4233021230745699 * state.spool_head[0].input;
+    let t235 = 0.4233021230745699 * state.queue_head[0][1];
     let t236 = t234 + t235;
     out.0.spool_head[0].value = t236;
     let t237 = -171.22675012937933 * state.spool_head[0].value;
     let t238 = -0.05917240876977266 * state.spool_head[0].rate;
     let t239 = t237 + t238;
-    let t240 = 171.22675012937924 * state.spool_head[0].input;
+    let t240 = 171.22675012937924 * state.queue_head[0][1];
     let t241 = t239 + t240;
     out.0.spool_head[0].rate = t241;
     let t242 = 0.576697876925431 * state.spool_rod[0].value;
     let t243 = 0.0012047845134958008 * state.spool_rod[0].rate;
     let t244 = t242 + t243;
-    let t245 = 0.4233021230745699 * state.spool_rod[0].input;
+    let t245 = 0.4233021230745699 * state.queue_rod[0][1];
     let t246 = t244 + t245;
     out.0.spool_rod[0].value = t246;
     let t247 = -171.22675012937933 * state.spool_rod[0].value;
     let t248 = -0.05917240876977266 * state.spool_rod[0].rate;
     let t249 = t247 + t248;
-    let t250 = 171.22675012937924 * state.spool_rod[0].input;
+    let t250 = 171.22675012937924 * state.queue_rod[0][1];
     let t251 = t249 + t250;
     out.0.spool_rod[0].rate = t251;
     let t252 = 0.576697876925431 * state.spool_head[1].value;
     let t253 = 0.0012047845134958008 * state.spool_head[1].rate;
     let t254 = t252 + t253;
-    let t255 = 0.4233021230745699 * state.spool_head[1].input;
+    let t255 = 0.4233021230745699 * state.queue_head[1][1];
     let t256 = t254 + t255;
     out.0.spool_head[1].value = t256;
     let t257 = -171.22675012937933 * state.spool_head[1].value;
     let t258 = -0.05917240876977266 * state.spool_head[1].rate;
     let t259 = t257 + t258;
-    let t260 = 171.22675012937924 * state.spool_head[1].input;
+    let t260 = 171.22675012937924 * state.queue_head[1][1];
     let t261 = t259 + t260;
     out.0.spool_head[1].rate = t261;
     let t262 = 0.576697876925431 * state.spool_rod[1].value;
     let t263 = 0.0012047845134958008 * state.spool_rod[1].rate;
     let t264 = t262 + t263;
-    let t265 = 0.4233021230745699 * state.spool_rod[1].input;
+    let t265 = 0.4233021230745699 * state.queue_rod[1][1];
     let t266 = t264 + t265;
     out.0.spool_rod[1].value = t266;
     let t267 = -171.22675012937933 * state.spool_rod[1].value;
     let t268 = -0.05917240876977266 * state.spool_rod[1].rate;
     let t269 = t267 + t268;
-    let t270 = 171.22675012937924 * state.spool_rod[1].input;
+    let t270 = 171.22675012937924 * state.queue_rod[1][1];
     let t271 = t269 + t270;
     out.0.spool_rod[1].rate = t271;
     let t272 = 0.576697876925431 * state.spool_head[2].value;
     let t273 = 0.0012047845134958008 * state.spool_head[2].rate;
     let t274 = t272 + t273;
-    let t275 = 0.4233021230745699 * state.spool_head[2].input;
+    let t275 = 0.4233021230745699 * state.queue_head[2][1];
     let t276 = t274 + t275;
     out.0.spool_head[2].value = t276;
     let t277 = -171.22675012937933 * state.spool_head[2].value;
     let t278 = -0.05917240876977266 * state.spool_head[2].rate;
     let t279 = t277 + t278;
-    let t280 = 171.22675012937924 * state.spool_head[2].input;
+    let t280 = 171.22675012937924 * state.queue_head[2][1];
     let t281 = t279 + t280;
     out.0.spool_head[2].rate = t281;
     let t282 = 0.576697876925431 * state.spool_rod[2].value;
     let t283 = 0.0012047845134958008 * state.spool_rod[2].rate;
     let t284 = t282 + t283;
-    let t285 = 0.4233021230745699 * state.spool_rod[2].input;
+    let t285 = 0.4233021230745699 * state.queue_rod[2][1];
     let t286 = t284 + t285;
     out.0.spool_rod[2].value = t286;
     let t287 = -171.22675012937933 * state.spool_rod[2].value;
     let t288 = -0.05917240876977266 * state.spool_rod[2].rate;
     let t289 = t287 + t288;
-    let t290 = 171.22675012937924 * state.spool_rod[2].input;
+    let t290 = 171.22675012937924 * state.queue_rod[2][1];
     let t291 = t289 + t290;
     out.0.spool_rod[2].rate = t291;
     let t292 = 0.4833933499265395 * state.spool_head[3].value;
     let t293 = 0.0009879132877246616 * state.spool_head[3].rate;
     let t294 = t292 + t293;
-    let t295 = 0.5166066500734608 * state.spool_head[3].input;
+    let t295 = 0.5166066500734608 * state.queue_head[3][1];
     let t296 = t294 + t295;
     out.0.spool_head[3].value = t296;
     let t297 = -191.10614131547072 * state.spool_head[3].value;
     let t298 = -0.12491639098496934 * state.spool_head[3].rate;
     let t299 = t297 + t298;
-    let t300 = 191.10614131547067 * state.spool_head[3].input;
+    let t300 = 191.10614131547067 * state.queue_head[3][1];
     let t301 = t299 + t300;
     out.0.spool_head[3].rate = t301;
     let t302 = 0.4833933499265395 * state.spool_rod[3].value;
     let t303 = 0.0009879132877246616 * state.spool_rod[3].rate;
     let t304 = t302 + t303;
-    let t305 = 0.5166066500734608 * state.spool_rod[3].input;
+    let t305 = 0.5166066500734608 * state.queue_rod[3][1];
     let t306 = t304 + t305;
     out.0.spool_rod[3].value = t306;
     let t307 = -191.10614131547072 * state.spool_rod[3].value;
     let t308 = -0.12491639098496934 * state.spool_rod[3].rate;
     let t309 = t307 + t308;
-    let t310 = 191.10614131547067 * state.spool_rod[3].input;
+    let t310 = 191.10614131547067 * state.queue_rod[3][1];
     let t311 = t309 + t310;
     out.0.spool_rod[3].rate = t311;
     let t312 = f64::max(-1.0, t236);
@@ -6560,7 +6612,7 @@ pub fn step_into(
     let t5247 = f64::min(1.0, t5246);
     let t5248 = f64::max(-1.0, t5247);
     let t5249 = f64::min(1.0, t5248);
-    out.0.spool_head[0].input = t5249;
+    out.0.queue_head[0][0] = t5249;
     out.1.u_head[0] = t5249;
     let t5250 = if t5219 >= 0.0 { t331 } else { t332 };
     let t5251 = f64::max(500000.0, t5250);
@@ -6571,7 +6623,7 @@ pub fn step_into(
     let t5256 = f64::min(1.0, t5255);
     let t5257 = f64::max(-1.0, t5256);
     let t5258 = f64::min(1.0, t5257);
-    out.0.spool_rod[0].input = t5258;
+    out.0.queue_rod[0][0] = t5258;
     out.1.u_rod[0] = t5258;
     let t5259 = 1.0 / t2263;
     let t5260 = 1.0 / t2288;
@@ -6672,7 +6724,7 @@ pub fn step_into(
     let t5346 = f64::min(1.0, t5345);
     let t5347 = f64::max(-1.0, t5346);
     let t5348 = f64::min(1.0, t5347);
-    out.0.spool_head[1].input = t5348;
+    out.0.queue_head[1][0] = t5348;
     out.1.u_head[1] = t5348;
     let t5349 = if t5318 >= 0.0 { t365 } else { t366 };
     let t5350 = f64::max(500000.0, t5349);
@@ -6683,7 +6735,7 @@ pub fn step_into(
     let t5355 = f64::min(1.0, t5354);
     let t5356 = f64::max(-1.0, t5355);
     let t5357 = f64::min(1.0, t5356);
-    out.0.spool_rod[1].input = t5357;
+    out.0.queue_rod[1][0] = t5357;
     out.1.u_rod[1] = t5357;
     let t5358 = 1.0 / t2578;
     let t5359 = 1.0 / t2603;
@@ -6784,7 +6836,7 @@ pub fn step_into(
     let t5445 = f64::min(1.0, t5444);
     let t5446 = f64::max(-1.0, t5445);
     let t5447 = f64::min(1.0, t5446);
-    out.0.spool_head[2].input = t5447;
+    out.0.queue_head[2][0] = t5447;
     out.1.u_head[2] = t5447;
     let t5448 = if t5417 >= 0.0 { t399 } else { t400 };
     let t5449 = f64::max(500000.0, t5448);
@@ -6795,7 +6847,7 @@ pub fn step_into(
     let t5454 = f64::min(1.0, t5453);
     let t5455 = f64::max(-1.0, t5454);
     let t5456 = f64::min(1.0, t5455);
-    out.0.spool_rod[2].input = t5456;
+    out.0.queue_rod[2][0] = t5456;
     out.1.u_rod[2] = t5456;
     let t5457 = 1.0 / t2893;
     let t5458 = 1.0 / t2918;
@@ -6896,7 +6948,7 @@ pub fn step_into(
     let t5544 = f64::min(1.0, t5543);
     let t5545 = f64::max(-1.0, t5544);
     let t5546 = f64::min(1.0, t5545);
-    out.0.spool_head[3].input = t5546;
+    out.0.queue_head[3][0] = t5546;
     out.1.u_head[3] = t5546;
     let t5547 = if t5516 >= 0.0 { t433 } else { t434 };
     let t5548 = f64::max(500000.0, t5547);
@@ -6907,7 +6959,7 @@ pub fn step_into(
     let t5553 = f64::min(1.0, t5552);
     let t5554 = f64::max(-1.0, t5553);
     let t5555 = f64::min(1.0, t5554);
-    out.0.spool_rod[3].input = t5555;
+    out.0.queue_rod[3][0] = t5555;
     out.1.u_rod[3] = t5555;
     let t5556 = 0.0033333333333333335 * t2955;
     let t5557 = state.d1[0] + t5556;

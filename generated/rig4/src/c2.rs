@@ -13,7 +13,7 @@ use hydrac_core::arc::{
 /// Fingerprint of the model and parameters this code was traced for
 /// (`hydrac_codegen::controller_fns::fingerprint`): the CLI runs [`C2`] in place of the direct
 /// engine only for a spec with the same fingerprint.
-pub const FINGERPRINT: u64 = 17289552535405267546;
+pub const FINGERPRINT: u64 = 8383952143201510460;
 
 /// The joints' mid-range positions: the pose the state starts at before the first reset.
 pub const REST_POSITION: [f64; 4] = [
@@ -489,6 +489,18 @@ pub fn init(m: &ArcMeasurement<f64, 4>) -> ArcState<f64, 4> {
                 input: 0.0,
             },
         ],
+        queue_head: [
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+        ],
+        queue_rod: [
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+        ],
         theta_mech: [
             [65.0, 100.0, 0.0, 0.0, 0.0],
             [95.0, 150.0, 0.0, 0.0, 0.0],
@@ -853,6 +865,46 @@ pub fn step_into(
     out.0.z_model[1] = state.z_model[1];
     out.0.z_model[2] = state.z_model[2];
     out.0.z_model[3] = state.z_model[3];
+    out.0.queue_head[0][1] = state.queue_head[0][0];
+    out.0.spool_head[0].input = state.queue_head[0][1];
+    out.0.queue_head[0][2] = state.queue_head[0][1];
+    out.0.queue_head[0][3] = state.queue_head[0][2];
+    out.0.queue_head[0][4] = state.queue_head[0][3];
+    out.0.queue_head[1][1] = state.queue_head[1][0];
+    out.0.spool_head[1].input = state.queue_head[1][1];
+    out.0.queue_head[1][2] = state.queue_head[1][1];
+    out.0.queue_head[1][3] = state.queue_head[1][2];
+    out.0.queue_head[1][4] = state.queue_head[1][3];
+    out.0.queue_head[2][1] = state.queue_head[2][0];
+    out.0.spool_head[2].input = state.queue_head[2][1];
+    out.0.queue_head[2][2] = state.queue_head[2][1];
+    out.0.queue_head[2][3] = state.queue_head[2][2];
+    out.0.queue_head[2][4] = state.queue_head[2][3];
+    out.0.queue_head[3][1] = state.queue_head[3][0];
+    out.0.spool_head[3].input = state.queue_head[3][1];
+    out.0.queue_head[3][2] = state.queue_head[3][1];
+    out.0.queue_head[3][3] = state.queue_head[3][2];
+    out.0.queue_head[3][4] = state.queue_head[3][3];
+    out.0.queue_rod[0][1] = state.queue_rod[0][0];
+    out.0.spool_rod[0].input = state.queue_rod[0][1];
+    out.0.queue_rod[0][2] = state.queue_rod[0][1];
+    out.0.queue_rod[0][3] = state.queue_rod[0][2];
+    out.0.queue_rod[0][4] = state.queue_rod[0][3];
+    out.0.queue_rod[1][1] = state.queue_rod[1][0];
+    out.0.spool_rod[1].input = state.queue_rod[1][1];
+    out.0.queue_rod[1][2] = state.queue_rod[1][1];
+    out.0.queue_rod[1][3] = state.queue_rod[1][2];
+    out.0.queue_rod[1][4] = state.queue_rod[1][3];
+    out.0.queue_rod[2][1] = state.queue_rod[2][0];
+    out.0.spool_rod[2].input = state.queue_rod[2][1];
+    out.0.queue_rod[2][2] = state.queue_rod[2][1];
+    out.0.queue_rod[2][3] = state.queue_rod[2][2];
+    out.0.queue_rod[2][4] = state.queue_rod[2][3];
+    out.0.queue_rod[3][1] = state.queue_rod[3][0];
+    out.0.spool_rod[3].input = state.queue_rod[3][1];
+    out.0.queue_rod[3][2] = state.queue_rod[3][1];
+    out.0.queue_rod[3][3] = state.queue_rod[3][2];
+    out.0.queue_rod[3][4] = state.queue_rod[3][3];
     out.0.velocity[0].input = m.q[0];
     out.0.velocity[1].input = m.q[1];
     out.0.velocity[2].input = m.q[2];
@@ -1254,97 +1306,97 @@ pub fn step_into(
     let t232 = 0.576697876925431 * state.spool_head[0].value;
     let t233 = 0.0012047845134958008 * state.spool_head[0].rate;
     let t234 = t232 + t233;
-    let t235 = 0.4233021230745699 * state.spool_head[0].input;
+    let t235 = 0.4233021230745699 * state.queue_head[0][1];
     let t236 = t234 + t235;
     out.0.spool_head[0].value = t236;
     let t237 = -171.22675012937933 * state.spool_head[0].value;
     let t238 = -0.05917240876977266 * state.spool_head[0].rate;
     let t239 = t237 + t238;
-    let t240 = 171.22675012937924 * state.spool_head[0].input;
+    let t240 = 171.22675012937924 * state.queue_head[0][1];
     let t241 = t239 + t240;
     out.0.spool_head[0].rate = t241;
     let t242 = 0.576697876925431 * state.spool_rod[0].value;
     let t243 = 0.0012047845134958008 * state.spool_rod[0].rate;
     let t244 = t242 + t243;
-    let t245 = 0.4233021230745699 * state.spool_rod[0].input;
+    let t245 = 0.4233021230745699 * state.queue_rod[0][1];
     let t246 = t244 + t245;
     out.0.spool_rod[0].value = t246;
     let t247 = -171.22675012937933 * state.spool_rod[0].value;
     let t248 = -0.05917240876977266 * state.spool_rod[0].rate;
     let t249 = t247 + t248;
-    let t250 = 171.22675012937924 * state.spool_rod[0].input;
+    let t250 = 171.22675012937924 * state.queue_rod[0][1];
     let t251 = t249 + t250;
     out.0.spool_rod[0].rate = t251;
     let t252 = 0.576697876925431 * state.spool_head[1].value;
     let t253 = 0.0012047845134958008 * state.spool_head[1].rate;
     let t254 = t252 + t253;
-    let t255 = 0.4233021230745699 * state.spool_head[1].input;
+    let t255 = 0.4233021230745699 * state.queue_head[1][1];
     let t256 = t254 + t255;
     out.0.spool_head[1].value = t256;
     let t257 = -171.22675012937933 * state.spool_head[1].value;
     let t258 = -0.05917240876977266 * state.spool_head[1].rate;
     let t259 = t257 + t258;
-    let t260 = 171.22675012937924 * state.spool_head[1].input;
+    let t260 = 171.22675012937924 * state.queue_head[1][1];
     let t261 = t259 + t260;
     out.0.spool_head[1].rate = t261;
     let t262 = 0.576697876925431 * state.spool_rod[1].value;
     let t263 = 0.0012047845134958008 * state.spool_rod[1].rate;
     let t264 = t262 + t263;
-    let t265 = 0.4233021230745699 * state.spool_rod[1].input;
+    let t265 = 0.4233021230745699 * state.queue_rod[1][1];
     let t266 = t264 + t265;
     out.0.spool_rod[1].value = t266;
     let t267 = -171.22675012937933 * state.spool_rod[1].value;
     let t268 = -0.05917240876977266 * state.spool_rod[1].rate;
     let t269 = t267 + t268;
-    let t270 = 171.22675012937924 * state.spool_rod[1].input;
+    let t270 = 171.22675012937924 * state.queue_rod[1][1];
     let t271 = t269 + t270;
     out.0.spool_rod[1].rate = t271;
     let t272 = 0.576697876925431 * state.spool_head[2].value;
     let t273 = 0.0012047845134958008 * state.spool_head[2].rate;
     let t274 = t272 + t273;
-    let t275 = 0.4233021230745699 * state.spool_head[2].input;
+    let t275 = 0.4233021230745699 * state.queue_head[2][1];
     let t276 = t274 + t275;
     out.0.spool_head[2].value = t276;
     let t277 = -171.22675012937933 * state.spool_head[2].value;
     let t278 = -0.05917240876977266 * state.spool_head[2].rate;
     let t279 = t277 + t278;
-    let t280 = 171.22675012937924 * state.spool_head[2].input;
+    let t280 = 171.22675012937924 * state.queue_head[2][1];
     let t281 = t279 + t280;
     out.0.spool_head[2].rate = t281;
     let t282 = 0.576697876925431 * state.spool_rod[2].value;
     let t283 = 0.0012047845134958008 * state.spool_rod[2].rate;
     let t284 = t282 + t283;
-    let t285 = 0.4233021230745699 * state.spool_rod[2].input;
+    let t285 = 0.4233021230745699 * state.queue_rod[2][1];
     let t286 = t284 + t285;
     out.0.spool_rod[2].value = t286;
     let t287 = -171.22675012937933 * state.spool_rod[2].value;
     let t288 = -0.05917240876977266 * state.spool_rod[2].rate;
     let t289 = t287 + t288;
-    let t290 = 171.22675012937924 * state.spool_rod[2].input;
+    let t290 = 171.22675012937924 * state.queue_rod[2][1];
     let t291 = t289 + t290;
     out.0.spool_rod[2].rate = t291;
     let t292 = 0.4833933499265395 * state.spool_head[3].value;
     let t293 = 0.0009879132877246616 * state.spool_head[3].rate;
     let t294 = t292 + t293;
-    let t295 = 0.5166066500734608 * state.spool_head[3].input;
+    let t295 = 0.5166066500734608 * state.queue_head[3][1];
     let t296 = t294 + t295;
     out.0.spool_head[3].value = t296;
     let t297 = -191.10614131547072 * state.spool_head[3].value;
     let t298 = -0.12491639098496934 * state.spool_head[3].rate;
     let t299 = t297 + t298;
-    let t300 = 191.10614131547067 * state.spool_head[3].input;
+    let t300 = 191.10614131547067 * state.queue_head[3][1];
     let t301 = t299 + t300;
     out.0.spool_head[3].rate = t301;
     let t302 = 0.4833933499265395 * state.spool_rod[3].value;
     let t303 = 0.0009879132877246616 * state.spool_rod[3].rate;
     let t304 = t302 + t303;
-    let t305 = 0.5166066500734608 * state.spool_rod[3].input;
+    let t305 = 0.5166066500734608 * state.queue_rod[3][1];
     let t306 = t304 + t305;
     out.0.spool_rod[3].value = t306;
     let t307 = -191.10614131547072 * state.spool_rod[3].value;
     let t308 = -0.12491639098496934 * state.spool_rod[3].rate;
     let t309 = t307 + t308;
-    let t310 = 191.10614131547067 * state.spool_rod[3].input;
+    let t310 = 191.10614131547067 * state.queue_rod[3][1];
     let t311 = t309 + t310;
     out.0.spool_rod[3].rate = t311;
     let t312 = f64::max(-1.0, t236);
@@ -6357,7 +6409,7 @@ pub fn step_into(
     let t5034 = f64::min(1.0, t5033);
     let t5035 = f64::max(-1.0, t5034);
     let t5036 = f64::min(1.0, t5035);
-    out.0.spool_head[0].input = t5036;
+    out.0.queue_head[0][0] = t5036;
     out.1.u_head[0] = t5036;
     let t5037 = if t5006 >= 0.0 { t331 } else { t332 };
     let t5038 = f64::max(500000.0, t5037);
@@ -6368,7 +6420,7 @@ pub fn step_into(
     let t5043 = f64::min(1.0, t5042);
     let t5044 = f64::max(-1.0, t5043);
     let t5045 = f64::min(1.0, t5044);
-    out.0.spool_rod[0].input = t5045;
+    out.0.queue_rod[0][0] = t5045;
     out.1.u_rod[0] = t5045;
     let t5046 = 1.0 / t2221;
     let t5047 = 1.0 / t2246;
@@ -6469,7 +6521,7 @@ pub fn step_into(
     let t5133 = f64::min(1.0, t5132);
     let t5134 = f64::max(-1.0, t5133);
     let t5135 = f64::min(1.0, t5134);
-    out.0.spool_head[1].input = t5135;
+    out.0.queue_head[1][0] = t5135;
     out.1.u_head[1] = t5135;
     let t5136 = if t5105 >= 0.0 { t365 } else { t366 };
     let t5137 = f64::max(500000.0, t5136);
@@ -6480,7 +6532,7 @@ pub fn step_into(
     let t5142 = f64::min(1.0, t5141);
     let t5143 = f64::max(-1.0, t5142);
     let t5144 = f64::min(1.0, t5143);
-    out.0.spool_rod[1].input = t5144;
+    out.0.queue_rod[1][0] = t5144;
     out.1.u_rod[1] = t5144;
     let t5145 = 1.0 / t2533;
     let t5146 = 1.0 / t2558;
@@ -6581,7 +6633,7 @@ pub fn step_into(
     let t5232 = f64::min(1.0, t5231);
     let t5233 = f64::max(-1.0, t5232);
     let t5234 = f64::min(1.0, t5233);
-    out.0.spool_head[2].input = t5234;
+    out.0.queue_head[2][0] = t5234;
     out.1.u_head[2] = t5234;
     let t5235 = if t5204 >= 0.0 { t399 } else { t400 };
     let t5236 = f64::max(500000.0, t5235);
@@ -6592,7 +6644,7 @@ pub fn step_into(
     let t5241 = f64::min(1.0, t5240);
     let t5242 = f64::max(-1.0, t5241);
     let t5243 = f64::min(1.0, t5242);
-    out.0.spool_rod[2].input = t5243;
+    out.0.queue_rod[2][0] = t5243;
     out.1.u_rod[2] = t5243;
     let t5244 = 1.0 / t2845;
     let t5245 = 1.0 / t2870;
@@ -6693,7 +6745,7 @@ pub fn step_into(
     let t5331 = f64::min(1.0, t5330);
     let t5332 = f64::max(-1.0, t5331);
     let t5333 = f64::min(1.0, t5332);
-    out.0.spool_head[3].input = t5333;
+    out.0.queue_head[3][0] = t5333;
     out.1.u_head[3] = t5333;
     let t5334 = if t5303 >= 0.0 { t433 } else { t434 };
     let t5335 = f64::max(500000.0, t5334);
@@ -6704,7 +6756,7 @@ pub fn step_into(
     let t5340 = f64::min(1.0, t5339);
     let t5341 = f64::max(-1.0, t5340);
     let t5342 = f64::min(1.0, t5341);
-    out.0.spool_rod[3].input = t5342;
+    out.0.queue_rod[3][0] = t5342;
     out.1.u_rod[3] = t5342;
     let t5343 = 0.0033333333333333335 * t2889;
     let t5344 = state.d1[0] + t5343;

@@ -14,7 +14,7 @@ use hydrac_core::arc::{
 /// Fingerprint of the model and parameters this code was traced for
 /// (`hydrac_codegen::controller_fns::fingerprint`): the CLI runs [`Coupled`] in place of the direct
 /// engine only for a spec with the same fingerprint.
-pub const FINGERPRINT: u64 = 2835005424901485074;
+pub const FINGERPRINT: u64 = 1079859162662786132;
 
 /// The joints' mid-range positions: the pose the state starts at before the first reset.
 pub const REST_POSITION: [f64; 4] = [
@@ -486,6 +486,18 @@ pub fn init(m: &ArcMeasurement<f64, 4>) -> ArcState<f64, 4> {
                 input: 0.0,
             },
         ],
+        queue_head: [
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+        ],
+        queue_rod: [
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+        ],
         theta_mech: [
             [40000.0, 250.0, 100.0, 0.0, 0.0],
             [80000.0, 500.0, 150.0, 0.0, 0.0],
@@ -858,6 +870,46 @@ pub fn step_into(
     out.0.mode_timer[1] = state.mode_timer[1];
     out.0.mode_timer[2] = state.mode_timer[2];
     out.0.mode_timer[3] = state.mode_timer[3];
+    out.0.queue_head[0][1] = state.queue_head[0][0];
+    out.0.spool_head[0].input = state.queue_head[0][1];
+    out.0.queue_head[0][2] = state.queue_head[0][1];
+    out.0.queue_head[0][3] = state.queue_head[0][2];
+    out.0.queue_head[0][4] = state.queue_head[0][3];
+    out.0.queue_head[1][1] = state.queue_head[1][0];
+    out.0.spool_head[1].input = state.queue_head[1][1];
+    out.0.queue_head[1][2] = state.queue_head[1][1];
+    out.0.queue_head[1][3] = state.queue_head[1][2];
+    out.0.queue_head[1][4] = state.queue_head[1][3];
+    out.0.queue_head[2][1] = state.queue_head[2][0];
+    out.0.spool_head[2].input = state.queue_head[2][1];
+    out.0.queue_head[2][2] = state.queue_head[2][1];
+    out.0.queue_head[2][3] = state.queue_head[2][2];
+    out.0.queue_head[2][4] = state.queue_head[2][3];
+    out.0.queue_head[3][1] = state.queue_head[3][0];
+    out.0.spool_head[3].input = state.queue_head[3][1];
+    out.0.queue_head[3][2] = state.queue_head[3][1];
+    out.0.queue_head[3][3] = state.queue_head[3][2];
+    out.0.queue_head[3][4] = state.queue_head[3][3];
+    out.0.queue_rod[0][1] = state.queue_rod[0][0];
+    out.0.spool_rod[0].input = state.queue_rod[0][1];
+    out.0.queue_rod[0][2] = state.queue_rod[0][1];
+    out.0.queue_rod[0][3] = state.queue_rod[0][2];
+    out.0.queue_rod[0][4] = state.queue_rod[0][3];
+    out.0.queue_rod[1][1] = state.queue_rod[1][0];
+    out.0.spool_rod[1].input = state.queue_rod[1][1];
+    out.0.queue_rod[1][2] = state.queue_rod[1][1];
+    out.0.queue_rod[1][3] = state.queue_rod[1][2];
+    out.0.queue_rod[1][4] = state.queue_rod[1][3];
+    out.0.queue_rod[2][1] = state.queue_rod[2][0];
+    out.0.spool_rod[2].input = state.queue_rod[2][1];
+    out.0.queue_rod[2][2] = state.queue_rod[2][1];
+    out.0.queue_rod[2][3] = state.queue_rod[2][2];
+    out.0.queue_rod[2][4] = state.queue_rod[2][3];
+    out.0.queue_rod[3][1] = state.queue_rod[3][0];
+    out.0.spool_rod[3].input = state.queue_rod[3][1];
+    out.0.queue_rod[3][2] = state.queue_rod[3][1];
+    out.0.queue_rod[3][3] = state.queue_rod[3][2];
+    out.0.queue_rod[3][4] = state.queue_rod[3][3];
     out.0.velocity[0].input = m.q[0];
     out.0.velocity[1].input = m.q[1];
     out.0.velocity[2].input = m.q[2];
@@ -1263,97 +1315,97 @@ pub fn step_into(
     let t232 = 0.576697876925431 * state.spool_head[0].value;
     let t233 = 0.0012047845134958008 * state.spool_head[0].rate;
     let t234 = t232 + t233;
-    let t235 = 0.4233021230745699 * state.spool_head[0].input;
+    let t235 = 0.4233021230745699 * state.queue_head[0][1];
     let t236 = t234 + t235;
     out.0.spool_head[0].value = t236;
     let t237 = -171.22675012937933 * state.spool_head[0].value;
     let t238 = -0.05917240876977266 * state.spool_head[0].rate;
     let t239 = t237 + t238;
-    let t240 = 171.22675012937924 * state.spool_head[0].input;
+    let t240 = 171.22675012937924 * state.queue_head[0][1];
     let t241 = t239 + t240;
     out.0.spool_head[0].rate = t241;
     let t242 = 0.576697876925431 * state.spool_rod[0].value;
     let t243 = 0.0012047845134958008 * state.spool_rod[0].rate;
     let t244 = t242 + t243;
-    let t245 = 0.4233021230745699 * state.spool_rod[0].input;
+    let t245 = 0.4233021230745699 * state.queue_rod[0][1];
     let t246 = t244 + t245;
     out.0.spool_rod[0].value = t246;
     let t247 = -171.22675012937933 * state.spool_rod[0].value;
     let t248 = -0.05917240876977266 * state.spool_rod[0].rate;
     let t249 = t247 + t248;
-    let t250 = 171.22675012937924 * state.spool_rod[0].input;
+    let t250 = 171.22675012937924 * state.queue_rod[0][1];
     let t251 = t249 + t250;
     out.0.spool_rod[0].rate = t251;
     let t252 = 0.576697876925431 * state.spool_head[1].value;
     let t253 = 0.0012047845134958008 * state.spool_head[1].rate;
     let t254 = t252 + t253;
-    let t255 = 0.4233021230745699 * state.spool_head[1].input;
+    let t255 = 0.4233021230745699 * state.queue_head[1][1];
     let t256 = t254 + t255;
     out.0.spool_head[1].value = t256;
     let t257 = -171.22675012937933 * state.spool_head[1].value;
     let t258 = -0.05917240876977266 * state.spool_head[1].rate;
     let t259 = t257 + t258;
-    let t260 = 171.22675012937924 * state.spool_head[1].input;
+    let t260 = 171.22675012937924 * state.queue_head[1][1];
     let t261 = t259 + t260;
     out.0.spool_head[1].rate = t261;
     let t262 = 0.576697876925431 * state.spool_rod[1].value;
     let t263 = 0.0012047845134958008 * state.spool_rod[1].rate;
     let t264 = t262 + t263;
-    let t265 = 0.4233021230745699 * state.spool_rod[1].input;
+    let t265 = 0.4233021230745699 * state.queue_rod[1][1];
     let t266 = t264 + t265;
     out.0.spool_rod[1].value = t266;
     let t267 = -171.22675012937933 * state.spool_rod[1].value;
     let t268 = -0.05917240876977266 * state.spool_rod[1].rate;
     let t269 = t267 + t268;
-    let t270 = 171.22675012937924 * state.spool_rod[1].input;
+    let t270 = 171.22675012937924 * state.queue_rod[1][1];
     let t271 = t269 + t270;
     out.0.spool_rod[1].rate = t271;
     let t272 = 0.576697876925431 * state.spool_head[2].value;
     let t273 = 0.0012047845134958008 * state.spool_head[2].rate;
     let t274 = t272 + t273;
-    let t275 = 0.4233021230745699 * state.spool_head[2].input;
+    let t275 = 0.4233021230745699 * state.queue_head[2][1];
     let t276 = t274 + t275;
     out.0.spool_head[2].value = t276;
     let t277 = -171.22675012937933 * state.spool_head[2].value;
     let t278 = -0.05917240876977266 * state.spool_head[2].rate;
     let t279 = t277 + t278;
-    let t280 = 171.22675012937924 * state.spool_head[2].input;
+    let t280 = 171.22675012937924 * state.queue_head[2][1];
     let t281 = t279 + t280;
     out.0.spool_head[2].rate = t281;
     let t282 = 0.576697876925431 * state.spool_rod[2].value;
     let t283 = 0.0012047845134958008 * state.spool_rod[2].rate;
     let t284 = t282 + t283;
-    let t285 = 0.4233021230745699 * state.spool_rod[2].input;
+    let t285 = 0.4233021230745699 * state.queue_rod[2][1];
     let t286 = t284 + t285;
     out.0.spool_rod[2].value = t286;
     let t287 = -171.22675012937933 * state.spool_rod[2].value;
     let t288 = -0.05917240876977266 * state.spool_rod[2].rate;
     let t289 = t287 + t288;
-    let t290 = 171.22675012937924 * state.spool_rod[2].input;
+    let t290 = 171.22675012937924 * state.queue_rod[2][1];
     let t291 = t289 + t290;
     out.0.spool_rod[2].rate = t291;
     let t292 = 0.4833933499265395 * state.spool_head[3].value;
     let t293 = 0.0009879132877246616 * state.spool_head[3].rate;
     let t294 = t292 + t293;
-    let t295 = 0.5166066500734608 * state.spool_head[3].input;
+    let t295 = 0.5166066500734608 * state.queue_head[3][1];
     let t296 = t294 + t295;
     out.0.spool_head[3].value = t296;
     let t297 = -191.10614131547072 * state.spool_head[3].value;
     let t298 = -0.12491639098496934 * state.spool_head[3].rate;
     let t299 = t297 + t298;
-    let t300 = 191.10614131547067 * state.spool_head[3].input;
+    let t300 = 191.10614131547067 * state.queue_head[3][1];
     let t301 = t299 + t300;
     out.0.spool_head[3].rate = t301;
     let t302 = 0.4833933499265395 * state.spool_rod[3].value;
     let t303 = 0.0009879132877246616 * state.spool_rod[3].rate;
     let t304 = t302 + t303;
-    let t305 = 0.5166066500734608 * state.spool_rod[3].input;
+    let t305 = 0.5166066500734608 * state.queue_rod[3][1];
     let t306 = t304 + t305;
     out.0.spool_rod[3].value = t306;
     let t307 = -191.10614131547072 * state.spool_rod[3].value;
     let t308 = -0.12491639098496934 * state.spool_rod[3].rate;
     let t309 = t307 + t308;
-    let t310 = 191.10614131547067 * state.spool_rod[3].input;
+    let t310 = 191.10614131547067 * state.queue_rod[3][1];
     let t311 = t309 + t310;
     out.0.spool_rod[3].rate = t311;
     let t312 = f64::max(-1.0, t236);
@@ -6531,8 +6583,8 @@ pub fn step_into(
     let t5207 = f64::min(1.0, t5206);
     let t5208 = f64::max(-1.0, t5207);
     let t5209 = f64::min(1.0, t5208);
-    out.0.spool_head[0].input = t5209;
-    out.0.spool_rod[0].input = t5209;
+    out.0.queue_head[0][0] = t5209;
+    out.0.queue_rod[0][0] = t5209;
     out.1.u_head[0] = t5209;
     out.1.u_rod[0] = t5209;
     let t5210 = if t5209 >= 0.0 { 1.0 } else { 0.0 };
@@ -6599,8 +6651,8 @@ pub fn step_into(
     let t5268 = f64::min(1.0, t5267);
     let t5269 = f64::max(-1.0, t5268);
     let t5270 = f64::min(1.0, t5269);
-    out.0.spool_head[1].input = t5270;
-    out.0.spool_rod[1].input = t5270;
+    out.0.queue_head[1][0] = t5270;
+    out.0.queue_rod[1][0] = t5270;
     out.1.u_head[1] = t5270;
     out.1.u_rod[1] = t5270;
     let t5271 = if t5270 >= 0.0 { 1.0 } else { 0.0 };
@@ -6667,8 +6719,8 @@ pub fn step_into(
     let t5329 = f64::min(1.0, t5328);
     let t5330 = f64::max(-1.0, t5329);
     let t5331 = f64::min(1.0, t5330);
-    out.0.spool_head[2].input = t5331;
-    out.0.spool_rod[2].input = t5331;
+    out.0.queue_head[2][0] = t5331;
+    out.0.queue_rod[2][0] = t5331;
     out.1.u_head[2] = t5331;
     out.1.u_rod[2] = t5331;
     let t5332 = if t5331 >= 0.0 { 1.0 } else { 0.0 };
@@ -6735,8 +6787,8 @@ pub fn step_into(
     let t5390 = f64::min(1.0, t5389);
     let t5391 = f64::max(-1.0, t5390);
     let t5392 = f64::min(1.0, t5391);
-    out.0.spool_head[3].input = t5392;
-    out.0.spool_rod[3].input = t5392;
+    out.0.queue_head[3][0] = t5392;
+    out.0.queue_rod[3][0] = t5392;
     out.1.u_head[3] = t5392;
     out.1.u_rod[3] = t5392;
     let t5393 = if t5392 >= 0.0 { 1.0 } else { 0.0 };

@@ -15,7 +15,7 @@ use hydrac_core::arc::{
 /// Fingerprint of the model and parameters this code was traced for
 /// (`hydrac_codegen::controller_fns::fingerprint`): the CLI runs [`C1`] in place of the direct
 /// engine only for a spec with the same fingerprint.
-pub const FINGERPRINT: u64 = 705236990533433451;
+pub const FINGERPRINT: u64 = 9243947964686048669;
 
 /// The joints' mid-range positions: the pose the state starts at before the first reset.
 pub const REST_POSITION: [f64; 6] = [
@@ -620,6 +620,22 @@ pub fn init(m: &ArcMeasurement<f64, 6>) -> ArcState<f64, 6> {
                 input: 0.0,
             },
         ],
+        queue_head: [
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+        ],
+        queue_rod: [
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+        ],
         theta_mech: [
             [30000.0, 250.0, 30.0, 0.0, 0.0],
             [50000.0, 300.0, 60.0, 0.0, 0.0],
@@ -1144,6 +1160,66 @@ pub fn step_into(
     out.0.filter_mech[3][2].input = state.z_model[3];
     out.0.filter_mech[4][2].input = state.z_model[4];
     out.0.filter_mech[5][2].input = state.z_model[5];
+    out.0.queue_head[0][1] = state.queue_head[0][0];
+    out.0.spool_head[0].input = state.queue_head[0][1];
+    out.0.queue_head[0][2] = state.queue_head[0][1];
+    out.0.queue_head[0][3] = state.queue_head[0][2];
+    out.0.queue_head[0][4] = state.queue_head[0][3];
+    out.0.queue_head[1][1] = state.queue_head[1][0];
+    out.0.spool_head[1].input = state.queue_head[1][1];
+    out.0.queue_head[1][2] = state.queue_head[1][1];
+    out.0.queue_head[1][3] = state.queue_head[1][2];
+    out.0.queue_head[1][4] = state.queue_head[1][3];
+    out.0.queue_head[2][1] = state.queue_head[2][0];
+    out.0.spool_head[2].input = state.queue_head[2][1];
+    out.0.queue_head[2][2] = state.queue_head[2][1];
+    out.0.queue_head[2][3] = state.queue_head[2][2];
+    out.0.queue_head[2][4] = state.queue_head[2][3];
+    out.0.queue_head[3][1] = state.queue_head[3][0];
+    out.0.spool_head[3].input = state.queue_head[3][1];
+    out.0.queue_head[3][2] = state.queue_head[3][1];
+    out.0.queue_head[3][3] = state.queue_head[3][2];
+    out.0.queue_head[3][4] = state.queue_head[3][3];
+    out.0.queue_head[4][1] = state.queue_head[4][0];
+    out.0.spool_head[4].input = state.queue_head[4][1];
+    out.0.queue_head[4][2] = state.queue_head[4][1];
+    out.0.queue_head[4][3] = state.queue_head[4][2];
+    out.0.queue_head[4][4] = state.queue_head[4][3];
+    out.0.queue_head[5][1] = state.queue_head[5][0];
+    out.0.spool_head[5].input = state.queue_head[5][1];
+    out.0.queue_head[5][2] = state.queue_head[5][1];
+    out.0.queue_head[5][3] = state.queue_head[5][2];
+    out.0.queue_head[5][4] = state.queue_head[5][3];
+    out.0.queue_rod[0][1] = state.queue_rod[0][0];
+    out.0.spool_rod[0].input = state.queue_rod[0][1];
+    out.0.queue_rod[0][2] = state.queue_rod[0][1];
+    out.0.queue_rod[0][3] = state.queue_rod[0][2];
+    out.0.queue_rod[0][4] = state.queue_rod[0][3];
+    out.0.queue_rod[1][1] = state.queue_rod[1][0];
+    out.0.spool_rod[1].input = state.queue_rod[1][1];
+    out.0.queue_rod[1][2] = state.queue_rod[1][1];
+    out.0.queue_rod[1][3] = state.queue_rod[1][2];
+    out.0.queue_rod[1][4] = state.queue_rod[1][3];
+    out.0.queue_rod[2][1] = state.queue_rod[2][0];
+    out.0.spool_rod[2].input = state.queue_rod[2][1];
+    out.0.queue_rod[2][2] = state.queue_rod[2][1];
+    out.0.queue_rod[2][3] = state.queue_rod[2][2];
+    out.0.queue_rod[2][4] = state.queue_rod[2][3];
+    out.0.queue_rod[3][1] = state.queue_rod[3][0];
+    out.0.spool_rod[3].input = state.queue_rod[3][1];
+    out.0.queue_rod[3][2] = state.queue_rod[3][1];
+    out.0.queue_rod[3][3] = state.queue_rod[3][2];
+    out.0.queue_rod[3][4] = state.queue_rod[3][3];
+    out.0.queue_rod[4][1] = state.queue_rod[4][0];
+    out.0.spool_rod[4].input = state.queue_rod[4][1];
+    out.0.queue_rod[4][2] = state.queue_rod[4][1];
+    out.0.queue_rod[4][3] = state.queue_rod[4][2];
+    out.0.queue_rod[4][4] = state.queue_rod[4][3];
+    out.0.queue_rod[5][1] = state.queue_rod[5][0];
+    out.0.spool_rod[5].input = state.queue_rod[5][1];
+    out.0.queue_rod[5][2] = state.queue_rod[5][1];
+    out.0.queue_rod[5][3] = state.queue_rod[5][2];
+    out.0.queue_rod[5][4] = state.queue_rod[5][3];
     out.0.velocity[0].input = m.q[0];
     out.0.velocity[1].input = m.q[1];
     out.0.velocity[2].input = m.q[2];
@@ -1450,145 +1526,145 @@ pub fn step_into(
     let t202 = 0.3954899338697097 * state.spool_head[0].value;
     let t203 = 0.000802468235925818 * state.spool_head[0].rate;
     let t204 = t202 + t203;
-    let t205 = 0.6045100661302917 * state.spool_head[0].input;
+    let t205 = 0.6045100661302917 * state.queue_head[0][1];
     let t206 = t204 + t205;
     out.0.spool_head[0].value = t206;
     let t207 = -202.75312724551338 * state.spool_head[0].value;
     let t208 = -0.16922040862840207 * state.spool_head[0].rate;
     let t209 = t207 + t208;
-    let t210 = 202.75312724551313 * state.spool_head[0].input;
+    let t210 = 202.75312724551313 * state.queue_head[0][1];
     let t211 = t209 + t210;
     out.0.spool_head[0].rate = t211;
     let t212 = 0.3954899338697097 * state.spool_rod[0].value;
     let t213 = 0.000802468235925818 * state.spool_rod[0].rate;
     let t214 = t212 + t213;
-    let t215 = 0.6045100661302917 * state.spool_rod[0].input;
+    let t215 = 0.6045100661302917 * state.queue_rod[0][1];
     let t216 = t214 + t215;
     out.0.spool_rod[0].value = t216;
     let t217 = -202.75312724551338 * state.spool_rod[0].value;
     let t218 = -0.16922040862840207 * state.spool_rod[0].rate;
     let t219 = t217 + t218;
-    let t220 = 202.75312724551313 * state.spool_rod[0].input;
+    let t220 = 202.75312724551313 * state.queue_rod[0][1];
     let t221 = t219 + t220;
     out.0.spool_rod[0].rate = t221;
     let t222 = 0.3954899338697097 * state.spool_head[1].value;
     let t223 = 0.000802468235925818 * state.spool_head[1].rate;
     let t224 = t222 + t223;
-    let t225 = 0.6045100661302917 * state.spool_head[1].input;
+    let t225 = 0.6045100661302917 * state.queue_head[1][1];
     let t226 = t224 + t225;
     out.0.spool_head[1].value = t226;
     let t227 = -202.75312724551338 * state.spool_head[1].value;
     let t228 = -0.16922040862840207 * state.spool_head[1].rate;
     let t229 = t227 + t228;
-    let t230 = 202.75312724551313 * state.spool_head[1].input;
+    let t230 = 202.75312724551313 * state.queue_head[1][1];
     let t231 = t229 + t230;
     out.0.spool_head[1].rate = t231;
     let t232 = 0.3954899338697097 * state.spool_rod[1].value;
     let t233 = 0.000802468235925818 * state.spool_rod[1].rate;
     let t234 = t232 + t233;
-    let t235 = 0.6045100661302917 * state.spool_rod[1].input;
+    let t235 = 0.6045100661302917 * state.queue_rod[1][1];
     let t236 = t234 + t235;
     out.0.spool_rod[1].value = t236;
     let t237 = -202.75312724551338 * state.spool_rod[1].value;
     let t238 = -0.16922040862840207 * state.spool_rod[1].rate;
     let t239 = t237 + t238;
-    let t240 = 202.75312724551313 * state.spool_rod[1].input;
+    let t240 = 202.75312724551313 * state.queue_rod[1][1];
     let t241 = t239 + t240;
     out.0.spool_rod[1].rate = t241;
     let t242 = 0.3954899338697097 * state.spool_head[2].value;
     let t243 = 0.000802468235925818 * state.spool_head[2].rate;
     let t244 = t242 + t243;
-    let t245 = 0.6045100661302917 * state.spool_head[2].input;
+    let t245 = 0.6045100661302917 * state.queue_head[2][1];
     let t246 = t244 + t245;
     out.0.spool_head[2].value = t246;
     let t247 = -202.75312724551338 * state.spool_head[2].value;
     let t248 = -0.16922040862840207 * state.spool_head[2].rate;
     let t249 = t247 + t248;
-    let t250 = 202.75312724551313 * state.spool_head[2].input;
+    let t250 = 202.75312724551313 * state.queue_head[2][1];
     let t251 = t249 + t250;
     out.0.spool_head[2].rate = t251;
     let t252 = 0.3954899338697097 * state.spool_rod[2].value;
     let t253 = 0.000802468235925818 * state.spool_rod[2].rate;
     let t254 = t252 + t253;
-    let t255 = 0.6045100661302917 * state.spool_rod[2].input;
+    let t255 = 0.6045100661302917 * state.queue_rod[2][1];
     let t256 = t254 + t255;
     out.0.spool_rod[2].value = t256;
     let t257 = -202.75312724551338 * state.spool_rod[2].value;
     let t258 = -0.16922040862840207 * state.spool_rod[2].rate;
     let t259 = t257 + t258;
-    let t260 = 202.75312724551313 * state.spool_rod[2].input;
+    let t260 = 202.75312724551313 * state.queue_rod[2][1];
     let t261 = t259 + t260;
     out.0.spool_rod[2].rate = t261;
     let t262 = 0.3954899338697097 * state.spool_head[3].value;
     let t263 = 0.000802468235925818 * state.spool_head[3].rate;
     let t264 = t262 + t263;
-    let t265 = 0.6045100661302917 * state.spool_head[3].input;
+    let t265 = 0.6045100661302917 * state.queue_head[3][1];
     let t266 = t264 + t265;
     out.0.spool_head[3].value = t266;
     let t267 = -202.75312724551338 * state.spool_head[3].value;
     let t268 = -0.16922040862840207 * state.spool_head[3].rate;
     let t269 = t267 + t268;
-    let t270 = 202.75312724551313 * state.spool_head[3].input;
+    let t270 = 202.75312724551313 * state.queue_head[3][1];
     let t271 = t269 + t270;
     out.0.spool_head[3].rate = t271;
     let t272 = 0.3954899338697097 * state.spool_rod[3].value;
     let t273 = 0.000802468235925818 * state.spool_rod[3].rate;
     let t274 = t272 + t273;
-    let t275 = 0.6045100661302917 * state.spool_rod[3].input;
+    let t275 = 0.6045100661302917 * state.queue_rod[3][1];
     let t276 = t274 + t275;
     out.0.spool_rod[3].value = t276;
     let t277 = -202.75312724551338 * state.spool_rod[3].value;
     let t278 = -0.16922040862840207 * state.spool_rod[3].rate;
     let t279 = t277 + t278;
-    let t280 = 202.75312724551313 * state.spool_rod[3].input;
+    let t280 = 202.75312724551313 * state.queue_rod[3][1];
     let t281 = t279 + t280;
     out.0.spool_rod[3].rate = t281;
     let t282 = 0.3954899338697097 * state.spool_head[4].value;
     let t283 = 0.000802468235925818 * state.spool_head[4].rate;
     let t284 = t282 + t283;
-    let t285 = 0.6045100661302917 * state.spool_head[4].input;
+    let t285 = 0.6045100661302917 * state.queue_head[4][1];
     let t286 = t284 + t285;
     out.0.spool_head[4].value = t286;
     let t287 = -202.75312724551338 * state.spool_head[4].value;
     let t288 = -0.16922040862840207 * state.spool_head[4].rate;
     let t289 = t287 + t288;
-    let t290 = 202.75312724551313 * state.spool_head[4].input;
+    let t290 = 202.75312724551313 * state.queue_head[4][1];
     let t291 = t289 + t290;
     out.0.spool_head[4].rate = t291;
     let t292 = 0.3954899338697097 * state.spool_rod[4].value;
     let t293 = 0.000802468235925818 * state.spool_rod[4].rate;
     let t294 = t292 + t293;
-    let t295 = 0.6045100661302917 * state.spool_rod[4].input;
+    let t295 = 0.6045100661302917 * state.queue_rod[4][1];
     let t296 = t294 + t295;
     out.0.spool_rod[4].value = t296;
     let t297 = -202.75312724551338 * state.spool_rod[4].value;
     let t298 = -0.16922040862840207 * state.spool_rod[4].rate;
     let t299 = t297 + t298;
-    let t300 = 202.75312724551313 * state.spool_rod[4].input;
+    let t300 = 202.75312724551313 * state.queue_rod[4][1];
     let t301 = t299 + t300;
     out.0.spool_rod[4].rate = t301;
     let t302 = 0.3954899338697097 * state.spool_head[5].value;
     let t303 = 0.000802468235925818 * state.spool_head[5].rate;
     let t304 = t302 + t303;
-    let t305 = 0.6045100661302917 * state.spool_head[5].input;
+    let t305 = 0.6045100661302917 * state.queue_head[5][1];
     let t306 = t304 + t305;
     out.0.spool_head[5].value = t306;
     let t307 = -202.75312724551338 * state.spool_head[5].value;
     let t308 = -0.16922040862840207 * state.spool_head[5].rate;
     let t309 = t307 + t308;
-    let t310 = 202.75312724551313 * state.spool_head[5].input;
+    let t310 = 202.75312724551313 * state.queue_head[5][1];
     let t311 = t309 + t310;
     out.0.spool_head[5].rate = t311;
     let t312 = 0.3954899338697097 * state.spool_rod[5].value;
     let t313 = 0.000802468235925818 * state.spool_rod[5].rate;
     let t314 = t312 + t313;
-    let t315 = 0.6045100661302917 * state.spool_rod[5].input;
+    let t315 = 0.6045100661302917 * state.queue_rod[5][1];
     let t316 = t314 + t315;
     out.0.spool_rod[5].value = t316;
     let t317 = -202.75312724551338 * state.spool_rod[5].value;
     let t318 = -0.16922040862840207 * state.spool_rod[5].rate;
     let t319 = t317 + t318;
-    let t320 = 202.75312724551313 * state.spool_rod[5].input;
+    let t320 = 202.75312724551313 * state.queue_rod[5][1];
     let t321 = t319 + t320;
     out.0.spool_rod[5].rate = t321;
     let t322 = f64::max(-1.0, t206);
@@ -13231,7 +13307,7 @@ pub fn step_into(
     let t11395 = f64::min(1.0, t11394);
     let t11396 = f64::max(-1.0, t11395);
     let t11397 = f64::min(1.0, t11396);
-    out.0.spool_head[0].input = t11397;
+    out.0.queue_head[0][0] = t11397;
     out.1.u_head[0] = t11397;
     let t11398 = if t11367 >= 0.0 { t341 } else { t342 };
     let t11399 = f64::max(500000.0, t11398);
@@ -13242,7 +13318,7 @@ pub fn step_into(
     let t11404 = f64::min(1.0, t11403);
     let t11405 = f64::max(-1.0, t11404);
     let t11406 = f64::min(1.0, t11405);
-    out.0.spool_rod[0].input = t11406;
+    out.0.queue_rod[0][0] = t11406;
     out.1.u_rod[0] = t11406;
     let t11407 = 1.0 / t4405;
     let t11408 = 1.0 / t4430;
@@ -13343,7 +13419,7 @@ pub fn step_into(
     let t11494 = f64::min(1.0, t11493);
     let t11495 = f64::max(-1.0, t11494);
     let t11496 = f64::min(1.0, t11495);
-    out.0.spool_head[1].input = t11496;
+    out.0.queue_head[1][0] = t11496;
     out.1.u_head[1] = t11496;
     let t11497 = if t11466 >= 0.0 { t375 } else { t376 };
     let t11498 = f64::max(500000.0, t11497);
@@ -13354,7 +13430,7 @@ pub fn step_into(
     let t11503 = f64::min(1.0, t11502);
     let t11504 = f64::max(-1.0, t11503);
     let t11505 = f64::min(1.0, t11504);
-    out.0.spool_rod[1].input = t11505;
+    out.0.queue_rod[1][0] = t11505;
     out.1.u_rod[1] = t11505;
     let t11506 = 1.0 / t5260;
     let t11507 = 1.0 / t5285;
@@ -13455,7 +13531,7 @@ pub fn step_into(
     let t11593 = f64::min(1.0, t11592);
     let t11594 = f64::max(-1.0, t11593);
     let t11595 = f64::min(1.0, t11594);
-    out.0.spool_head[2].input = t11595;
+    out.0.queue_head[2][0] = t11595;
     out.1.u_head[2] = t11595;
     let t11596 = if t11565 >= 0.0 { t409 } else { t410 };
     let t11597 = f64::max(500000.0, t11596);
@@ -13466,7 +13542,7 @@ pub fn step_into(
     let t11602 = f64::min(1.0, t11601);
     let t11603 = f64::max(-1.0, t11602);
     let t11604 = f64::min(1.0, t11603);
-    out.0.spool_rod[2].input = t11604;
+    out.0.queue_rod[2][0] = t11604;
     out.1.u_rod[2] = t11604;
     let t11605 = 1.0 / t6115;
     let t11606 = 1.0 / t6140;
@@ -13566,7 +13642,7 @@ pub fn step_into(
     let t11691 = f64::min(1.0, t11690);
     let t11692 = f64::max(-1.0, t11691);
     let t11693 = f64::min(1.0, t11692);
-    out.0.spool_head[3].input = t11693;
+    out.0.queue_head[3][0] = t11693;
     out.1.u_head[3] = t11693;
     let t11694 = if t11663 >= 0.0 { t443 } else { t444 };
     let t11695 = f64::max(500000.0, t11694);
@@ -13577,7 +13653,7 @@ pub fn step_into(
     let t11700 = f64::min(1.0, t11699);
     let t11701 = f64::max(-1.0, t11700);
     let t11702 = f64::min(1.0, t11701);
-    out.0.spool_rod[3].input = t11702;
+    out.0.queue_rod[3][0] = t11702;
     out.1.u_rod[3] = t11702;
     let t11703 = 1.0 / t6970;
     let t11704 = 1.0 / t6995;
@@ -13677,7 +13753,7 @@ pub fn step_into(
     let t11789 = f64::min(1.0, t11788);
     let t11790 = f64::max(-1.0, t11789);
     let t11791 = f64::min(1.0, t11790);
-    out.0.spool_head[4].input = t11791;
+    out.0.queue_head[4][0] = t11791;
     out.1.u_head[4] = t11791;
     let t11792 = if t11761 >= 0.0 { t477 } else { t478 };
     let t11793 = f64::max(500000.0, t11792);
@@ -13688,7 +13764,7 @@ pub fn step_into(
     let t11798 = f64::min(1.0, t11797);
     let t11799 = f64::max(-1.0, t11798);
     let t11800 = f64::min(1.0, t11799);
-    out.0.spool_rod[4].input = t11800;
+    out.0.queue_rod[4][0] = t11800;
     out.1.u_rod[4] = t11800;
     let t11801 = 1.0 / t7825;
     let t11802 = 1.0 / t7850;
@@ -13788,7 +13864,7 @@ pub fn step_into(
     let t11887 = f64::min(1.0, t11886);
     let t11888 = f64::max(-1.0, t11887);
     let t11889 = f64::min(1.0, t11888);
-    out.0.spool_head[5].input = t11889;
+    out.0.queue_head[5][0] = t11889;
     out.1.u_head[5] = t11889;
     let t11890 = if t11859 >= 0.0 { t511 } else { t512 };
     let t11891 = f64::max(500000.0, t11890);
@@ -13799,7 +13875,7 @@ pub fn step_into(
     let t11896 = f64::min(1.0, t11895);
     let t11897 = f64::max(-1.0, t11896);
     let t11898 = f64::min(1.0, t11897);
-    out.0.spool_rod[5].input = t11898;
+    out.0.queue_rod[5][0] = t11898;
     out.1.u_rod[5] = t11898;
     let t11899 = 0.0033333333333333335 * t7887;
     let t11900 = state.d1[0] + t11899;

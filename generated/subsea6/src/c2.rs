@@ -13,7 +13,7 @@ use hydrac_core::arc::{
 /// Fingerprint of the model and parameters this code was traced for
 /// (`hydrac_codegen::controller_fns::fingerprint`): the CLI runs [`C2`] in place of the direct
 /// engine only for a spec with the same fingerprint.
-pub const FINGERPRINT: u64 = 10908185917145125719;
+pub const FINGERPRINT: u64 = 11523682602716109343;
 
 /// The joints' mid-range positions: the pose the state starts at before the first reset.
 pub const REST_POSITION: [f64; 6] = [
@@ -618,6 +618,22 @@ pub fn init(m: &ArcMeasurement<f64, 6>) -> ArcState<f64, 6> {
                 input: 0.0,
             },
         ],
+        queue_head: [
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+        ],
+        queue_rod: [
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0, 0.0],
+        ],
         theta_mech: [
             [45.0, 30.0, 0.0, 0.0, 0.0],
             [80.0, 60.0, 0.0, 0.0, 0.0],
@@ -1154,6 +1170,66 @@ pub fn step_into(
     out.0.z_model[3] = state.z_model[3];
     out.0.z_model[4] = state.z_model[4];
     out.0.z_model[5] = state.z_model[5];
+    out.0.queue_head[0][1] = state.queue_head[0][0];
+    out.0.spool_head[0].input = state.queue_head[0][1];
+    out.0.queue_head[0][2] = state.queue_head[0][1];
+    out.0.queue_head[0][3] = state.queue_head[0][2];
+    out.0.queue_head[0][4] = state.queue_head[0][3];
+    out.0.queue_head[1][1] = state.queue_head[1][0];
+    out.0.spool_head[1].input = state.queue_head[1][1];
+    out.0.queue_head[1][2] = state.queue_head[1][1];
+    out.0.queue_head[1][3] = state.queue_head[1][2];
+    out.0.queue_head[1][4] = state.queue_head[1][3];
+    out.0.queue_head[2][1] = state.queue_head[2][0];
+    out.0.spool_head[2].input = state.queue_head[2][1];
+    out.0.queue_head[2][2] = state.queue_head[2][1];
+    out.0.queue_head[2][3] = state.queue_head[2][2];
+    out.0.queue_head[2][4] = state.queue_head[2][3];
+    out.0.queue_head[3][1] = state.queue_head[3][0];
+    out.0.spool_head[3].input = state.queue_head[3][1];
+    out.0.queue_head[3][2] = state.queue_head[3][1];
+    out.0.queue_head[3][3] = state.queue_head[3][2];
+    out.0.queue_head[3][4] = state.queue_head[3][3];
+    out.0.queue_head[4][1] = state.queue_head[4][0];
+    out.0.spool_head[4].input = state.queue_head[4][1];
+    out.0.queue_head[4][2] = state.queue_head[4][1];
+    out.0.queue_head[4][3] = state.queue_head[4][2];
+    out.0.queue_head[4][4] = state.queue_head[4][3];
+    out.0.queue_head[5][1] = state.queue_head[5][0];
+    out.0.spool_head[5].input = state.queue_head[5][1];
+    out.0.queue_head[5][2] = state.queue_head[5][1];
+    out.0.queue_head[5][3] = state.queue_head[5][2];
+    out.0.queue_head[5][4] = state.queue_head[5][3];
+    out.0.queue_rod[0][1] = state.queue_rod[0][0];
+    out.0.spool_rod[0].input = state.queue_rod[0][1];
+    out.0.queue_rod[0][2] = state.queue_rod[0][1];
+    out.0.queue_rod[0][3] = state.queue_rod[0][2];
+    out.0.queue_rod[0][4] = state.queue_rod[0][3];
+    out.0.queue_rod[1][1] = state.queue_rod[1][0];
+    out.0.spool_rod[1].input = state.queue_rod[1][1];
+    out.0.queue_rod[1][2] = state.queue_rod[1][1];
+    out.0.queue_rod[1][3] = state.queue_rod[1][2];
+    out.0.queue_rod[1][4] = state.queue_rod[1][3];
+    out.0.queue_rod[2][1] = state.queue_rod[2][0];
+    out.0.spool_rod[2].input = state.queue_rod[2][1];
+    out.0.queue_rod[2][2] = state.queue_rod[2][1];
+    out.0.queue_rod[2][3] = state.queue_rod[2][2];
+    out.0.queue_rod[2][4] = state.queue_rod[2][3];
+    out.0.queue_rod[3][1] = state.queue_rod[3][0];
+    out.0.spool_rod[3].input = state.queue_rod[3][1];
+    out.0.queue_rod[3][2] = state.queue_rod[3][1];
+    out.0.queue_rod[3][3] = state.queue_rod[3][2];
+    out.0.queue_rod[3][4] = state.queue_rod[3][3];
+    out.0.queue_rod[4][1] = state.queue_rod[4][0];
+    out.0.spool_rod[4].input = state.queue_rod[4][1];
+    out.0.queue_rod[4][2] = state.queue_rod[4][1];
+    out.0.queue_rod[4][3] = state.queue_rod[4][2];
+    out.0.queue_rod[4][4] = state.queue_rod[4][3];
+    out.0.queue_rod[5][1] = state.queue_rod[5][0];
+    out.0.spool_rod[5].input = state.queue_rod[5][1];
+    out.0.queue_rod[5][2] = state.queue_rod[5][1];
+    out.0.queue_rod[5][3] = state.queue_rod[5][2];
+    out.0.queue_rod[5][4] = state.queue_rod[5][3];
     out.0.velocity[0].input = m.q[0];
     out.0.velocity[1].input = m.q[1];
     out.0.velocity[2].input = m.q[2];
@@ -1610,145 +1686,145 @@ pub fn step_into(
     let t202 = 0.3954899338697097 * state.spool_head[0].value;
     let t203 = 0.000802468235925818 * state.spool_head[0].rate;
     let t204 = t202 + t203;
-    let t205 = 0.6045100661302917 * state.spool_head[0].input;
+    let t205 = 0.6045100661302917 * state.queue_head[0][1];
     let t206 = t204 + t205;
     out.0.spool_head[0].value = t206;
     let t207 = -202.75312724551338 * state.spool_head[0].value;
     let t208 = -0.16922040862840207 * state.spool_head[0].rate;
     let t209 = t207 + t208;
-    let t210 = 202.75312724551313 * state.spool_head[0].input;
+    let t210 = 202.75312724551313 * state.queue_head[0][1];
     let t211 = t209 + t210;
     out.0.spool_head[0].rate = t211;
     let t212 = 0.3954899338697097 * state.spool_rod[0].value;
     let t213 = 0.000802468235925818 * state.spool_rod[0].rate;
     let t214 = t212 + t213;
-    let t215 = 0.6045100661302917 * state.spool_rod[0].input;
+    let t215 = 0.6045100661302917 * state.queue_rod[0][1];
     let t216 = t214 + t215;
     out.0.spool_rod[0].value = t216;
     let t217 = -202.75312724551338 * state.spool_rod[0].value;
     let t218 = -0.16922040862840207 * state.spool_rod[0].rate;
     let t219 = t217 + t218;
-    let t220 = 202.75312724551313 * state.spool_rod[0].input;
+    let t220 = 202.75312724551313 * state.queue_rod[0][1];
     let t221 = t219 + t220;
     out.0.spool_rod[0].rate = t221;
     let t222 = 0.3954899338697097 * state.spool_head[1].value;
     let t223 = 0.000802468235925818 * state.spool_head[1].rate;
     let t224 = t222 + t223;
-    let t225 = 0.6045100661302917 * state.spool_head[1].input;
+    let t225 = 0.6045100661302917 * state.queue_head[1][1];
     let t226 = t224 + t225;
     out.0.spool_head[1].value = t226;
     let t227 = -202.75312724551338 * state.spool_head[1].value;
     let t228 = -0.16922040862840207 * state.spool_head[1].rate;
     let t229 = t227 + t228;
-    let t230 = 202.75312724551313 * state.spool_head[1].input;
+    let t230 = 202.75312724551313 * state.queue_head[1][1];
     let t231 = t229 + t230;
     out.0.spool_head[1].rate = t231;
     let t232 = 0.3954899338697097 * state.spool_rod[1].value;
     let t233 = 0.000802468235925818 * state.spool_rod[1].rate;
     let t234 = t232 + t233;
-    let t235 = 0.6045100661302917 * state.spool_rod[1].input;
+    let t235 = 0.6045100661302917 * state.queue_rod[1][1];
     let t236 = t234 + t235;
     out.0.spool_rod[1].value = t236;
     let t237 = -202.75312724551338 * state.spool_rod[1].value;
     let t238 = -0.16922040862840207 * state.spool_rod[1].rate;
     let t239 = t237 + t238;
-    let t240 = 202.75312724551313 * state.spool_rod[1].input;
+    let t240 = 202.75312724551313 * state.queue_rod[1][1];
     let t241 = t239 + t240;
     out.0.spool_rod[1].rate = t241;
     let t242 = 0.3954899338697097 * state.spool_head[2].value;
     let t243 = 0.000802468235925818 * state.spool_head[2].rate;
     let t244 = t242 + t243;
-    let t245 = 0.6045100661302917 * state.spool_head[2].input;
+    let t245 = 0.6045100661302917 * state.queue_head[2][1];
     let t246 = t244 + t245;
     out.0.spool_head[2].value = t246;
     let t247 = -202.75312724551338 * state.spool_head[2].value;
     let t248 = -0.16922040862840207 * state.spool_head[2].rate;
     let t249 = t247 + t248;
-    let t250 = 202.75312724551313 * state.spool_head[2].input;
+    let t250 = 202.75312724551313 * state.queue_head[2][1];
     let t251 = t249 + t250;
     out.0.spool_head[2].rate = t251;
     let t252 = 0.3954899338697097 * state.spool_rod[2].value;
     let t253 = 0.000802468235925818 * state.spool_rod[2].rate;
     let t254 = t252 + t253;
-    let t255 = 0.6045100661302917 * state.spool_rod[2].input;
+    let t255 = 0.6045100661302917 * state.queue_rod[2][1];
     let t256 = t254 + t255;
     out.0.spool_rod[2].value = t256;
     let t257 = -202.75312724551338 * state.spool_rod[2].value;
     let t258 = -0.16922040862840207 * state.spool_rod[2].rate;
     let t259 = t257 + t258;
-    let t260 = 202.75312724551313 * state.spool_rod[2].input;
+    let t260 = 202.75312724551313 * state.queue_rod[2][1];
     let t261 = t259 + t260;
     out.0.spool_rod[2].rate = t261;
     let t262 = 0.3954899338697097 * state.spool_head[3].value;
     let t263 = 0.000802468235925818 * state.spool_head[3].rate;
     let t264 = t262 + t263;
-    let t265 = 0.6045100661302917 * state.spool_head[3].input;
+    let t265 = 0.6045100661302917 * state.queue_head[3][1];
     let t266 = t264 + t265;
     out.0.spool_head[3].value = t266;
     let t267 = -202.75312724551338 * state.spool_head[3].value;
     let t268 = -0.16922040862840207 * state.spool_head[3].rate;
     let t269 = t267 + t268;
-    let t270 = 202.75312724551313 * state.spool_head[3].input;
+    let t270 = 202.75312724551313 * state.queue_head[3][1];
     let t271 = t269 + t270;
     out.0.spool_head[3].rate = t271;
     let t272 = 0.3954899338697097 * state.spool_rod[3].value;
     let t273 = 0.000802468235925818 * state.spool_rod[3].rate;
     let t274 = t272 + t273;
-    let t275 = 0.6045100661302917 * state.spool_rod[3].input;
+    let t275 = 0.6045100661302917 * state.queue_rod[3][1];
     let t276 = t274 + t275;
     out.0.spool_rod[3].value = t276;
     let t277 = -202.75312724551338 * state.spool_rod[3].value;
     let t278 = -0.16922040862840207 * state.spool_rod[3].rate;
     let t279 = t277 + t278;
-    let t280 = 202.75312724551313 * state.spool_rod[3].input;
+    let t280 = 202.75312724551313 * state.queue_rod[3][1];
     let t281 = t279 + t280;
     out.0.spool_rod[3].rate = t281;
     let t282 = 0.3954899338697097 * state.spool_head[4].value;
     let t283 = 0.000802468235925818 * state.spool_head[4].rate;
     let t284 = t282 + t283;
-    let t285 = 0.6045100661302917 * state.spool_head[4].input;
+    let t285 = 0.6045100661302917 * state.queue_head[4][1];
     let t286 = t284 + t285;
     out.0.spool_head[4].value = t286;
     let t287 = -202.75312724551338 * state.spool_head[4].value;
     let t288 = -0.16922040862840207 * state.spool_head[4].rate;
     let t289 = t287 + t288;
-    let t290 = 202.75312724551313 * state.spool_head[4].input;
+    let t290 = 202.75312724551313 * state.queue_head[4][1];
     let t291 = t289 + t290;
     out.0.spool_head[4].rate = t291;
     let t292 = 0.3954899338697097 * state.spool_rod[4].value;
     let t293 = 0.000802468235925818 * state.spool_rod[4].rate;
     let t294 = t292 + t293;
-    let t295 = 0.6045100661302917 * state.spool_rod[4].input;
+    let t295 = 0.6045100661302917 * state.queue_rod[4][1];
     let t296 = t294 + t295;
     out.0.spool_rod[4].value = t296;
     let t297 = -202.75312724551338 * state.spool_rod[4].value;
     let t298 = -0.16922040862840207 * state.spool_rod[4].rate;
     let t299 = t297 + t298;
-    let t300 = 202.75312724551313 * state.spool_rod[4].input;
+    let t300 = 202.75312724551313 * state.queue_rod[4][1];
     let t301 = t299 + t300;
     out.0.spool_rod[4].rate = t301;
     let t302 = 0.3954899338697097 * state.spool_head[5].value;
     let t303 = 0.000802468235925818 * state.spool_head[5].rate;
     let t304 = t302 + t303;
-    let t305 = 0.6045100661302917 * state.spool_head[5].input;
+    let t305 = 0.6045100661302917 * state.queue_head[5][1];
     let t306 = t304 + t305;
     out.0.spool_head[5].value = t306;
     let t307 = -202.75312724551338 * state.spool_head[5].value;
     let t308 = -0.16922040862840207 * state.spool_head[5].rate;
     let t309 = t307 + t308;
-    let t310 = 202.75312724551313 * state.spool_head[5].input;
+    let t310 = 202.75312724551313 * state.queue_head[5][1];
     let t311 = t309 + t310;
     out.0.spool_head[5].rate = t311;
     let t312 = 0.3954899338697097 * state.spool_rod[5].value;
     let t313 = 0.000802468235925818 * state.spool_rod[5].rate;
     let t314 = t312 + t313;
-    let t315 = 0.6045100661302917 * state.spool_rod[5].input;
+    let t315 = 0.6045100661302917 * state.queue_rod[5][1];
     let t316 = t314 + t315;
     out.0.spool_rod[5].value = t316;
     let t317 = -202.75312724551338 * state.spool_rod[5].value;
     let t318 = -0.16922040862840207 * state.spool_rod[5].rate;
     let t319 = t317 + t318;
-    let t320 = 202.75312724551313 * state.spool_rod[5].input;
+    let t320 = 202.75312724551313 * state.queue_rod[5][1];
     let t321 = t319 + t320;
     out.0.spool_rod[5].rate = t321;
     let t322 = f64::max(-1.0, t206);
@@ -9686,7 +9762,7 @@ pub fn step_into(
     let t7834 = f64::min(1.0, t7833);
     let t7835 = f64::max(-1.0, t7834);
     let t7836 = f64::min(1.0, t7835);
-    out.0.spool_head[0].input = t7836;
+    out.0.queue_head[0][0] = t7836;
     out.1.u_head[0] = t7836;
     let t7837 = if t7806 >= 0.0 { t341 } else { t342 };
     let t7838 = f64::max(500000.0, t7837);
@@ -9697,7 +9773,7 @@ pub fn step_into(
     let t7843 = f64::min(1.0, t7842);
     let t7844 = f64::max(-1.0, t7843);
     let t7845 = f64::min(1.0, t7844);
-    out.0.spool_rod[0].input = t7845;
+    out.0.queue_rod[0][0] = t7845;
     out.1.u_rod[0] = t7845;
     let t7846 = 1.0 / t3265;
     let t7847 = 1.0 / t3290;
@@ -9798,7 +9874,7 @@ pub fn step_into(
     let t7933 = f64::min(1.0, t7932);
     let t7934 = f64::max(-1.0, t7933);
     let t7935 = f64::min(1.0, t7934);
-    out.0.spool_head[1].input = t7935;
+    out.0.queue_head[1][0] = t7935;
     out.1.u_head[1] = t7935;
     let t7936 = if t7905 >= 0.0 { t375 } else { t376 };
     let t7937 = f64::max(500000.0, t7936);
@@ -9809,7 +9885,7 @@ pub fn step_into(
     let t7942 = f64::min(1.0, t7941);
     let t7943 = f64::max(-1.0, t7942);
     let t7944 = f64::min(1.0, t7943);
-    out.0.spool_rod[1].input = t7944;
+    out.0.queue_rod[1][0] = t7944;
     out.1.u_rod[1] = t7944;
     let t7945 = 1.0 / t3577;
     let t7946 = 1.0 / t3602;
@@ -9910,7 +9986,7 @@ pub fn step_into(
     let t8032 = f64::min(1.0, t8031);
     let t8033 = f64::max(-1.0, t8032);
     let t8034 = f64::min(1.0, t8033);
-    out.0.spool_head[2].input = t8034;
+    out.0.queue_head[2][0] = t8034;
     out.1.u_head[2] = t8034;
     let t8035 = if t8004 >= 0.0 { t409 } else { t410 };
     let t8036 = f64::max(500000.0, t8035);
@@ -9921,7 +9997,7 @@ pub fn step_into(
     let t8041 = f64::min(1.0, t8040);
     let t8042 = f64::max(-1.0, t8041);
     let t8043 = f64::min(1.0, t8042);
-    out.0.spool_rod[2].input = t8043;
+    out.0.queue_rod[2][0] = t8043;
     out.1.u_rod[2] = t8043;
     let t8044 = 1.0 / t3889;
     let t8045 = 1.0 / t3914;
@@ -10021,7 +10097,7 @@ pub fn step_into(
     let t8130 = f64::min(1.0, t8129);
     let t8131 = f64::max(-1.0, t8130);
     let t8132 = f64::min(1.0, t8131);
-    out.0.spool_head[3].input = t8132;
+    out.0.queue_head[3][0] = t8132;
     out.1.u_head[3] = t8132;
     let t8133 = if t8102 >= 0.0 { t443 } else { t444 };
     let t8134 = f64::max(500000.0, t8133);
@@ -10032,7 +10108,7 @@ pub fn step_into(
     let t8139 = f64::min(1.0, t8138);
     let t8140 = f64::max(-1.0, t8139);
     let t8141 = f64::min(1.0, t8140);
-    out.0.spool_rod[3].input = t8141;
+    out.0.queue_rod[3][0] = t8141;
     out.1.u_rod[3] = t8141;
     let t8142 = 1.0 / t4201;
     let t8143 = 1.0 / t4226;
@@ -10132,7 +10208,7 @@ pub fn step_into(
     let t8228 = f64::min(1.0, t8227);
     let t8229 = f64::max(-1.0, t8228);
     let t8230 = f64::min(1.0, t8229);
-    out.0.spool_head[4].input = t8230;
+    out.0.queue_head[4][0] = t8230;
     out.1.u_head[4] = t8230;
     let t8231 = if t8200 >= 0.0 { t477 } else { t478 };
     let t8232 = f64::max(500000.0, t8231);
@@ -10143,7 +10219,7 @@ pub fn step_into(
     let t8237 = f64::min(1.0, t8236);
     let t8238 = f64::max(-1.0, t8237);
     let t8239 = f64::min(1.0, t8238);
-    out.0.spool_rod[4].input = t8239;
+    out.0.queue_rod[4][0] = t8239;
     out.1.u_rod[4] = t8239;
     let t8240 = 1.0 / t4513;
     let t8241 = 1.0 / t4538;
@@ -10243,7 +10319,7 @@ pub fn step_into(
     let t8326 = f64::min(1.0, t8325);
     let t8327 = f64::max(-1.0, t8326);
     let t8328 = f64::min(1.0, t8327);
-    out.0.spool_head[5].input = t8328;
+    out.0.queue_head[5][0] = t8328;
     out.1.u_head[5] = t8328;
     let t8329 = if t8298 >= 0.0 { t511 } else { t512 };
     let t8330 = f64::max(500000.0, t8329);
@@ -10254,7 +10330,7 @@ pub fn step_into(
     let t8335 = f64::min(1.0, t8334);
     let t8336 = f64::max(-1.0, t8335);
     let t8337 = f64::min(1.0, t8336);
-    out.0.spool_rod[5].input = t8337;
+    out.0.queue_rod[5][0] = t8337;
     out.1.u_rod[5] = t8337;
     let t8338 = 0.0033333333333333335 * t4557;
     let t8339 = state.d1[0] + t8338;

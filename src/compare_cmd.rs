@@ -35,6 +35,11 @@ pub struct CompareArgs {
     /// it was compiled from this very spec, else the direct engine.
     #[arg(long, value_enum, default_value_t = crate::engines::EngineChoice::Generated)]
     pub engine: crate::engines::EngineChoice,
+    /// Sensor-to-valve latency of the simulated plant (`0`, `5 ms`,
+    /// `1/300 s`). Default: the spec's `control.latency` (one control period
+    /// when it gives none); `0` is the ideal timing.
+    #[arg(long, value_parser = crate::parse_latency)]
+    pub latency: Option<f64>,
 }
 
 /// The exit code of a failed comparison or sweep: 2 for an unknown
@@ -77,6 +82,7 @@ fn compare_with<const N: usize>(checked: &hydrac_spec::Checked, args: &CompareAr
         sim: SimOptions {
             substeps: args.substeps.max(1),
             seed: args.seed,
+            latency: args.latency,
             ..SimOptions::default()
         },
         keep_traces: args.out.is_some(),

@@ -124,6 +124,11 @@ enum Command {
         /// where it was compiled from this very spec, else the direct engine.
         #[arg(long, value_enum, default_value_t = engines::EngineChoice::Generated)]
         engine: engines::EngineChoice,
+        /// Sensor-to-valve latency of the simulated plant (`0`, `5 ms`,
+        /// `1/300 s`). Default: the spec's `control.latency` (one control
+        /// period when it gives none); `0` is the ideal timing.
+        #[arg(long, value_parser = parse_latency)]
+        latency: Option<f64>,
     },
     /// Run every controller (pid, c1, c2, coupled, c1 without adaptation) on
     /// every experiment of a spec: the paper's Table 1 for the first joint,
@@ -191,6 +196,7 @@ pub fn main_with(compiled: Vec<engines::Compiled>) -> ExitCode {
             seed,
             substeps,
             engine,
+            latency,
         } => sim(&SimArgs {
             spec,
             experiment,
@@ -200,6 +206,7 @@ pub fn main_with(compiled: Vec<engines::Compiled>) -> ExitCode {
             seed,
             substeps,
             engine,
+            latency,
         }),
         Command::Compare(args) => compare_cmd::compare(&args),
         Command::New(args) => new_cmd::new(&args),
@@ -509,6 +516,22 @@ struct SimArgs {
     seed: Option<u64>,
     substeps: u32,
     engine: engines::EngineChoice,
+    latency: Option<f64>,
+}
+
+/// A `--latency` value: a time with its unit (`5 ms`, `1/300 s`) or a bare
+/// number in seconds, at least 0.
+pub fn parse_latency(text: &str) -> Result<f64, String> {
+    let q = hydrac_spec::units::parse_quantity(text).map_err(|e| e.to_string())?;
+    if let Some(d) = q.dim
+        && d != hydrac_spec::units::Dimension::TIME
+    {
+        return Err(format!("`{text}` is not a time (write e.g. `5 ms` or `0`)"));
+    }
+    if !(q.si.is_finite() && q.si >= 0.0) {
+        return Err(format!("latency `{text}` must be a time ≥ 0"));
+    }
+    Ok(q.si)
 }
 
 /// `hydrac sim`: exit 0, 1 for an invalid spec, 2 for usage or I/O errors
@@ -637,6 +660,7 @@ fn sim_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SimArgs) -> E
     let options = SimOptions {
         substeps: args.substeps.max(1),
         seed: args.seed,
+        latency: args.latency,
         ..SimOptions::default()
     };
     let started = std::time::Instant::now();
@@ -664,6 +688,7 @@ fn sim_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SimArgs) -> E
         joints: setup.joint_names(),
         prismatic: setup.prismatic.clone(),
         control_rate: setup.control_rate,
+        latency: args.latency.unwrap_or(setup.latency),
         step: report.step,
         substeps: options.substeps,
         seed: args.seed.unwrap_or(setup.experiment.seed),

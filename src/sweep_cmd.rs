@@ -39,6 +39,11 @@ pub struct SweepArgs {
     /// it was compiled from this very spec, else the direct engine.
     #[arg(long, value_enum, default_value_t = crate::engines::EngineChoice::Generated)]
     pub engine: crate::engines::EngineChoice,
+    /// Sensor-to-valve latency of the simulated plants (`0`, `5 ms`,
+    /// `1/300 s`). Default: the spec's `control.latency` (one control period
+    /// when it gives none); `0` is the ideal timing.
+    #[arg(long, value_parser = crate::parse_latency)]
+    pub latency: Option<f64>,
 }
 
 /// `hydrac sweep`: exit 0, 1 for an invalid spec, 2 for usage or I/O
@@ -86,6 +91,7 @@ fn sweep_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SweepArgs) 
         contenders,
         sim: SimOptions {
             substeps: args.substeps.max(1),
+            latency: args.latency,
             ..SimOptions::default()
         },
     };

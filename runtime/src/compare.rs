@@ -324,13 +324,15 @@ pub struct ExperimentResult {
     pub joints: Vec<String>,
     /// True for prismatic tracked joints.
     pub prismatic: Vec<bool>,
-    /// Index (into `joints`) of the focus joint of Table 1: the spec's first
-    /// tracked joint.
+    /// Index (into `joints`) of the focus joint of Table 1 (see
+    /// [`focus_joint`]).
     pub focus: usize,
     /// Simulated duration, s.
     pub duration: f64,
     /// Control rate, Hz.
     pub control_rate: f64,
+    /// Sensor-to-valve latency simulated, s.
+    pub latency: f64,
     /// Offside set-point `p_c`, Pa.
     pub offside_setpoint: f64,
     /// Half-width of the offside band, Pa.
@@ -501,14 +503,28 @@ pub fn run_stem(spec: &str, experiment: &str, label: &str) -> String {
     format!("{spec}_{experiment}_{label}")
 }
 
-/// Index into `setup.tracked` of the joint the spec names first.
+/// Index into `setup.tracked` of Table 1's focus joint: the joint the spec
+/// names first among those that move in the experiment (the first of all
+/// when none moves), so a held joint is never the focus.
 pub fn focus_joint<const N: usize>(setup: &SimSetup<N>) -> usize {
-    setup
-        .tracked
-        .iter()
-        .enumerate()
-        .min_by_key(|&(_, &i)| i)
-        .map_or(0, |(k, _)| k)
+    let duration = setup.experiment.duration;
+    let first = |moving_only: bool| {
+        setup
+            .tracked
+            .iter()
+            .enumerate()
+            .filter(|&(k, _)| {
+                !moving_only
+                    || setup
+                        .experiment
+                        .joints
+                        .get(k)
+                        .is_some_and(|p| p.moves(duration))
+            })
+            .min_by_key(|&(_, &i)| i)
+            .map(|(k, _)| k)
+    };
+    first(true).or_else(|| first(false)).unwrap_or(0)
 }
 
 /// Runs one contender on one setup (the building block of [`compare`] and
@@ -652,6 +668,7 @@ pub fn compare<const N: usize, F: ControllerFactory<N> + ?Sized>(
             focus: focus_joint(s),
             duration: options.sim.duration.unwrap_or(s.experiment.duration),
             control_rate: s.control_rate,
+            latency: options.sim.latency.unwrap_or(s.latency),
             offside_setpoint: s.metrics.offside_setpoint.first().copied().unwrap_or(0.0),
             offside_band: s.metrics.offside_band,
             offside_start: s.metrics.offside_start,
@@ -767,8 +784,11 @@ fn render_experiment(e: &ExperimentResult) -> String {
     let labels: Vec<&str> = e.runs.iter().map(|r| r.contender.label).collect();
     let cw = labels.iter().map(|l| l.len()).max().unwrap_or(8).max(10);
     s.push_str(&format!(
-        "{} — all joints, T = {:.3} s at {} Hz\n",
-        e.name, e.duration, e.control_rate
+        "{} — all joints, T = {:.3} s at {} Hz, sensor-to-valve latency {:.3} ms\n",
+        e.name,
+        e.duration,
+        e.control_rate,
+        e.latency * 1e3
     ));
     let c1c2 = e.improvement(C1.label, C2.label);
     let adapt = e.improvement(C1.label, C1_NO_ADAPTATION.label);
@@ -846,6 +866,33 @@ fn render_experiment(e: &ExperimentResult) -> String {
         }
         s.push('\n');
     }
+    // Chatter.
+    s.push_str(
+        "chatter per cylinder: mode switches / share of time a spool is saturated / \
+         spool travel in full openings\n",
+    );
+    s.push_str(&format!("{:<w$}", "cylinder"));
+    for l in &labels {
+        s.push_str(&format!("  {l:>20}"));
+    }
+    s.push('\n');
+    for (k, joint) in e.joints.iter().enumerate() {
+        s.push_str(&format!("{joint:<w$}"));
+        for r in &e.runs {
+            let cell = r.metrics.joints.get(k).map_or("-".into(), |j| {
+                let c = &j.chatter;
+                format!(
+                    "{} / {:.1} % / {:.0}",
+                    c.mode_switches,
+                    100.0 * c.saturated,
+                    c.valve_travel
+                )
+            });
+            s.push_str(&format!("  {cell:>20}"));
+        }
+        s.push('\n');
+    }
+    s.push('\n');
     // Energy.
     s.push_str(&format!(
         "{:<cw$}  {:>12}  {:>14}  {:>14}  {:>12}\n",
@@ -916,6 +963,7 @@ fn joint_json(j: &JointMetrics) -> Value {
         "work": j.work,
         "throttling_loss": j.throttling_loss,
         "non_finite": j.non_finite,
+        "chatter": crate::report::chatter_json(j),
     })
 }
 
@@ -1023,6 +1071,7 @@ pub fn to_json(c: &Comparison, files: &[PathBuf]) -> Value {
             json!({
                 "duration": e.duration,
                 "control_rate": e.control_rate,
+                "latency": e.latency,
                 "joints": e.joints,
                 "focus_joint": e.joints.get(e.focus),
                 "offside": {

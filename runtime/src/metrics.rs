@@ -76,6 +76,26 @@ pub struct Sample<'a> {
     /// Highest inlet pressure demanded by any open supply edge, Pa (what an
     /// ideal load-sensing pump senses; the recorder adds the margin).
     pub demand_pressure: f64,
+    /// Per cylinder, the head and rod spool positions (−1 … 1); empty when
+    /// unknown (then no saturation or valve travel is scored).
+    pub spool: &'a [[f64; 2]],
+}
+
+/// A spool at or beyond this fraction of its travel counts as saturated.
+pub const SPOOL_SATURATED: f64 = 0.98;
+
+/// What shows a chattering loop: mode switches, saturated spools and how
+/// far the spools travel.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct ChatterStats {
+    /// Working-mode switches (head ↔ rod working) over the run.
+    pub mode_switches: usize,
+    /// Share of the run's time either spool was saturated (|x_v| ≥
+    /// [`SPOOL_SATURATED`]).
+    pub saturated: f64,
+    /// Total spool travel of both valves, Σ∫|ẋ_v| dt in full openings (one
+    /// closed → fully open stroke = 1).
+    pub valve_travel: f64,
 }
 
 /// Offside pressure statistics of one cylinder against its set-point `p_c`.
@@ -114,6 +134,8 @@ pub struct JointMetrics {
     pub throttling_loss: f64,
     /// Samples whose error was not finite.
     pub non_finite: usize,
+    /// Mode switches, spool saturation and valve travel.
+    pub chatter: ChatterStats,
 }
 
 /// Everything a run measured.
@@ -155,6 +177,12 @@ struct JointAcc {
     off_abs: f64,
     off_signed: f64,
     off_max: f64,
+    mode_prev: i8,
+    mode_switches: usize,
+    saturated_time: f64,
+    saturated_prev: bool,
+    spool_prev: [f64; 2],
+    travel: f64,
     /// Integrands at the previous sample: t|e|, e², τq̇, max(τq̇,0), Σ|QΔp|.
     prev: [f64; 5],
 }
@@ -233,6 +261,25 @@ impl MetricsRecorder {
             }
             j.prev = now;
 
+            let mode = at(s.mode, k);
+            if !first && mode != 0 && j.mode_prev != 0 && mode != j.mode_prev {
+                j.mode_switches += 1;
+            }
+            if mode != 0 {
+                j.mode_prev = mode;
+            }
+            if let Some(&x) = s.spool.get(k) {
+                let sat = x[0].abs() >= SPOOL_SATURATED || x[1].abs() >= SPOOL_SATURATED;
+                if !first {
+                    if j.saturated_prev {
+                        j.saturated_time += dt;
+                    }
+                    j.travel += (x[0] - j.spool_prev[0]).abs() + (x[1] - j.spool_prev[1]).abs();
+                }
+                j.saturated_prev = sat;
+                j.spool_prev = x;
+            }
+
             let p_c = cfg.offside_setpoint[k];
             let offside = match at(s.mode, k) {
                 MODE_HEAD_WORKING => Some(at(s.p_rod, k)),
@@ -293,6 +340,15 @@ impl MetricsRecorder {
                 work_positive: j.work_positive,
                 throttling_loss: j.throttling,
                 non_finite: j.non_finite,
+                chatter: ChatterStats {
+                    mode_switches: j.mode_switches,
+                    saturated: if duration > 0.0 {
+                        j.saturated_time / duration
+                    } else {
+                        0.0
+                    },
+                    valve_travel: j.travel,
+                },
             })
             .collect();
         Metrics {

@@ -25,6 +25,8 @@ pub struct RunInfo<'a> {
     pub prismatic: Vec<bool>,
     /// Control rate, Hz.
     pub control_rate: f64,
+    /// Sensor-to-valve latency simulated, s.
+    pub latency: f64,
     /// Integration step, s.
     pub step: f64,
     /// Integration steps per control period.
@@ -52,11 +54,21 @@ fn offside_json(j: &JointMetrics) -> Value {
     }
 }
 
+/// A joint's chatter statistics as JSON: `{"mode_switches", "saturated"
+/// (share of time), "valve_travel" (full openings)}`.
+pub fn chatter_json(j: &JointMetrics) -> Value {
+    json!({
+        "mode_switches": j.chatter.mode_switches,
+        "saturated": j.chatter.saturated,
+        "valve_travel": j.chatter.valve_travel,
+    })
+}
+
 /// The metrics of one run as JSON:
 /// `{"spec", "status", "metrics": {experiment: {controller: {...}}}}`, where
 /// the innermost object holds the run settings, `"joints": {name: {"e_max",
 /// "e_max_time", "itae", "rms", "offside", "work", "work_positive",
-/// "throttling_loss", "non_finite"}}` and `"energy"` (J).
+/// "throttling_loss", "non_finite", "chatter"}}` (see [`chatter_json`]) and `"energy"` (J).
 pub fn metrics_json(info: &RunInfo<'_>, m: &Metrics) -> Value {
     let mut joints = serde_json::Map::new();
     for (name, j) in info.joints.iter().zip(&m.joints) {
@@ -72,6 +84,7 @@ pub fn metrics_json(info: &RunInfo<'_>, m: &Metrics) -> Value {
                 "work_positive": j.work_positive,
                 "throttling_loss": j.throttling_loss,
                 "non_finite": j.non_finite,
+                "chatter": chatter_json(j),
             }),
         );
     }
@@ -80,6 +93,7 @@ pub fn metrics_json(info: &RunInfo<'_>, m: &Metrics) -> Value {
         "itae_horizon": m.duration,
         "samples": m.samples,
         "control_rate": info.control_rate,
+        "latency": info.latency,
         "step": info.step,
         "substeps": info.substeps,
         "seed": info.seed,
@@ -116,13 +130,14 @@ pub fn summary_table(info: &RunInfo<'_>, m: &Metrics) -> String {
         String::new()
     };
     s.push_str(&format!(
-        "{} · {} · {}: {:.3} s simulated, {} samples at {} Hz; ROS2 step {:.3} ms ({} per period), seed {}{rtf}\n",
+        "{} · {} · {}: {:.3} s simulated, {} samples at {} Hz, latency {:.3} ms; ROS2 step {:.3} ms ({} per period), seed {}{rtf}\n",
         info.spec,
         info.experiment,
         info.controller,
         m.duration,
         m.samples,
         info.control_rate,
+        info.latency * 1e3,
         info.step * 1e3,
         info.substeps,
         info.seed,
@@ -139,8 +154,17 @@ pub fn summary_table(info: &RunInfo<'_>, m: &Metrics) -> String {
         .unwrap_or(5)
         .max(5);
     s.push_str(&format!(
-        "{:<w$}  {:>10}  {:>8}  {:>12}  {:>10}  {:>14}  {:>13}\n",
-        "joint", "e_max", "at [s]", "ITAE", "RMS", "offside in ±", "mean |p−p_c|"
+        "{:<w$}  {:>10}  {:>8}  {:>12}  {:>10}  {:>14}  {:>13}  {:>8}  {:>7}  {:>8}\n",
+        "joint",
+        "e_max",
+        "at [s]",
+        "ITAE",
+        "RMS",
+        "offside in ±",
+        "mean |p−p_c|",
+        "mode sw",
+        "sat",
+        "travel"
     ));
     for (k, (name, j)) in info.joints.iter().zip(&m.joints).enumerate() {
         let f = 1e3;
@@ -157,16 +181,21 @@ pub fn summary_table(info: &RunInfo<'_>, m: &Metrics) -> String {
             None => ("-".into(), "-".into()),
         };
         s.push_str(&format!(
-            "{name:<w$}  {:>10}  {:>8.3}  {:>12.5}  {:>10}  {within:>14}  {dev:>13}\n",
+            "{name:<w$}  {:>10}  {:>8.3}  {:>12.5}  {:>10}  {within:>14}  {dev:>13}  {:>8}  {:>7}  {:>8.1}\n",
             format!("{:.3} {unit}", j.e_max * f),
             j.e_max_time,
             j.itae,
             format!("{:.3} {unit}", j.rms * f),
+            j.chatter.mode_switches,
+            format!("{:.1} %", 100.0 * j.chatter.saturated),
+            j.chatter.valve_travel,
         ));
     }
     s.push_str(&format!(
         "\nITAE = ∫t·|e1|dt over T = {:.3} s (rad·s² or m·s²); errors are the true plant's, \
-         e1 = q − q_d at the control instants.\n\n",
+         e1 = q − q_d at the control instants. Chatter: mode sw = working-mode switches, \
+         sat = share of time a spool is saturated (|x_v| ≥ 0.98), travel = total spool travel \
+         of both valves in full openings.\n\n",
         m.duration
     ));
     s.push_str("energy                                 kJ\n");

@@ -1105,6 +1105,7 @@ struct SampleData<const N: usize> {
     torque: [f64; N],
     flow: [[f64; 2]; N],
     drop: [[f64; 2]; N],
+    spool: [[f64; 2]; N],
     demand: f64,
 }
 
@@ -1128,6 +1129,7 @@ impl<const N: usize> SampleData<N> {
             torque: [0.0; N],
             flow: [[0.0; 2]; N],
             drop: [[0.0; 2]; N],
+            spool: [[0.0; 2]; N],
             demand: 0.0,
         };
         for (k, &i) in setup.tracked.iter().enumerate() {
@@ -1143,6 +1145,7 @@ impl<const N: usize> SampleData<N> {
             // J_h·F_L = net torque + friction − disturbance.
             s.torque[k] = sig.torque[i] + sig.friction[i] - setup.disturbance[i];
             s.flow[k] = [sig.q_head[i], sig.q_rod[i]];
+            s.spool[k] = [x.spool_head[i], x.spool_rod[i]];
             let (ph, pr) = (x.p_head[i], x.p_rod[i]);
             s.drop[k] = [
                 if x.spool_head[i] >= 0.0 {
@@ -1177,6 +1180,7 @@ impl<const N: usize> SampleData<N> {
             torque: &self.torque[..n],
             edge_flow: &self.flow[..n],
             edge_drop: &self.drop[..n],
+            spool: &self.spool[..n],
             supply_pressure: sig.supply_pressure,
             supply_flow: sig.supply_flow,
             demand_pressure: self.demand,
@@ -1439,6 +1443,9 @@ impl<const N: usize> CommandDelay<N> {
 /// Tracking and offside metrics of `coarse` with the energies of `fine`.
 fn merge(mut coarse: Metrics, fine: Metrics) -> Metrics {
     for (c, f) in coarse.joints.iter_mut().zip(&fine.joints) {
+        // Mode switches at the control instants, spools at every step.
+        c.chatter.saturated = f.chatter.saturated;
+        c.chatter.valve_travel = f.chatter.valve_travel;
         c.work = f.work;
         c.work_positive = f.work_positive;
         c.throttling_loss = f.throttling_loss;

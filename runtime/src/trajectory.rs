@@ -756,6 +756,21 @@ pub struct JointPlan {
     pub held_mid_range: bool,
 }
 
+impl JointPlan {
+    /// Whether the joint moves at all over `[0, duration]`: its reference
+    /// velocity is non-zero at one of 2,001 evenly spaced instants (a held
+    /// joint, or one whose segments all hold, does not move).
+    pub fn moves(&self, duration: f64) -> bool {
+        if matches!(self.trajectory, JointTrajectory::Hold(_)) {
+            return false;
+        }
+        (0..=2000).any(|k| {
+            let t = duration * f64::from(k) / 2000.0;
+            self.trajectory.eval(t)[1].abs() > 1e-9
+        })
+    }
+}
+
 /// An experiment ready to run: the run length, the noise seed and one
 /// trajectory per actuated joint, in the order of the spec's actuated joints
 /// (topological order, as [`Checked::joints`]) — the order of the

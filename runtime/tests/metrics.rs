@@ -54,6 +54,7 @@ fn feed(rec: &mut MetricsRecorder, t: f64, joints: &[In], s: &Supply) {
         supply_pressure: s.p,
         supply_flow: s.q,
         demand_pressure: s.demand,
+        spool: &[],
     });
 }
 

@@ -69,6 +69,7 @@ fn a_delayed_follower_scores_as_expected() {
             supply_pressure: 10e6,
             supply_flow: 0.0,
             demand_pressure: 0.0,
+            spool: &[],
         });
     }
     let m = rec.finish();

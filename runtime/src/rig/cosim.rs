@@ -55,6 +55,7 @@ pub fn cosimulate<const N: usize>(
         (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0i8; n]);
     let zeros = vec![0.0; n];
     let zeros2 = vec![[0.0; 2]; n];
+    let mut spools = vec![[0.0; 2]; n];
     let mut periods = 0;
     for k in 0..max_periods {
         periods = k + 1;
@@ -83,6 +84,7 @@ pub fn cosimulate<const N: usize>(
                 ph[s] = x.p_head[i];
                 pr[s] = x.p_rod[i];
                 mode[s] = rec.telemetry.mode[i];
+                spools[s] = [x.spool_head[i], x.spool_rod[i]];
             }
             metrics.record(&Sample {
                 time: te,
@@ -97,6 +99,7 @@ pub fn cosimulate<const N: usize>(
                 supply_pressure: 0.0,
                 supply_flow: 0.0,
                 demand_pressure: 0.0,
+                spool: &spools,
             });
         }
         hook(k, driver, emulator);

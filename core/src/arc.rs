@@ -45,6 +45,7 @@
 //!    clamps).
 
 pub mod adaptation;
+pub mod design;
 pub mod filter;
 pub mod law;
 pub mod mode;

@@ -6,7 +6,8 @@
 //! nothing PID-specific is added to the language:
 //!
 //! - `k_p = min(K1, `[`PID_HYDRAULIC_FRACTION`]` · ω_h)` with the per-joint
-//!   `k1` (the position-error bandwidth of the ARC law's `q̇_r = q̇_d − K1·e1`)
+//!   `k1` (the position-error bandwidth of the ARC law's `q̇_r = q̇_d − K1·e1`,
+//!   designed or given, as the law gets it)
 //!   and the joint's hydraulic natural frequency `ω_h` at mid-range
 //!   ([`hydraulic_frequency`], as `hydrac check` prints it). A
 //!   flow-controlled cylinder is stable only for `k_p < 2·ζ_h·ω_h`; without
@@ -69,14 +70,12 @@ impl std::error::Error for UnknownController {}
 /// for its nominal model's joint slots.
 pub fn pid_config<const N: usize>(checked: &Checked, nominal: &Model<N>) -> PidConfig<N> {
     let c = &checked.spec.controller;
+    // K1 as the law gets it (designed, or the spec's): both controllers
+    // take their gains from the same physics and timing.
+    let law = arc_params(checked, nominal, ArcVariant::C1Lugre);
     let mut gains = [PidGains::ZERO; N];
     for (k, (g, j)) in gains.iter_mut().zip(&checked.joints).enumerate() {
-        let k1 = c
-            .joint_gains
-            .get(&j.name.value)
-            .and_then(|o| o.k1)
-            .unwrap_or(c.gains.k1)
-            .si;
+        let k1 = law.joints[k].gains.k1;
         let v_lim = j.velocity_limit.map_or(PID_DEFAULT_VELOCITY, |v| v.si);
         let kp = hydraulic_frequency(nominal, k)
             .map_or(k1, |h| k1.min(PID_HYDRAULIC_FRACTION * h.omega));
@@ -90,7 +89,9 @@ pub fn pid_config<const N: usize>(checked: &Checked, nominal: &Model<N>) -> PidC
     PidConfig {
         gains,
         period: 1.0 / checked.spec.control.rate.si,
-        velocity_bandwidth: 2.0 * core::f64::consts::PI * c.velocity_estimator.bandwidth.si,
+        velocity_bandwidth: 2.0
+            * core::f64::consts::PI
+            * hydrac_spec::controller_params::velocity_estimator(checked).0,
         offside_pressure: c.offside_pressure.si,
         min_pressure_drop: c
             .min_pressure_drop

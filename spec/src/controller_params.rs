@@ -5,7 +5,9 @@
 //!
 //! What comes from where:
 //!
-//! - gains: `controller.gains`, changed per joint by `controller.joint_gains`;
+//! - gains: designed from the physics ([`designed_gains`], DESIGN §6.8),
+//!   each replaced where `controller.gains` gives it, then per joint where
+//!   `controller.joint_gains` does;
 //! - `p_c`, ΔF, dwell (default [`DEFAULT_MODE_DWELL`]), Δp_min (default
 //!   [`DEFAULT_MIN_PRESSURE_DROP`]), velocity estimator (damping default
 //!   [`DEFAULT_ESTIMATOR_DAMPING`]): `controller.*`;
@@ -26,7 +28,8 @@ use hydrac_core::arc::{ArcParams, ArcSettings, ArcVariant, FrictionKind, JointGa
 use hydrac_core::friction::Friction;
 
 use crate::Checked;
-use crate::schema::{AdaptedParameter, Bound, GainOverrides, Gains, JointBounds, Variant};
+use crate::schema::{AdaptedParameter, Bound, GainOverrides, JointBounds, Variant};
+use hydrac_core::arc::design::{DesignedJoint, LoopTiming, design};
 
 /// Minimum time between mode switches when the spec gives none, s.
 pub const DEFAULT_MODE_DWELL: f64 = 0.05;
@@ -62,20 +65,74 @@ pub fn arc_variant(v: Variant) -> Option<ArcVariant> {
     }
 }
 
-/// The gains of `controller.gains`.
-pub fn gains(g: &Gains) -> JointGains {
-    JointGains {
-        k1: g.k1.si,
-        k2: g.k2.si,
-        k2s: g.k2s.si,
-        k_force: g.k_force.si,
-        k_pressure: g.k_pressure.si,
-        gamma1: g.gamma1.si,
-        gamma2: g.gamma2.si,
-        gamma_force: g.gamma_force.si,
-        gamma_pressure: g.gamma_pressure.si,
-        gamma_mismatch: g.gamma_mismatch.si,
-        coupling_weight: g.coupling_weight.si,
+/// Gains of a joint with nothing to design (passive joints; never used).
+const NO_GAINS: JointGains = JointGains {
+    k1: 0.0,
+    k2: 0.0,
+    k2s: 0.0,
+    k_force: 0.0,
+    k_pressure: 0.0,
+    gamma1: 0.0,
+    gamma2: 0.0,
+    gamma_force: 0.0,
+    gamma_pressure: 0.0,
+    gamma_mismatch: 0.0,
+    coupling_weight: 0.0,
+};
+
+/// Velocity estimator bandwidth when the spec gives none, as a fraction of
+/// the control rate.
+pub const DEFAULT_ESTIMATOR_FRACTION: f64 = 0.1;
+/// Mode hysteresis when the spec gives none, as a fraction of the smallest
+/// `F0 = (A_i − A_o)·p_c`.
+pub const DEFAULT_HYSTERESIS_FRACTION: f64 = 0.3;
+
+/// Velocity estimator bandwidth (Hz) and damping of a checked spec.
+pub fn velocity_estimator(c: &Checked) -> (f64, f64) {
+    let rate = c.spec.control.rate.si;
+    match &c.spec.controller.velocity_estimator {
+        Some(v) => (
+            v.bandwidth.si,
+            v.damping.map_or(DEFAULT_ESTIMATOR_DAMPING, |d| d.si),
+        ),
+        None => (DEFAULT_ESTIMATOR_FRACTION * rate, DEFAULT_ESTIMATOR_DAMPING),
+    }
+}
+
+/// The loop timing the gain rule designs for.
+pub fn loop_timing(c: &Checked) -> LoopTiming {
+    let (bw, damping) = velocity_estimator(c);
+    LoopTiming {
+        period: 1.0 / c.spec.control.rate.si,
+        latency: latency(c),
+        estimator_omega: 2.0 * core::f64::consts::PI * bw,
+        estimator_damping: damping,
+    }
+}
+
+/// The rule's gains for every joint of `model` (DESIGN §6.8,
+/// [`hydrac_core::arc::design`]), before the spec's own gains replace any.
+pub fn designed_gains<const N: usize>(c: &Checked, model: &Model<N>) -> [Option<DesignedJoint>; N] {
+    design(model, &loop_timing(c))
+}
+
+/// The mode hysteresis ΔF, N: the spec's, else
+/// [`DEFAULT_HYSTERESIS_FRACTION`] of the smallest `F0` over the cylinders.
+pub fn mode_hysteresis<const N: usize>(c: &Checked, model: &Model<N>) -> f64 {
+    if let Some(h) = c.spec.controller.mode_hysteresis {
+        return h.si;
+    }
+    let pc = c.spec.controller.offside_pressure.si;
+    let f0 = model
+        .joints()
+        .iter()
+        .filter_map(|j| j.actuator.as_ref())
+        .map(|a| hydrac_core::arc::offside_force(a, pc).abs())
+        .fold(f64::INFINITY, f64::min);
+    if f0.is_finite() {
+        DEFAULT_HYSTERESIS_FRACTION * f0
+    } else {
+        0.0
     }
 }
 
@@ -97,24 +154,24 @@ pub fn override_gains(base: JointGains, o: &GainOverrides) -> JointGains {
     }
 }
 
-/// The controller-wide settings of a checked spec.
-pub fn arc_settings(c: &Checked) -> ArcSettings {
+/// The controller-wide settings of a checked spec for `model` (the gains
+/// are the spec's `controller.gains` over zeros; [`arc_params`] designs
+/// each joint's).
+pub fn arc_settings<const N: usize>(c: &Checked, model: &Model<N>) -> ArcSettings {
     let ctl = &c.spec.controller;
     let adaptation = ctl.adaptation.as_ref();
+    let (bandwidth, damping) = velocity_estimator(c);
     ArcSettings {
         rate: c.spec.control.rate.si,
-        gains: gains(&ctl.gains),
+        gains: override_gains(NO_GAINS, &ctl.gains),
         offside_pressure: ctl.offside_pressure.si,
-        mode_hysteresis: ctl.mode_hysteresis.si,
+        mode_hysteresis: mode_hysteresis(c, model),
         mode_dwell: ctl.mode_dwell.map_or(DEFAULT_MODE_DWELL, |d| d.si),
         min_pressure_drop: ctl
             .min_pressure_drop
             .map_or(DEFAULT_MIN_PRESSURE_DROP, |p| p.si),
-        velocity_bandwidth: ctl.velocity_estimator.bandwidth.si,
-        velocity_damping: ctl
-            .velocity_estimator
-            .damping
-            .map_or(DEFAULT_ESTIMATOR_DAMPING, |d| d.si),
+        velocity_bandwidth: bandwidth,
+        velocity_damping: damping,
         regressor_bandwidth: adaptation.map_or(DEFAULT_REGRESSOR_FILTER, |a| a.regressor_filter.si),
         adaptation: adaptation.map_or(AdaptationSettings::OFF, |a| AdaptationSettings {
             enabled: true,
@@ -165,8 +222,9 @@ pub fn arc_params<const N: usize>(
     model: &Model<N>,
     variant: ArcVariant,
 ) -> ArcParams<N> {
-    let settings = arc_settings(c);
+    let settings = arc_settings(c, model);
     let mut p = ArcParams::from_model(model, variant, &settings);
+    let designed = designed_gains(c, model);
     let ctl = &c.spec.controller;
     let listed: Vec<AdaptedParameter> = ctl
         .adaptation
@@ -179,6 +237,8 @@ pub fn arc_params<const N: usize>(
     for (i, (j, jm)) in c.joints.iter().zip(model.joints()).enumerate() {
         let name = j.name.value.as_str();
         let jp = &mut p.joints[i];
+        let base = designed[i].map_or(NO_GAINS, |d| d.gains);
+        jp.gains = override_gains(base, &ctl.gains);
         if let Some(o) = ctl.joint_gains.get(name) {
             jp.gains = override_gains(jp.gains, o);
         }

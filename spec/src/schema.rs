@@ -544,91 +544,72 @@ pub enum Variant {
 pub struct Controller {
     /// The controller to generate by default.
     pub variant: Located<Variant>,
-    /// Gains applied to every joint.
-    pub gains: Gains,
+    /// Gains for every joint, each replacing the designed one (DESIGN §6.8:
+    /// every gain left out comes from the rule `hydrac check` prints, so a
+    /// spec may give none).
+    #[serde(default)]
+    pub gains: GainOverrides,
     /// Per-joint changes of individual gains, keyed by joint name.
     #[serde(default)]
     pub joint_gains: NamedMap<GainOverrides>,
     /// Offside pressure set-point p_c (between tank and supply).
     pub offside_pressure: Q<Pressure>,
-    /// Working-mode hysteresis ΔF on the desired load force.
-    pub mode_hysteresis: Q<Force>,
+    /// Working-mode hysteresis ΔF on the desired load force. Default: 30 %
+    /// of the smallest `F0 = (A_i − A_o)·p_c` of the cylinders.
+    #[serde(default)]
+    pub mode_hysteresis: Option<Q<Force>>,
     /// Minimum time between working-mode switches. Default 0.05 s.
     #[serde(default)]
     pub mode_dwell: Option<Q<Time>>,
     /// Smallest pressure drop used in the flow-to-spool inversion (Δp_min). Default 0.5 MPa.
     #[serde(default)]
     pub min_pressure_drop: Option<Q<Pressure>>,
-    /// Velocity estimator (the rig measures positions only).
-    pub velocity_estimator: VelocityEstimator,
+    /// Velocity estimator (the rig measures positions only). Default: a
+    /// tenth of the control rate, damping 0.9.
+    #[serde(default)]
+    pub velocity_estimator: Option<VelocityEstimator>,
     /// Indirect parameter adaptation.
     #[serde(default)]
     pub adaptation: Option<Adaptation>,
 }
 
-/// Gains of the control law (DESIGN §6), SI units.
-#[derive(Debug, Clone, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct Gains {
-    /// K1, position error to velocity reference (1/s).
-    pub k1: Q<Rate>,
-    /// K2, velocity-error feedback (N·m·s/rad).
-    pub k2: Q<JointDamping>,
-    /// K2s, robust feedback gain (N·m·s/rad); should exceed h²/(4η).
-    pub k2s: Q<JointDamping>,
-    /// k_F, force-tracking rate (1/s).
-    pub k_force: Q<Rate>,
-    /// k_p, offside-pressure rate (1/s).
-    pub k_pressure: Q<Rate>,
-    /// γ1, LuGre observer 1 gain.
-    pub gamma1: Q<Gain>,
-    /// γ2, LuGre observer 2 gain.
-    pub gamma2: Q<Gain>,
-    /// γ_F, fast joint-disturbance compensation gain.
-    pub gamma_force: Q<Gain>,
-    /// γ_p, offside-pressure disturbance gain.
-    pub gamma_pressure: Q<Gain>,
-    /// γ_m, working-side force disturbance gain.
-    pub gamma_mismatch: Q<Gain>,
-    /// w1/w2, weight ratio of the e2–e_F coupling term.
-    pub coupling_weight: Q<Gain>,
-}
-
-/// Per-joint gain changes; unset fields keep `controller.gains`.
+/// Gains of the control law (DESIGN §6), SI units; each one given replaces
+/// the designed value (`controller.gains`: for every joint;
+/// `controller.joint_gains.<joint>`: for one joint, over `controller.gains`).
 #[derive(Debug, Clone, Deserialize, JsonSchema, Default)]
 #[serde(deny_unknown_fields)]
 pub struct GainOverrides {
-    /// K1.
+    /// K1, position error to velocity reference (1/s).
     #[serde(default)]
     pub k1: Option<Q<Rate>>,
-    /// K2.
+    /// K2, velocity-error feedback (N·m·s/rad).
     #[serde(default)]
     pub k2: Option<Q<JointDamping>>,
-    /// K2s.
+    /// K2s, robust feedback gain (N·m·s/rad); should exceed h²/(4η).
     #[serde(default)]
     pub k2s: Option<Q<JointDamping>>,
-    /// k_F.
+    /// k_F, force-tracking rate (1/s).
     #[serde(default)]
     pub k_force: Option<Q<Rate>>,
-    /// k_p.
+    /// k_p, offside-pressure rate (1/s).
     #[serde(default)]
     pub k_pressure: Option<Q<Rate>>,
-    /// γ1.
+    /// γ1, LuGre observer 1 gain.
     #[serde(default)]
     pub gamma1: Option<Q<Gain>>,
-    /// γ2.
+    /// γ2, LuGre observer 2 gain.
     #[serde(default)]
     pub gamma2: Option<Q<Gain>>,
-    /// γ_F.
+    /// γ_F, fast joint-disturbance compensation gain.
     #[serde(default)]
     pub gamma_force: Option<Q<Gain>>,
-    /// γ_p.
+    /// γ_p, offside-pressure disturbance gain.
     #[serde(default)]
     pub gamma_pressure: Option<Q<Gain>>,
-    /// γ_m.
+    /// γ_m, working-side force disturbance gain.
     #[serde(default)]
     pub gamma_mismatch: Option<Q<Gain>>,
-    /// w1/w2.
+    /// w1/w2, weight ratio of the e2–e_F coupling term (N/m).
     #[serde(default)]
     pub coupling_weight: Option<Q<Gain>>,
 }

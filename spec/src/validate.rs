@@ -1253,37 +1253,15 @@ impl Validator {
     fn controller(&mut self, spec: &Spec, joints: &[Joint]) {
         let c = &spec.controller;
         let g = &c.gains;
-        let pos = |v: &mut Self, q: &Q<_>, key: &str| {
-            v.gain_sign(q, &format!("controller.gains.{key}"), key, false);
-        };
-        pos(self, &g.k1, "k1");
-        self.gain_sign(&g.k2, "controller.gains.k2", "k2", false);
-        self.gain_sign(&g.k2s, "controller.gains.k2s", "k2s", true);
-        self.gain_sign(&g.k_force, "controller.gains.k_force", "k_force", false);
-        self.gain_sign(
-            &g.k_pressure,
-            "controller.gains.k_pressure",
-            "k_pressure",
-            false,
+        let overrides = std::iter::once(("controller.gains".to_string(), g)).chain(
+            c.joint_gains.iter().map(|(name, o)| {
+                let p = format!("controller.joint_gains.{}", name.value);
+                self.joint_ref(name, &p);
+                (p, o)
+            }),
         );
-        for (q, key) in [
-            (&g.gamma1, "gamma1"),
-            (&g.gamma2, "gamma2"),
-            (&g.gamma_force, "gamma_force"),
-            (&g.gamma_pressure, "gamma_pressure"),
-            (&g.gamma_mismatch, "gamma_mismatch"),
-        ] {
-            self.gain_sign(q, &format!("controller.gains.{key}"), key, true);
-        }
-        self.gain_sign(
-            &g.coupling_weight,
-            "controller.gains.coupling_weight",
-            "coupling_weight",
-            false,
-        );
-        for (name, o) in c.joint_gains.iter() {
-            let p = format!("controller.joint_gains.{}", name.value);
-            self.joint_ref(name, &p);
+        let overrides: Vec<_> = overrides.collect();
+        for (p, o) in overrides {
             for (q, key, zero) in [
                 (&o.k1, "k1", false),
                 (&o.k_force, "k_force", false),
@@ -1307,13 +1285,17 @@ impl Validator {
                 (&o.coupling_weight, "coupling_weight"),
             ] {
                 if let Some(q) = q {
-                    self.gain_sign(q, &format!("{p}.{key}"), key, key != "coupling_weight");
+                    self.gain_sign(q, &format!("{p}.{key}"), key, true);
                 }
             }
         }
         let rate = spec.control.rate.si;
-        if rate > 0.0 && g.k1.si > 0.0 && g.k1.si > rate / 5.0 {
-            self.warn("controller.gains.k1", g.k1.loc, format!("K1 = {} 1/s is close to the control rate {rate} Hz", g.k1.si), "a position loop faster than ~1/10 of the sampling rate will not be stable in discrete time");
+        if let Some(k1) = &g.k1
+            && rate > 0.0
+            && k1.si > 0.0
+            && k1.si > rate / 5.0
+        {
+            self.warn("controller.gains.k1", k1.loc, format!("K1 = {} 1/s is close to the control rate {rate} Hz", k1.si), "a position loop faster than ~1/10 of the sampling rate will not be stable in discrete time");
         }
         // p_c strictly between tank and supply.
         let tank = spec.hydraulics.tank.si;
@@ -1334,7 +1316,7 @@ impl Validator {
         } else if pc.si > 0.5 * supply {
             self.warn("controller.offside_pressure", pc.loc, format!("p_c = {:.2} MPa is more than half the supply", pc.si / 1e6), "a high offside pressure wastes the energy independent metering saves and costs force");
         }
-        let h = &c.mode_hysteresis;
+        if let Some(h) = &c.mode_hysteresis {
         if h.si < 0.0 {
             self.err(
                 "controller.mode_hysteresis",
@@ -1350,6 +1332,7 @@ impl Validator {
                 "without hysteresis the working mode can chatter when F_Ld is near (A_i − A_o)·p_c",
             );
         }
+        }
         self.opt_positive(
             &c.mode_dwell,
             "controller.mode_dwell",
@@ -1362,7 +1345,7 @@ impl Validator {
             "minimum pressure drop",
             false,
         );
-        let ve = &c.velocity_estimator;
+        if let Some(ve) = &c.velocity_estimator {
         if self.positive(
             &ve.bandwidth,
             "controller.velocity_estimator.bandwidth",
@@ -1396,6 +1379,7 @@ impl Validator {
             "estimator damping",
             false,
         );
+        }
         let variant = c.variant.value;
         if variant == Variant::C1Lugre {
             for j in joints.iter().filter(|j| j.actuated) {

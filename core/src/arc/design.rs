@@ -1,0 +1,212 @@
+//! Gain design from the physics (DESIGN §6.8): one documented rule that
+//! turns what a spec already gives — hydraulic stiffness, inertia range,
+//! friction, valve dynamics, control rate, latency and the velocity
+//! estimator — into every gain of the law, so a spec may leave any gain out.
+//!
+//! The rule, per actuated joint (`T` the control period, `L` the
+//! sensor-to-valve latency, valve `ω_v, ζ_v`, velocity estimator `ω_e, ζ_e`):
+//!
+//! 1. **Dead times.** The force and pressure loops see the zero-order hold
+//!    (`T/2`), the latency and the spool's lag (`2ζ_v/ω_v`):
+//!    `D_F = T/2 + L + 2ζ_v/ω_v`. The motion loop also sees the velocity
+//!    estimator's lag: `D_v = D_F + 2ζ_e/ω_e`.
+//! 2. **Force loop** `k_F = φ_F/D_F` and **offside pressure loop**
+//!    `k_p = φ_p/D_F` ([`FORCE_PHASE`], [`PRESSURE_PHASE`]: the phase, in
+//!    rad, the dead time may take at the loop's crossover; an integrator loop
+//!    with dead time is stable below π/2), capped at a third of the valve's
+//!    ω_v. Their disturbance integrators put the PI zero at a quarter of the
+//!    loop: `γ_m = k_F²/4`, `γ_p = k_p²/4`.
+//! 3. **Coupling weight** `w1/w2 = β·A_i²/V_i` (the head chamber's oil
+//!    stiffness at mid-range, N/m). The term `−(w1/w2)·J_h·e2` of `Ḟ*` then
+//!    takes the measured piston velocity back out of the working flow
+//!    (`Q ≈ A·J_h·q̇_r + …` instead of `A·ẏ̂ + …`), so the oil spring damps
+//!    the joint as in a flow-controlled cylinder instead of the lagged,
+//!    noisy velocity estimate cancelling it — with any latency the
+//!    cancellation through the estimator pumps energy into the hydraulic
+//!    mode.
+//! 4. **Motion loop.** `K2 + K2s = M_max·ω_m` with `ω_m = φ_m/D_v`
+//!    ([`MOTION_PHASE`]), the largest diagonal inertia over the sampled
+//!    workspace (the loop is slowest there); `K2s` is
+//!    [`ROBUST_SHARE`] of it. `K1 = min(ω_m, ω_h,min/4)`, so `q̇_r` asks for
+//!    no more than the motion loop and the oil spring can follow.
+//! 5. **Integral actions on e2.** The fast compensation `γ_F` and the LuGre
+//!    observers (`σ0·γ1`) both act as integral gains on e2; together they put
+//!    the PI zero at `ω_m/5`, half each: `γ_F = (K2 + K2s)·ω_m/10`,
+//!    `γ1 = γ2 = (K2 + K2s)·ω_m/(10·σ0)` — so the observers' offset
+//!    `γ1·g·e2/|q̇|` stays a small share of `g` at the velocity noise.
+//!
+//! What adapts is the spec's choice (adapting β is opt-in: its regressors
+//! are weak); the rule only designs gains.
+
+use crate::dynamics::mass_matrix;
+use crate::friction::Friction;
+use crate::model::Model;
+
+use super::JointGains;
+
+/// Phase (rad) the force loop's dead time may take at its crossover.
+pub const FORCE_PHASE: f64 = 0.5;
+/// Phase (rad) the offside pressure loop's dead time may take.
+pub const PRESSURE_PHASE: f64 = 0.3;
+/// Phase (rad) the motion loop's dead time may take.
+pub const MOTION_PHASE: f64 = 0.3;
+/// Share of `K2 + K2s` given to the robust gain `K2s`.
+pub const ROBUST_SHARE: f64 = 0.2;
+
+/// How the loops are sampled and delayed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoopTiming {
+    /// Control period T, s.
+    pub period: f64,
+    /// Sensor-to-valve latency L, s.
+    pub latency: f64,
+    /// Velocity estimator natural frequency ω_e, rad/s.
+    pub estimator_omega: f64,
+    /// Velocity estimator damping ζ_e.
+    pub estimator_damping: f64,
+}
+
+/// What the rule reads of one joint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointPhysics {
+    /// Smallest and largest diagonal inertia `M_kk` over the sampled
+    /// workspace, kg·m² (kg).
+    pub inertia: [f64; 2],
+    /// Smallest joint-space hydraulic stiffness over the joint range,
+    /// `K_h = J_h²·β·(A_i²/V_i + A_o²/V_o)`, N·m/rad (N/m).
+    pub stiffness_min: f64,
+    /// Head chamber oil stiffness `β·A_i²/V_i` at mid-range, N/m.
+    pub head_stiffness: f64,
+    /// Lowest hydraulic natural frequency `√(K_h,min/M_max)`, rad/s.
+    pub omega_h: f64,
+    /// LuGre σ0 of the joint's friction (0 without LuGre), N·m/rad.
+    pub sigma0: f64,
+    /// Smaller of the two valves' natural frequencies, rad/s.
+    pub valve_omega: f64,
+    /// That valve's damping.
+    pub valve_damping: f64,
+}
+
+/// Designed gains of one joint and the quantities they came from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DesignedJoint {
+    /// The gains.
+    pub gains: JointGains,
+    /// Dead time of the force and pressure loops `D_F`, s.
+    pub force_dead_time: f64,
+    /// Dead time of the motion loop `D_v`, s.
+    pub motion_dead_time: f64,
+    /// Motion-loop bandwidth `ω_m`, rad/s.
+    pub motion_bandwidth: f64,
+    /// The physics read.
+    pub physics: JointPhysics,
+}
+
+/// Samples along each joint's range (and the same number of poses for the
+/// inertia range).
+const SAMPLES: usize = 9;
+
+impl JointPhysics {
+    /// The physics of joint `i` of `model`; `None` for a passive joint.
+    pub fn of<const N: usize>(model: &Model<N>, i: usize) -> Option<Self> {
+        let j = model.joints().get(i)?;
+        let a = j.actuator.as_ref()?;
+        let beta = model.hydraulics.bulk_modulus;
+        let g = &a.geometry;
+        let (ai, ao) = (g.head_area(), g.rod_side_area());
+        let n = model.dof();
+        // Inertia: this joint swept over its range with the others at their
+        // limits and mid-range (the corners matter for a crane's reach).
+        let mut inertia = [f64::INFINITY, 0.0_f64];
+        for s in 0..SAMPLES {
+            let t = s as f64 / (SAMPLES - 1) as f64;
+            for corner in 0..3 {
+                let mut q = model.mid_range();
+                for (k, jk) in model.joints().iter().enumerate().take(n) {
+                    let [lo, hi] = jk.limits;
+                    q[k] = match (k == i, corner) {
+                        (true, _) => lo + t * (hi - lo),
+                        (false, 0) => jk.mid_range(),
+                        (false, 1) => lo,
+                        (false, _) => hi,
+                    };
+                }
+                let m = mass_matrix(model, &q)[i][i];
+                inertia[0] = inertia[0].min(m);
+                inertia[1] = inertia[1].max(m);
+            }
+        }
+        let mut stiffness_min = f64::INFINITY;
+        let [lo, hi] = j.limits;
+        for s in 0..SAMPLES {
+            let q = lo + (hi - lo) * s as f64 / (SAMPLES - 1) as f64;
+            let jh = a.jacobian(q);
+            let (vi, vo) = a.chamber_volumes(q);
+            let k = jh * jh * beta * (ai * ai / vi + ao * ao / vo);
+            stiffness_min = stiffness_min.min(k);
+        }
+        let (vi, _) = a.chamber_volumes(j.mid_range());
+        let (hv, rv) = (&a.head_valve, &a.rod_valve);
+        let slow = if hv.natural_frequency <= rv.natural_frequency {
+            hv
+        } else {
+            rv
+        };
+        Some(JointPhysics {
+            inertia,
+            stiffness_min,
+            head_stiffness: beta * ai * ai / vi,
+            omega_h: libm::sqrt(stiffness_min / inertia[1].max(1e-12)),
+            sigma0: match j.friction {
+                Friction::Lugre(l) => l.sigma0,
+                _ => 0.0,
+            },
+            valve_omega: slow.natural_frequency,
+            valve_damping: slow.damping,
+        })
+    }
+}
+
+/// The rule (see the [module docs](self)) for one joint.
+pub fn design_joint(p: &JointPhysics, t: &LoopTiming) -> DesignedJoint {
+    let spool_lag = 2.0 * p.valve_damping / p.valve_omega.max(1e-9);
+    let force_dead_time = 0.5 * t.period + t.latency + spool_lag;
+    let estimator_lag = 2.0 * t.estimator_damping / t.estimator_omega.max(1e-9);
+    let motion_dead_time = force_dead_time + estimator_lag;
+    let cap = p.valve_omega / 3.0;
+    let k_force = (FORCE_PHASE / force_dead_time).min(cap);
+    let k_pressure = (PRESSURE_PHASE / force_dead_time).min(cap);
+    let motion_bandwidth = MOTION_PHASE / motion_dead_time;
+    let damping = p.inertia[1] * motion_bandwidth;
+    let zero = motion_bandwidth / 5.0;
+    let observer = if p.sigma0 > 0.0 {
+        0.5 * damping * zero / p.sigma0
+    } else {
+        0.0
+    };
+    let gains = JointGains {
+        k1: motion_bandwidth.min(0.25 * p.omega_h),
+        k2: (1.0 - ROBUST_SHARE) * damping,
+        k2s: ROBUST_SHARE * damping,
+        k_force,
+        k_pressure,
+        gamma1: observer,
+        gamma2: observer,
+        gamma_force: 0.5 * damping * zero,
+        gamma_pressure: 0.25 * k_pressure * k_pressure,
+        gamma_mismatch: 0.25 * k_force * k_force,
+        coupling_weight: p.head_stiffness,
+    };
+    DesignedJoint {
+        gains,
+        force_dead_time,
+        motion_dead_time,
+        motion_bandwidth,
+        physics: *p,
+    }
+}
+
+/// The rule for every joint of `model` (`None` for passive joints).
+pub fn design<const N: usize>(model: &Model<N>, t: &LoopTiming) -> [Option<DesignedJoint>; N] {
+    core::array::from_fn(|i| JointPhysics::of(model, i).map(|p| design_joint(&p, t)))
+}

@@ -25,15 +25,22 @@
 //!    cancellation through the estimator pumps energy into the hydraulic
 //!    mode.
 //! 4. **Motion loop.** `K2 + K2s = M_max·ω_m` with `ω_m = φ_m/D_v`
-//!    ([`MOTION_PHASE`]), the largest diagonal inertia over the sampled
-//!    workspace (the loop is slowest there); `K2s` is
-//!    [`ROBUST_SHARE`] of it. `K1 = min(ω_m, ω_h,min/4)`, so `q̇_r` asks for
-//!    no more than the motion loop and the oil spring can follow.
+//!    ([`MOTION_PHASE`]), at most [`HYDRAULIC_SHARE`]`·ω_h,min` (the oil
+//!    spring must stay stiff at the motion loop's frequency), the largest diagonal inertia over the sampled
+//!    workspace (the loop is slowest there); `K2s` is [`ROBUST_SHARE`] of
+//!    it. With the coupling weight of 3. the joint moves as a
+//!    flow-controlled cylinder, damped by its oil spring without the
+//!    estimator's lag; K2 acts on what remains (friction, payload, model
+//!    errors), so `ω_m·D_v` may exceed what a lone velocity loop through
+//!    the estimator could take. `K1 = min(`[`POSITION_SHARE`]`·ω_m,
+//!    ω_h,min/4)`, so `q̇_r` asks no more than the oil spring can follow.
 //! 5. **Integral actions on e2.** The fast compensation `γ_F` and the LuGre
-//!    observers (`σ0·γ1`) both act as integral gains on e2; together they put
-//!    the PI zero at `ω_m/5`, half each: `γ_F = (K2 + K2s)·ω_m/10`,
-//!    `γ1 = γ2 = (K2 + K2s)·ω_m/(10·σ0)` — so the observers' offset
-//!    `γ1·g·e2/|q̇|` stays a small share of `g` at the velocity noise.
+//!    observers (`σ0·γ1`) both act as integral gains on e2:
+//!    `γ_F = ½·(K2 + K2s)·`[`INTEGRAL_ZERO`]`·ω_m` (a PI zero near the
+//!    loop's bandwidth: unmodelled payload and friction are constant or
+//!    slow), `σ0·γ1 = σ0·γ2 = ½·(K2 + K2s)·`[`OBSERVER_ZERO`]`·ω_m` — the
+//!    observers stay slow, so their offset `γ1·g·e2/|q̇|` stays a small
+//!    share of `g` at the velocity noise.
 //!
 //! What adapts is the spec's choice (adapting β is opt-in: its regressors
 //! are weak); the rule only designs gains.
@@ -48,8 +55,18 @@ use super::JointGains;
 pub const FORCE_PHASE: f64 = 0.5;
 /// Phase (rad) the offside pressure loop's dead time may take.
 pub const PRESSURE_PHASE: f64 = 0.3;
-/// Phase (rad) the motion loop's dead time may take.
-pub const MOTION_PHASE: f64 = 0.3;
+/// `ω_m·D_v` of the motion loop (see the module docs: the oil spring, not
+/// K2, carries its phase margin, so this is more than a lone loop could
+/// take).
+pub const MOTION_PHASE: f64 = 1.2;
+/// ω_m as a fraction of the lowest hydraulic natural frequency at most.
+pub const HYDRAULIC_SHARE: f64 = 0.4;
+/// The motion loop's integral zero (d̂1) as a fraction of ω_m.
+pub const INTEGRAL_ZERO: f64 = 1.0;
+/// The LuGre observers' integral zero (σ0·γ1) as a fraction of ω_m.
+pub const OBSERVER_ZERO: f64 = 1.0 / 40.0;
+/// K1 as a fraction of ω_m (and at most ω_h/4).
+pub const POSITION_SHARE: f64 = 0.25;
 /// Share of `K2 + K2s` given to the robust gain `K2s`.
 pub const ROBUST_SHARE: f64 = 0.2;
 
@@ -176,23 +193,22 @@ pub fn design_joint(p: &JointPhysics, t: &LoopTiming) -> DesignedJoint {
     let cap = p.valve_omega / 3.0;
     let k_force = (FORCE_PHASE / force_dead_time).min(cap);
     let k_pressure = (PRESSURE_PHASE / force_dead_time).min(cap);
-    let motion_bandwidth = MOTION_PHASE / motion_dead_time;
+    let motion_bandwidth = (MOTION_PHASE / motion_dead_time).min(HYDRAULIC_SHARE * p.omega_h);
     let damping = p.inertia[1] * motion_bandwidth;
-    let zero = motion_bandwidth / 5.0;
     let observer = if p.sigma0 > 0.0 {
-        0.5 * damping * zero / p.sigma0
+        0.5 * damping * OBSERVER_ZERO * motion_bandwidth / p.sigma0
     } else {
         0.0
     };
     let gains = JointGains {
-        k1: motion_bandwidth.min(0.25 * p.omega_h),
+        k1: (POSITION_SHARE * motion_bandwidth).min(0.25 * p.omega_h),
         k2: (1.0 - ROBUST_SHARE) * damping,
         k2s: ROBUST_SHARE * damping,
         k_force,
         k_pressure,
         gamma1: observer,
         gamma2: observer,
-        gamma_force: 0.5 * damping * zero,
+        gamma_force: 0.5 * damping * INTEGRAL_ZERO * motion_bandwidth,
         gamma_pressure: 0.25 * k_pressure * k_pressure,
         gamma_mismatch: 0.25 * k_force * k_force,
         coupling_weight: p.head_stiffness,

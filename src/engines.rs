@@ -12,10 +12,10 @@
 use std::any::Any;
 use std::sync::OnceLock;
 
-use hydrac_codegen::controller_fns::fingerprint;
+use hydrac_codegen::controller_fns::exact_fingerprint;
 use hydrac_core::arc::ArcVariant;
 use hydrac_core::arc::adaptation::AdaptationSettings;
-use hydrac_core::{Controller, Model};
+use hydrac_core::{Command, Controller, MAX_DOF, Measurement, Model, Reference, Telemetry};
 use hydrac_runtime::compare::{Contender, ControllerFactory, DirectEngine};
 use hydrac_runtime::controllers::UnknownController;
 use hydrac_spec::Checked;
@@ -31,23 +31,23 @@ pub enum EngineChoice {
     Direct,
 }
 
-/// One generated controller the CLI links.
-struct Shipped {
-    krate: &'static str,
-    variant: ArcVariant,
-    fingerprint: u64,
-    /// Builds `Box<dyn Controller<DOF>>`, boxed as `Any` so a caller generic
-    /// over `N` can take it when `N == DOF`.
-    build: fn() -> Box<dyn Any>,
-}
-
-/// A controller compiled into a user's crate (by
-/// `hydrac_macros::controller!`), offered to the CLI by [`crate::main_with`].
+/// A controller compiled into the CLI (the shipped `generated/<name>/`
+/// crates) or into a user's crate (by `hydrac_macros::controller!`,
+/// offered to the CLI by [`crate::main_with`]).
+///
+/// Compiled code has the exact joint count `DOF` of its spec, while the
+/// commands run a spec at the model capacity [`crate::capacity`] of its
+/// joint count (2, 4, 6 or 12); a controller of `DOF` joints is therefore
+/// offered at every capacity ≥ `DOF`, its I/O records narrowed to and
+/// widened from the first `DOF` slots (see [`Widened`]).
 pub struct Compiled {
     label: &'static str,
     variant: ArcVariant,
     fingerprint: u64,
-    build: Box<dyn Fn() -> Box<dyn Any> + Send + Sync>,
+    /// Builds `Box<dyn Controller<cap>>` for the capacity `cap`, boxed as
+    /// `Any` so a caller generic over `N` can take it; `None` for a
+    /// capacity below `DOF` or one the commands never run at.
+    build: Box<dyn Fn(usize) -> Option<Box<dyn Any>> + Send + Sync>,
 }
 
 impl Compiled {
@@ -64,8 +64,98 @@ impl Compiled {
             label,
             variant,
             fingerprint,
-            build: Box::new(move || Box::new(build()) as Box<dyn Any>),
+            build: Box::new(move |cap| at_capacity::<N>(build, cap)),
         }
+    }
+
+    /// The controller for a run at capacity `N`, if it has at most `N` joints.
+    fn build_at<const N: usize>(&self) -> Option<Box<dyn Controller<N>>> {
+        (self.build)(N)?
+            .downcast::<Box<dyn Controller<N>>>()
+            .ok()
+            .map(|b| *b)
+    }
+}
+
+/// `build`'s controller (`D` joints) for a run at capacity `cap`, boxed as
+/// `Box<dyn Controller<cap>>` in `Any`: itself when `cap == D`, wrapped in
+/// [`Widened`] for a larger capacity of the commands' dispatch, `None`
+/// otherwise.
+fn at_capacity<const D: usize>(
+    build: fn() -> Box<dyn Controller<D>>,
+    cap: usize,
+) -> Option<Box<dyn Any>> {
+    fn at<const D: usize, const C: usize>(
+        build: fn() -> Box<dyn Controller<D>>,
+    ) -> Option<Box<dyn Any>> {
+        if C == D {
+            // `Box<dyn Controller<D>>` is `Box<dyn Controller<C>>` here.
+            Some(Box::new(build()))
+        } else if C > D {
+            let wide: Box<dyn Controller<C>> = Box::new(Widened::<D, C> { inner: build() });
+            Some(Box::new(wide))
+        } else {
+            None
+        }
+    }
+    match cap {
+        2 => at::<D, 2>(build),
+        4 => at::<D, 4>(build),
+        6 => at::<D, 6>(build),
+        MAX_DOF => at::<D, MAX_DOF>(build),
+        // Not a capacity the commands run at (see `crate::capacity`).
+        _ => None,
+    }
+}
+
+/// A controller of exactly `D` joints run in a model of capacity `C > D`:
+/// it sees the first `D` slots of the measurement and the reference; the
+/// unused slots get closed valves and zero telemetry, as the direct
+/// engine gives them.
+pub struct Widened<const D: usize, const C: usize> {
+    /// The controller of `D` joints.
+    pub inner: Box<dyn Controller<D>>,
+}
+
+impl<const D: usize, const C: usize> Widened<D, C> {
+    fn narrow(m: &Measurement<C>) -> Measurement<D> {
+        Measurement {
+            time: m.time,
+            q: core::array::from_fn(|k| m.q[k]),
+            p_head: core::array::from_fn(|k| m.p_head[k]),
+            p_rod: core::array::from_fn(|k| m.p_rod[k]),
+        }
+    }
+}
+
+impl<const D: usize, const C: usize> Controller<C> for Widened<D, C> {
+    fn reset(&mut self, m: &Measurement<C>) {
+        self.inner.reset(&Self::narrow(m));
+    }
+
+    fn step(&mut self, m: &Measurement<C>, r: &Reference<C>) -> (Command<C>, Telemetry<C>) {
+        let r = Reference::<D> {
+            q: core::array::from_fn(|k| r.q[k]),
+            qd: core::array::from_fn(|k| r.qd[k]),
+            qdd: core::array::from_fn(|k| r.qdd[k]),
+            qddd: core::array::from_fn(|k| r.qddd[k]),
+        };
+        let (u, t) = self.inner.step(&Self::narrow(m), &r);
+        let mut command = Command::<C>::CLOSED;
+        let mut telemetry = Telemetry::<C>::ZERO;
+        command.u_head[..D].copy_from_slice(&u.u_head);
+        command.u_rod[..D].copy_from_slice(&u.u_rod);
+        telemetry.mode[..D].copy_from_slice(&t.mode);
+        telemetry.qd_est[..D].copy_from_slice(&t.qd_est);
+        telemetry.force_desired[..D].copy_from_slice(&t.force_desired);
+        telemetry.friction_est[..D].copy_from_slice(&t.friction_est);
+        telemetry.disturbance_est[..D].copy_from_slice(&t.disturbance_est);
+        telemetry.theta[..D].copy_from_slice(&t.theta);
+        (command, telemetry)
+    }
+
+    fn name(&self) -> &'static str {
+        self.inner.name()
     }
 }
 
@@ -80,35 +170,38 @@ pub fn register(compiled: Vec<Compiled>) {
 macro_rules! shipped {
     ($krate:ident, $n:literal) => {
         [
-            Shipped {
-                krate: stringify!($krate),
-                variant: ArcVariant::C1Lugre,
-                fingerprint: $krate::c1::FINGERPRINT,
-                build: || Box::new(Box::new($krate::c1::controller()) as Box<dyn Controller<$n>>),
-            },
-            Shipped {
-                krate: stringify!($krate),
-                variant: ArcVariant::C2CoulombViscous,
-                fingerprint: $krate::c2::FINGERPRINT,
-                build: || Box::new(Box::new($krate::c2::controller()) as Box<dyn Controller<$n>>),
-            },
-            Shipped {
-                krate: stringify!($krate),
-                variant: ArcVariant::CoupledValve,
-                fingerprint: $krate::coupled::FINGERPRINT,
-                build: || {
-                    Box::new(Box::new($krate::coupled::controller()) as Box<dyn Controller<$n>>)
-                },
-            },
+            Compiled::new::<$n>(
+                ArcVariant::C1Lugre,
+                $krate::c1::FINGERPRINT,
+                stringify!($krate),
+                || Box::new($krate::c1::controller()),
+            ),
+            Compiled::new::<$n>(
+                ArcVariant::C2CoulombViscous,
+                $krate::c2::FINGERPRINT,
+                stringify!($krate),
+                || Box::new($krate::c2::controller()),
+            ),
+            Compiled::new::<$n>(
+                ArcVariant::CoupledValve,
+                $krate::coupled::FINGERPRINT,
+                stringify!($krate),
+                || Box::new($krate::coupled::controller()),
+            ),
         ]
     };
 }
 
-fn shipped() -> impl Iterator<Item = Shipped> {
-    shipped!(hydrac_planar2, 2)
-        .into_iter()
-        .chain(shipped!(hydrac_rig4, 4))
-        .chain(shipped!(hydrac_subsea6, 6))
+/// The generated controllers the CLI ships.
+fn shipped() -> &'static [Compiled] {
+    static SHIPPED: OnceLock<Vec<Compiled>> = OnceLock::new();
+    SHIPPED.get_or_init(|| {
+        shipped!(hydrac_planar2, 2)
+            .into_iter()
+            .chain(shipped!(hydrac_rig4, 4))
+            .chain(shipped!(hydrac_subsea6, 6))
+            .collect()
+    })
 }
 
 /// The variant of a controller name (`c1`, `c2`, `coupled`), if it is one
@@ -132,19 +225,15 @@ pub fn generated_controller<const N: usize>(
     if !adaptation {
         params.adaptation = AdaptationSettings::OFF;
     }
-    let fp = fingerprint(nominal, &params);
-    let take = |b: Box<dyn Any>| b.downcast::<Box<dyn Controller<N>>>().ok().map(|b| *b);
+    // Compiled code records the fingerprint of the exact joint count.
+    let fp = exact_fingerprint(nominal, &params)?;
     COMPILED
         .get()
         .into_iter()
         .flatten()
+        .chain(shipped())
         .filter(|c| c.variant == variant && c.fingerprint == fp)
-        .find_map(|c| take((c.build)()).map(|b| (b, c.label)))
-        .or_else(|| {
-            shipped()
-                .filter(|s| s.variant == variant && s.fingerprint == fp)
-                .find_map(|s| take((s.build)()).map(|b| (b, s.krate)))
-        })
+        .find_map(|c| c.build_at::<N>().map(|b| (b, c.label)))
 }
 
 /// The generated controller (and its crate) for the controller `name`
@@ -251,5 +340,82 @@ impl<const N: usize> ControllerFactory<N> for Engines<'_, N> {
             Some((ctl, _)) => Ok(ctl),
             None => self.direct.build(c),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Echoes its measured positions as head commands and records what it got.
+    struct Echo;
+
+    impl<const D: usize> Controller<D> for Echo {
+        fn reset(&mut self, _m: &Measurement<D>) {}
+        fn step(&mut self, m: &Measurement<D>, r: &Reference<D>) -> (Command<D>, Telemetry<D>) {
+            let mut u = Command::CLOSED;
+            let mut t = Telemetry::ZERO;
+            for k in 0..D {
+                u.u_head[k] = m.q[k];
+                u.u_rod[k] = r.qd[k];
+                t.mode[k] = 1;
+                t.theta[k] = [m.p_head[k], m.p_rod[k], r.qddd[k], m.time];
+            }
+            (u, t)
+        }
+        fn name(&self) -> &'static str {
+            "echo"
+        }
+    }
+
+    #[test]
+    fn a_controller_runs_at_every_capacity_that_holds_it() {
+        fn offered<const D: usize>() {
+            let c = Compiled::new::<D>(ArcVariant::C1Lugre, 0, "t", || Box::new(Echo));
+            assert!(
+                c.build_at::<2>().is_some() == (D <= 2),
+                "D = {D}, capacity 2"
+            );
+            assert!(
+                c.build_at::<4>().is_some() == (D <= 4),
+                "D = {D}, capacity 4"
+            );
+            assert!(
+                c.build_at::<6>().is_some() == (D <= 6),
+                "D = {D}, capacity 6"
+            );
+            assert!(c.build_at::<MAX_DOF>().is_some(), "D = {D}, capacity 12");
+            // The capacity the commands choose for D joints always works.
+            assert!((c.build)(crate::capacity(D)).is_some(), "D = {D}");
+            // Not a capacity of the commands.
+            assert!(c.build_at::<3>().is_none());
+        }
+        macro_rules! each {
+            ($($d:literal)*) => { $(offered::<$d>();)* };
+        }
+        each!(1 2 3 4 5 6 7 8 9 10 11 12);
+    }
+
+    #[test]
+    fn widened_sees_its_slots_and_closes_the_rest() {
+        let c = Compiled::new::<3>(ArcVariant::C1Lugre, 0, "t", || Box::new(Echo));
+        let mut w = c.build_at::<6>().expect("3 joints fit capacity 6");
+        assert_eq!(w.name(), "echo");
+        let m = Measurement::<6> {
+            time: 0.5,
+            q: [1.0, 2.0, 3.0, 4.0, 5.0, 6.0],
+            p_head: [10.0; 6],
+            p_rod: [20.0; 6],
+        };
+        let mut r = Reference::<6>::hold([0.0; 6]);
+        r.qd = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6];
+        r.qddd = [7.0; 6];
+        w.reset(&m);
+        let (u, t) = w.step(&m, &r);
+        assert_eq!(u.u_head, [1.0, 2.0, 3.0, 0.0, 0.0, 0.0]);
+        assert_eq!(u.u_rod, [0.1, 0.2, 0.3, 0.0, 0.0, 0.0]);
+        assert_eq!(t.mode, [1, 1, 1, 0, 0, 0]);
+        assert_eq!(t.theta[2], [10.0, 20.0, 7.0, 0.5]);
+        assert_eq!(t.theta[3], [0.0; 4]);
     }
 }

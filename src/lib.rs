@@ -21,16 +21,48 @@ use serde_json::json;
 use hydrac_spec::{reference, schema, summary};
 
 /// Runs `f::<N>(args)` with the model capacity N that holds the checked
-/// spec: the smallest of 2, 4, 6, 12.
+/// spec: [`capacity`] of its joint count. Compiled controllers of fewer
+/// joints run there through [`engines::Widened`].
 macro_rules! dispatch {
     ($checked:expr, $f:ident, $($arg:expr),*) => {
-        match $checked.joints.len() {
-            0..=2 => $f::<2>($($arg),*),
-            3..=4 => $f::<4>($($arg),*),
-            5..=6 => $f::<6>($($arg),*),
+        match $crate::capacity($checked.joints.len()) {
+            2 => $f::<2>($($arg),*),
+            4 => $f::<4>($($arg),*),
+            6 => $f::<6>($($arg),*),
             _ => $f::<{ hydrac_core::MAX_DOF }>($($arg),*),
         }
     };
+}
+
+/// The model capacity the commands run a spec of `joints` joints at: the
+/// smallest of 2, 4, 6, 12 that holds them (12 beyond, where loading the
+/// model reports the excess).
+pub fn capacity(joints: usize) -> usize {
+    match joints {
+        0..=2 => 2,
+        3..=4 => 4,
+        5..=6 => 6,
+        _ => hydrac_core::MAX_DOF,
+    }
+}
+
+/// The `engine:` line `hydrac compare` prints for this spec under
+/// `choice` (which engine runs each contender), found the way the commands
+/// find it: at the spec's [`capacity`], among the shipped and the
+/// [`engines::register`]ed compiled controllers.
+pub fn compare_engines(
+    checked: &hydrac_spec::Checked,
+    choice: engines::EngineChoice,
+) -> Result<String, hydrac_spec::model::FromSpecError> {
+    fn at<const N: usize>(
+        checked: &hydrac_spec::Checked,
+        choice: engines::EngineChoice,
+    ) -> Result<String, hydrac_spec::model::FromSpecError> {
+        let nominal = hydrac_spec::model::model_with_capacity::<N>(checked)?;
+        let contenders = hydrac_runtime::compare::CompareOptions::default().contenders;
+        Ok(engines::Engines::new(choice, checked, &nominal).describe(&contenders))
+    }
+    dispatch!(checked, at, checked, choice)
 }
 
 mod compare_cmd;

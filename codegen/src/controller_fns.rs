@@ -407,6 +407,32 @@ pub fn fingerprint<const N: usize>(model: &Model<N>, params: &ArcParams<N>) -> u
     h
 }
 
+/// The [`fingerprint`] that code generated from `model` and `params` (of
+/// any capacity `M`) records: the one of the model and parameters of
+/// capacity exactly `model.dof()`, as [`trace_controller`] sees them
+/// (`None` for a joint count outside 1..=12).
+pub fn exact_fingerprint<const M: usize>(model: &Model<M>, params: &ArcParams<M>) -> Option<u64> {
+    fn at<const N: usize, const M: usize>(model: &Model<M>, params: &ArcParams<M>) -> Option<u64> {
+        let m = crate::model_fns::exact_model::<N, M>(model)?;
+        Some(fingerprint(&m, &exact_params::<N, M>(params)?))
+    }
+    match model.dof() {
+        1 => at::<1, M>(model, params),
+        2 => at::<2, M>(model, params),
+        3 => at::<3, M>(model, params),
+        4 => at::<4, M>(model, params),
+        5 => at::<5, M>(model, params),
+        6 => at::<6, M>(model, params),
+        7 => at::<7, M>(model, params),
+        8 => at::<8, M>(model, params),
+        9 => at::<9, M>(model, params),
+        10 => at::<10, M>(model, params),
+        11 => at::<11, M>(model, params),
+        12 => at::<12, M>(model, params),
+        _ => None,
+    }
+}
+
 /// The same parameters for a model of capacity exactly `N` (the first `N`
 /// joints' entries; `None` when `M < N`).
 pub fn exact_params<const N: usize, const M: usize>(p: &ArcParams<M>) -> Option<ArcParams<N>> {

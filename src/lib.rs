@@ -112,11 +112,15 @@ enum Command {
         json: bool,
     },
     /// Compile a spec's model functions (RNEA, Slotine–Li, M, G, x, J_h)
-    /// into a `no_std` crate, `generated/<name>/` by default.
+    /// and controllers (C1, C2, coupled) into a `no_std` crate,
+    /// `generated/<name>/` by default.
     Generate {
         /// The spec file (YAML).
         spec: PathBuf,
         /// Directory of the generated crate. Default: `generated/<spec name>`.
+        /// Outside this hydrac checkout the crate is stand-alone: it
+        /// depends on this checkout's `core/` by absolute path and builds
+        /// there with `cargo build`.
         #[arg(short = 'o', long = "out", value_name = "DIR")]
         out: Option<PathBuf>,
         /// Write nothing; exit 1 when the crate in DIR differs from what
@@ -374,10 +378,61 @@ fn inspect(path: &std::path::Path, lists: [Option<String>; 3], as_json: bool) ->
     ExitCode::SUCCESS
 }
 
+/// Where a crate written to `dir` finds hydrac-core (which is not
+/// published), so it builds where it is written: inside this checkout of
+/// hydrac a workspace member with a relative path (`generated/<name>/`
+/// reads `../../core`, wherever the checkout is), elsewhere stand-alone
+/// with this checkout's `core/` by its absolute path. `(path, inside)`.
+fn core_path_for(dir: &std::path::Path) -> (String, bool) {
+    use std::path::{Component, Path};
+    // `p` absolute, its longest existing ancestor resolved (symlinks), the
+    // rest (what is to be created) with `.` and `..` applied.
+    fn resolved(p: &Path) -> PathBuf {
+        let p = std::env::current_dir().map_or_else(|_| p.to_path_buf(), |cwd| cwd.join(p));
+        let mut base = p.as_path();
+        let mut rest = Vec::new();
+        let mut out = loop {
+            if let Ok(c) = base.canonicalize() {
+                break c;
+            }
+            match (base.parent(), base.file_name()) {
+                (Some(parent), Some(name)) => {
+                    rest.push(name.to_os_string());
+                    base = parent;
+                }
+                _ => break p.clone(),
+            }
+        };
+        for name in rest.iter().rev() {
+            match Path::new(name).components().next() {
+                Some(Component::ParentDir) => {
+                    out.pop();
+                }
+                Some(Component::CurDir) | None => {}
+                Some(_) => out.push(name),
+            }
+        }
+        out
+    }
+    let root = resolved(Path::new(env!("CARGO_MANIFEST_DIR")));
+    let dir = resolved(dir);
+    match dir.strip_prefix(&root) {
+        Ok(inside) => (
+            format!("{}core", "../".repeat(inside.components().count())),
+            true,
+        ),
+        Err(_) => (
+            root.join("core").to_string_lossy().replace('\\', "/"),
+            false,
+        ),
+    }
+}
+
 /// `hydrac generate`: exit 0, 1 for an invalid spec or (with `--check`) a
 /// stale crate, 2 for I/O errors.
 fn generate(path: &std::path::Path, out: Option<PathBuf>, check: bool, stats: bool) -> ExitCode {
-    use hydrac_codegen::{CrateInput, generate_crate, krate::stats_all};
+    use hydrac_codegen::krate::{Home, stats_all};
+    use hydrac_codegen::{CrateInput, generate_crate};
     let (checked, model) = match load_model(path) {
         Ok(loaded) => loaded,
         Err(code) => return code,
@@ -420,12 +475,18 @@ fn generate(path: &std::path::Path, out: Option<PathBuf>, check: bool, stats: bo
         .map(|j| j.name.value.clone())
         .collect();
     let controllers = hydrac_spec::controller_params::generated_params(checked, &model);
+    let (core, inside) = core_path_for(&dir);
     let input = CrateInput {
         name,
         description: checked.spec.description.as_deref(),
         command: &command,
         joints: &joints,
         controllers: &controllers,
+        home: if inside {
+            Home::Workspace { core: &core }
+        } else {
+            Home::Standalone { core: &core }
+        },
     };
     let krate = match generate_crate(&model, &input) {
         Ok(k) => k,

@@ -42,6 +42,7 @@ fn regenerate(rel: &str) -> (String, GeneratedCrate, String) {
         command: &command,
         joints: &joints,
         controllers: &controllers,
+        home: hydrac_codegen::krate::Home::GENERATED,
     };
     let krate = generate_crate(&model, &input).expect("generate");
     (checked.spec.name.value.clone(), krate, command)
@@ -105,6 +106,27 @@ fn check_passes_on_the_committed_crate_and_names_the_command_when_stale() {
         wrote.status.success(),
         "{}",
         String::from_utf8_lossy(&wrote.stderr)
+    );
+    // Stand-alone outside the workspace (`.ci/run` builds one there): no
+    // `workspace = true` keys, this checkout's hydrac-core by absolute path,
+    // its own dev profile.
+    let cargo = std::fs::read_to_string(dir.join("Cargo.toml")).expect("Cargo.toml");
+    assert!(!cargo.contains("workspace"), "{cargo}");
+    let core = root().join("core").canonicalize().expect("core");
+    assert!(
+        cargo.contains(&format!(
+            "hydrac-core = {{ path = \"{}\" }}",
+            core.display()
+        )),
+        "{cargo}"
+    );
+    assert!(cargo.contains("[profile.dev]\ndebug = false\n"), "{cargo}");
+    // Inside the workspace: the member's relative path, the root's profiles.
+    let member = std::fs::read_to_string(root().join("generated/planar2/Cargo.toml"))
+        .expect("generated/planar2/Cargo.toml");
+    assert!(
+        member.contains("hydrac-core = { path = \"../../core\" }") && !member.contains("[profile"),
+        "{member}"
     );
     let again = hydrac(&[
         "generate",

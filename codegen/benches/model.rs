@@ -136,6 +136,7 @@ macro_rules! bench_spec {
                 command: &command,
                 joints: &joints,
                 controllers: &controllers,
+                home: hydrac_codegen::krate::Home::GENERATED,
             };
             c.bench_function(&format!("{name}/codegen"), |b| {
                 b.iter(|| generate_crate(black_box(&m12), &input).expect("generate"))

@@ -31,6 +31,36 @@ pub struct CrateInput<'a, const M: usize = MAX_DOF> {
     /// The controllers to generate, one per variant, with the parameters
     /// the spec gives them (`hydrac_spec::controller_params::arc_params`).
     pub controllers: &'a [ArcParams<M>],
+    /// Where the crate is written, for its `Cargo.toml` (unused by
+    /// [`crate_tokens`]).
+    pub home: Home<'a>,
+}
+
+/// Where a generated crate lives, so it builds there: how its
+/// `Cargo.toml` finds hydrac-core (which is not published) and whose
+/// profiles apply.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Home<'a> {
+    /// A member of hydrac's workspace with hydrac-core at `core`, relative
+    /// to the crate ([`Home::GENERATED`]); the workspace root's profiles
+    /// apply.
+    Workspace {
+        /// Path of hydrac-core's directory, relative to the crate's.
+        core: &'a str,
+    },
+    /// Anywhere else, with hydrac-core at `core` (a hydrac checkout's
+    /// `core/`, absolute); the crate carries the profile a build of its
+    /// long straight-line functions needs (no debug info: rustc's stack
+    /// overflows emitting it for large specs).
+    Standalone {
+        /// Path of hydrac-core's directory.
+        core: &'a str,
+    },
+}
+
+impl Home<'_> {
+    /// `generated/<name>/` in hydrac's workspace.
+    pub const GENERATED: Home<'static> = Home::Workspace { core: "../../core" };
 }
 
 /// One file of a generated crate.
@@ -269,23 +299,59 @@ fn controller_rs<const M: usize>(input: &CrateInput<'_, M>, c: &TracedController
 }
 
 fn cargo_toml<const M: usize>(package: &str, input: &CrateInput<'_, M>) -> String {
+    // No `workspace = true` keys, so the crate builds where it is written:
+    // inside hydrac's workspace (as a member) or outside it.
+    let (core, profile) = match input.home {
+        Home::Workspace { core } => (core, String::new()),
+        Home::Standalone { core } => (
+            core,
+            format!(
+                "\n\
+                 # Built on its own. As a dependency, put the same in the root Cargo.toml\n\
+                 # as `[profile.dev.package.{package}]`: full debug info for the long\n\
+                 # straight-line functions overflows rustc's stack (and is of no use).\n\
+                 [profile.dev]\n\
+                 debug = false\n"
+            ),
+        ),
+    };
     format!(
         "{header}\n\
          [package]\n\
          name = \"{package}\"\n\
          description = \"Generated controllers and model functions of the manipulator `{name}` (hydrac)\"\n\
-         edition.workspace = true\n\
-         version.workspace = true\n\
-         license.workspace = true\n\
-         rust-version.workspace = true\n\
+         edition = \"2024\"\n\
+         version = \"{version}\"\n\
+         license = \"{license}\"\n\
+         rust-version = \"{rust}\"\n\
          publish = false\n\
          \n\
          [dependencies]\n\
-         hydrac-core.workspace = true\n\
-         libm.workspace = true\n",
+         hydrac-core = {{ path = {core} }}\n\
+         libm = \"0.2\"\n\
+         {profile}",
         header = header(input.command, "#"),
         name = input.name,
+        version = env!("CARGO_PKG_VERSION"),
+        license = env!("CARGO_PKG_LICENSE"),
+        rust = env!("CARGO_PKG_RUST_VERSION"),
+        core = toml_string(core),
     )
+}
+
+/// `s` as a TOML basic string (quotes, backslashes and controls escaped).
+fn toml_string(s: &str) -> String {
+    let mut out = String::from("\"");
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if c.is_control() => out.push_str(&format!("\\u{:04X}", u32::from(c))),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
 }
 
 fn lib_rs<const M: usize>(input: &CrateInput<'_, M>) -> String {

@@ -23,6 +23,7 @@ fn generated(name: &str) -> GeneratedCrate {
         command: &command,
         joints: &joints,
         controllers: &controllers,
+        home: hydrac_codegen::krate::Home::GENERATED,
     };
     generate_crate(&model, &input).expect("generate")
 }

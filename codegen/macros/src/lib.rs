@@ -84,6 +84,8 @@ fn expand(spec: &str, base: &Path, span: Span) -> TokenStream {
         command: &command,
         joints: &joints,
         controllers: &controllers,
+        // Only `Cargo.toml` uses it; the macro expands to items.
+        home: hydrac_codegen::krate::Home::GENERATED,
     };
     match hydrac_codegen::krate::crate_tokens(&model, &input) {
         Ok(items) => quote! { #track #items },

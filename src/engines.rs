@@ -253,19 +253,20 @@ pub fn generated_for<const N: usize>(
 }
 
 /// The controller `name` (adaptation as the spec says) under `choice`: the
-/// generated one where it exists (announced by an `engine:` line on
-/// stderr), else the direct engine's.
+/// generated one where it exists, else the direct engine's; with the
+/// engine that runs it, for the `engine:` line: `generated (<crate>)` or
+/// `direct`.
 pub fn build_named<const N: usize>(
     choice: EngineChoice,
     name: &str,
     checked: &Checked,
     nominal: &Model<N>,
-) -> Result<Box<dyn Controller<N>>, UnknownController> {
+) -> Result<(Box<dyn Controller<N>>, String), UnknownController> {
     if let Some((c, krate)) = generated_for(choice, checked, nominal, name, true) {
-        eprintln!("engine: generated ({krate})");
-        return Ok(c);
+        return Ok((c, format!("generated ({krate})")));
     }
-    hydrac_runtime::controllers::build::<N>(name, checked, nominal)
+    let c = hydrac_runtime::controllers::build::<N>(name, checked, nominal)?;
+    Ok((c, "direct".to_string()))
 }
 
 /// A [`ControllerFactory`] that builds generated controllers where they

@@ -680,10 +680,14 @@ fn sim_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SimArgs) -> E
         }
     };
     let built = engines::build_named::<N>(args.engine, &args.controller, checked, &setup.nominal);
-    let mut controller = match built {
+    let (mut controller, engine) = match built {
         Ok(c) => c,
         Err(_) => return unknown_controller(&args.controller),
     };
+    // Which engine runs the controller: on stderr, in the JSON with --json.
+    if !args.json {
+        eprintln!("engine: {engine}");
+    }
     let stem = format!(
         "{}_{experiment}_{}",
         checked.spec.name.value, args.controller
@@ -764,7 +768,10 @@ fn sim_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SimArgs) -> E
         end_stop_contacts: report.end_stop_contacts,
         failure: failure.clone(),
     };
-    let json = metrics_json(&info, &report.metrics);
+    let mut json = metrics_json(&info, &report.metrics);
+    if let Some(o) = json.as_object_mut() {
+        o.insert("engine".into(), serde_json::Value::String(engine));
+    }
     let mut written = Vec::new();
     if let Some(dir) = &args.out {
         let p_c = checked.spec.controller.offside_pressure.si;

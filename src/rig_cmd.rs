@@ -43,13 +43,15 @@ fn controller_factory<const N: usize>(
     checked: &Checked,
     nominal: &Model<N>,
 ) -> Result<Box<dyn Controller<N>>, String> {
-    crate::engines::build_named(
+    let (c, engine) = crate::engines::build_named(
         crate::engines::EngineChoice::Generated,
         name,
         checked,
         nominal,
     )
-    .map_err(|e| e.to_string())
+    .map_err(|e| e.to_string())?;
+    eprintln!("engine: {engine}");
+    Ok(c)
 }
 
 /// When the emulator applies a received valve command.

@@ -48,6 +48,9 @@ fn compare_json_has_table1_and_writes_logs_and_figures() {
             assert!(r["energy"]["load_sensing"].as_f64().unwrap() > 0.0);
         }
         assert_eq!(e["runs"]["c1_noadapt"]["adaptation"], false);
+        // The PID has no parameter adaptation.
+        assert_eq!(e["runs"]["pid"]["adaptation"], false);
+        assert_eq!(e["runs"]["c1"]["adaptation"], true);
         assert!(e["runs"]["coupled"]["joints"]["swing"]["offside"].is_null());
         assert!(
             e["runs"]["c1"]["joints"]["swing"]["offside"]["within_band"]

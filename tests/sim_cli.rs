@@ -26,6 +26,7 @@ fn json_is_keyed_by_experiment_controller_and_joint() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["spec"], "rig4");
     assert_eq!(v["status"], "ok");
+    assert_eq!(v["engine"], "direct", "the PID runs on the direct engine");
     let run = &v["metrics"]["set1"]["pid"];
     assert_eq!(run["duration"], 20.0);
     assert_eq!(run["samples"], 6001);
@@ -57,6 +58,9 @@ fn summary_and_files() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    // The engine line is there for the direct engine too (README).
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.lines().any(|l| l == "engine: direct"), "{err}");
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.contains("rig4 · set2 · pid"), "{text}");
     assert!(text.contains("seed 7"), "{text}");

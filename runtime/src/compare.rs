@@ -55,15 +55,16 @@ pub struct Contender {
     /// The controller's registry name.
     pub controller: &'static str,
     /// Parameter adaptation as the spec says (`true`) or off (`false`: every
-    /// estimate stays at its nominal value).
+    /// estimate stays at its nominal value; always `false` for a controller
+    /// without adaptation, the PID).
     pub adaptation: bool,
 }
 
-/// The PID baseline.
+/// The PID baseline (no parameter adaptation).
 pub const PID: Contender = Contender {
     label: "pid",
     controller: "pid",
-    adaptation: true,
+    adaptation: false,
 };
 /// The paper's C1: adaptive robust control with LuGre compensation.
 pub const C1: Contender = Contender {

@@ -2,6 +2,7 @@
 //! paper's Table 1, all joints, offside statistics, energies), optionally
 //! writing CSV logs, SVG figures and the JSON into a directory.
 
+use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -87,7 +88,24 @@ fn compare_with<const N: usize>(checked: &hydrac_spec::Checked, args: &CompareAr
         eprintln!("{}", engine.describe(&options.contenders));
     }
     let dir = args.spec.parent().unwrap_or(std::path::Path::new("."));
-    let result = match compare::compare::<N, _>(checked, dir, &engine, &options) {
+    // Progress on stderr, only on a terminal (and not with --json): the
+    // runs' simulated time, in thousandths of a run.
+    let runs = compare::runs(checked, &options) as u64;
+    let bar = if !args.json && std::io::stderr().is_terminal() {
+        let b = indicatif::ProgressBar::new(runs * 1000);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
+            "{{spinner}} comparing [{{bar:30}}] {{percent:>3}}% of {runs} runs {{elapsed_precise}} (eta {{eta}})"
+        )) {
+            b.set_style(style.progress_chars("=> "));
+        }
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let tick = |n: u64| bar.inc(n);
+    let result = compare::compare_with_progress::<N, _>(checked, dir, &engine, &options, &tick);
+    bar.finish_and_clear();
+    let result = match result {
         Ok(r) => r,
         Err(e) => return error_code(&e),
     };

@@ -160,3 +160,31 @@ fn sweep_json_and_exit_codes() {
     let out = hydrac(&["compare", "does/not/exist.yaml"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// On a terminal (a pseudo-terminal from util-linux `script`), `compare`
+/// shows its progress on stderr, as `sim` and `sweep` do.
+#[test]
+fn compare_shows_progress_on_a_terminal() {
+    let command = format!(
+        "{} compare spec/manipulators/planar2.yaml",
+        env!("CARGO_BIN_EXE_hydrac")
+    );
+    let run = std::process::Command::new("script")
+        .args(["-qec", &command, "/dev/null"])
+        .env("TERM", "xterm")
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output();
+    let Ok(out) = run else {
+        eprintln!("SKIP: no `script` (util-linux) to give hydrac a terminal");
+        return;
+    };
+    let tty = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{tty}");
+    assert!(tty.contains("comparing ["), "no progress bar:\n{tty}");
+    assert!(tty.contains("of 5 runs"), "{tty}");
+    // The report itself is still there.
+    assert!(
+        tty.contains("planar2 · hydrac compare: 5 closed-loop runs"),
+        "{tty}"
+    );
+}

@@ -43,7 +43,7 @@ use hydrac_spec::controller_params::arc_params;
 use crate::controllers::{self, UnknownController};
 use crate::figures::{ErrorPanel, ErrorScale, PressurePanel, Trace};
 use crate::metrics::{JointMetrics, Metrics};
-use crate::sim::{SetupError, SimError, SimOptions, SimSetup, simulate};
+use crate::sim::{Progress, SetupError, SimError, SimOptions, SimSetup, simulate};
 use crate::sim_log::{CsvLog, Traces};
 
 /// One controller of a comparison: a registry name ([`controllers::CONTROLLERS`])
@@ -522,10 +522,44 @@ pub fn run_one<const N: usize, F: ControllerFactory<N> + ?Sized>(
     keep_traces: bool,
     log: Option<CsvLog<File>>,
 ) -> Result<RunResult, CompareError> {
+    run_observed(
+        setup,
+        factory,
+        contender,
+        options,
+        keep_traces,
+        log,
+        &|_| {},
+    )
+}
+
+/// [`run_one`], calling `progress` with the thousandths of the run done
+/// since its last call (1000 in all, the rest at once when it diverges).
+fn run_observed<const N: usize, F: ControllerFactory<N> + ?Sized>(
+    setup: &SimSetup<N>,
+    factory: &F,
+    contender: &Contender,
+    options: &SimOptions,
+    keep_traces: bool,
+    log: Option<CsvLog<File>>,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<RunResult, CompareError> {
     let mut controller = factory.build(contender).map_err(CompareError::Controller)?;
-    let mut observers = (keep_traces.then(Traces::default), log);
+    let done = std::cell::Cell::new(0u64);
+    let ticks = Progress(|f: f64| {
+        let now = (f.clamp(0.0, 1.0) * 1000.0) as u64;
+        if now > done.get() {
+            progress(now - done.get());
+            done.set(now);
+        }
+    });
+    let mut observers = ((keep_traces.then(Traces::default), log), ticks);
     let started = Instant::now();
     let result = simulate(setup, &mut *controller, options, &mut observers);
+    // The rest of a run that ended early (diverged).
+    if done.get() < 1000 {
+        progress(1000 - done.get());
+    }
     let wall_time = started.elapsed().as_secs_f64();
     let (report, failure) = match result {
         Ok(r) => (r, None),
@@ -550,7 +584,7 @@ pub fn run_one<const N: usize, F: ControllerFactory<N> + ?Sized>(
         seed: options.seed.unwrap_or(setup.experiment.seed),
         step: report.step,
         wall_time,
-        traces: observers.0,
+        traces: observers.0.0,
         log: None,
     })
 }
@@ -598,6 +632,31 @@ pub fn compare<const N: usize, F: ControllerFactory<N> + ?Sized>(
     factory: &F,
     options: &CompareOptions,
 ) -> Result<Comparison, CompareError> {
+    compare_with_progress(checked, spec_dir, factory, options, &|_| {})
+}
+
+/// Number of runs a comparison makes (experiments × contenders; for a
+/// progress bar of [`compare_with_progress`]).
+pub fn runs(checked: &Checked, options: &CompareOptions) -> usize {
+    let experiments = if options.experiments.is_empty() {
+        checked.spec.experiments.iter().count()
+    } else {
+        options.experiments.len()
+    };
+    experiments * options.contenders.len()
+}
+
+/// [`compare`], calling `progress` (from the worker threads) with the
+/// thousandths of a run done since the last call of the same run: the
+/// calls add up to `1000 ×` [`runs`] (a run that diverges adds its rest
+/// when it stops).
+pub fn compare_with_progress<const N: usize, F: ControllerFactory<N> + ?Sized>(
+    checked: &Checked,
+    spec_dir: &Path,
+    factory: &F,
+    options: &CompareOptions,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Comparison, CompareError> {
     let (names, setups) = experiment_setups::<N>(checked, spec_dir, &options.experiments)?;
     let spec = checked.spec.name.value.clone();
     if let Some(dir) = &options.log_dir {
@@ -629,14 +688,22 @@ pub fn compare<const N: usize, F: ControllerFactory<N> + ?Sized>(
                 ),
                 None => None,
             };
-            let mut r = run_one(setup, factory, &c, &options.sim, options.keep_traces, log)
-                .map_err(|err| match (err, &path) {
-                    (CompareError::Io { error, .. }, Some(p)) => CompareError::Io {
-                        path: p.clone(),
-                        error,
-                    },
-                    (err, _) => err,
-                })?;
+            let mut r = run_observed(
+                setup,
+                factory,
+                &c,
+                &options.sim,
+                options.keep_traces,
+                log,
+                progress,
+            )
+            .map_err(|err| match (err, &path) {
+                (CompareError::Io { error, .. }, Some(p)) => CompareError::Io {
+                    path: p.clone(),
+                    error,
+                },
+                (err, _) => err,
+            })?;
             r.log = path;
             Ok(r)
         })

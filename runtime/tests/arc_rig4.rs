@@ -16,7 +16,8 @@ use std::sync::OnceLock;
 
 use hydrac_core::Model;
 use hydrac_runtime::compare::{
-    C1, C1_NO_ADAPTATION, C2, COUPLED, CompareOptions, Comparison, DirectEngine, compare,
+    C1, C1_NO_ADAPTATION, C2, COUPLED, CompareOptions, Comparison, DirectEngine,
+    compare_with_progress, runs,
 };
 use hydrac_runtime::sweep::{SweepOptions, sweep};
 use hydrac_spec::Checked;
@@ -30,15 +31,38 @@ fn rig4() -> (Checked, std::path::PathBuf) {
     (checked, dir)
 }
 
-fn comparison() -> &'static Comparison {
-    static C: OnceLock<Comparison> = OnceLock::new();
+/// The comparison, and the thousandths of runs its progress reported
+/// against `1000 ×` the runs it announced.
+fn compared() -> &'static (Comparison, u64, u64) {
+    static C: OnceLock<(Comparison, u64, u64)> = OnceLock::new();
     C.get_or_init(|| {
         let (checked, dir) = rig4();
         let nominal: Model<4> =
             hydrac_spec::model::model_with_capacity(&checked).expect("rig4 model");
         let engine = DirectEngine::new(&checked, &nominal);
-        compare::<4, _>(&checked, &dir, &engine, &CompareOptions::default()).expect("compare")
+        let options = CompareOptions::default();
+        let done = std::sync::atomic::AtomicU64::new(0);
+        let tick = |n: u64| {
+            done.fetch_add(n, std::sync::atomic::Ordering::Relaxed);
+        };
+        let c = compare_with_progress::<4, _>(&checked, &dir, &engine, &options, &tick)
+            .expect("compare");
+        (c, done.into_inner(), 1000 * runs(&checked, &options) as u64)
     })
+}
+
+fn comparison() -> &'static Comparison {
+    &compared().0
+}
+
+/// `hydrac compare`'s progress bar: every run reports its simulated time
+/// in thousandths, and they add up to what [`runs`] announced.
+#[test]
+fn progress_adds_up_to_the_runs() {
+    let (c, done, total) = compared();
+    let made: usize = c.experiments.iter().map(|e| e.runs.len()).sum();
+    assert_eq!(*total, 1000 * made as u64);
+    assert_eq!(done, total);
 }
 
 /// Measured swing-joint values (Table 1) per set: C1 e_max [rad], C1 ITAE,

@@ -113,12 +113,17 @@ fn compare_text_report() {
         "set1 — all joints",
         "set2 — all joints",
         "c1_noadapt",
-        "offside chamber within ±0.30 MPa of p_c = 1.50 MPa after 1.0 s",
+        // The band is ±20 % of p_c (at least 0.1 MPa), and the header says so.
+        "offside chamber within ±0.30 MPa of p_c = 1.50 MPa (the band: ±20 % of p_c, at least 0.10 MPa) after 1.0 s",
         "independent metering (c1) against the coupled valve",
     ] {
         assert!(text.contains(needle), "{needle}:\n{text}");
     }
     assert!(!text.contains("UNHEALTHY"), "{text}");
+    // Not a terminal: no progress bar, only the engine line on stderr.
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("comparing"), "{err}");
+    assert!(err.starts_with("engine: "), "{err}");
 }
 
 #[test]

@@ -887,9 +887,11 @@ fn render_experiment(e: &ExperimentResult) -> String {
         .collect();
     if !with_offside.is_empty() {
         s.push_str(&format!(
-            "offside chamber within ±{:.2} MPa of p_c = {:.2} MPa after {:.1} s (mean |p − p_c| in MPa)\n",
+            "offside chamber within ±{:.2} MPa of p_c = {:.2} MPa (the band: ±{:.0} % of p_c, at least {:.2} MPa) after {:.1} s (mean |p − p_c| in MPa)\n",
             e.offside_band * 1e-6,
             e.offside_setpoint * 1e-6,
+            100.0 * crate::sim::OFFSIDE_BAND_FRACTION,
+            crate::sim::OFFSIDE_BAND_MIN * 1e-6,
             e.offside_start
         ));
         s.push_str(&format!("{:<w$}", "cylinder"));

@@ -541,7 +541,9 @@ pub struct Controller {
     /// Per-joint changes of individual gains, keyed by joint name.
     #[serde(default)]
     pub joint_gains: NamedMap<GainOverrides>,
-    /// Offside pressure set-point p_c (between tank and supply).
+    /// Offside pressure set-point p_c (between tank and supply). `compare`
+    /// scores the offside chamber as regulated within ±20 % of p_c (at
+    /// least ±0.1 MPa) from 1 s on.
     pub offside_pressure: Q<Pressure>,
     /// Working-mode hysteresis ΔF on the desired load force.
     pub mode_hysteresis: Q<Force>,

@@ -22,6 +22,7 @@ use std::fmt;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// Most points drawn per trace; longer traces are thinned (min/max per bucket).
 pub const MAX_POINTS: usize = 2000;
@@ -104,8 +105,9 @@ pub const PALETTE: [RGBColor; 6] = [
     RGBColor(127, 127, 127),
 ];
 
-/// Colour of the `p_c` line (dark grey, distinct from the black axes).
-pub const PC_COLOR: RGBColor = RGBColor(64, 64, 64);
+/// Colour of the `p_c` line (near black, dashed and 2 px wide over the
+/// traces; distinct from the black axes by its dashes).
+pub const PC_COLOR: RGBColor = RGBColor(32, 32, 32);
 
 /// The finite points of a trace, thinned to at most `max_points` by keeping
 /// each bucket's minimum and maximum in time order.
@@ -171,10 +173,30 @@ fn extent<'a>(series: impl Iterator<Item = &'a [(f64, f64)]>) -> ((f64, f64), (f
     (t, padded(v.0, v.1))
 }
 
-/// A trace ready to draw: legend label, colour, points.
-type Drawn = (String, RGBColor, Vec<(f64, f64)>);
+/// A series ready to draw.
+struct Drawn {
+    /// Legend label; empty: not in the legend.
+    label: String,
+    colour: RGBColor,
+    points: Vec<(f64, f64)>,
+    /// A reference line (`p_c`): dashed, 2 px, drawn over the traces so
+    /// they never hide it.
+    reference: bool,
+}
 
-/// One panel; draws a legend when any label is non-empty.
+/// Width of the legend column right of each panel's plot, px: the legend
+/// never covers data.
+const LEGEND_WIDTH: u32 = 80;
+/// Right margin of the plot, px: room for half the last x tick label.
+const PLOT_RIGHT_MARGIN: u32 = 24;
+/// Font size of tick and legend labels.
+const LABEL_FONT: u32 = 13;
+
+/// Dash and gap of a reference line, px.
+const DASH: (i32, i32) = (8, 5);
+
+/// One panel: the plot, and the legend in a column right of it when any
+/// label is non-empty.
 fn panel(
     area: &DrawingArea<SVGBackend<'_>, Shift>,
     y_label: &str,
@@ -182,12 +204,21 @@ fn panel(
     series: &[Drawn],
     extra_y: &[f64],
 ) -> Result<(), FigureError> {
-    let (t, mut v) = extent(series.iter().map(|s| s.2.as_slice()));
+    let (t, mut v) = extent(series.iter().map(|s| s.points.as_slice()));
     for &y in extra_y {
         v = padded(v.0.min(y), v.1.max(y));
     }
-    let mut chart = ChartBuilder::on(area)
+    let legend: Vec<&Drawn> = series.iter().filter(|s| !s.label.is_empty()).collect();
+    let (plot_area, legend_area) = if legend.is_empty() {
+        (area.clone(), None)
+    } else {
+        let width = area.dim_in_pixel().0.saturating_sub(LEGEND_WIDTH);
+        let (p, l) = area.split_horizontally(i32::try_from(width).map_err(fail)?);
+        (p, Some(l))
+    };
+    let mut chart = ChartBuilder::on(&plot_area)
         .margin(8)
+        .margin_right(PLOT_RIGHT_MARGIN)
         .x_label_area_size(if x_label { 36 } else { 22 })
         .y_label_area_size(70)
         .build_cartesian_2d(t.0..t.1, v.0..v.1)
@@ -195,36 +226,51 @@ fn panel(
     let mut mesh = chart.configure_mesh();
     mesh.y_desc(y_label)
         .light_line_style(RGBColor(235, 235, 235))
-        .label_style(("sans-serif", 13));
+        .label_style(("sans-serif", LABEL_FONT));
     if x_label {
         mesh.x_desc("time [s]");
     }
     mesh.draw().map_err(fail)?;
-    for (label, color, pts) in series {
-        let style = ShapeStyle {
-            color: color.to_rgba(),
-            filled: false,
-            stroke_width: 1,
-        };
-        let drawn = chart
-            .draw_series(LineSeries::new(pts.iter().copied(), style))
-            .map_err(fail)?;
-        if !label.is_empty() {
-            let c = *color;
-            drawn
-                .label(label.as_str())
-                .legend(move |(x, y)| Rectangle::new([(x, y - 1), (x + 16, y + 1)], c.filled()));
-        }
-    }
-    if series.iter().any(|s| !s.0.is_empty()) {
+    let style = |s: &Drawn| ShapeStyle {
+        color: s.colour.to_rgba(),
+        filled: false,
+        stroke_width: if s.reference { 2 } else { 1 },
+    };
+    // Traces first, reference lines over them.
+    for s in series.iter().filter(|s| !s.reference) {
         chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(160, 160, 160))
-            .label_font(("sans-serif", 13))
-            .draw()
+            .draw_series(LineSeries::new(s.points.iter().copied(), style(s)))
             .map_err(fail)?;
+    }
+    for s in series.iter().filter(|s| s.reference) {
+        chart
+            .draw_series(DashedLineSeries::new(
+                s.points.iter().copied(),
+                DASH.0,
+                DASH.1,
+                style(s),
+            ))
+            .map_err(fail)?;
+    }
+    if let Some(area) = legend_area {
+        // Entries from the top of the plot down: a sample of the line, the label.
+        let text = TextStyle::from(("sans-serif", LABEL_FONT).into_font())
+            .pos(Pos::new(HPos::Left, VPos::Center));
+        for (i, s) in legend.iter().enumerate() {
+            let y = 20 + 18 * i32::try_from(i).map_err(fail)?;
+            // Samples as filled bars (not polylines, which are the data).
+            let segments: &[(i32, i32)] = if s.reference {
+                &[(2, 10), (15, 23)]
+            } else {
+                &[(2, 23)]
+            };
+            for &(a, b) in segments {
+                area.draw(&Rectangle::new([(a, y - 1), (b, y + 1)], s.colour.filled()))
+                    .map_err(fail)?;
+            }
+            area.draw(&Text::new(s.label.clone(), (30, y), text.clone()))
+                .map_err(fail)?;
+        }
     }
     Ok(())
 }
@@ -297,7 +343,12 @@ pub fn tracking_error_svg(
                         .into_iter()
                         .map(|(t, v)| (t, v * factor))
                         .collect();
-                    (tr.label.to_string(), PALETTE[k % PALETTE.len()], pts)
+                    Drawn {
+                        label: tr.label.to_string(),
+                        colour: PALETTE[k % PALETTE.len()],
+                        points: pts,
+                        reference: false,
+                    }
                 })
                 .collect();
             panel(
@@ -331,10 +382,19 @@ pub fn pressures_svg(
             let rod = mpa(thin(p.time, p.p_rod, MAX_POINTS));
             let (t0, t1) = extent([head.as_slice(), rod.as_slice()].into_iter()).0;
             let pc = p.p_c * 1e-6;
+            let trace = |label: &str, colour, points| Drawn {
+                label: label.to_string(),
+                colour,
+                points,
+                reference: false,
+            };
             let series = vec![
-                ("head".to_string(), PALETTE[0], head),
-                ("rod".to_string(), PALETTE[1], rod),
-                ("p_c".to_string(), PC_COLOR, vec![(t0, pc), (t1, pc)]),
+                trace("head", PALETTE[0], head),
+                trace("rod", PALETTE[1], rod),
+                Drawn {
+                    reference: true,
+                    ..trace("p_c", PC_COLOR, vec![(t0, pc), (t1, pc)])
+                },
             ];
             panel(
                 area,

@@ -166,13 +166,20 @@ fn pressure_figure_draws_head_rod_and_a_flat_p_c_line() {
     let svg = pressures_svg("rig4 set1: chamber pressures", &panels).unwrap();
     let doc = roxmltree::Document::parse(&svg).unwrap();
     let lines = series(&doc);
-    assert_eq!(lines.len(), 6);
+    let traces: Vec<_> = lines.iter().filter(|l| l.0 != hex(PC_COLOR)).collect();
+    assert_eq!(traces.len(), 4, "head and rod per panel");
+    // p_c: dashes, each horizontal, at one height per panel.
     let pc: Vec<_> = lines.iter().filter(|l| l.0 == hex(PC_COLOR)).collect();
-    assert_eq!(pc.len(), 2);
+    assert!(pc.len() > 20, "p_c is dashed: {} segments", pc.len());
+    let mut heights: Vec<f64> = Vec::new();
     for l in pc {
         assert_eq!(l.1.len(), 2);
         assert_eq!(l.1[0].1, l.1[1].1, "p_c is horizontal");
+        if !heights.contains(&l.1[0].1) {
+            heights.push(l.1[0].1);
+        }
     }
+    assert_eq!(heights.len(), 2, "one p_c line per panel");
     for want in ["p swing [MPa]", "p boom [MPa]", "head", "rod", "p_c"] {
         assert!(texts_contain(&doc, want), "no `{want}`");
     }
@@ -236,4 +243,129 @@ fn plotters_uses_the_font_free_text_backend() {
     let em = 20.0 / 1.24 / 1.24;
     assert_eq!(w, (em * 0.7 * 10.0_f64).round() as u32);
     assert_eq!(h, ((em * 0.24).round() + em.round()) as u32);
+}
+
+/// A text's horizontal extent, px, estimated as wide as plotters' naive
+/// metrics would (0.7 em per character) from its anchor.
+fn text_span(n: &roxmltree::Node) -> Option<(f64, f64)> {
+    let x: f64 = n.attribute("x")?.parse().ok()?;
+    let size: f64 = n.attribute("font-size")?.parse().ok()?;
+    let w = 0.7 * size * n.text()?.trim().chars().count() as f64;
+    Some(match n.attribute("text-anchor") {
+        Some("middle") => (x - w / 2.0, x + w / 2.0),
+        Some("end") => (x - w, x),
+        _ => (x, x + w),
+    })
+}
+
+/// Issue 12: the last x tick label was clipped at the right edge, the
+/// legend covered the data and the p_c line was hidden under the traces.
+#[test]
+fn labels_stay_on_the_canvas_the_legend_off_the_data_and_p_c_on_top() {
+    let t: Vec<f64> = (0..6001).map(|i| i as f64 / 300.0).collect();
+    // Traces that fill the plot up to its right edge (where the legend was).
+    let head: Vec<f64> = t.iter().map(|t| 1.5e6 + 1e6 * (2.0 * t).sin()).collect();
+    let rod: Vec<f64> = t.iter().map(|t| 1.5e6 + 1e5 * (9.0 * t).sin()).collect();
+    let pressure = pressures_svg(
+        "p",
+        &[PressurePanel {
+            cylinder: "swing",
+            time: &t,
+            p_head: &head,
+            p_rod: &rod,
+            p_c: 1.5e6,
+        }],
+    )
+    .unwrap();
+    let error = tracking_error_svg(
+        "e",
+        &[ErrorPanel {
+            joint: "swing",
+            prismatic: false,
+            traces: vec![
+                Trace {
+                    label: "c1",
+                    time: &t,
+                    values: &head,
+                },
+                Trace {
+                    label: "c2",
+                    time: &t,
+                    values: &rod,
+                },
+            ],
+        }],
+        ErrorScale::Base,
+    )
+    .unwrap();
+    for (svg, legend) in [
+        (&pressure, &["head", "rod", "p_c"][..]),
+        (&error, &["c1", "c2"][..]),
+    ] {
+        let doc = roxmltree::Document::parse(svg).unwrap();
+        let width: f64 = doc
+            .root_element()
+            .attribute("width")
+            .unwrap()
+            .parse()
+            .unwrap();
+        // Every horizontal label (ticks, legend, title) inside the canvas,
+        // the last x tick ("20.0") too.
+        let labels: Vec<roxmltree::Node> = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("text") && n.attribute("transform").is_none())
+            .collect();
+        assert!(
+            labels
+                .iter()
+                .any(|n| n.text().map(str::trim) == Some("20.0"))
+        );
+        for n in &labels {
+            let (a, b) = text_span(n).expect("a positioned text");
+            assert!(
+                a >= 0.0 && b <= width,
+                "`{}` spans {a:.0}..{b:.0} px of {width}",
+                n.text().unwrap_or("").trim()
+            );
+        }
+        // The legend lies right of every data point.
+        let data_right = series(&doc)
+            .iter()
+            .flat_map(|l| l.1.iter().map(|p| p.0))
+            .fold(f64::NEG_INFINITY, f64::max);
+        for entry in legend {
+            let n = labels
+                .iter()
+                .find(|n| n.text().map(str::trim) == Some(*entry))
+                .unwrap_or_else(|| panic!("no legend entry `{entry}`"));
+            let (a, _) = text_span(n).unwrap();
+            assert!(
+                a > data_right + 20.0,
+                "`{entry}` at {a} over data up to {data_right}"
+            );
+        }
+    }
+    // p_c is drawn over the traces, 2 px wide, dashed.
+    let doc = roxmltree::Document::parse(&pressure).unwrap();
+    let order: Vec<(String, String)> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("polyline"))
+        .filter_map(|n| {
+            Some((
+                n.attribute("stroke")?.to_string(),
+                n.attribute("stroke-width")?.to_string(),
+            ))
+        })
+        .filter(|(c, _)| *c == hex(PC_COLOR) || *c == hex(PALETTE[0]) || *c == hex(PALETTE[1]))
+        .collect();
+    let first_pc = order
+        .iter()
+        .position(|(c, _)| *c == hex(PC_COLOR))
+        .expect("p_c");
+    assert!(
+        order[first_pc..]
+            .iter()
+            .all(|(c, w)| *c == hex(PC_COLOR) && w == "2"),
+        "p_c last, 2 px"
+    );
 }

@@ -7,6 +7,7 @@ mod common;
 
 use common::{RIG4, hydrac};
 
+/// The JSON of a `sim --json` run of C1, and the engine it says ran it.
 fn sim(spec: &str, engine: &str) -> (String, String) {
     let out = hydrac(&[
         "sim",
@@ -24,10 +25,16 @@ fn sim(spec: &str, engine: &str) -> (String, String) {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    (
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    // With --json, stderr stays empty and the JSON names the engine.
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json = String::from_utf8_lossy(&out.stdout).into_owned();
+    let v: serde_json::Value = serde_json::from_str(&json).expect("json");
+    let engine = format!("engine: {}", v["engine"].as_str().unwrap_or("(none)"));
+    (json, engine)
 }
 
 #[test]
@@ -35,7 +42,7 @@ fn generated_only_for_the_spec_it_was_compiled_from() {
     let (generated, err) = sim(RIG4, "generated");
     assert!(err.contains("engine: generated (hydrac_rig4)"), "{err}");
     let (direct, err) = sim(RIG4, "direct");
-    assert!(!err.contains("engine: generated"), "{err}");
+    assert_eq!(err, "engine: direct");
     // Same metrics either way (the JSON has no wall-clock fields that differ
     // in the metrics; compare e_max and ITAE numerically).
     let g: serde_json::Value = serde_json::from_str(&generated).expect("json");
@@ -63,6 +70,6 @@ fn generated_only_for_the_spec_it_was_compiled_from() {
     let path = dir.join("rig4_edited.yaml");
     std::fs::write(&path, edited).expect("write");
     let (_, err) = sim(path.to_str().expect("utf-8"), "generated");
-    assert!(!err.contains("engine: generated"), "stale code ran: {err}");
+    assert_eq!(err, "engine: direct", "stale code ran");
     let _ = std::fs::remove_dir_all(&dir);
 }

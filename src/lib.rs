@@ -21,16 +21,48 @@ use serde_json::json;
 use hydrac_spec::{reference, schema, summary};
 
 /// Runs `f::<N>(args)` with the model capacity N that holds the checked
-/// spec: the smallest of 2, 4, 6, 12.
+/// spec: [`capacity`] of its joint count. Compiled controllers of fewer
+/// joints run there through [`engines::Widened`].
 macro_rules! dispatch {
     ($checked:expr, $f:ident, $($arg:expr),*) => {
-        match $checked.joints.len() {
-            0..=2 => $f::<2>($($arg),*),
-            3..=4 => $f::<4>($($arg),*),
-            5..=6 => $f::<6>($($arg),*),
+        match $crate::capacity($checked.joints.len()) {
+            2 => $f::<2>($($arg),*),
+            4 => $f::<4>($($arg),*),
+            6 => $f::<6>($($arg),*),
             _ => $f::<{ hydrac_core::MAX_DOF }>($($arg),*),
         }
     };
+}
+
+/// The model capacity the commands run a spec of `joints` joints at: the
+/// smallest of 2, 4, 6, 12 that holds them (12 beyond, where loading the
+/// model reports the excess).
+pub fn capacity(joints: usize) -> usize {
+    match joints {
+        0..=2 => 2,
+        3..=4 => 4,
+        5..=6 => 6,
+        _ => hydrac_core::MAX_DOF,
+    }
+}
+
+/// The `engine:` line `hydrac compare` prints for this spec under
+/// `choice` (which engine runs each contender), found the way the commands
+/// find it: at the spec's [`capacity`], among the shipped and the
+/// [`engines::register`]ed compiled controllers.
+pub fn compare_engines(
+    checked: &hydrac_spec::Checked,
+    choice: engines::EngineChoice,
+) -> Result<String, hydrac_spec::model::FromSpecError> {
+    fn at<const N: usize>(
+        checked: &hydrac_spec::Checked,
+        choice: engines::EngineChoice,
+    ) -> Result<String, hydrac_spec::model::FromSpecError> {
+        let nominal = hydrac_spec::model::model_with_capacity::<N>(checked)?;
+        let contenders = hydrac_runtime::compare::CompareOptions::default().contenders;
+        Ok(engines::Engines::new(choice, checked, &nominal).describe(&contenders))
+    }
+    dispatch!(checked, at, checked, choice)
 }
 
 mod compare_cmd;
@@ -80,11 +112,15 @@ enum Command {
         json: bool,
     },
     /// Compile a spec's model functions (RNEA, Slotine–Li, M, G, x, J_h)
-    /// into a `no_std` crate, `generated/<name>/` by default.
+    /// and controllers (C1, C2, coupled) into a `no_std` crate,
+    /// `generated/<name>/` by default.
     Generate {
         /// The spec file (YAML).
         spec: PathBuf,
         /// Directory of the generated crate. Default: `generated/<spec name>`.
+        /// Outside this hydrac checkout the crate is stand-alone: it
+        /// depends on this checkout's `core/` by absolute path and builds
+        /// there with `cargo build`.
         #[arg(short = 'o', long = "out", value_name = "DIR")]
         out: Option<PathBuf>,
         /// Write nothing; exit 1 when the crate in DIR differs from what
@@ -349,10 +385,61 @@ fn inspect(path: &std::path::Path, lists: [Option<String>; 3], as_json: bool) ->
     ExitCode::SUCCESS
 }
 
+/// Where a crate written to `dir` finds hydrac-core (which is not
+/// published), so it builds where it is written: inside this checkout of
+/// hydrac a workspace member with a relative path (`generated/<name>/`
+/// reads `../../core`, wherever the checkout is), elsewhere stand-alone
+/// with this checkout's `core/` by its absolute path. `(path, inside)`.
+fn core_path_for(dir: &std::path::Path) -> (String, bool) {
+    use std::path::{Component, Path};
+    // `p` absolute, its longest existing ancestor resolved (symlinks), the
+    // rest (what is to be created) with `.` and `..` applied.
+    fn resolved(p: &Path) -> PathBuf {
+        let p = std::env::current_dir().map_or_else(|_| p.to_path_buf(), |cwd| cwd.join(p));
+        let mut base = p.as_path();
+        let mut rest = Vec::new();
+        let mut out = loop {
+            if let Ok(c) = base.canonicalize() {
+                break c;
+            }
+            match (base.parent(), base.file_name()) {
+                (Some(parent), Some(name)) => {
+                    rest.push(name.to_os_string());
+                    base = parent;
+                }
+                _ => break p.clone(),
+            }
+        };
+        for name in rest.iter().rev() {
+            match Path::new(name).components().next() {
+                Some(Component::ParentDir) => {
+                    out.pop();
+                }
+                Some(Component::CurDir) | None => {}
+                Some(_) => out.push(name),
+            }
+        }
+        out
+    }
+    let root = resolved(Path::new(env!("CARGO_MANIFEST_DIR")));
+    let dir = resolved(dir);
+    match dir.strip_prefix(&root) {
+        Ok(inside) => (
+            format!("{}core", "../".repeat(inside.components().count())),
+            true,
+        ),
+        Err(_) => (
+            root.join("core").to_string_lossy().replace('\\', "/"),
+            false,
+        ),
+    }
+}
+
 /// `hydrac generate`: exit 0, 1 for an invalid spec or (with `--check`) a
 /// stale crate, 2 for I/O errors.
 fn generate(path: &std::path::Path, out: Option<PathBuf>, check: bool, stats: bool) -> ExitCode {
-    use hydrac_codegen::{CrateInput, generate_crate, krate::stats_all};
+    use hydrac_codegen::krate::{Home, stats_all};
+    use hydrac_codegen::{CrateInput, generate_crate};
     let (checked, model) = match load_model(path) {
         Ok(loaded) => loaded,
         Err(code) => return code,
@@ -395,12 +482,18 @@ fn generate(path: &std::path::Path, out: Option<PathBuf>, check: bool, stats: bo
         .map(|j| j.name.value.clone())
         .collect();
     let controllers = hydrac_spec::controller_params::generated_params(checked, &model);
+    let (core, inside) = core_path_for(&dir);
     let input = CrateInput {
         name,
         description: checked.spec.description.as_deref(),
         command: &command,
         joints: &joints,
         controllers: &controllers,
+        home: if inside {
+            Home::Workspace { core: &core }
+        } else {
+            Home::Standalone { core: &core }
+        },
     };
     let krate = match generate_crate(&model, &input) {
         Ok(k) => k,
@@ -610,10 +703,14 @@ fn sim_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SimArgs) -> E
         }
     };
     let built = engines::build_named::<N>(args.engine, &args.controller, checked, &setup.nominal);
-    let mut controller = match built {
+    let (mut controller, engine) = match built {
         Ok(c) => c,
         Err(_) => return unknown_controller(&args.controller),
     };
+    // Which engine runs the controller: on stderr, in the JSON with --json.
+    if !args.json {
+        eprintln!("engine: {engine}");
+    }
     let stem = format!(
         "{}_{experiment}_{}",
         checked.spec.name.value, args.controller
@@ -696,7 +793,10 @@ fn sim_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SimArgs) -> E
         end_stop_contacts: report.end_stop_contacts,
         failure: failure.clone(),
     };
-    let json = metrics_json(&info, &report.metrics);
+    let mut json = metrics_json(&info, &report.metrics);
+    if let Some(o) = json.as_object_mut() {
+        o.insert("engine".into(), serde_json::Value::String(engine));
+    }
     let mut written = Vec::new();
     if let Some(dir) = &args.out {
         let p_c = checked.spec.controller.offside_pressure.si;

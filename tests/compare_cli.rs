@@ -48,6 +48,9 @@ fn compare_json_has_table1_and_writes_logs_and_figures() {
             assert!(r["energy"]["load_sensing"].as_f64().unwrap() > 0.0);
         }
         assert_eq!(e["runs"]["c1_noadapt"]["adaptation"], false);
+        // The PID has no parameter adaptation.
+        assert_eq!(e["runs"]["pid"]["adaptation"], false);
+        assert_eq!(e["runs"]["c1"]["adaptation"], true);
         assert!(e["runs"]["coupled"]["joints"]["swing"]["offside"].is_null());
         assert!(
             e["runs"]["c1"]["joints"]["swing"]["offside"]["within_band"]
@@ -110,12 +113,17 @@ fn compare_text_report() {
         "set1 — all joints",
         "set2 — all joints",
         "c1_noadapt",
-        "offside chamber within ±0.30 MPa of p_c = 1.50 MPa after 1.0 s",
+        // The band is ±20 % of p_c (at least 0.1 MPa), and the header says so.
+        "offside chamber within ±0.30 MPa of p_c = 1.50 MPa (the band: ±20 % of p_c, at least 0.10 MPa) after 1.0 s",
         "independent metering (c1) against the coupled valve",
     ] {
         assert!(text.contains(needle), "{needle}:\n{text}");
     }
     assert!(!text.contains("UNHEALTHY"), "{text}");
+    // Not a terminal: no progress bar, only the engine line on stderr.
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("comparing"), "{err}");
+    assert!(err.starts_with("engine: "), "{err}");
 }
 
 #[test]
@@ -156,4 +164,32 @@ fn sweep_json_and_exit_codes() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("no controller `lqr`"));
     let out = hydrac(&["compare", "does/not/exist.yaml"]);
     assert_eq!(out.status.code(), Some(2));
+}
+
+/// On a terminal (a pseudo-terminal from util-linux `script`), `compare`
+/// shows its progress on stderr, as `sim` and `sweep` do.
+#[test]
+fn compare_shows_progress_on_a_terminal() {
+    let command = format!(
+        "{} compare spec/manipulators/planar2.yaml",
+        env!("CARGO_BIN_EXE_hydrac")
+    );
+    let run = std::process::Command::new("script")
+        .args(["-qec", &command, "/dev/null"])
+        .env("TERM", "xterm")
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output();
+    let Ok(out) = run else {
+        eprintln!("SKIP: no `script` (util-linux) to give hydrac a terminal");
+        return;
+    };
+    let tty = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{tty}");
+    assert!(tty.contains("comparing ["), "no progress bar:\n{tty}");
+    assert!(tty.contains("of 5 runs"), "{tty}");
+    // The report itself is still there.
+    assert!(
+        tty.contains("planar2 · hydrac compare: 5 closed-loop runs"),
+        "{tty}"
+    );
 }

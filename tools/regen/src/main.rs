@@ -44,6 +44,7 @@ fn regenerate(rel: &str) -> Result<(), String> {
         command: &command,
         joints: &joints,
         controllers: &controllers,
+        home: hydrac_codegen::krate::Home::GENERATED,
     };
     let krate = generate_crate(&model, &input).map_err(|e| e.to_string())?;
     let dir = Path::new("generated").join(&checked.spec.name.value);

@@ -53,7 +53,8 @@ pub fn error_code(e: &CompareError) -> ExitCode {
             ..
         }
         | CompareError::Controller(_)
-        | CompareError::Io { .. } => ExitCode::from(2),
+        | CompareError::Io { .. }
+        | CompareError::Tune(_) => ExitCode::from(2),
         CompareError::Setup { .. } => ExitCode::from(1),
     }
 }

@@ -70,6 +70,7 @@ pub mod engines;
 mod new_cmd;
 mod rig_cmd;
 mod sweep_cmd;
+mod tune_cmd;
 
 #[derive(Parser)]
 #[command(
@@ -173,6 +174,10 @@ enum Command {
     /// Monte-Carlo over plants drawn inside the spec's uncertainty bounds:
     /// e_max/ITAE distributions per controller, flagged (diverging) runs.
     Sweep(sweep_cmd::SweepArgs),
+    /// Refine C1's gains from the design rule by Nelder–Mead over the
+    /// experiments on plants drawn from the uncertainty boxes (ITAE, e_max,
+    /// chatter and offside penalties); writes the tuned `joint_gains`.
+    Tune(tune_cmd::TuneArgs),
     /// Run a controller on the rig over CAN (SocketCAN, or `--iface mem`
     /// for the emulator in-process): deadline loop, safety, CSV + candump
     /// logs. Exit 4 when a fault put the rig into the safe state.
@@ -247,6 +252,7 @@ pub fn main_with(compiled: Vec<engines::Compiled>) -> ExitCode {
         Command::Compare(args) => compare_cmd::compare(&args),
         Command::New(args) => new_cmd::new(&args),
         Command::Sweep(args) => sweep_cmd::sweep(&args),
+        Command::Tune(args) => tune_cmd::tune(&args),
         Command::Rig(args) => rig_cmd::rig(&args),
         Command::Emulate(args) => rig_cmd::emulate(&args),
         Command::Schema { markdown } => {

@@ -266,6 +266,8 @@ pub enum CompareError {
         /// Why.
         error: std::io::Error,
     },
+    /// The tuner's optimizer failed.
+    Tune(String),
 }
 
 impl std::fmt::Display for CompareError {
@@ -275,6 +277,7 @@ impl std::fmt::Display for CompareError {
                 write!(f, "experiment `{experiment}`: {error}")
             }
             CompareError::Controller(e) => write!(f, "{e}"),
+            CompareError::Tune(e) => write!(f, "tuning failed: {e}"),
             CompareError::Io { path, error } => {
                 write!(f, "cannot write {}: {error}", path.display())
             }

@@ -40,6 +40,7 @@ pub mod sim;
 pub mod sim_log;
 pub mod sweep;
 pub mod trajectory;
+pub mod tune;
 
 pub use log::{FloatFormat, LogTable, RunLog};
 pub use metrics::{JointMetrics, Metrics, MetricsConfig, MetricsRecorder, OffsideStats, Sample};

@@ -138,6 +138,29 @@ pub struct JointMetrics {
     pub chatter: ChatterStats,
 }
 
+impl JointMetrics {
+    /// Every error and energy 1, nothing else recorded: a neutral
+    /// reference for ratios.
+    pub fn unit() -> Self {
+        JointMetrics {
+            e_max: 1.0,
+            e_max_time: 0.0,
+            itae: 1.0,
+            rms: 1.0,
+            offside: None,
+            work: 1.0,
+            work_positive: 1.0,
+            throttling_loss: 1.0,
+            non_finite: 0,
+            chatter: ChatterStats {
+                mode_switches: 0,
+                saturated: 0.0,
+                valve_travel: 1.0,
+            },
+        }
+    }
+}
+
 /// Everything a run measured.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Metrics {

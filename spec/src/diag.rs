@@ -430,18 +430,18 @@ impl Diagnostics {
             if handler.render_report(&mut buf, report.as_ref()).is_err() {
                 buf = format!("{name}:{}:{}: {}\n", d.loc.line, d.loc.col, d.message);
             }
-            // A location line that grep and editors understand, before the excerpt.
-            let _ = writeln!(
-                out,
-                "{}: {}:{}:{}",
-                match d.severity {
-                    Severity::Error => "error",
-                    Severity::Warning => "warning",
-                },
-                name,
-                d.loc.line,
-                d.loc.col
-            );
+            // A location line that grep and editors understand, before the
+            // excerpt; a finding about a whole file (too large, not a
+            // regular file) names the file alone, not a position `0:0`.
+            let severity = match d.severity {
+                Severity::Error => "error",
+                Severity::Warning => "warning",
+            };
+            let _ = if d.loc.is_known() {
+                writeln!(out, "{severity}: {name}:{}:{}", d.loc.line, d.loc.col)
+            } else {
+                writeln!(out, "{severity}: {name}")
+            };
             out.push_str(&buf);
             out.push('\n');
         }

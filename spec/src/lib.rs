@@ -12,6 +12,7 @@
 
 pub mod controller_params;
 pub mod diag;
+pub mod files;
 pub mod located;
 pub mod model;
 pub mod node;
@@ -86,12 +87,14 @@ pub trait FileReader {
     fn read(&self, path: &str) -> Result<String, String>;
 }
 
-/// Reads files relative to a directory.
+/// Reads files relative to a directory, with the spec's limits
+/// ([`files::read_text`]: regular files of at most
+/// [`files::MAX_FILE_BYTES`], size checked before reading, bounded read).
 pub struct DirReader<'a>(pub &'a Path);
 
 impl FileReader for DirReader<'_> {
     fn read(&self, path: &str) -> Result<String, String> {
-        std::fs::read_to_string(self.0.join(path)).map_err(|e| e.to_string())
+        files::read_text(&self.0.join(path), files::MAX_FILE_BYTES).map_err(|e| e.to_string())
     }
 }
 
@@ -107,41 +110,46 @@ pub fn check(file: &str, text: &str, files: &dyn FileReader) -> Outcome {
 /// [`Outcome`] with a located diagnostic like any other bad spec.
 pub fn load(path: &Path) -> Result<Outcome, String> {
     let name = path.display().to_string();
-    let refuse = |d: Diagnostic| Outcome {
+    // Refusals that are about the file, not a position in it, have no
+    // location; the renderer then names the file alone.
+    let refuse = |message: String, hint: &str| Outcome {
         sources: Sources::new(name.clone(), String::new()),
-        result: Err(Diagnostics { items: vec![d] }),
+        result: Err(Diagnostics {
+            items: vec![Diagnostic::error("", Loc::default(), message).hint(hint)],
+        }),
     };
-    let size = std::fs::metadata(path)
-        .map_err(|e| format!("cannot read {name}: {e}"))?
-        .len();
-    if size > node::MAX_INPUT_BYTES as u64 {
-        return Ok(refuse(
-            Diagnostic::error(
-                "",
-                Loc::default(),
-                format!(
-                    "{name} is {size} bytes; a manipulator spec must be at most {} bytes",
-                    node::MAX_INPUT_BYTES
-                ),
-            )
-            .hint("check that the path names the spec and not a log or data file"),
-        ));
-    }
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {name}: {e}"))?;
-    let text = match String::from_utf8(bytes) {
-        Ok(t) => t,
-        Err(e) => {
-            let valid = e.utf8_error().valid_up_to();
-            let good = String::from_utf8_lossy(&e.as_bytes()[..valid]).into_owned();
-            let line = good.matches('\n').count() + 1;
-            let col = good.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-            let loc = Loc::at_line_col(&good, line, col, 0);
+    let text = match files::read_text(path, node::MAX_INPUT_BYTES as u64) {
+        Ok(text) => text,
+        Err(files::FileError::Io(e)) => return Err(format!("cannot read {name}: {e}")),
+        Err(e @ (files::FileError::TooLarge { .. } | files::FileError::Grew { .. })) => {
+            return Ok(refuse(
+                format!("{name} is too large for a manipulator spec: {e}"),
+                "a spec is a few kB; check that the path names the spec and not a log or data file",
+            ));
+        }
+        Err(e @ files::FileError::NotRegular(_)) => {
+            return Ok(refuse(
+                format!("{name} is not a spec file: {e}"),
+                "name the spec's YAML file",
+            ));
+        }
+        Err(files::FileError::NotUtf8 {
+            valid_up_to,
+            prefix,
+        }) => {
+            let line = prefix.matches('\n').count() + 1;
+            let col = prefix.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            let loc = Loc::at_line_col(&prefix, line, col, 0);
             return Ok(Outcome {
-                sources: Sources::new(name.clone(), good),
+                sources: Sources::new(name.clone(), prefix),
                 result: Err(Diagnostics {
                     items: vec![
-                        Diagnostic::error("", loc, format!("byte {valid} is not valid UTF-8"))
-                            .hint("save the spec as UTF-8 text"),
+                        Diagnostic::error(
+                            "",
+                            loc,
+                            format!("byte {valid_up_to} is not valid UTF-8"),
+                        )
+                        .hint("save the spec as UTF-8 text"),
                     ],
                 }),
             });

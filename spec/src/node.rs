@@ -166,12 +166,14 @@ fn size_check(text: &str, file: &str) -> Result<(), Diagnostic> {
             "",
             Loc::default(),
             format!(
-                "{file} is {} bytes; a manipulator spec must be at most {} bytes",
-                text.len(),
-                MAX_INPUT_BYTES
+                "{file} is too large for a manipulator spec: it is {}; the limit is {}",
+                crate::files::human_bytes(text.len() as u64),
+                crate::files::human_bytes(MAX_INPUT_BYTES as u64)
             ),
         )
-        .hint("check that the path names the spec and not a log or data file"));
+        .hint(
+            "a spec is a few kB; check that the path names the spec and not a log or data file",
+        ));
     }
     Ok(())
 }

@@ -78,7 +78,8 @@ pub fn load(
                     format!("cannot read the URDF file `{path}`: {e}"),
                 )
                 .hint(format!(
-                    "check that `{path}` exists and is readable; the path is relative to the spec file"
+                    "name a readable URDF file of at most {}; the path is relative to the spec file",
+                    crate::files::human_bytes(crate::files::MAX_FILE_BYTES)
                 )),
             ]);
         }

@@ -1692,8 +1692,11 @@ impl Validator {
                 self.err(
                     format!("{p}.file"),
                     c.file.loc,
-                    format!("cannot read `{}`: {e}", c.file.value),
-                    "the path is relative to the spec file",
+                    format!("cannot read the CSV trajectory `{}`: {e}", c.file.value),
+                    format!(
+                        "name a readable CSV file of at most {}; the path is relative to the spec file",
+                        crate::files::human_bytes(crate::files::MAX_FILE_BYTES)
+                    ),
                 );
                 return None;
             }
@@ -2105,8 +2108,11 @@ impl Validator {
                 self.err(
                     "rig.dbc.file",
                     dbc.file.loc,
-                    format!("cannot read `{}`: {e}", dbc.file.value),
-                    "the path is relative to the spec file",
+                    format!("cannot read the DBC file `{}`: {e}", dbc.file.value),
+                    format!(
+                        "name a readable DBC file of at most {}; the path is relative to the spec file",
+                        crate::files::human_bytes(crate::files::MAX_FILE_BYTES)
+                    ),
                 );
                 return;
             }

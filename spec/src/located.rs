@@ -307,6 +307,16 @@ pub fn read_quantity(
             } => format!("did you mean `{s}`? {}", units_hint()),
             _ => units_hint(),
         };
+        if let crate::units::UnitError::NonFinite(t) = &e {
+            return QuantityProblem {
+                message: format!(
+                    "`{}` is not {}: NaN and infinity are not quantities",
+                    crate::units::clip(t),
+                    crate::units::with_article(name)
+                ),
+                hint: format!("write a finite value like `{example}`"),
+            };
+        }
         QuantityProblem {
             message: format!("{e} in {name} `{}`", crate::units::clip(text)),
             hint,

@@ -140,6 +140,15 @@ fn to_node(s: Spanned<RawNode>) -> Node {
 }
 
 fn options() -> Options {
+    let mut options = typed_options();
+    // The located tree keeps `.nan` and `.inf` as numbers, so the structural
+    // pass reports each at its value with what it is (a quantity, a number);
+    // the typed pass, which runs only on a clean tree, still rejects them.
+    options.non_finite_float_policy = serde_saphyr::NonFiniteFloatPolicy::PassThrough;
+    options
+}
+
+fn typed_options() -> Options {
     let mut budget = Budget::default();
     // A spec has a few hundred nodes; these bounds stop alias bombs and
     // pathological documents long before they cost noticeable time or memory.
@@ -276,6 +285,15 @@ fn explain_yaml_error(raw: &str) -> (String, String) {
             ),
         );
     }
+    if let Some(rest) = msg.strip_prefix("non-finite float `") {
+        let value = rest.split('`').next().unwrap_or(".nan");
+        return (
+            format!(
+                "`{value}` is not a usable value: NaN and infinity are not quantities or numbers"
+            ),
+            "write a finite number, with its unit where the field has one (e.g. `50 mm`)".into(),
+        );
+    }
     if msg.contains("null into string") {
         return (
             "a key is empty or null".into(),
@@ -356,5 +374,5 @@ fn depth(node: &Node) -> usize {
 /// Parses YAML text into a typed value with the same limits.
 pub fn parse_typed<T: DeserializeOwned>(text: &str, file: &str) -> Result<T, Diagnostic> {
     size_check(text, file)?;
-    serde_saphyr::from_str_with_options(text, options()).map_err(|e| yaml_error(&e, text))
+    serde_saphyr::from_str_with_options(text, typed_options()).map_err(|e| yaml_error(&e, text))
 }

@@ -12,6 +12,17 @@ use crate::located::{Loc, read_quantity};
 use crate::node::{Node, NodeKind};
 use crate::units::Dimension;
 
+/// How YAML spells a non-finite number (`.nan`, `.inf`, `-.inf`).
+fn yaml_non_finite(v: f64) -> &'static str {
+    if v.is_nan() {
+        ".nan"
+    } else if v > 0.0 {
+        ".inf"
+    } else {
+        "-.inf"
+    }
+}
+
 /// Checks `root` against `schema`, appending one diagnostic per problem.
 pub fn check(root: &Node, schema: &Value, out: &mut Vec<Diagnostic>) {
     let empty = Map::new();
@@ -120,6 +131,19 @@ impl<'a> Walker<'a> {
             NodeKind::Seq(_) if accepted("array") => self.array(node, schema, path),
             NodeKind::Integer(i) if accepted("integer") || accepted("number") => {
                 self.integer_range(*i, node.loc, schema, path)
+            }
+            NodeKind::Number(v)
+                if !v.is_finite() && (accepted("number") || accepted("integer")) =>
+            {
+                self.error(
+                    path,
+                    node.loc,
+                    format!(
+                        "`{}` is not a usable number: NaN and infinity are not allowed in a spec",
+                        yaml_non_finite(*v)
+                    ),
+                    Some("write a finite number".into()),
+                )
             }
             NodeKind::Number(_) if accepted("number") => {}
             NodeKind::Number(v) if accepted("integer") => self.error(
@@ -292,8 +316,12 @@ impl<'a> Walker<'a> {
             NodeKind::Number(v) if !v.is_finite() => self.error(
                 path,
                 node.loc,
-                format!("{name} must be a finite number"),
-                Some(format!("write a value like `{example}`")),
+                format!(
+                    "`{}` is not {}: NaN and infinity are not quantities",
+                    yaml_non_finite(*v),
+                    crate::units::with_article(name)
+                ),
+                Some(format!("write a finite value like `{example}`")),
             ),
             NodeKind::Number(_) | NodeKind::Integer(_) => {}
             NodeKind::Str(text) => {

@@ -137,6 +137,8 @@ pub enum UnitError {
     },
     /// The unit expression is malformed (unbalanced parentheses, dangling operator).
     BadExpression(String),
+    /// The number is NaN or infinite (`.nan mm`, `inf bar`, `1e999 m`).
+    NonFinite(String),
 }
 
 impl fmt::Display for UnitError {
@@ -145,6 +147,11 @@ impl fmt::Display for UnitError {
             UnitError::BadNumber(s) => write!(f, "`{}` does not start with a number", clip(s)),
             UnitError::UnknownUnit { symbol, .. } => write!(f, "unknown unit `{symbol}`"),
             UnitError::BadExpression(s) => write!(f, "malformed unit expression `{}`", clip(s)),
+            UnitError::NonFinite(s) => write!(
+                f,
+                "`{}` is not finite: NaN and infinity are not quantities",
+                clip(s)
+            ),
         }
     }
 }
@@ -422,12 +429,27 @@ pub struct Parsed {
 /// number string.
 pub fn parse_quantity(text: &str) -> Result<Parsed, UnitError> {
     let text = text.trim();
+    let word = text
+        .trim_start_matches(['+', '-'])
+        .trim_start_matches('.')
+        .get(..3)
+        .map(str::to_ascii_lowercase);
+    if matches!(word.as_deref(), Some("nan" | "inf")) {
+        return Err(UnitError::NonFinite(text.to_string()));
+    }
     let split = number_prefix_len(text);
     if split == 0 {
         return Err(UnitError::BadNumber(text.to_string()));
     }
     let (num, rest) = text.split_at(split);
-    let value = parse_number(num).ok_or_else(|| UnitError::BadNumber(text.to_string()))?;
+    let value = parse_number(num).ok_or_else(|| {
+        if num.replace('_', "").parse::<f64>().is_ok() {
+            // Parses, but overflows to infinity (`1e999`).
+            UnitError::NonFinite(text.to_string())
+        } else {
+            UnitError::BadNumber(text.to_string())
+        }
+    })?;
     let rest = rest.trim();
     if rest.is_empty() {
         return Ok(Parsed {
@@ -600,6 +622,12 @@ mod tests {
     #[test]
     fn errors() {
         assert!(matches!(parse_quantity("mm"), Err(UnitError::BadNumber(_))));
+        for text in [".nan mm", "-.inf bar", "inf", "NaN m", "1e999 m"] {
+            assert!(
+                matches!(parse_quantity(text), Err(UnitError::NonFinite(_))),
+                "{text}"
+            );
+        }
         match parse_quantity("10 Mpa") {
             Err(UnitError::UnknownUnit { suggestion, .. }) => assert_eq!(suggestion, Some("MPa")),
             other => panic!("{other:?}"),
@@ -608,9 +636,10 @@ mod tests {
             parse_quantity("10 m/(s"),
             Err(UnitError::BadExpression(_))
         ));
+        // Overflows to infinity: said so, not "does not start with a number".
         assert!(matches!(
             parse_quantity("1e999 m"),
-            Err(UnitError::BadNumber(_))
+            Err(UnitError::NonFinite(_))
         ));
     }
 }

@@ -1,0 +1,40 @@
+//! Wording of findings from issue 12 (a new user's traps): each names what
+//! is wrong in the user's terms, at the value. The corpus (`tests/bad`)
+//! pins the locations and full renderings; these assert the words that
+//! were wrong before.
+
+use std::path::Path;
+
+use hydrac_spec::{DirReader, Severity};
+
+fn bad(name: &str) -> (String, Vec<hydrac_spec::Diagnostic>) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad");
+    let text = std::fs::read_to_string(dir.join(name)).expect("corpus file");
+    let outcome = hydrac_spec::check(name, &text, &DirReader(&dir));
+    let diags = outcome.result.expect_err("rejected");
+    (diags.render(&outcome.sources), diags.items)
+}
+
+fn errors(items: &[hydrac_spec::Diagnostic]) -> Vec<&hydrac_spec::Diagnostic> {
+    items
+        .iter()
+        .filter(|d| d.severity == Severity::Error)
+        .collect()
+}
+
+#[test]
+fn nan_and_infinity_are_not_quantities() {
+    let (rendered, items) = bad("66-nan-as-quantity.yaml");
+    let errors = errors(&items);
+    // Both, each at its value, not only the first one the parser met.
+    assert_eq!(errors.len(), 2, "{rendered}");
+    for d in errors {
+        assert!(
+            d.message.contains("NaN and infinity are not quantities"),
+            "{}",
+            d.message
+        );
+    }
+    assert!(!rendered.contains("policy"), "{rendered}");
+    assert!(!rendered.contains("indentation"), "{rendered}");
+}

@@ -95,7 +95,12 @@ pub enum JointKind {
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Joint {
-    /// Unique joint name, used by every other section.
+    /// Unique joint name, used by every other section: an ASCII identifier
+    /// (letters `a`–`z`, `A`–`Z`, digits and `_`, starting with a letter;
+    /// not `base`). Names are matched byte for byte in the spec, CSV
+    /// columns, CAN/DBC bindings (DBC names are ASCII) and generated code,
+    /// where two Unicode spellings that look the same (`ä` composed, or `a`
+    /// with a combining mark) would be different joints.
     pub name: Located<String>,
     /// Name of the parent joint; omit (or `base`) for a joint on the fixed base.
     #[serde(default)]

@@ -254,8 +254,16 @@ impl Validator {
                 self.err(
                     &path,
                     j.name.loc,
-                    format!("joint name `{}` is not an identifier", j.name.value),
-                    "use letters, digits and `_`, starting with a letter; generated code uses the name",
+                    format!(
+                        "joint name `{}` is not an ASCII identifier{}",
+                        j.name.value,
+                        match j.name.value.chars().find(|c| !c.is_ascii()) {
+                            Some(c) => format!(" (`{c}` is not ASCII)"),
+                            None => String::new(),
+                        }
+                    ),
+                    "use ASCII letters `a`–`z`, `A`–`Z`, digits and `_`, starting with a letter \
+                     (e.g. `ae` for `ä`); the name is matched in CSV columns, CAN/DBC bindings and generated code",
                 );
                 ok = false;
             }

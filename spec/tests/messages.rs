@@ -38,3 +38,23 @@ fn nan_and_infinity_are_not_quantities() {
     assert!(!rendered.contains("policy"), "{rendered}");
     assert!(!rendered.contains("indentation"), "{rendered}");
 }
+
+#[test]
+fn joint_names_are_said_to_be_ascii() {
+    let (rendered, items) = bad("67-non-ascii-joint-name.yaml");
+    let d = errors(&items)[0];
+    assert!(d.message.contains("ASCII identifier"), "{rendered}");
+    assert!(d.message.contains("`ö` is not ASCII"), "{rendered}");
+    assert!(
+        d.hint.as_deref().unwrap_or("").contains("ASCII letters"),
+        "{rendered}"
+    );
+    let reference = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../docs/spec-reference.md"
+    ))
+    .expect("reference");
+    assert!(
+        reference.contains("Unique joint name, used by every other section: an ASCII identifier")
+    );
+}

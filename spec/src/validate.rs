@@ -404,11 +404,25 @@ impl Validator {
         if self.positive(rate, "control.rate", "control rate", false) {
             if rate.si < 50.0 {
                 self.warn("control.rate", rate.loc, format!("control rate {} Hz is low for hydraulic motion control", rate.si), "the paper runs at 300 Hz; below ~100 Hz the valve and pressure loops are hard to close");
-            } else if rate.si > 10_000.0 {
+            } else if rate.si > MAX_CONTROL_RATE {
+                self.err(
+                    "control.rate",
+                    rate.loc,
+                    format!(
+                        "control rate {} is beyond what a hydraulic rig can follow (at most {})",
+                        frequency(rate.si),
+                        frequency(MAX_CONTROL_RATE)
+                    ),
+                    "valves respond within milliseconds (bandwidths up to a few hundred Hz) and a \
+                     1 Mbit/s CAN bus carries about 8 000 frames/s, so a faster loop gains nothing; \
+                     it only makes simulation slow (every run steps at this rate). Use a few hundred \
+                     Hz, e.g. `300 Hz` (was `kHz` meant as `Hz`?)",
+                );
+            } else if rate.si > 5_000.0 {
                 self.warn(
                     "control.rate",
                     rate.loc,
-                    format!("control rate {} Hz is unusually high", rate.si),
+                    format!("control rate {} is unusually high", frequency(rate.si)),
                     "CAN bus load and sensor update rates rarely allow more than a few kHz",
                 );
             }
@@ -2326,6 +2340,33 @@ pub fn signal_bits(start: u16, length: u16, order: ByteOrder, dlc: u8) -> Result
         }
     }
     Ok(bits)
+}
+
+/// Highest control rate accepted (Hz): no valve or CAN bus follows a
+/// faster loop, and simulations step at this rate.
+pub const MAX_CONTROL_RATE: f64 = 20_000.0;
+
+/// A frequency with few digits in Hz or kHz: `300 Hz`, `1000 kHz`.
+fn frequency(hz: f64) -> String {
+    if hz >= 1000.0 {
+        format!("{} kHz", round_sig(hz / 1000.0))
+    } else {
+        format!("{} Hz", round_sig(hz))
+    }
+}
+
+/// `v` with at most 4 significant digits, without trailing zeros.
+fn round_sig(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let digits = (4 - 1 - v.abs().log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
 }
 
 fn valid_identifier(s: &str) -> bool {

@@ -58,3 +58,16 @@ fn joint_names_are_said_to_be_ascii() {
         reference.contains("Unique joint name, used by every other section: an ASCII identifier")
     );
 }
+
+#[test]
+fn absurd_control_rates_are_errors_with_the_reason() {
+    let (rendered, items) = bad("68-control-rate-absurd.yaml");
+    let errors = errors(&items);
+    assert_eq!(errors.len(), 1, "no cascade: {rendered}");
+    assert!(errors[0].message.contains("1000 kHz"), "{rendered}");
+    assert!(errors[0].message.contains("at most 20 kHz"), "{rendered}");
+    assert!(
+        errors[0].hint.as_deref().unwrap_or("").contains("CAN bus"),
+        "{rendered}"
+    );
+}

@@ -12,6 +12,47 @@ use crate::located::{Loc, read_quantity};
 use crate::node::{Node, NodeKind};
 use crate::units::Dimension;
 
+/// The key of a YAML path: `bore` of `cylinders[0].bore`, `limits` of
+/// `joints[1].limits[0]`.
+fn last_key(path: &str) -> &str {
+    let tail = path.rsplit('.').next().unwrap_or(path);
+    tail.split('[').next().unwrap_or(tail)
+}
+
+/// A bare (SI) number that is off by orders of magnitude for its field,
+/// as the SI unit and the unit the writer most likely meant: `bore: 100`
+/// is 100 m (meant mm), `supply: 160` is 160 Pa (meant bar), `phi: 143.2`
+/// is 143.2 rad (meant deg), `rated_flow: 25` is 25 m³/s (meant L/min).
+/// Zero is never flagged (`tank: 0` is plausible); the bounds are far
+/// outside any hydraulic manipulator, so a plausible SI value is never
+/// refused.
+fn implausible_bare(path: &str, quantity: &str, v: f64) -> Option<(&'static str, &'static str)> {
+    let a = v.abs();
+    if v == 0.0 || !v.is_finite() {
+        return None;
+    }
+    match quantity {
+        // A cylinder's bore or rod of a metre or more; any other length
+        // (stroke, mounting distances, origins) above 50 m.
+        "length" => {
+            let limit = if matches!(last_key(path), "bore" | "rod") {
+                1.0
+            } else {
+                50.0
+            };
+            (a >= limit).then_some(("m", "mm"))
+        }
+        // Hydraulic pressures below 10 kPa (other than 0): bar for values
+        // that look like bar, MPa for small ones (`tank: 0.2`).
+        "pressure" => (a < 1e4).then_some(("Pa", if a >= 1.0 { "bar" } else { "MPa" })),
+        // An angle beyond a full turn.
+        "angle" => (a > std::f64::consts::TAU).then_some(("rad", "deg")),
+        // Above 0.1 m³/s (6000 L/min).
+        "volume flow" => (a > 0.1).then_some(("m^3/s", "L/min")),
+        _ => None,
+    }
+}
+
 /// How YAML spells a non-finite number (`.nan`, `.inf`, `-.inf`).
 fn yaml_non_finite(v: f64) -> &'static str {
     if v.is_nan() {
@@ -323,7 +364,26 @@ impl<'a> Walker<'a> {
                 ),
                 Some(format!("write a finite value like `{example}`")),
             ),
-            NodeKind::Number(_) | NodeKind::Integer(_) => {}
+            NodeKind::Number(_) | NodeKind::Integer(_) => {
+                let v = match node.kind {
+                    NodeKind::Number(v) => v,
+                    NodeKind::Integer(i) => i as f64,
+                    _ => unreachable!(),
+                };
+                if let Some((si, meant)) = implausible_bare(path, name, v) {
+                    let key = last_key(path);
+                    self.error(
+                        path,
+                        node.loc,
+                        format!(
+                            "`{v}` has no unit, so it reads as {v} {si}, implausible for `{key}`; did you mean {v} {meant}?"
+                        ),
+                        Some(format!(
+                            "bare numbers are SI ({si}); write the unit: `{key}: {v} {meant}`"
+                        )),
+                    );
+                }
+            }
             NodeKind::Str(text) => {
                 if let Err(p) = read_quantity(text, name, &dims, example) {
                     self.error(path, node.loc, p.message, Some(p.hint));

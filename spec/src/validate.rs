@@ -56,6 +56,10 @@ struct Validator {
     out: Vec<Diagnostic>,
     /// joint name → (index in topological order, kind)
     index: HashMap<String, (usize, JointKind)>,
+    /// Joints whose limits are already reported (a bare number read as
+    /// radians, inverted): rules that use the range skip them, so one
+    /// mistake is not repeated by the geometry and trajectory checks.
+    bad_limits: std::collections::HashSet<String>,
 }
 
 fn deg(rad: f64) -> f64 {
@@ -130,6 +134,41 @@ impl Validator {
 
     /// Rotational vs translational unit for joint quantities: kinds whose
     /// ACCEPTS list is [rotational, translational].
+    /// A bare joint position off by orders of magnitude (a revolute limit
+    /// beyond a full turn, meant in degrees; a prismatic one beyond 50 m,
+    /// meant in mm): an error at the value. True when reported.
+    fn bare_joint_position<K: QuantityKind>(
+        &mut self,
+        q: &Q<K>,
+        kind: JointKind,
+        path: &str,
+    ) -> bool {
+        if q.written_dim.is_some() || !q.si.is_finite() {
+            return false;
+        }
+        let (si, meant, limit) = match kind {
+            JointKind::Revolute => ("rad", "deg", std::f64::consts::TAU),
+            JointKind::Prismatic => ("m", "mm", 50.0),
+        };
+        if q.si.abs() <= limit {
+            return false;
+        }
+        let v = q.si;
+        self.err(
+            path,
+            q.loc,
+            format!(
+                "`{v}` has no unit, so it reads as {v} {si}, implausible for a {} joint's limit; did you mean {v} {meant}?",
+                match kind {
+                    JointKind::Revolute => "revolute",
+                    JointKind::Prismatic => "prismatic",
+                }
+            ),
+            format!("bare numbers are SI ({si}); write the unit: `{v} {meant}`"),
+        );
+        true
+    }
+
     fn joint_unit<K: QuantityKind>(&mut self, q: &Q<K>, kind: JointKind, path: &str) {
         let Some(dim) = q.written_dim else { return };
         let want = match kind {
@@ -458,11 +497,21 @@ impl Validator {
         let [lo, hi] = &j.limits.value;
         self.joint_unit(lo, kind, &format!("{p}.limits[0]"));
         self.joint_unit(hi, kind, &format!("{p}.limits[1]"));
-        if lo.si >= hi.si {
+        let bare_lo = self.bare_joint_position(lo, kind, &format!("{p}.limits[0]"));
+        let bare_hi = self.bare_joint_position(hi, kind, &format!("{p}.limits[1]"));
+        if bare_lo || bare_hi {
+            // Said at the value; the range checks would only repeat it.
+            self.bad_limits.insert(j.name.value.clone());
+        } else if lo.si >= hi.si {
+            self.bad_limits.insert(j.name.value.clone());
             self.err(
                 format!("{p}.limits"),
                 j.limits.loc,
-                format!("lower limit {} ≥ upper limit {}", lo.si, hi.si),
+                format!(
+                    "lower limit {} ≥ upper limit {}",
+                    joint_position(lo.si, kind),
+                    joint_position(hi.si, kind)
+                ),
                 "write limits as [min, max]",
             );
         } else if kind == JointKind::Revolute && hi.si - lo.si > 2.0 * std::f64::consts::PI {
@@ -687,7 +736,7 @@ impl Validator {
             crate::schema::Mounting::Direct(_) => {}
         }
         let [lo, hi] = [j.limits.value[0].si, j.limits.value[1].si];
-        if !ok || lo >= hi {
+        if !ok || lo >= hi || self.bad_limits.contains(&j.name.value) {
             return;
         }
         let mounting = resolve::mounting(m);
@@ -1528,6 +1577,9 @@ impl Validator {
                     continue;
                 };
                 let j = &joints[ji];
+                if self.bad_limits.contains(&j.name.value) {
+                    continue;
+                }
                 let peak = self.trajectory(t, j, kind, &tp, files);
                 if let Some((v, loc)) = peak {
                     self.valve_capacity(spec, j, v, loc, &tp, kind);
@@ -2345,6 +2397,15 @@ pub fn signal_bits(start: u16, length: u16, order: ByteOrder, dlc: u8) -> Result
 /// Highest control rate accepted (Hz): no valve or CAN bus follows a
 /// faster loop, and simulations step at this rate.
 pub const MAX_CONTROL_RATE: f64 = 20_000.0;
+
+/// A joint position with few digits in the unit people write: degrees for
+/// a revolute joint, mm for a prismatic one.
+fn joint_position(si: f64, kind: JointKind) -> String {
+    match kind {
+        JointKind::Revolute => format!("{} deg", round_sig(si.to_degrees())),
+        JointKind::Prismatic => format!("{} mm", round_sig(si * 1000.0)),
+    }
+}
 
 /// A frequency with few digits in Hz or kHz: `300 Hz`, `1000 kHz`.
 fn frequency(hz: f64) -> String {

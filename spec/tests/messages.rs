@@ -71,3 +71,44 @@ fn absurd_control_rates_are_errors_with_the_reason() {
         "{rendered}"
     );
 }
+
+#[test]
+fn implausible_bare_numbers_are_read_back_in_the_meant_unit() {
+    for (file, said) in [
+        (
+            "69-bare-bore-meant-mm.yaml",
+            "reads as 50 m, implausible for `bore`; did you mean 50 mm?",
+        ),
+        (
+            "70-bare-supply-meant-bar.yaml",
+            "reads as 100 Pa, implausible for `constant_pressure`; did you mean 100 bar?",
+        ),
+        (
+            "71-bare-phi-meant-deg.yaml",
+            "reads as 80 rad, implausible for `phi`; did you mean 80 deg?",
+        ),
+        (
+            "72-bare-flow-meant-l-per-min.yaml",
+            "reads as 25 m^3/s, implausible for `rated_flow`; did you mean 25 L/min?",
+        ),
+        (
+            "73-bare-limits-meant-deg.yaml",
+            "reads as -20 rad, implausible for a revolute joint's limit; did you mean -20 deg?",
+        ),
+    ] {
+        let (rendered, items) = bad(file);
+        let errors = errors(&items);
+        assert!(errors[0].message.contains(said), "{file}: {rendered}");
+        // No cascade (geometry, trajectories) after the one mistake.
+        assert!(
+            errors.iter().all(|d| d.message.contains("has no unit")),
+            "{file}: {rendered}"
+        );
+    }
+    let (rendered, _) = bad("74-inverted-limits-in-deg.yaml");
+    assert!(
+        rendered.contains("lower limit 60 deg ≥ upper limit -20 deg"),
+        "{rendered}"
+    );
+    assert!(rendered.contains("1 error(s)"), "{rendered}");
+}

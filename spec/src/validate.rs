@@ -60,6 +60,19 @@ struct Validator {
     /// radians, inverted): rules that use the range skip them, so one
     /// mistake is not repeated by the geometry and trajectory checks.
     bad_limits: std::collections::HashSet<String>,
+    /// Display names of the sources (index 0 the spec, then URDF, DBC).
+    source_names: Vec<String>,
+}
+
+/// `x0` (SI, default 0) of a mounting whose law is x = x0 + r·q.
+fn x0_of(m: &crate::schema::Mounting) -> Option<f64> {
+    match m {
+        crate::schema::Mounting::Linear(l) | crate::schema::Mounting::RackPinion(l) => {
+            Some(l.x0.map_or(0.0, |q| q.si))
+        }
+        crate::schema::Mounting::Direct(d) => Some(d.x0.map_or(0.0, |q| q.si)),
+        _ => None,
+    }
 }
 
 fn deg(rad: f64) -> f64 {
@@ -67,6 +80,14 @@ fn deg(rad: f64) -> f64 {
 }
 
 impl Validator {
+    /// "line 12" in the spec, "planar2.urdf line 4" in another file.
+    fn at_line(&self, loc: Loc) -> String {
+        match self.source_names.get(loc.source) {
+            Some(name) if loc.source != 0 => format!("{name} line {}", loc.line),
+            _ => format!("line {}", loc.line),
+        }
+    }
+
     fn err(
         &mut self,
         path: impl Into<String>,
@@ -422,6 +443,7 @@ impl Validator {
                 "use letters, digits, `_` and `-`, starting with a letter",
             );
         }
+        self.source_names = sources.files.iter().map(|f| f.0.clone()).collect();
         self.control(spec);
         for (i, j) in joints.iter().enumerate() {
             self.joint(i, j);
@@ -763,10 +785,16 @@ impl Validator {
         let extended = retracted + geometry.stroke;
         let limit_loc = j.limits.loc;
         if s.min_length < retracted - STROKE_TOLERANCE {
-            self.err(&mp, c.mounting.loc, format!("at q = {} the cylinder must be {:.1} mm long, shorter than its retracted length {:.1} mm", unit(s.q_at_min_length), s.min_length * 1e3, retracted * 1e3), format!("the joint range ({} line {}) is not reachable: move a pivot, shorten `retracted_length`, or narrow the limits", j.name.value, limit_loc.line));
+            self.err(&mp, c.mounting.loc, format!("at q = {} the cylinder must be {:.1} mm long, shorter than its retracted length {:.1} mm", unit(s.q_at_min_length), s.min_length * 1e3, retracted * 1e3), match x0_of(m) {
+                Some(x0) => format!("x = x0 + r·q: set `x0` (the cylinder length at q = 0, now {:.1} mm) to at least {:.1} mm, or narrow the limits of `{}` ({})", x0 * 1e3, (x0 + retracted - s.min_length) * 1e3, j.name.value, self.at_line(limit_loc)),
+                None => format!("the joint range ({} {}) is not reachable: move a pivot, shorten `retracted_length`, or narrow the limits", j.name.value, self.at_line(limit_loc)),
+            });
         }
         if s.max_length > extended + STROKE_TOLERANCE {
-            self.err(&mp, c.mounting.loc, format!("at q = {} the cylinder must be {:.1} mm long, beyond full extension {:.1} mm (retracted {:.1} + stroke {:.1})", unit(s.q_at_max_length), s.max_length * 1e3, extended * 1e3, retracted * 1e3, geometry.stroke * 1e3), format!("the joint range ({} line {}) needs a longer stroke or a different mounting", j.name.value, limit_loc.line));
+            self.err(&mp, c.mounting.loc, format!("at q = {} the cylinder must be {:.1} mm long, beyond full extension {:.1} mm (retracted {:.1} + stroke {:.1})", unit(s.q_at_max_length), s.max_length * 1e3, extended * 1e3, retracted * 1e3, geometry.stroke * 1e3), match x0_of(m) {
+                Some(x0) => format!("x = x0 + r·q: lower `x0` (now {:.1} mm) to at most {:.1} mm, use a longer stroke, or narrow the limits of `{}` ({})", x0 * 1e3, (x0 - (s.max_length - extended)) * 1e3, j.name.value, self.at_line(limit_loc)),
+                None => format!("the joint range ({} {}) needs a longer stroke or a different mounting", j.name.value, self.at_line(limit_loc)),
+            });
         }
         if s.jacobian_sign_changes {
             self.err(&mp, c.mounting.loc, format!("J_h = dx/dq changes sign or vanishes inside the joint range ({:.4} … {:.4} m/rad)", s.jacobian_min, s.jacobian_max), "the cylinder passes a dead point where it cannot move the joint; change phi or the pivots so q + φ stays inside (0°, 180°)");
@@ -1617,8 +1645,8 @@ impl Validator {
                     show(hi)
                 ),
                 format!(
-                    "keep the trajectory inside the joint limits (line {})",
-                    j.limits.loc.line
+                    "keep the trajectory inside the joint limits ({})",
+                    self.at_line(j.limits.loc)
                 ),
             );
         }

@@ -112,3 +112,15 @@ fn implausible_bare_numbers_are_read_back_in_the_meant_unit() {
     );
     assert!(rendered.contains("1 error(s)"), "{rendered}");
 }
+
+#[test]
+fn rack_pinion_hint_says_x0_and_names_the_urdf() {
+    let (rendered, items) = bad("75-rack-pinion-without-x0.yaml");
+    let hint = errors(&items)[0].hint.clone().unwrap_or_default();
+    assert!(
+        hint.contains("set `x0`") && hint.contains("125.7 mm"),
+        "{rendered}"
+    );
+    assert!(!hint.contains("retracted_length"), "{rendered}");
+    assert!(hint.contains("planar2.urdf line 15"), "{rendered}");
+}

@@ -79,6 +79,25 @@ pub struct UrdfSource {
     /// Joints of the URDF that carry no cylinder (passive). Default: none.
     #[serde(default)]
     pub passive: Vec<Located<String>>,
+    /// Per-joint settings by URDF joint name, e.g.
+    /// `joints: { boom: { limits: [-20 deg, 60 deg] }, slew: { passive: true } }`.
+    #[serde(default)]
+    pub joints: NamedMap<UrdfJoint>,
+}
+
+/// Settings of one URDF joint, next to `urdf.file`.
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct UrdfJoint {
+    /// Position limits `[min, max]` (rad or m) inside the URDF's: a
+    /// cylinder-driven joint moves less than its URDF joint (a continuous
+    /// joint's −π..π, a generous `<limit>`). Default: the URDF's.
+    #[serde(default)]
+    pub limits: Option<Located<[Q<JointPosition>; 2]>>,
+    /// `true` when no cylinder drives the joint (as listing it in
+    /// `passive`). Default: false.
+    #[serde(default)]
+    pub passive: Option<Located<bool>>,
 }
 
 /// Joint type.

@@ -85,7 +85,7 @@ pub fn load(
         }
     };
     let index = sources.add(path.clone(), text);
-    let passive: Vec<Passive> = source
+    let mut passive: Vec<Passive> = source
         .passive
         .iter()
         .enumerate()
@@ -95,7 +95,84 @@ pub fn load(
             path: format!("urdf.passive[{i}]"),
         })
         .collect();
-    convert(&sources.files[index].1, index, &passive)
+    passive.extend(
+        source
+            .joints
+            .iter()
+            .filter(|(_, j)| j.passive.as_ref().is_some_and(|p| p.value))
+            .map(|(name, _)| Passive {
+                name: &name.value,
+                loc: name.loc,
+                path: format!("urdf.joints.{}", name.value),
+            }),
+    );
+    let mut joints = convert(&sources.files[index].1, index, &passive)?;
+    narrow_limits(source, &mut joints)?;
+    Ok(joints)
+}
+
+/// Applies `urdf.joints.<name>.limits`: each must name a moving joint of
+/// the URDF (did-you-mean otherwise) and lie inside its URDF limits; the
+/// joint then carries the spec's limits (located in the spec).
+fn narrow_limits(source: &UrdfSource, joints: &mut [Joint]) -> Result<(), Vec<Diagnostic>> {
+    let mut errors = Vec::new();
+    for (name, settings) in source.joints.iter() {
+        let path = format!("urdf.joints.{}", name.value);
+        let Some(j) = joints.iter_mut().find(|j| j.name.value == name.value) else {
+            // Passive entries were checked (with did-you-mean) by `convert`.
+            if !settings.passive.as_ref().is_some_and(|p| p.value) {
+                let mut hint =
+                    "name a moving (revolute, continuous, prismatic) joint of the URDF".to_string();
+                let names: Vec<String> = joints.iter().map(|j| j.name.value.clone()).collect();
+                if let Some(s) = did_you_mean(&name.value, names.iter().map(String::as_str)) {
+                    hint = format!("did you mean `{s}`? {hint}");
+                }
+                errors.push(
+                    Diagnostic::error(
+                        &path,
+                        name.loc,
+                        format!("the URDF has no moving joint `{}`", name.value),
+                    )
+                    .hint(hint),
+                );
+            }
+            continue;
+        };
+        let Some(limits) = &settings.limits else {
+            continue;
+        };
+        let [lo, hi] = [j.limits.value[0].si, j.limits.value[1].si];
+        let [new_lo, new_hi] = [limits.value[0].si, limits.value[1].si];
+        let tol = 1e-9 * (1.0 + lo.abs().max(hi.abs()));
+        if new_lo < lo - tol || new_hi > hi + tol {
+            let show = |x: f64| match j.kind.value {
+                JointKind::Revolute => format!("{:.1} deg", x.to_degrees()),
+                JointKind::Prismatic => format!("{:.1} mm", x * 1e3),
+            };
+            errors.push(
+                Diagnostic::error(
+                    format!("{path}.limits"),
+                    limits.loc,
+                    format!(
+                        "[{}, {}] is outside the URDF's limits of `{}` [{}, {}]",
+                        show(new_lo),
+                        show(new_hi),
+                        name.value,
+                        show(lo),
+                        show(hi)
+                    ),
+                )
+                .hint("`limits` here can only narrow the URDF joint's range; widen the URDF's `<limit>` instead"),
+            );
+            continue;
+        }
+        j.limits = limits.clone();
+    }
+    if errors.is_empty() {
+        Ok(())
+    } else {
+        Err(errors)
+    }
 }
 
 /// The same from URDF text already registered as sources index
@@ -1714,6 +1791,7 @@ mod tests {
                     loc: *l,
                 })
                 .collect(),
+            joints: Default::default(),
         }
     }
 

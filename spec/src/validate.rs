@@ -64,6 +64,15 @@ struct Validator {
     source_names: Vec<String>,
 }
 
+/// For a joint read from a URDF: where the spec narrows its limits.
+fn narrow_with(j: &Joint) -> String {
+    if j.limits.loc.source == 0 {
+        String::new()
+    } else {
+        format!("; in the spec: `urdf.joints.{}.limits`", j.name.value)
+    }
+}
+
 /// `x0` (SI, default 0) of a mounting whose law is x = x0 + r·q.
 fn x0_of(m: &crate::schema::Mounting) -> Option<f64> {
     match m {
@@ -541,7 +550,14 @@ impl Validator {
                 format!("{p}.limits"),
                 j.limits.loc,
                 "revolute range exceeds one turn",
-                "a cylinder-driven joint rarely turns more than ~180°; check for a missing `deg`",
+                if j.limits.loc.source == 0 {
+                    "a cylinder-driven joint rarely turns more than ~180°; check for a missing `deg`".to_string()
+                } else {
+                    format!(
+                        "a cylinder-driven joint rarely turns more than ~180°; narrow the URDF's range in the spec: `urdf: {{ joints: {{ {}: {{ limits: [-90 deg, 90 deg] }} }} }}`",
+                        j.name.value
+                    )
+                },
             );
         }
         if let Some(v) = &j.velocity_limit {
@@ -786,13 +802,13 @@ impl Validator {
         let limit_loc = j.limits.loc;
         if s.min_length < retracted - STROKE_TOLERANCE {
             self.err(&mp, c.mounting.loc, format!("at q = {} the cylinder must be {:.1} mm long, shorter than its retracted length {:.1} mm", unit(s.q_at_min_length), s.min_length * 1e3, retracted * 1e3), match x0_of(m) {
-                Some(x0) => format!("x = x0 + r·q: set `x0` (the cylinder length at q = 0, now {:.1} mm) to at least {:.1} mm, or narrow the limits of `{}` ({})", x0 * 1e3, (x0 + retracted - s.min_length) * 1e3, j.name.value, self.at_line(limit_loc)),
+                Some(x0) => format!("x = x0 + r·q: set `x0` (the cylinder length at q = 0, now {:.1} mm) to at least {:.1} mm, or narrow the limits of `{}` ({}{})", x0 * 1e3, (x0 + retracted - s.min_length) * 1e3, j.name.value, self.at_line(limit_loc), narrow_with(j)),
                 None => format!("the joint range ({} {}) is not reachable: move a pivot, shorten `retracted_length`, or narrow the limits", j.name.value, self.at_line(limit_loc)),
             });
         }
         if s.max_length > extended + STROKE_TOLERANCE {
             self.err(&mp, c.mounting.loc, format!("at q = {} the cylinder must be {:.1} mm long, beyond full extension {:.1} mm (retracted {:.1} + stroke {:.1})", unit(s.q_at_max_length), s.max_length * 1e3, extended * 1e3, retracted * 1e3, geometry.stroke * 1e3), match x0_of(m) {
-                Some(x0) => format!("x = x0 + r·q: lower `x0` (now {:.1} mm) to at most {:.1} mm, use a longer stroke, or narrow the limits of `{}` ({})", x0 * 1e3, (x0 - (s.max_length - extended)) * 1e3, j.name.value, self.at_line(limit_loc)),
+                Some(x0) => format!("x = x0 + r·q: lower `x0` (now {:.1} mm) to at most {:.1} mm, use a longer stroke, or narrow the limits of `{}` ({}{})", x0 * 1e3, (x0 - (s.max_length - extended)) * 1e3, j.name.value, self.at_line(limit_loc), narrow_with(j)),
                 None => format!("the joint range ({} {}) needs a longer stroke or a different mounting", j.name.value, self.at_line(limit_loc)),
             });
         }

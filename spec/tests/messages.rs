@@ -124,3 +124,87 @@ fn rack_pinion_hint_says_x0_and_names_the_urdf() {
     assert!(!hint.contains("retracted_length"), "{rendered}");
     assert!(hint.contains("planar2.urdf line 15"), "{rendered}");
 }
+
+/// Serves the shipped planar2 URDF with the shoulder's range widened to
+/// ±3.2 rad (past a turn), as a URDF exported with generous limits.
+struct WideUrdf;
+
+impl hydrac_spec::FileReader for WideUrdf {
+    fn read(&self, _: &str) -> Result<String, String> {
+        let urdf = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/fixtures/urdf/planar2.urdf"
+        ))
+        .map_err(|e| e.to_string())?;
+        Ok(urdf.replacen(
+            r#"lower="-1.5708" upper="1.5708""#,
+            r#"lower="-3.2" upper="3.2""#,
+            1,
+        ))
+    }
+}
+
+#[test]
+fn the_spec_narrows_urdf_joint_limits() {
+    let spec = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/urdf/planar2_urdf.yaml"
+    ))
+    .expect("fixture");
+    // Without narrowing: the URDF's range is out of stroke and over a turn.
+    let outcome = hydrac_spec::check("wide.yaml", &spec, &WideUrdf);
+    let rendered = outcome
+        .result
+        .expect_err("rejected")
+        .render(&outcome.sources);
+    assert!(
+        rendered.contains("revolute range exceeds one turn"),
+        "{rendered}"
+    );
+    assert!(
+        rendered.contains("urdf.joints.shoulder.limits"),
+        "{rendered}"
+    );
+    // Narrowed next to `urdf:`: accepted without those findings, and the
+    // checked joint carries the spec's limits.
+    let narrowed = spec.replacen(
+        "  file: planar2.urdf",
+        "  joints:\n    shoulder: { limits: [-90 deg, 90 deg] }\n    elbow: { passive: false }\n  file: planar2.urdf",
+        1,
+    );
+    let outcome = hydrac_spec::check("narrowed.yaml", &narrowed, &WideUrdf);
+    let checked = match outcome.result {
+        Ok(c) => c,
+        Err(d) => panic!("{}", d.render(&outcome.sources)),
+    };
+    assert!(
+        checked.warnings.items.is_empty(),
+        "{}",
+        checked.warnings.render(&outcome.sources)
+    );
+    let shoulder = &checked.joints[0];
+    assert_eq!(shoulder.name.value, "shoulder");
+    assert!((shoulder.limits.value[1].si - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+    assert_eq!(shoulder.limits.loc.source, 0, "located in the spec");
+    // `passive: true` there is the same as listing the joint in `passive`.
+    let passive = spec.replacen(
+        "  file: planar2.urdf",
+        "  joints: { elbow: { passive: true } }\n  file: planar2.urdf",
+        1,
+    );
+    let outcome = hydrac_spec::check(
+        "passive.yaml",
+        &passive,
+        &DirReader(Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/fixtures/urdf"
+        ))),
+    );
+    // The elbow has a cylinder, so marking it passive is refused: proof that
+    // the setting reached the joint.
+    let rendered = outcome
+        .result
+        .expect_err("a passive joint with a cylinder")
+        .render(&outcome.sources);
+    assert!(rendered.contains("joint `elbow` is marked"), "{rendered}");
+}

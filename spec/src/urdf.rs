@@ -1831,7 +1831,7 @@ mod tests {
         let d = load(&urdf_source(&[]), &mut sources, &files).unwrap_err();
         let e = at(&d, "cannot read the URDF file `arm.urdf`", 4, 9);
         assert_eq!(e.source, 0);
-        assert!(e.hint.unwrap().contains("arm.urdf"));
+        assert!(e.hint.unwrap().contains("relative to the spec file"));
         assert_eq!(sources.files.len(), 1);
     }
 

@@ -87,6 +87,25 @@ pub struct UrdfSource {
     /// Joints of the URDF that carry no cylinder (passive). Default: none.
     #[serde(default)]
     pub passive: Vec<Located<String>>,
+    /// Per-joint settings by URDF joint name, e.g.
+    /// `joints: { boom: { limits: [-20 deg, 60 deg] }, slew: { passive: true } }`.
+    #[serde(default)]
+    pub joints: NamedMap<UrdfJoint>,
+}
+
+/// Settings of one URDF joint, next to `urdf.file`.
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct UrdfJoint {
+    /// Position limits `[min, max]` (rad or m) inside the URDF's: a
+    /// cylinder-driven joint moves less than its URDF joint (a continuous
+    /// joint's −π..π, a generous `<limit>`). Default: the URDF's.
+    #[serde(default)]
+    pub limits: Option<Located<[Q<JointPosition>; 2]>>,
+    /// `true` when no cylinder drives the joint (as listing it in
+    /// `passive`). Default: false.
+    #[serde(default)]
+    pub passive: Option<Located<bool>>,
 }
 
 /// Joint type.
@@ -103,7 +122,12 @@ pub enum JointKind {
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Joint {
-    /// Unique joint name, used by every other section.
+    /// Unique joint name, used by every other section: an ASCII identifier
+    /// (letters `a`–`z`, `A`–`Z`, digits and `_`, starting with a letter;
+    /// not `base`). Names are matched byte for byte in the spec, CSV
+    /// columns, CAN/DBC bindings (DBC names are ASCII) and generated code,
+    /// where two Unicode spellings that look the same (`ä` composed, or `a`
+    /// with a combining mark) would be different joints.
     pub name: Located<String>,
     /// Name of the parent joint; omit (or `base`) for a joint on the fixed base.
     #[serde(default)]

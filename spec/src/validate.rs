@@ -56,6 +56,32 @@ struct Validator {
     out: Vec<Diagnostic>,
     /// joint name → (index in topological order, kind)
     index: HashMap<String, (usize, JointKind)>,
+    /// Joints whose limits are already reported (a bare number read as
+    /// radians, inverted): rules that use the range skip them, so one
+    /// mistake is not repeated by the geometry and trajectory checks.
+    bad_limits: std::collections::HashSet<String>,
+    /// Display names of the sources (index 0 the spec, then URDF, DBC).
+    source_names: Vec<String>,
+}
+
+/// For a joint read from a URDF: where the spec narrows its limits.
+fn narrow_with(j: &Joint) -> String {
+    if j.limits.loc.source == 0 {
+        String::new()
+    } else {
+        format!("; in the spec: `urdf.joints.{}.limits`", j.name.value)
+    }
+}
+
+/// `x0` (SI, default 0) of a mounting whose law is x = x0 + r·q.
+fn x0_of(m: &crate::schema::Mounting) -> Option<f64> {
+    match m {
+        crate::schema::Mounting::Linear(l) | crate::schema::Mounting::RackPinion(l) => {
+            Some(l.x0.map_or(0.0, |q| q.si))
+        }
+        crate::schema::Mounting::Direct(d) => Some(d.x0.map_or(0.0, |q| q.si)),
+        _ => None,
+    }
 }
 
 fn deg(rad: f64) -> f64 {
@@ -63,6 +89,14 @@ fn deg(rad: f64) -> f64 {
 }
 
 impl Validator {
+    /// "line 12" in the spec, "planar2.urdf line 4" in another file.
+    fn at_line(&self, loc: Loc) -> String {
+        match self.source_names.get(loc.source) {
+            Some(name) if loc.source != 0 => format!("{name} line {}", loc.line),
+            _ => format!("line {}", loc.line),
+        }
+    }
+
     fn err(
         &mut self,
         path: impl Into<String>,
@@ -130,6 +164,41 @@ impl Validator {
 
     /// Rotational vs translational unit for joint quantities: kinds whose
     /// ACCEPTS list is [rotational, translational].
+    /// A bare joint position off by orders of magnitude (a revolute limit
+    /// beyond a full turn, meant in degrees; a prismatic one beyond 50 m,
+    /// meant in mm): an error at the value. True when reported.
+    fn bare_joint_position<K: QuantityKind>(
+        &mut self,
+        q: &Q<K>,
+        kind: JointKind,
+        path: &str,
+    ) -> bool {
+        if q.written_dim.is_some() || !q.si.is_finite() {
+            return false;
+        }
+        let (si, meant, limit) = match kind {
+            JointKind::Revolute => ("rad", "deg", std::f64::consts::TAU),
+            JointKind::Prismatic => ("m", "mm", 50.0),
+        };
+        if q.si.abs() <= limit {
+            return false;
+        }
+        let v = q.si;
+        self.err(
+            path,
+            q.loc,
+            format!(
+                "`{v}` has no unit, so it reads as {v} {si}, implausible for a {} joint's limit; did you mean {v} {meant}?",
+                match kind {
+                    JointKind::Revolute => "revolute",
+                    JointKind::Prismatic => "prismatic",
+                }
+            ),
+            format!("bare numbers are SI ({si}); write the unit: `{v} {meant}`"),
+        );
+        true
+    }
+
     fn joint_unit<K: QuantityKind>(&mut self, q: &Q<K>, kind: JointKind, path: &str) {
         let Some(dim) = q.written_dim else { return };
         let want = match kind {
@@ -254,8 +323,16 @@ impl Validator {
                 self.err(
                     &path,
                     j.name.loc,
-                    format!("joint name `{}` is not an identifier", j.name.value),
-                    "use letters, digits and `_`, starting with a letter; generated code uses the name",
+                    format!(
+                        "joint name `{}` is not an ASCII identifier{}",
+                        j.name.value,
+                        match j.name.value.chars().find(|c| !c.is_ascii()) {
+                            Some(c) => format!(" (`{c}` is not ASCII)"),
+                            None => String::new(),
+                        }
+                    ),
+                    "use ASCII letters `a`–`z`, `A`–`Z`, digits and `_`, starting with a letter \
+                     (e.g. `ae` for `ä`); the name is matched in CSV columns, CAN/DBC bindings and generated code",
                 );
                 ok = false;
             }
@@ -375,6 +452,7 @@ impl Validator {
                 "use letters, digits, `_` and `-`, starting with a letter",
             );
         }
+        self.source_names = sources.files.iter().map(|f| f.0.clone()).collect();
         self.control(spec);
         for (i, j) in joints.iter().enumerate() {
             self.joint(i, j);
@@ -423,11 +501,25 @@ impl Validator {
         if self.positive(rate, "control.rate", "control rate", false) {
             if rate.si < 50.0 {
                 self.warn("control.rate", rate.loc, format!("control rate {} Hz is low for hydraulic motion control", rate.si), "the paper runs at 300 Hz; below ~100 Hz the valve and pressure loops are hard to close");
-            } else if rate.si > 10_000.0 {
+            } else if rate.si > MAX_CONTROL_RATE {
+                self.err(
+                    "control.rate",
+                    rate.loc,
+                    format!(
+                        "control rate {} is beyond what a hydraulic rig can follow (at most {})",
+                        frequency(rate.si),
+                        frequency(MAX_CONTROL_RATE)
+                    ),
+                    "valves respond within milliseconds (bandwidths up to a few hundred Hz) and a \
+                     1 Mbit/s CAN bus carries about 8 000 frames/s, so a faster loop gains nothing; \
+                     it only makes simulation slow (every run steps at this rate). Use a few hundred \
+                     Hz, e.g. `300 Hz` (was `kHz` meant as `Hz`?)",
+                );
+            } else if rate.si > 5_000.0 {
                 self.warn(
                     "control.rate",
                     rate.loc,
-                    format!("control rate {} Hz is unusually high", rate.si),
+                    format!("control rate {} is unusually high", frequency(rate.si)),
                     "CAN bus load and sensor update rates rarely allow more than a few kHz",
                 );
             }
@@ -463,11 +555,21 @@ impl Validator {
         let [lo, hi] = &j.limits.value;
         self.joint_unit(lo, kind, &format!("{p}.limits[0]"));
         self.joint_unit(hi, kind, &format!("{p}.limits[1]"));
-        if lo.si >= hi.si {
+        let bare_lo = self.bare_joint_position(lo, kind, &format!("{p}.limits[0]"));
+        let bare_hi = self.bare_joint_position(hi, kind, &format!("{p}.limits[1]"));
+        if bare_lo || bare_hi {
+            // Said at the value; the range checks would only repeat it.
+            self.bad_limits.insert(j.name.value.clone());
+        } else if lo.si >= hi.si {
+            self.bad_limits.insert(j.name.value.clone());
             self.err(
                 format!("{p}.limits"),
                 j.limits.loc,
-                format!("lower limit {} ≥ upper limit {}", lo.si, hi.si),
+                format!(
+                    "lower limit {} ≥ upper limit {}",
+                    joint_position(lo.si, kind),
+                    joint_position(hi.si, kind)
+                ),
                 "write limits as [min, max]",
             );
         } else if kind == JointKind::Revolute && hi.si - lo.si > 2.0 * std::f64::consts::PI {
@@ -475,7 +577,14 @@ impl Validator {
                 format!("{p}.limits"),
                 j.limits.loc,
                 "revolute range exceeds one turn",
-                "a cylinder-driven joint rarely turns more than ~180°; check for a missing `deg`",
+                if j.limits.loc.source == 0 {
+                    "a cylinder-driven joint rarely turns more than ~180°; check for a missing `deg`".to_string()
+                } else {
+                    format!(
+                        "a cylinder-driven joint rarely turns more than ~180°; narrow the URDF's range in the spec: `urdf: {{ joints: {{ {}: {{ limits: [-90 deg, 90 deg] }} }} }}`",
+                        j.name.value
+                    )
+                },
             );
         }
         if let Some(v) = &j.velocity_limit {
@@ -692,7 +801,7 @@ impl Validator {
             crate::schema::Mounting::Direct(_) => {}
         }
         let [lo, hi] = [j.limits.value[0].si, j.limits.value[1].si];
-        if !ok || lo >= hi {
+        if !ok || lo >= hi || self.bad_limits.contains(&j.name.value) {
             return;
         }
         let mounting = resolve::mounting(m);
@@ -719,10 +828,16 @@ impl Validator {
         let extended = retracted + geometry.stroke;
         let limit_loc = j.limits.loc;
         if s.min_length < retracted - STROKE_TOLERANCE {
-            self.err(&mp, c.mounting.loc, format!("at q = {} the cylinder must be {:.1} mm long, shorter than its retracted length {:.1} mm", unit(s.q_at_min_length), s.min_length * 1e3, retracted * 1e3), format!("the joint range ({} line {}) is not reachable: move a pivot, shorten `retracted_length`, or narrow the limits", j.name.value, limit_loc.line));
+            self.err(&mp, c.mounting.loc, format!("at q = {} the cylinder must be {:.1} mm long, shorter than its retracted length {:.1} mm", unit(s.q_at_min_length), s.min_length * 1e3, retracted * 1e3), match x0_of(m) {
+                Some(x0) => format!("x = x0 + r·q: set `x0` (the cylinder length at q = 0, now {:.1} mm) to at least {:.1} mm, or narrow the limits of `{}` ({}{})", x0 * 1e3, (x0 + retracted - s.min_length) * 1e3, j.name.value, self.at_line(limit_loc), narrow_with(j)),
+                None => format!("the joint range ({} {}) is not reachable: move a pivot, shorten `retracted_length`, or narrow the limits", j.name.value, self.at_line(limit_loc)),
+            });
         }
         if s.max_length > extended + STROKE_TOLERANCE {
-            self.err(&mp, c.mounting.loc, format!("at q = {} the cylinder must be {:.1} mm long, beyond full extension {:.1} mm (retracted {:.1} + stroke {:.1})", unit(s.q_at_max_length), s.max_length * 1e3, extended * 1e3, retracted * 1e3, geometry.stroke * 1e3), format!("the joint range ({} line {}) needs a longer stroke or a different mounting", j.name.value, limit_loc.line));
+            self.err(&mp, c.mounting.loc, format!("at q = {} the cylinder must be {:.1} mm long, beyond full extension {:.1} mm (retracted {:.1} + stroke {:.1})", unit(s.q_at_max_length), s.max_length * 1e3, extended * 1e3, retracted * 1e3, geometry.stroke * 1e3), match x0_of(m) {
+                Some(x0) => format!("x = x0 + r·q: lower `x0` (now {:.1} mm) to at most {:.1} mm, use a longer stroke, or narrow the limits of `{}` ({}{})", x0 * 1e3, (x0 - (s.max_length - extended)) * 1e3, j.name.value, self.at_line(limit_loc), narrow_with(j)),
+                None => format!("the joint range ({} {}) needs a longer stroke or a different mounting", j.name.value, self.at_line(limit_loc)),
+            });
         }
         if s.jacobian_sign_changes {
             self.err(&mp, c.mounting.loc, format!("J_h = dx/dq changes sign or vanishes inside the joint range ({:.4} … {:.4} m/rad)", s.jacobian_min, s.jacobian_max), "the cylinder passes a dead point where it cannot move the joint; change phi or the pivots so q + φ stays inside (0°, 180°)");
@@ -1517,6 +1632,9 @@ impl Validator {
                     continue;
                 };
                 let j = &joints[ji];
+                if self.bad_limits.contains(&j.name.value) {
+                    continue;
+                }
                 let peak = self.trajectory(t, j, kind, &tp, files);
                 if let Some((v, loc)) = peak {
                     self.valve_capacity(spec, j, v, loc, &tp, kind);
@@ -1554,8 +1672,8 @@ impl Validator {
                     show(hi)
                 ),
                 format!(
-                    "keep the trajectory inside the joint limits (line {})",
-                    j.limits.loc.line
+                    "keep the trajectory inside the joint limits ({})",
+                    self.at_line(j.limits.loc)
                 ),
             );
         }
@@ -1703,8 +1821,11 @@ impl Validator {
                 self.err(
                     format!("{p}.file"),
                     c.file.loc,
-                    format!("cannot read `{}`: {e}", c.file.value),
-                    "the path is relative to the spec file",
+                    format!("cannot read the CSV trajectory `{}`: {e}", c.file.value),
+                    format!(
+                        "name a readable CSV file of at most {}; the path is relative to the spec file",
+                        crate::files::human_bytes(crate::files::MAX_FILE_BYTES)
+                    ),
                 );
                 return None;
             }
@@ -2116,8 +2237,11 @@ impl Validator {
                 self.err(
                     "rig.dbc.file",
                     dbc.file.loc,
-                    format!("cannot read `{}`: {e}", dbc.file.value),
-                    "the path is relative to the spec file",
+                    format!("cannot read the DBC file `{}`: {e}", dbc.file.value),
+                    format!(
+                        "name a readable DBC file of at most {}; the path is relative to the spec file",
+                        crate::files::human_bytes(crate::files::MAX_FILE_BYTES)
+                    ),
                 );
                 return;
             }
@@ -2323,6 +2447,42 @@ pub fn signal_bits(start: u16, length: u16, order: ByteOrder, dlc: u8) -> Result
         }
     }
     Ok(bits)
+}
+
+/// Highest control rate accepted (Hz): no valve or CAN bus follows a
+/// faster loop, and simulations step at this rate.
+pub const MAX_CONTROL_RATE: f64 = 20_000.0;
+
+/// A joint position with few digits in the unit people write: degrees for
+/// a revolute joint, mm for a prismatic one.
+fn joint_position(si: f64, kind: JointKind) -> String {
+    match kind {
+        JointKind::Revolute => format!("{} deg", round_sig(si.to_degrees())),
+        JointKind::Prismatic => format!("{} mm", round_sig(si * 1000.0)),
+    }
+}
+
+/// A frequency with few digits in Hz or kHz: `300 Hz`, `1000 kHz`.
+fn frequency(hz: f64) -> String {
+    if hz >= 1000.0 {
+        format!("{} kHz", round_sig(hz / 1000.0))
+    } else {
+        format!("{} Hz", round_sig(hz))
+    }
+}
+
+/// `v` with at most 4 significant digits, without trailing zeros.
+fn round_sig(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let digits = (4 - 1 - v.abs().log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
 }
 
 fn valid_identifier(s: &str) -> bool {

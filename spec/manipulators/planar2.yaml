@@ -112,24 +112,37 @@ uncertainty:
 
 controller:
   variant: c2_coulomb_viscous     # the paper's C2 law: matches the friction model given here
-  gains:
-    k1: 15 1/s                    # ~2.4 Hz position loop, below the hydraulic natural
-                                  # frequencies (shoulder 11–17 Hz, elbow 19–24 Hz)
-    k2: 800 N*m*s/rad             # shoulder M_ii ≈ 20–47 kg·m² (with payload): k2/M ≈ 17–40 1/s
-    k2s: 200 N*m*s/rad            # ≈ 25 % of k2
-    k_force: 100 1/s              # ~16 Hz force loop, below the 60 Hz valves
-    k_pressure: 40 1/s            # ~6 Hz offside-pressure loop
-    gamma1: 0                     # LuGre observers unused by C2
-    gamma2: 0
-    gamma_force: 1500             # γ_F (N·m/rad): PI zero γ_F/k2 ≈ 2 rad/s, below K1
-    gamma_pressure: 400           # PI zero γ_p/k_p = 10 rad/s
-    gamma_mismatch: 1000          # PI zero γ_m/k_F = 10 rad/s
-    coupling_weight: 1e4          # w1/w2 (N/m): small cross term
-  joint_gains:
-    elbow:                        # M_ii ≈ 4–6 kg·m²: k2/M ≈ 17–25 1/s
-      k2: 100 N*m*s/rad
-      k2s: 25 N*m*s/rad
-      gamma_force: 200
+  # Gains: none are given here. DESIGN §6.8's rule (core/src/arc/design.rs;
+  # `hydrac check` prints every designed gain with the dead times, inertia and
+  # stiffness it came from) designs them for the 1-period latency, and the
+  # joint_gains below are `hydrac tune`'s refinement of the rule over set1/set2
+  # on the true plant and two drawn plants; each value's comment gives its
+  # start (the rule's value) and the factor the tuner applied.
+  joint_gains:                    # hydrac tune: cost 1.002 → 0.153 (116 evaluations)
+    shoulder:
+      k1: 2.8476e1 1/s                        # start 5.037e0 × 5.65
+      k2: 2.0944e3 N*m*s/rad                  # start 6.072e2 × 3.45
+      k2s: 5.2361e2 N*m*s/rad                 # start 1.518e2 × 3.45
+      k_force: 3.9946e1 1/s                   # start 5.738e1 × 0.70
+      k_pressure: 3.4429e1 1/s                # start 3.443e1, kept
+      gamma1: 0.0000e0                        # start 0.000e0, kept
+      gamma2: 0.0000e0                        # start 0.000e0, kept
+      gamma_force: 8.9025e3                   # start 7.646e3 × 1.16
+      gamma_pressure: 2.9634e2                # start 2.963e2, kept
+      gamma_mismatch: 3.9891e2                # start 8.232e2 × 0.48
+      coupling_weight: 6.7846e5               # start 4.769e6 × 0.14
+    elbow:
+      k1: 3.5430e1 1/s                        # start 6.808e0 × 5.20
+      k2: 1.6182e2 N*m*s/rad                  # start 8.732e1 × 1.85
+      k2s: 4.0455e1 N*m*s/rad                 # start 2.183e1 × 1.85
+      k_force: 7.1727e0 1/s                   # start 5.738e1 × 0.12
+      k_pressure: 3.4429e1 1/s                # start 3.443e1, kept
+      gamma1: 0.0000e0                        # start 0.000e0, kept
+      gamma2: 0.0000e0                        # start 0.000e0, kept
+      gamma_force: 5.2836e3                   # start 1.486e3 × 3.56
+      gamma_pressure: 2.9634e2                # start 2.963e2, kept
+      gamma_mismatch: 1.2862e1                # start 8.232e2 × 0.02
+      coupling_weight: 2.8870e6               # start 2.797e6 × 1.03
   offside_pressure: 1.5 MPa       # p_c between tank (0.2 MPa) and supply (10 MPa)
   mode_hysteresis: 200 N          # ≈ 35–55 % of F0 = (A_i − A_o)·p_c = 380 N (shoulder), 254 N (elbow)
   velocity_estimator:

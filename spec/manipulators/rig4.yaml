@@ -286,51 +286,61 @@ uncertainty:
 
 controller:
   variant: c1_lugre               # paper: C1, adaptive robust control with LuGre compensation
-  gains:
-    k1: 20 1/s                    # position-error bandwidth ~3 Hz: below the lowest hydraulic
-                                  # natural frequency (swing, 6–13 Hz; boom 13–22, arm 19–28,
-                                  # bucket 50–70 Hz) and far below rate/10
-    # k2 ≈ joint inertia × 20–50 1/s; the default is sized for swing and boom
-    # (M_ii 54–221 kg·m² swing, 67–187 kg·m² boom, over the workspace with the
-    # payload), overridden per joint below.
-    k2: 2500 N*m*s/rad
-    k2s: 600 N*m*s/rad            # robust part, ≈ 25 % of k2 (≥ h²/4η for δ ≈ 40 N·m, η ≈ 0.7)
-    k_force: 120 1/s              # force loop ~19 Hz: above the motion loop, below the valve (60 Hz)
-    k_pressure: 50 1/s            # offside pressure loop ~8 Hz: slower than the force loop
-    # The observer terms σ0·γ1·e2 and the fast compensation ḋ1 = γ_F·e2 both act
-    # as (projection-bounded) integral gains on e2, in N·m/rad. Chosen so that the
-    # PI zero (σ0·γ1 + γ_F)/k2 lies at 2–6 rad/s, below K1: swing (4e3 + 2.5e3)/2500
-    # = 2.6 (γ_F in joint_gains), boom (8e3 + 2e3)/2500 = 4, arm (2e3 + 400)/500
-    # = 4.8, bucket (150 + 30)/30 = 6 rad/s.
-    gamma1: 0.1                   # LuGre observer 1 (dimensionless: ẑ in rad, e2 in rad/s)
-    gamma2: 0.1                   # LuGre observer 2
-    gamma_force: 2000             # γ_F (N·m/rad)
-    gamma_pressure: 500           # ḋ_p = γ_p·e_p (1/s²): PI zero at γ_p/k_p = 10 rad/s
-    gamma_mismatch: 1500          # ḋ_m = γ_m·e_F (1/s²): PI zero at γ_m/k_F = 12.5 rad/s
-    coupling_weight: 1e4          # w1/w2 (N/m): cross term ≲ 5 % of k_F·e_F at typical errors
-  joint_gains:                    # boom keeps the defaults above
-    swing:                        # faster force loop and fast compensation on the swing:
-      k_force: 240 1/s            # ~38 Hz (k_F·T = 0.8 at 300 Hz), below the 60 Hz valve
-      gamma_force: 2500           # PI zero (4e3 + 2.5e3)/2500 = 2.6 rad/s
-      # Measured (hydrac compare, swing e_max mrad / ITAE), defaults → these:
-      # set1 C1 0.789/0.0417 → 0.517/0.0295, C2 1.032/0.0571 → 0.948/0.0544;
-      # set2 C1 0.489/0.0322 → 0.447/0.0300, C2 0.855/0.0401 → 0.821/0.0366.
-      # Both controllers gain on all eight numbers; hydrac sweep (20 plants)
-      # medians: C1 set1 e_max 0.84 → 0.68 mrad, C2 ITAE 0.084 → 0.078. The
-      # same k_force on every joint makes the bucket worse (arm/bucket coupling).
-    arm:                          # M_ii 14–30 kg·m²: k2/M ≈ 17–35 1/s
-      k2: 500 N*m*s/rad
-      k2s: 120 N*m*s/rad
-      gamma1: 0.05
-      gamma2: 0.05
-      gamma_force: 400
-    bucket:                       # M_ii 0.5–1.0 kg·m² (with payload): k2/M ≈ 30–60 1/s
-      k2: 30 N*m*s/rad
-      k2s: 8 N*m*s/rad
-      gamma1: 0.01
-      gamma2: 0.01
-      gamma_force: 30
-      k_force: 150 1/s            # stiffer small cylinder: faster force loop possible
+  # Gains: none are given here. DESIGN §6.8's rule (core/src/arc/design.rs;
+  # `hydrac check` prints every designed gain with the dead times, inertia and
+  # stiffness it came from) designs them for the 1-period latency, and the
+  # joint_gains below are `hydrac tune`'s refinement of the rule over set1/set2
+  # on the true plant and two drawn plants; each value's comment gives its
+  # start (the rule's value) and the factor the tuner applied.
+  joint_gains:                    # hydrac tune: cost 2.190 → 0.684 (395 evaluations)
+    swing:
+      k1: 1.6927e1 1/s                        # start 5.014e0 × 3.38
+      k2: 1.3581e3 N*m*s/rad                  # start 2.109e3 × 0.64
+      k2s: 3.3953e2 N*m*s/rad                 # start 5.272e2 × 0.64
+      k_force: 7.1687e1 1/s                   # start 5.738e1 × 1.25
+      k_pressure: 3.4429e1 1/s                # start 3.443e1, kept
+      gamma1: 1.6518e-2                       # start 1.652e-2, kept
+      gamma2: 1.6518e-2                       # start 1.652e-2, kept
+      gamma_force: 4.4554e4                   # start 2.643e4 × 1.69
+      gamma_pressure: 2.9634e2                # start 2.963e2, kept
+      gamma_mismatch: 1.2848e3                # start 8.232e2 × 1.56
+      coupling_weight: 4.8576e6               # start 9.190e6 × 0.53
+    boom:
+      k1: 2.2453e1 1/s                        # start 9.042e0 × 2.48
+      k2: 7.0903e3 N*m*s/rad                  # start 4.167e3 × 1.70
+      k2s: 1.7726e3 N*m*s/rad                 # start 1.042e3 × 1.70
+      k_force: 2.1853e1 1/s                   # start 5.738e1 × 0.38
+      k_pressure: 3.4429e1 1/s                # start 3.443e1, kept
+      gamma1: 2.9432e-2                       # start 2.943e-2, kept
+      gamma2: 2.9432e-2                       # start 2.943e-2, kept
+      gamma_force: 1.6719e5                   # start 9.418e4 × 1.78
+      gamma_pressure: 2.9634e2                # start 2.963e2, kept
+      gamma_mismatch: 1.1939e2                # start 8.232e2 × 0.15
+      coupling_weight: 5.8904e6               # start 1.123e7 × 0.52
+    arm:
+      k1: 2.7768e1 1/s                        # start 1.229e1 × 2.26
+      k2: 8.6463e2 N*m*s/rad                  # start 7.713e2 × 1.12
+      k2s: 2.1616e2 N*m*s/rad                 # start 1.928e2 × 1.12
+      k_force: 1.3669e1 1/s                   # start 5.738e1 × 0.24
+      k_pressure: 3.4429e1 1/s                # start 3.443e1, kept
+      gamma1: 1.4807e-2                       # start 1.481e-2, kept
+      gamma2: 1.4807e-2                       # start 1.481e-2, kept
+      gamma_force: 5.3945e4                   # start 2.369e4 × 2.28
+      gamma_pressure: 2.9634e2                # start 2.963e2, kept
+      gamma_mismatch: 4.6714e1                # start 8.232e2 × 0.06
+      coupling_weight: 5.4196e6               # start 7.237e6 × 0.75
+    bucket:
+      k1: 3.7815e1 1/s                        # start 1.692e1 × 2.24
+      k2: 3.1074e1 N*m*s/rad                  # start 2.703e1 × 1.15
+      k2s: 7.7686e0 N*m*s/rad                 # start 6.758e0 × 1.15
+      k_force: 7.6377e0 1/s                   # start 6.110e1 × 0.12
+      k_pressure: 3.6661e1 1/s                # start 3.666e1, kept
+      gamma1: 1.9055e-3                       # start 1.905e-3, kept
+      gamma2: 1.9055e-3                       # start 1.905e-3, kept
+      gamma_force: 2.2838e3                   # start 1.143e3 × 2.00
+      gamma_pressure: 3.3601e2                # start 3.360e2, kept
+      gamma_mismatch: 1.4584e1                # start 9.333e2 × 0.02
+      coupling_weight: 4.5584e6               # start 4.542e6 × 1.00
   offside_pressure: 1.5 MPa       # p_c: enough back-pressure to avoid cavitation on overrunning
                                   # loads, low enough to save energy (typ. 1–2 MPa)
   mode_hysteresis: 300 N          # ΔF: ≈ 20–50 % of F0 = (A_i − A_o)·p_c (570 N bucket … 1440 N boom)

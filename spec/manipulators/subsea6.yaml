@@ -311,50 +311,85 @@ controller:
   # natural frequency of each joint: azimuth 3.3–15 Hz (most inertia per unit
   # of actuator stiffness), shoulder 8.7–32, elbow 13–25, wrist pitch 10–28,
   # wrist yaw 15–36, wrist roll ≈ 46 Hz.
-  gains:
-    k1: 10 1/s                    # ~1.6 Hz position loop
-    k2: 1500 N*m*s/rad            # shoulder M_ii ≈ 11–144 kg·m² (≈ 60 typical)
-    k2s: 400 N*m*s/rad
-    k_force: 80 1/s
-    k_pressure: 40 1/s
-    gamma1: 0.05                  # PI zero (σ0·γ1 + γ_F)/k2 = (2.5e3 + 1e3)/1500 ≈ 2.3 rad/s
-    gamma2: 0.05
-    gamma_force: 1000
-    gamma_pressure: 400           # PI zero γ_p/k_p = 10 rad/s
-    gamma_mismatch: 800           # PI zero γ_m/k_F = 10 rad/s
-    coupling_weight: 1e4
-  joint_gains:
-    azimuth:                      # M_ii ≈ 9–187 kg·m² (≈ 50 typical); k1 ~1 Hz below its 3.3 Hz
-      k1: 6 1/s
-      k2: 1200 N*m*s/rad
-      k2s: 300 N*m*s/rad
-      gamma1: 0.03                # (900 + 600)/1200 ≈ 1.3 rad/s
-      gamma2: 0.03
-      gamma_force: 600
-    elbow:                        # M_ii ≈ 12–41 kg·m²
-      k2: 600 N*m*s/rad
-      k2s: 150 N*m*s/rad
-      gamma1: 0.03                # (1.2e3 + 300)/600 ≈ 2.5 rad/s
-      gamma2: 0.03
-      gamma_force: 300
-    wrist_pitch:                  # M_ii ≈ 0.9–6.3 kg·m²
-      k2: 60 N*m*s/rad
-      k2s: 15 N*m*s/rad
-      gamma1: 0.005               # (70 + 40)/60 ≈ 1.8 rad/s
-      gamma2: 0.005
-      gamma_force: 40
-    wrist_yaw:                    # M_ii ≈ 0.6–3.1 kg·m²
-      k2: 40 N*m*s/rad
-      k2s: 10 N*m*s/rad
-      gamma1: 0.005               # (60 + 30)/40 ≈ 2.3 rad/s
-      gamma2: 0.005
-      gamma_force: 30
-    wrist_roll:                   # M_ii ≈ 0.018 kg·m² (jaw about its axis) + the gripped tool's
-      k2: 1.0 N*m*s/rad           #   roll inertia: k2/M ≈ 20–55 1/s
-      k2s: 0.25 N*m*s/rad
-      gamma1: 2.5e-4              # (1 + 1)/1 = 2 rad/s
-      gamma2: 2.5e-4
-      gamma_force: 1
+  # Gains: none are given here. DESIGN §6.8's rule (core/src/arc/design.rs;
+  # `hydrac check` prints every designed gain with the dead times, inertia and
+  # stiffness it came from) designs them for the 1-period latency, and the
+  # joint_gains below are `hydrac tune`'s refinement of the rule over set1/set2
+  # on the true plant and two drawn plants; each value's comment gives its
+  # start (the rule's value) and the factor the tuner applied.
+  joint_gains:                    # hydrac tune: cost 1.675 → 0.521 (215 evaluations)
+    azimuth:
+      k1: 6.1356e0 1/s                        # start 3.448e0 × 1.78
+      k2: 6.2806e2 N*m*s/rad                  # start 7.223e2 × 0.87
+      k2s: 1.5702e2 N*m*s/rad                 # start 1.806e2 × 0.87
+      k_force: 4.8284e1 1/s                   # start 6.422e1 × 0.75
+      k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
+      gamma1: 5.1884e-3                       # start 5.188e-3, kept
+      gamma2: 5.1884e-3                       # start 5.188e-3, kept
+      gamma_force: 1.0270e4                   # start 6.226e3 × 1.65
+      gamma_pressure: 3.7123e2                # start 3.712e2, kept
+      gamma_mismatch: 5.8283e2                # start 1.031e3 × 0.57
+      coupling_weight: 1.6253e7               # start 1.368e7 × 1.19
+    shoulder:
+      k1: 9.6227e0 1/s                        # start 5.753e0 × 1.67
+      k2: 1.3320e3 N*m*s/rad                  # start 1.210e3 × 1.10
+      k2s: 3.3300e2 N*m*s/rad                 # start 3.025e2 × 1.10
+      k_force: 3.2366e1 1/s                   # start 6.422e1 × 0.50
+      k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
+      gamma1: 8.7022e-3                       # start 8.702e-3, kept
+      gamma2: 8.7022e-3                       # start 8.702e-3, kept
+      gamma_force: 2.7224e4                   # start 1.740e4 × 1.56
+      gamma_pressure: 3.7123e2                # start 3.712e2, kept
+      gamma_mismatch: 2.6189e2                # start 1.031e3 × 0.25
+      coupling_weight: 1.2971e7               # start 1.525e7 × 0.85
+    elbow:
+      k1: 8.6655e0 1/s                        # start 5.608e0 × 1.55
+      k2: 2.1279e2 N*m*s/rad                  # start 2.925e2 × 0.73
+      k2s: 5.3197e1 N*m*s/rad                 # start 7.311e1 × 0.73
+      k_force: 4.0353e1 1/s                   # start 6.422e1 × 0.63
+      k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
+      gamma1: 2.5627e-3                       # start 2.563e-3, kept
+      gamma2: 2.5627e-3                       # start 2.563e-3, kept
+      gamma_force: 6.9866e3                   # start 4.100e3 × 1.70
+      gamma_pressure: 3.7123e2                # start 3.712e2, kept
+      gamma_mismatch: 4.0709e2                # start 1.031e3 × 0.39
+      coupling_weight: 6.3647e6               # start 6.480e6 × 0.98
+    wrist_pitch:
+      k1: 1.4046e1 1/s                        # start 1.349e1 × 1.04
+      k2: 6.7071e1 N*m*s/rad                  # start 6.412e1 × 1.05
+      k2s: 1.6768e1 N*m*s/rad                 # start 1.603e1 × 1.05
+      k_force: 4.0860e1 1/s                   # start 6.422e1 × 0.64
+      k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
+      gamma1: 3.8618e-3                       # start 3.862e-3, kept
+      gamma2: 3.8618e-3                       # start 3.862e-3, kept
+      gamma_force: 3.0529e3                   # start 2.163e3 × 1.41
+      gamma_pressure: 3.7123e2                # start 3.712e2, kept
+      gamma_mismatch: 4.1738e2                # start 1.031e3 × 0.40
+      coupling_weight: 2.0056e7               # start 2.604e7 × 0.77
+    wrist_yaw:
+      k1: 1.1286e1 1/s                        # start 1.357e1 × 0.83
+      k2: 2.2320e1 N*m*s/rad                  # start 2.458e1 × 0.91
+      k2s: 5.5799e0 N*m*s/rad                 # start 6.146e0 × 0.91
+      k_force: 2.7618e1 1/s                   # start 6.422e1 × 0.43
+      k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
+      gamma1: 1.7375e-3                       # start 1.737e-3, kept
+      gamma2: 1.7375e-3                       # start 1.737e-3, kept
+      gamma_force: 9.9010e2                   # start 8.340e2 × 1.19
+      gamma_pressure: 3.7123e2                # start 3.712e2, kept
+      gamma_mismatch: 1.9068e2                # start 1.031e3 × 0.18
+      coupling_weight: 3.3256e7               # start 2.734e7 × 1.22
+    wrist_roll:
+      k1: 2.6305e1 1/s                        # start 1.357e1 × 1.94
+      k2: 7.6530e-1 N*m*s/rad                 # start 7.816e-1 × 0.98
+      k2s: 1.9132e-1 N*m*s/rad                # start 1.954e-1 × 0.98
+      k_force: 5.2628e1 1/s                   # start 6.422e1 × 0.82
+      k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
+      gamma1: 1.6571e-4                       # start 1.657e-4, kept
+      gamma2: 1.6571e-4                       # start 1.657e-4, kept
+      gamma_force: 3.2779e1                   # start 2.651e1 × 1.24
+      gamma_pressure: 3.7123e2                # start 3.712e2, kept
+      gamma_mismatch: 6.9242e2                # start 1.031e3 × 0.67
+      coupling_weight: 8.5916e6               # start 6.639e6 × 1.29
   offside_pressure: 2 MPa         # p_c ≈ 10 % of supply: back-pressure against cavitation on
                                   # overrunning loads (heavy payloads), still far below supply
   mode_hysteresis: 300 N          # ΔF against F0 = (A_i − A_o)·p_c = 509 N (32/18) … 1924 N (63/35)

@@ -15,7 +15,7 @@ use hydrac_core::arc::{
 /// Fingerprint of the model and parameters this code was traced for
 /// (`hydrac_codegen::controller_fns::fingerprint`): the CLI runs [`C1`] in place of the direct
 /// engine only for a spec with the same fingerprint.
-pub const FINGERPRINT: u64 = 3022819347878108775;
+pub const FINGERPRINT: u64 = 13698290434496956487;
 
 /// The joints' mid-range positions: the pose the state starts at before the first reset.
 pub const REST_POSITION: [f64; 2] = [0.0, 0.9599310885968813];
@@ -1687,11 +1687,11 @@ pub fn step_into(
     out.0.filter_rod[1][2].rate = t1022;
     let t1023 = m.q[0] - r.q[0];
     out.2.e1[0] = t1023;
-    let t1024 = 15.0 * t1023;
+    let t1024 = 28.476 * t1023;
     let t1025 = r.qd[0] - t1024;
     let t1026 = t14 - t1025;
     out.2.e2[0] = t1026;
-    let t1027 = 1500.0 * t1026;
+    let t1027 = 8902.5 * t1026;
     let t1028 = f64::min(0.0, t1027);
     let t1029 = if state.d1[0] >= 115.0 { t1028 } else { t1027 };
     let t1030 = f64::max(0.0, t1029);
@@ -1700,11 +1700,11 @@ pub fn step_into(
     let t1033 = t263 + t1032;
     let t1034 = m.q[1] - r.q[1];
     out.2.e1[1] = t1034;
-    let t1035 = 15.0 * t1034;
+    let t1035 = 35.43 * t1034;
     let t1036 = r.qd[1] - t1035;
     let t1037 = t29 - t1036;
     out.2.e2[1] = t1037;
-    let t1038 = 200.0 * t1037;
+    let t1038 = 5283.6 * t1037;
     let t1039 = f64::min(0.0, t1038);
     let t1040 = if state.d1[1] >= 48.0 { t1039 } else { t1038 };
     let t1041 = f64::max(0.0, t1040);
@@ -1724,17 +1724,17 @@ pub fn step_into(
     let t1054 = t1051 - t1053;
     out.2.qdd_pred[0] = t1054;
     let t1055 = t14 - r.qd[0];
-    let t1056 = 15.0 * t1055;
+    let t1056 = 28.476 * t1055;
     let t1057 = r.qdd[0] - t1056;
     let t1058 = t29 - r.qd[1];
-    let t1059 = 15.0 * t1058;
+    let t1059 = 35.43 * t1058;
     let t1060 = r.qdd[1] - t1059;
     let t1061 = t1057 - r.qdd[0];
-    let t1062 = 15.0 * t1061;
+    let t1062 = 28.476 * t1061;
     let t1063 = r.qddd[0] - t1062;
     let t1064 = t1056 - r.qdd[0];
     let t1065 = t1060 - r.qdd[1];
-    let t1066 = 15.0 * t1065;
+    let t1066 = 35.43 * t1065;
     let t1067 = r.qddd[1] - t1066;
     let t1068 = -9.81 * t194;
     let t1069 = -9.81 * t195;
@@ -1918,7 +1918,7 @@ pub fn step_into(
     let t1247 = t1245 - t617;
     let t1248 = t1247 - state.d1[0];
     let t1249 = t1246 - t1031;
-    let t1250 = 1000.0 * t1026;
+    let t1250 = 2618.01 * t1026;
     let t1251 = t1248 - t1250;
     out.2.tau_d[0] = t1251;
     let t1252 = t14 * t37;
@@ -1939,7 +1939,7 @@ pub fn step_into(
     let t1265 = t1227 - t876;
     let t1266 = t1265 - state.d1[1];
     let t1267 = t1228 - t1042;
-    let t1268 = 125.0 * t1037;
+    let t1268 = 202.27499999999998 * t1037;
     let t1269 = t1266 - t1268;
     out.2.tau_d[1] = t1269;
     let t1270 = t29 * t65;
@@ -1960,13 +1960,13 @@ pub fn step_into(
     let t1283 = 1005309.6491487339 / t47;
     let t1284 = 701203.480281242 / t51;
     let t1285 = t55 - t1261;
-    let t1286 = 100.0 * t1285;
+    let t1286 = 39.946 * t1285;
     let t1287 = t1264 - t1286;
     let t1288 = t1287 - state.dm[0];
-    let t1289 = 10000.0 * t43;
+    let t1289 = 678460.0 * t43;
     let t1290 = t1026 * t1289;
     let t1291 = t1288 - t1290;
-    let t1292 = 1000.0 * t1285;
+    let t1292 = 398.91 * t1285;
     let t1293 = f64::min(0.0, t1292);
     let t1294 = if state.dm[0] >= 233261.34481256243 { t1293 } else { t1292 };
     let t1295 = f64::max(0.0, t1294);
@@ -1996,12 +1996,12 @@ pub fn step_into(
     let t1315 = m.p_head[0] - 1500000.0;
     let t1316 = m.p_rod[0] - 1500000.0;
     let t1317 = t47 / 800000000.0;
-    let t1318 = 40.0 * t1315;
+    let t1318 = 34.429 * t1315;
     let t1319 = state.dp_head[0] + t1318;
     let t1320 = t1317 * t1319;
     let t1321 = t1301 - t1320;
     let t1322 = t51 / 800000000.0;
-    let t1323 = 40.0 * t1316;
+    let t1323 = 34.429 * t1316;
     let t1324 = state.dp_rod[0] + t1323;
     let t1325 = t1322 * t1324;
     let t1326 = t1302 + t1325;
@@ -2021,9 +2021,9 @@ pub fn step_into(
     out.2.flow_rod[0] = t1338;
     let t1339 = if t1309 >= 0.0 { t1316 } else { t1315 };
     out.2.offside_error[0] = t1339;
-    let t1340 = 400.0 * t1315;
+    let t1340 = 296.34 * t1315;
     let t1341 = if t1309 >= 0.0 { 0.0 } else { t1340 };
-    let t1342 = 400.0 * t1316;
+    let t1342 = 296.34 * t1316;
     let t1343 = if t1309 >= 0.0 { t1342 } else { 0.0 };
     let t1344 = f64::min(0.0, t1341);
     let t1345 = if state.dp_head[0] >= 92811740.14795586 { t1344 } else { t1341 };
@@ -2068,13 +2068,13 @@ pub fn step_into(
     let t1378 = 643398.1754551897 / t75;
     let t1379 = 439822.97150257096 / t79;
     let t1380 = t83 - t1279;
-    let t1381 = 100.0 * t1380;
+    let t1381 = 7.1727 * t1380;
     let t1382 = t1282 - t1381;
     let t1383 = t1382 - state.dm[1];
-    let t1384 = 10000.0 * t71;
+    let t1384 = 2887000.0 * t71;
     let t1385 = t1037 * t1384;
     let t1386 = t1383 - t1385;
-    let t1387 = 1000.0 * t1380;
+    let t1387 = 12.862 * t1380;
     let t1388 = f64::min(0.0, t1387);
     let t1389 = if state.dm[1] >= 256244.38354100575 { t1388 } else { t1387 };
     let t1390 = f64::max(0.0, t1389);
@@ -2104,12 +2104,12 @@ pub fn step_into(
     let t1410 = m.p_head[1] - 1500000.0;
     let t1411 = m.p_rod[1] - 1500000.0;
     let t1412 = t75 / 800000000.0;
-    let t1413 = 40.0 * t1410;
+    let t1413 = 34.429 * t1410;
     let t1414 = state.dp_head[1] + t1413;
     let t1415 = t1412 * t1414;
     let t1416 = t1396 - t1415;
     let t1417 = t79 / 800000000.0;
-    let t1418 = 40.0 * t1411;
+    let t1418 = 34.429 * t1411;
     let t1419 = state.dp_rod[1] + t1418;
     let t1420 = t1417 * t1419;
     let t1421 = t1397 + t1420;
@@ -2129,9 +2129,9 @@ pub fn step_into(
     out.2.flow_rod[1] = t1433;
     let t1434 = if t1404 >= 0.0 { t1411 } else { t1410 };
     out.2.offside_error[1] = t1434;
-    let t1435 = 400.0 * t1410;
+    let t1435 = 296.34 * t1410;
     let t1436 = if t1404 >= 0.0 { 0.0 } else { t1435 };
-    let t1437 = 400.0 * t1411;
+    let t1437 = 296.34 * t1411;
     let t1438 = if t1404 >= 0.0 { t1437 } else { 0.0 };
     let t1439 = f64::min(0.0, t1436);
     let t1440 = if state.dp_head[1] >= 159306876.09408817 { t1439 } else { t1436 };

@@ -13,7 +13,7 @@ use hydrac_core::arc::{
 /// Fingerprint of the model and parameters this code was traced for
 /// (`hydrac_codegen::controller_fns::fingerprint`): the CLI runs [`C2`] in place of the direct
 /// engine only for a spec with the same fingerprint.
-pub const FINGERPRINT: u64 = 12031680016835871035;
+pub const FINGERPRINT: u64 = 881090418304991825;
 
 /// The joints' mid-range positions: the pose the state starts at before the first reset.
 pub const REST_POSITION: [f64; 2] = [0.0, 0.9599310885968813];
@@ -2251,11 +2251,11 @@ pub fn step_into(
     out.0.filter_rod[1][2].rate = t1584;
     let t1585 = m.q[0] - r.q[0];
     out.2.e1[0] = t1585;
-    let t1586 = 15.0 * t1585;
+    let t1586 = 28.476 * t1585;
     let t1587 = r.qd[0] - t1586;
     let t1588 = t14 - t1587;
     out.2.e2[0] = t1588;
-    let t1589 = 1500.0 * t1588;
+    let t1589 = 8902.5 * t1588;
     let t1590 = f64::min(0.0, t1589);
     let t1591 = if state.d1[0] >= 115.0 { t1590 } else { t1589 };
     let t1592 = f64::max(0.0, t1591);
@@ -2269,11 +2269,11 @@ pub fn step_into(
     let t1599 = t263 + t1598;
     let t1600 = m.q[1] - r.q[1];
     out.2.e1[1] = t1600;
-    let t1601 = 15.0 * t1600;
+    let t1601 = 35.43 * t1600;
     let t1602 = r.qd[1] - t1601;
     let t1603 = t29 - t1602;
     out.2.e2[1] = t1603;
-    let t1604 = 200.0 * t1603;
+    let t1604 = 5283.6 * t1603;
     let t1605 = f64::min(0.0, t1604);
     let t1606 = if state.d1[1] >= 48.0 { t1605 } else { t1604 };
     let t1607 = f64::max(0.0, t1606);
@@ -2298,13 +2298,13 @@ pub fn step_into(
     let t1624 = t1621 - t1623;
     out.2.qdd_pred[0] = t1624;
     let t1625 = t14 - r.qd[0];
-    let t1626 = 15.0 * t1625;
+    let t1626 = 28.476 * t1625;
     let t1627 = r.qdd[0] - t1626;
     let t1628 = t29 - r.qd[1];
-    let t1629 = 15.0 * t1628;
+    let t1629 = 35.43 * t1628;
     let t1630 = r.qdd[1] - t1629;
     let t1631 = t1627 - r.qdd[0];
-    let t1632 = 15.0 * t1631;
+    let t1632 = 28.476 * t1631;
     let t1633 = r.qddd[0] - t1632;
     let t1634 = t1627 / 0.01;
     let t1635 = t486 * t486;
@@ -2314,7 +2314,7 @@ pub fn step_into(
     let t1639 = t652 * t1627;
     let t1640 = t1638 + t1639;
     let t1641 = t1630 - r.qdd[1];
-    let t1642 = 15.0 * t1641;
+    let t1642 = 35.43 * t1641;
     let t1643 = r.qddd[1] - t1642;
     let t1644 = t1630 / 0.01;
     let t1645 = t495 * t495;
@@ -2508,7 +2508,7 @@ pub fn step_into(
     let t1833 = t1831 - t658;
     let t1834 = t1833 - state.d1[0];
     let t1835 = t1832 - t1593;
-    let t1836 = 1000.0 * t1588;
+    let t1836 = 2618.01 * t1588;
     let t1837 = t1834 - t1836;
     out.2.tau_d[0] = t1837;
     let t1838 = t14 * t37;
@@ -2531,7 +2531,7 @@ pub fn step_into(
     let t1853 = t1851 - t1199;
     let t1854 = t1853 - state.d1[1];
     let t1855 = t1852 - t1608;
-    let t1856 = 125.0 * t1603;
+    let t1856 = 202.27499999999998 * t1603;
     let t1857 = t1854 - t1856;
     out.2.tau_d[1] = t1857;
     let t1858 = t29 * t65;
@@ -2552,13 +2552,13 @@ pub fn step_into(
     let t1871 = 1005309.6491487339 / t47;
     let t1872 = 701203.480281242 / t51;
     let t1873 = t55 - t1847;
-    let t1874 = 100.0 * t1873;
+    let t1874 = 39.946 * t1873;
     let t1875 = t1850 - t1874;
     let t1876 = t1875 - state.dm[0];
-    let t1877 = 10000.0 * t43;
+    let t1877 = 678460.0 * t43;
     let t1878 = t1588 * t1877;
     let t1879 = t1876 - t1878;
-    let t1880 = 1000.0 * t1873;
+    let t1880 = 398.91 * t1873;
     let t1881 = f64::min(0.0, t1880);
     let t1882 = if state.dm[0] >= 233261.34481256243 { t1881 } else { t1880 };
     let t1883 = f64::max(0.0, t1882);
@@ -2588,12 +2588,12 @@ pub fn step_into(
     let t1903 = m.p_head[0] - 1500000.0;
     let t1904 = m.p_rod[0] - 1500000.0;
     let t1905 = t47 / 800000000.0;
-    let t1906 = 40.0 * t1903;
+    let t1906 = 34.429 * t1903;
     let t1907 = state.dp_head[0] + t1906;
     let t1908 = t1905 * t1907;
     let t1909 = t1889 - t1908;
     let t1910 = t51 / 800000000.0;
-    let t1911 = 40.0 * t1904;
+    let t1911 = 34.429 * t1904;
     let t1912 = state.dp_rod[0] + t1911;
     let t1913 = t1910 * t1912;
     let t1914 = t1890 + t1913;
@@ -2613,9 +2613,9 @@ pub fn step_into(
     out.2.flow_rod[0] = t1926;
     let t1927 = if t1897 >= 0.0 { t1904 } else { t1903 };
     out.2.offside_error[0] = t1927;
-    let t1928 = 400.0 * t1903;
+    let t1928 = 296.34 * t1903;
     let t1929 = if t1897 >= 0.0 { 0.0 } else { t1928 };
-    let t1930 = 400.0 * t1904;
+    let t1930 = 296.34 * t1904;
     let t1931 = if t1897 >= 0.0 { t1930 } else { 0.0 };
     let t1932 = f64::min(0.0, t1929);
     let t1933 = if state.dp_head[0] >= 92811740.14795586 { t1932 } else { t1929 };
@@ -2660,13 +2660,13 @@ pub fn step_into(
     let t1966 = 643398.1754551897 / t75;
     let t1967 = 439822.97150257096 / t79;
     let t1968 = t83 - t1867;
-    let t1969 = 100.0 * t1968;
+    let t1969 = 7.1727 * t1968;
     let t1970 = t1870 - t1969;
     let t1971 = t1970 - state.dm[1];
-    let t1972 = 10000.0 * t71;
+    let t1972 = 2887000.0 * t71;
     let t1973 = t1603 * t1972;
     let t1974 = t1971 - t1973;
-    let t1975 = 1000.0 * t1968;
+    let t1975 = 12.862 * t1968;
     let t1976 = f64::min(0.0, t1975);
     let t1977 = if state.dm[1] >= 256244.38354100575 { t1976 } else { t1975 };
     let t1978 = f64::max(0.0, t1977);
@@ -2696,12 +2696,12 @@ pub fn step_into(
     let t1998 = m.p_head[1] - 1500000.0;
     let t1999 = m.p_rod[1] - 1500000.0;
     let t2000 = t75 / 800000000.0;
-    let t2001 = 40.0 * t1998;
+    let t2001 = 34.429 * t1998;
     let t2002 = state.dp_head[1] + t2001;
     let t2003 = t2000 * t2002;
     let t2004 = t1984 - t2003;
     let t2005 = t79 / 800000000.0;
-    let t2006 = 40.0 * t1999;
+    let t2006 = 34.429 * t1999;
     let t2007 = state.dp_rod[1] + t2006;
     let t2008 = t2005 * t2007;
     let t2009 = t1985 + t2008;
@@ -2721,9 +2721,9 @@ pub fn step_into(
     out.2.flow_rod[1] = t2021;
     let t2022 = if t1992 >= 0.0 { t1999 } else { t1998 };
     out.2.offside_error[1] = t2022;
-    let t2023 = 400.0 * t1998;
+    let t2023 = 296.34 * t1998;
     let t2024 = if t1992 >= 0.0 { 0.0 } else { t2023 };
-    let t2025 = 400.0 * t1999;
+    let t2025 = 296.34 * t1999;
     let t2026 = if t1992 >= 0.0 { t2025 } else { 0.0 };
     let t2027 = f64::min(0.0, t2024);
     let t2028 = if state.dp_head[1] >= 159306876.09408817 { t2027 } else { t2024 };

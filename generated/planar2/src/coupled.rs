@@ -14,7 +14,7 @@ use hydrac_core::arc::{
 /// Fingerprint of the model and parameters this code was traced for
 /// (`hydrac_codegen::controller_fns::fingerprint`): the CLI runs [`Coupled`] in place of the direct
 /// engine only for a spec with the same fingerprint.
-pub const FINGERPRINT: u64 = 17060824079100395966;
+pub const FINGERPRINT: u64 = 6936619238111026678;
 
 /// The joints' mid-range positions: the pose the state starts at before the first reset.
 pub const REST_POSITION: [f64; 2] = [0.0, 0.9599310885968813];
@@ -1696,11 +1696,11 @@ pub fn step_into(
     out.0.filter_rod[1][2].rate = t1022;
     let t1023 = m.q[0] - r.q[0];
     out.2.e1[0] = t1023;
-    let t1024 = 15.0 * t1023;
+    let t1024 = 28.476 * t1023;
     let t1025 = r.qd[0] - t1024;
     let t1026 = t14 - t1025;
     out.2.e2[0] = t1026;
-    let t1027 = 1500.0 * t1026;
+    let t1027 = 8902.5 * t1026;
     let t1028 = f64::min(0.0, t1027);
     let t1029 = if state.d1[0] >= 115.0 { t1028 } else { t1027 };
     let t1030 = f64::max(0.0, t1029);
@@ -1709,11 +1709,11 @@ pub fn step_into(
     let t1033 = t263 + t1032;
     let t1034 = m.q[1] - r.q[1];
     out.2.e1[1] = t1034;
-    let t1035 = 15.0 * t1034;
+    let t1035 = 35.43 * t1034;
     let t1036 = r.qd[1] - t1035;
     let t1037 = t29 - t1036;
     out.2.e2[1] = t1037;
-    let t1038 = 200.0 * t1037;
+    let t1038 = 5283.6 * t1037;
     let t1039 = f64::min(0.0, t1038);
     let t1040 = if state.d1[1] >= 48.0 { t1039 } else { t1038 };
     let t1041 = f64::max(0.0, t1040);
@@ -1733,17 +1733,17 @@ pub fn step_into(
     let t1054 = t1051 - t1053;
     out.2.qdd_pred[0] = t1054;
     let t1055 = t14 - r.qd[0];
-    let t1056 = 15.0 * t1055;
+    let t1056 = 28.476 * t1055;
     let t1057 = r.qdd[0] - t1056;
     let t1058 = t29 - r.qd[1];
-    let t1059 = 15.0 * t1058;
+    let t1059 = 35.43 * t1058;
     let t1060 = r.qdd[1] - t1059;
     let t1061 = t1057 - r.qdd[0];
-    let t1062 = 15.0 * t1061;
+    let t1062 = 28.476 * t1061;
     let t1063 = r.qddd[0] - t1062;
     let t1064 = t1056 - r.qdd[0];
     let t1065 = t1060 - r.qdd[1];
-    let t1066 = 15.0 * t1065;
+    let t1066 = 35.43 * t1065;
     let t1067 = r.qddd[1] - t1066;
     let t1068 = -9.81 * t194;
     let t1069 = -9.81 * t195;
@@ -1927,7 +1927,7 @@ pub fn step_into(
     let t1247 = t1245 - t617;
     let t1248 = t1247 - state.d1[0];
     let t1249 = t1246 - t1031;
-    let t1250 = 1000.0 * t1026;
+    let t1250 = 2618.01 * t1026;
     let t1251 = t1248 - t1250;
     out.2.tau_d[0] = t1251;
     let t1252 = t14 * t37;
@@ -1948,7 +1948,7 @@ pub fn step_into(
     let t1265 = t1227 - t876;
     let t1266 = t1265 - state.d1[1];
     let t1267 = t1228 - t1042;
-    let t1268 = 125.0 * t1037;
+    let t1268 = 202.27499999999998 * t1037;
     let t1269 = t1266 - t1268;
     out.2.tau_d[1] = t1269;
     let t1270 = t29 * t65;
@@ -1969,13 +1969,13 @@ pub fn step_into(
     let t1283 = 1005309.6491487339 / t47;
     let t1284 = 701203.480281242 / t51;
     let t1285 = t55 - t1261;
-    let t1286 = 100.0 * t1285;
+    let t1286 = 39.946 * t1285;
     let t1287 = t1264 - t1286;
     let t1288 = t1287 - state.dm[0];
-    let t1289 = 10000.0 * t43;
+    let t1289 = 678460.0 * t43;
     let t1290 = t1026 * t1289;
     let t1291 = t1288 - t1290;
-    let t1292 = 1000.0 * t1285;
+    let t1292 = 398.91 * t1285;
     let t1293 = f64::min(0.0, t1292);
     let t1294 = if state.dm[0] >= 233261.34481256243 { t1293 } else { t1292 };
     let t1295 = f64::max(0.0, t1294);
@@ -2033,13 +2033,13 @@ pub fn step_into(
     let t1340 = 643398.1754551897 / t75;
     let t1341 = 439822.97150257096 / t79;
     let t1342 = t83 - t1279;
-    let t1343 = 100.0 * t1342;
+    let t1343 = 7.1727 * t1342;
     let t1344 = t1282 - t1343;
     let t1345 = t1344 - state.dm[1];
-    let t1346 = 10000.0 * t71;
+    let t1346 = 2887000.0 * t71;
     let t1347 = t1037 * t1346;
     let t1348 = t1345 - t1347;
-    let t1349 = 1000.0 * t1342;
+    let t1349 = 12.862 * t1342;
     let t1350 = f64::min(0.0, t1349);
     let t1351 = if state.dm[1] >= 256244.38354100575 { t1350 } else { t1349 };
     let t1352 = f64::max(0.0, t1351);

@@ -402,7 +402,11 @@ impl<const N: usize> ArcParams<N> {
                 if fraction > 0.0 {
                     let split = |v: &crate::hydraulics::Valve| {
                         [
-                            SecondOrderFilter::new(v.natural_frequency, v.damping, fraction * period),
+                            SecondOrderFilter::new(
+                                v.natural_frequency,
+                                v.damping,
+                                fraction * period,
+                            ),
                             SecondOrderFilter::new(
                                 v.natural_frequency,
                                 v.damping,

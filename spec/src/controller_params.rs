@@ -329,3 +329,101 @@ pub fn generated_params<const N: usize>(c: &Checked, model: &Model<N>) -> Vec<Ar
         .map(|&v| arc_params(c, model, v))
         .collect()
 }
+
+/// The gains of the law in a fixed order, by their spec key (the order of
+/// [`gain_values`] and [`given_gains`]).
+pub const GAIN_KEYS: [&str; 11] = [
+    "k1",
+    "k2",
+    "k2s",
+    "k_force",
+    "k_pressure",
+    "gamma1",
+    "gamma2",
+    "gamma_force",
+    "gamma_pressure",
+    "gamma_mismatch",
+    "coupling_weight",
+];
+
+/// Index of `k_force` in [`GAIN_KEYS`].
+pub const K_FORCE: usize = 3;
+/// Index of `k_pressure` in [`GAIN_KEYS`].
+pub const K_PRESSURE: usize = 4;
+/// Index of `k2` in [`GAIN_KEYS`].
+pub const K2: usize = 1;
+/// Index of `k2s` in [`GAIN_KEYS`].
+pub const K2S: usize = 2;
+
+/// The gains as an array in the order of [`GAIN_KEYS`].
+pub fn gain_values(g: &JointGains) -> [f64; 11] {
+    [
+        g.k1,
+        g.k2,
+        g.k2s,
+        g.k_force,
+        g.k_pressure,
+        g.gamma1,
+        g.gamma2,
+        g.gamma_force,
+        g.gamma_pressure,
+        g.gamma_mismatch,
+        g.coupling_weight,
+    ]
+}
+
+/// Where one gain of a joint was given in the spec.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GivenGain {
+    /// The value, SI.
+    pub value: f64,
+    /// YAML path, e.g. `controller.joint_gains.boom.k_force`.
+    pub path: String,
+    /// Position of the value.
+    pub loc: crate::Loc,
+}
+
+fn overrides_array(o: &GainOverrides) -> [Option<(f64, crate::Loc)>; 11] {
+    fn v<K>(q: &Option<crate::Q<K>>) -> Option<(f64, crate::Loc)> {
+        q.as_ref().map(|q| (q.si, q.loc))
+    }
+    [
+        v(&o.k1),
+        v(&o.k2),
+        v(&o.k2s),
+        v(&o.k_force),
+        v(&o.k_pressure),
+        v(&o.gamma1),
+        v(&o.gamma2),
+        v(&o.gamma_force),
+        v(&o.gamma_pressure),
+        v(&o.gamma_mismatch),
+        v(&o.coupling_weight),
+    ]
+}
+
+/// For each gain of joint `joint` (order of [`GAIN_KEYS`]), where the spec
+/// gives it — `controller.joint_gains.<joint>` before `controller.gains` —
+/// or `None` where the rule's value is used (what [`arc_params`] does).
+pub fn given_gains(c: &Checked, joint: &str) -> [Option<GivenGain>; 11] {
+    let ctl = &c.spec.controller;
+    let shared = overrides_array(&ctl.gains);
+    let own = ctl.joint_gains.get(joint).map(overrides_array);
+    core::array::from_fn(|k| {
+        let key = GAIN_KEYS[k];
+        own.as_ref()
+            .and_then(|o| o[k])
+            .map(|(value, loc)| GivenGain {
+                value,
+                path: format!("controller.joint_gains.{joint}.{key}"),
+                loc,
+            })
+            .or_else(|| {
+                shared[k].map(|(value, loc)| GivenGain {
+                    value,
+                    path: format!("controller.gains.{key}"),
+                    loc,
+                })
+            })
+    })
+}

@@ -2,8 +2,13 @@
 //! cylinder areas, x(q) and J_h over the range, the largest force and torque
 //! at supply pressure, the valve flow the experiments need against rating,
 //! the worst-case gravity torque against what the cylinder can hold there,
-//! and the hydraulic natural frequency.
+//! the hydraulic natural frequency, and the gains of the law as the
+//! controller uses them — designed by the rule (DESIGN §6.8,
+//! [`hydrac_core::arc::design`]) or given in the spec — with the dead
+//! times, stiffness, inertia range and motion bandwidth the rule read.
 
+use hydrac_core::arc::ArcVariant;
+use hydrac_core::arc::design::DesignedJoint;
 use hydrac_core::dynamics::{gravity, mass_matrix};
 use hydrac_core::hydraulics::{
     chamber_stiffness, max_extend_force, max_retract_force, orifice_coefficient,
@@ -12,6 +17,9 @@ use hydrac_core::{MAX_DOF, Model, sweep};
 use serde_json::{Value, json};
 
 use crate::Checked;
+use crate::controller_params::{
+    GAIN_KEYS, GivenGain, arc_params, designed_gains, gain_values, given_gains,
+};
 use crate::resolve;
 use crate::schema::{JointKind, Segment, Trajectory};
 use crate::validate::RANGE_SAMPLES;
@@ -55,6 +63,22 @@ pub struct JointSummary {
     /// Hydraulic natural frequency at mid-range (None if the model could
     /// not be built).
     pub hydraulic: Option<HydraulicFrequency>,
+    /// The gains and where they came from (None if the model could not be
+    /// built).
+    pub gains: Option<GainSummary>,
+}
+
+/// One joint's gains as the controller uses them and the rule's design.
+#[derive(Debug, Clone)]
+pub struct GainSummary {
+    /// What the rule designed and the quantities it came from.
+    pub designed: DesignedJoint,
+    /// The gains the controller uses, order of [`GAIN_KEYS`].
+    pub used: [f64; 11],
+    /// The rule's gains, order of [`GAIN_KEYS`].
+    pub rule: [f64; 11],
+    /// Where the spec gives a gain (it then replaces the rule's).
+    pub given: [Option<GivenGain>; 11],
 }
 
 /// How the joint ranges were sampled for the gravity check.
@@ -261,6 +285,10 @@ pub fn summarize(checked: &Checked) -> Vec<JointSummary> {
     let tank = spec.hydraulics.tank.si;
     let model = crate::model::model_with_capacity::<MAX_DOF>(checked).ok();
     let loads = model.as_ref().map(gravity_loads);
+    let designed = model.as_ref().map(|m| designed_gains(checked, m));
+    let params = model
+        .as_ref()
+        .map(|m| arc_params(checked, m, ArcVariant::C1Lugre));
     let mut out = Vec::new();
     for (index, j) in checked.joints.iter().enumerate() {
         let Some(c) = spec
@@ -313,6 +341,15 @@ pub fn summarize(checked: &Checked) -> Vec<JointSummary> {
             flow_rated: valve.rated_flow.si,
             gravity: loads.as_ref().and_then(|l| l.get(index).cloned().flatten()),
             hydraulic: model.as_ref().and_then(|m| hydraulic_frequency(m, index)),
+            gains: match (&designed, &params) {
+                (Some(d), Some(p)) => d[index].map(|designed| GainSummary {
+                    designed,
+                    used: gain_values(&p.joints[index].gains),
+                    rule: gain_values(&designed.gains),
+                    given: given_gains(checked, &j.name.value),
+                }),
+                _ => None,
+            },
         });
     }
     out
@@ -422,6 +459,9 @@ pub fn render(checked: &Checked, rows: &[JointSummary]) -> String {
                 h.inertia
             ));
         }
+        if let Some(g) = &r.gains {
+            s.push_str(&render_gains(g, rot));
+        }
     }
     if let Some(g) = rows.iter().find_map(|r| r.gravity.as_ref()) {
         s.push_str(&format!(
@@ -430,6 +470,87 @@ pub fn render(checked: &Checked, rows: &[JointSummary]) -> String {
         ));
     }
     s
+}
+
+/// A number with three significant digits (exponent form outside
+/// 1e-3 … 1e4).
+pub fn sig(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let e = v.abs().log10().floor();
+    if (-3.0..4.0).contains(&e) {
+        format!("{:.*}", (2.0 - e).max(0.0) as usize, v)
+    } else {
+        format!("{v:.2e}")
+    }
+}
+
+/// Display names and units (revolute, prismatic) of the gains, order of
+/// [`GAIN_KEYS`].
+const GAIN_UNITS: [(&str, &str, &str); 11] = [
+    ("K1", "1/s", "1/s"),
+    ("K2", "N·m·s/rad", "N·s/m"),
+    ("K2s", "N·m·s/rad", "N·s/m"),
+    ("k_F", "1/s", "1/s"),
+    ("k_p", "1/s", "1/s"),
+    ("γ1", "", ""),
+    ("γ2", "", ""),
+    ("γ_F", "N·m/rad", "N/m"),
+    ("γ_p", "1/s²", "1/s²"),
+    ("γ_m", "1/s²", "1/s²"),
+    ("w1/w2", "N/m", "N/m"),
+];
+
+/// One gain as `k_F 240 1/s (spec; rule 57.4)` or `k_F 57.4 1/s (rule)`.
+fn render_gain(g: &GainSummary, k: usize, rot: bool) -> String {
+    let (name, ru, pu) = GAIN_UNITS[k];
+    let unit = if rot { ru } else { pu };
+    let unit = if unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {unit}")
+    };
+    match &g.given[k] {
+        Some(_) => format!(
+            "{name} {}{unit} (spec; rule {})",
+            sig(g.used[k]),
+            sig(g.rule[k])
+        ),
+        None => format!("{name} {}{unit} (rule)", sig(g.used[k])),
+    }
+}
+
+fn render_gains(g: &GainSummary, rot: bool) -> String {
+    let d = &g.designed;
+    let p = &d.physics;
+    let (iu, ku) = if rot {
+        ("kg·m²", "N·m/rad")
+    } else {
+        ("kg", "N/m")
+    };
+    let line = |ks: &[usize]| {
+        ks.iter()
+            .map(|&k| render_gain(g, k, rot))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    format!(
+        "  gain rule    D_F {:.1} ms, D_v {:.1} ms; ω_h,min {:.1} rad/s (K_h,min {} {ku}); inertia {} … {} {iu}; ω_m {:.1} rad/s\n\
+         \x20 motion       {}\n\
+         \x20 force        {}\n\
+         \x20 integrators  {}\n",
+        d.force_dead_time * 1e3,
+        d.motion_dead_time * 1e3,
+        p.omega_h,
+        sig(p.stiffness_min),
+        sig(p.inertia[0]),
+        sig(p.inertia[1]),
+        d.motion_bandwidth,
+        line(&[0, 1, 2]),
+        line(&[3, 4, 10]),
+        line(&[7, 5, 6, 8, 9]),
+    )
 }
 
 /// A pose as `[30.0°, 120.0 mm, ...]` (degrees for revolute joints, mm for
@@ -501,10 +622,46 @@ pub fn to_json(rows: &[JointSummary]) -> Value {
                         "omega_rad_s": h.omega,
                         "hz": h.omega / (2.0 * core::f64::consts::PI),
                     })),
+                    "gains": r.gains.as_ref().map(gains_json),
                 })
             })
             .collect(),
     )
+}
+
+fn gains_json(g: &GainSummary) -> Value {
+    let d = &g.designed;
+    let p = &d.physics;
+    let gains: serde_json::Map<String, Value> = GAIN_KEYS
+        .iter()
+        .enumerate()
+        .map(|(k, key)| {
+            (
+                key.to_string(),
+                json!({
+                    "value": g.used[k],
+                    "source": if g.given[k].is_some() { "spec" } else { "rule" },
+                    "path": g.given[k].as_ref().map(|x| x.path.clone()),
+                    "rule": g.rule[k],
+                }),
+            )
+        })
+        .collect();
+    json!({
+        "rule": {
+            "force_dead_time_s": d.force_dead_time,
+            "motion_dead_time_s": d.motion_dead_time,
+            "motion_bandwidth_rad_s": d.motion_bandwidth,
+            "omega_h_min_rad_s": p.omega_h,
+            "stiffness_min": p.stiffness_min,
+            "head_stiffness_n_m": p.head_stiffness,
+            "inertia": p.inertia,
+            "sigma0": p.sigma0,
+            "valve_omega_rad_s": p.valve_omega,
+            "valve_damping": p.valve_damping,
+        },
+        "gains": gains,
+    })
 }
 
 /// Everything `hydrac inspect` reports for one pose.

@@ -42,13 +42,136 @@ pub fn validate(
     let mut diags = Diagnostics { items: v.out };
     diags.sort();
     match joints {
-        Some(joints) if !diags.has_errors() => Ok(Checked {
-            spec,
-            joints,
-            warnings: diags,
-        }),
+        Some(joints) if !diags.has_errors() => {
+            let mut checked = Checked {
+                spec,
+                joints,
+                warnings: diags,
+            };
+            let found = gain_rule_warnings(&checked);
+            checked.warnings.items.extend(found);
+            checked.warnings.sort();
+            Ok(checked)
+        }
         _ => Err(diags),
     }
+}
+
+/// A given `k_force` or `k_pressure` above this multiple of the rule's is
+/// warned about (the loop is faster than its dead time permits).
+pub const RATE_GAIN_FACTOR: f64 = 2.0;
+/// A given `K2 + K2s` more than this factor above or below the rule's is
+/// warned about.
+pub const DAMPING_GAIN_FACTOR: f64 = 4.0;
+
+/// Gains the spec gives outside what the gain rule (DESIGN §6.8,
+/// [`hydrac_core::arc::design`]) allows for its joints: a `k_force` or
+/// `k_pressure` above [`RATE_GAIN_FACTOR`]× the rule's (faster than the
+/// dead time — hold, latency, spool — and the valve permit), a `K2 + K2s`
+/// more than [`DAMPING_GAIN_FACTOR`]× above or below the rule's. One
+/// warning per given value, at that value, naming every joint it applies
+/// to out of bounds. Runs on a spec that passed the rules (it needs the
+/// model); nothing when the model cannot be built.
+pub fn gain_rule_warnings(c: &Checked) -> Vec<Diagnostic> {
+    use crate::controller_params::{
+        GivenGain, K_FORCE, K_PRESSURE, K2, K2S, designed_gains, gain_values, given_gains,
+    };
+    use crate::summary::sig;
+    let Ok(model) = crate::model::model_with_capacity::<{ hydrac_core::MAX_DOF }>(c) else {
+        return Vec::new();
+    };
+    let designed = designed_gains(c, &model);
+    // Per given value (path), its location and the joints it breaks.
+    let mut found: Vec<(GivenGain, usize, Vec<String>)> = Vec::new();
+    let mut note = |g: &GivenGain, kind: usize, text: String| match found
+        .iter_mut()
+        .find(|(f, k, _)| f.path == g.path && *k == kind)
+    {
+        Some((_, _, joints)) => joints.push(text),
+        None => found.push((g.clone(), kind, vec![text])),
+    };
+    for (i, j) in c.joints.iter().enumerate() {
+        let Some(d) = designed.get(i).copied().flatten() else {
+            continue;
+        };
+        let name = &j.name.value;
+        let given = given_gains(c, name);
+        let rule = gain_values(&d.gains);
+        for k in [K_FORCE, K_PRESSURE] {
+            if let Some(g) = &given[k]
+                && g.value > RATE_GAIN_FACTOR * rule[k]
+            {
+                note(
+                    g,
+                    k,
+                    format!(
+                        "`{name}` (rule {} 1/s, D_F = {:.1} ms)",
+                        sig(rule[k]),
+                        d.force_dead_time * 1e3
+                    ),
+                );
+            }
+        }
+        let Some(g) = given[K2].as_ref().or(given[K2S].as_ref()) else {
+            continue;
+        };
+        let k2 = given[K2].as_ref().map_or(rule[K2], |g| g.value);
+        let k2s = given[K2S].as_ref().map_or(rule[K2S], |g| g.value);
+        let (used, want) = (k2 + k2s, rule[K2] + rule[K2S]);
+        let unit = match j.kind.value {
+            JointKind::Revolute => ("N·m·s/rad", "kg·m²"),
+            JointKind::Prismatic => ("N·s/m", "kg"),
+        };
+        let ratio = used / want;
+        if !(1.0 / DAMPING_GAIN_FACTOR..=DAMPING_GAIN_FACTOR).contains(&ratio) {
+            note(
+                g,
+                K2,
+                format!(
+                    "`{name}` (K2 + K2s = {} {}, {}× the rule's {} = M_max {} {} × ω_m {:.1} rad/s)",
+                    sig(used),
+                    unit.0,
+                    sig(ratio),
+                    sig(want),
+                    sig(d.physics.inertia[1]),
+                    unit.1,
+                    d.motion_bandwidth
+                ),
+            );
+        }
+    }
+    found
+        .into_iter()
+        .map(|(g, k, joints)| {
+            let on = joints.join(", ");
+            let (msg, hint) = match k {
+                K_FORCE => (
+                    format!(
+                        "force loop k_force = {} 1/s is faster than the latency and valve permit: more than {RATE_GAIN_FACTOR}× the gain rule's on {on}",
+                        sig(g.value)
+                    ),
+                    "the rule gives k_F = 0.5/D_F (at most ω_v/3), D_F = T/2 + latency + spool lag;                      a force loop much faster than that oscillates or goes unstable with the rig's latency.                      Leave k_force out to use the rule"
+                        .to_string(),
+                ),
+                K_PRESSURE => (
+                    format!(
+                        "offside pressure loop k_pressure = {} 1/s is faster than the latency and valve permit: more than {RATE_GAIN_FACTOR}× the gain rule's on {on}",
+                        sig(g.value)
+                    ),
+                    "the rule gives k_p = 0.3/D_F (at most ω_v/3), D_F = T/2 + latency + spool lag;                      leave k_pressure out to use the rule"
+                        .to_string(),
+                ),
+                _ => (
+                    format!(
+                        "motion gain K2 + K2s leaves {DAMPING_GAIN_FACTOR}× of the gain rule's on {on}"
+                    ),
+                    "the rule sizes K2 + K2s = M_max·ω_m with ω_m from the motion loop's dead time and at most 0.4·ω_h,min;                      far above it the loop amplifies velocity noise and chatters, far below it the joint is softer than a flow-controlled cylinder.                      Leave k2/k2s out to use the rule"
+                        .to_string(),
+                ),
+            };
+            Diagnostic::warning(g.path, g.loc, msg).hint(hint)
+        })
+        .collect()
 }
 
 #[derive(Default)]
@@ -1317,21 +1440,21 @@ impl Validator {
             self.warn("controller.offside_pressure", pc.loc, format!("p_c = {:.2} MPa is more than half the supply", pc.si / 1e6), "a high offside pressure wastes the energy independent metering saves and costs force");
         }
         if let Some(h) = &c.mode_hysteresis {
-        if h.si < 0.0 {
-            self.err(
-                "controller.mode_hysteresis",
-                h.loc,
-                format!("mode hysteresis is negative ({} N)", h.si),
-                "ΔF is a band width on the desired load force; it must be ≥ 0",
-            );
-        } else if h.si == 0.0 {
-            self.warn(
+            if h.si < 0.0 {
+                self.err(
+                    "controller.mode_hysteresis",
+                    h.loc,
+                    format!("mode hysteresis is negative ({} N)", h.si),
+                    "ΔF is a band width on the desired load force; it must be ≥ 0",
+                );
+            } else if h.si == 0.0 {
+                self.warn(
                 "controller.mode_hysteresis",
                 h.loc,
                 "mode hysteresis is zero",
                 "without hysteresis the working mode can chatter when F_Ld is near (A_i − A_o)·p_c",
             );
-        }
+            }
         }
         self.opt_positive(
             &c.mode_dwell,
@@ -1346,39 +1469,39 @@ impl Validator {
             false,
         );
         if let Some(ve) = &c.velocity_estimator {
-        if self.positive(
-            &ve.bandwidth,
-            "controller.velocity_estimator.bandwidth",
-            "estimator bandwidth",
-            false,
-        ) && rate > 0.0
-        {
-            if ve.bandwidth.si >= rate / 2.0 {
-                self.err(
-                    "controller.velocity_estimator.bandwidth",
-                    ve.bandwidth.loc,
-                    format!(
-                        "estimator bandwidth {} Hz is not below the Nyquist frequency {} Hz",
-                        ve.bandwidth.si,
-                        rate / 2.0
-                    ),
-                    "choose a bandwidth well below half the control rate",
-                );
-            } else if ve.bandwidth.si > rate / 6.0 {
-                self.warn(
+            if self.positive(
+                &ve.bandwidth,
+                "controller.velocity_estimator.bandwidth",
+                "estimator bandwidth",
+                false,
+            ) && rate > 0.0
+            {
+                if ve.bandwidth.si >= rate / 2.0 {
+                    self.err(
+                        "controller.velocity_estimator.bandwidth",
+                        ve.bandwidth.loc,
+                        format!(
+                            "estimator bandwidth {} Hz is not below the Nyquist frequency {} Hz",
+                            ve.bandwidth.si,
+                            rate / 2.0
+                        ),
+                        "choose a bandwidth well below half the control rate",
+                    );
+                } else if ve.bandwidth.si > rate / 6.0 {
+                    self.warn(
                     "controller.velocity_estimator.bandwidth",
                     ve.bandwidth.loc,
                     format!("estimator bandwidth {} Hz is above rate/6", ve.bandwidth.si),
                     "encoder noise is amplified by ω²; the paper-style rig uses 20–40 Hz at 300 Hz",
                 );
+                }
             }
-        }
-        self.opt_positive(
-            &ve.damping,
-            "controller.velocity_estimator.damping",
-            "estimator damping",
-            false,
-        );
+            self.opt_positive(
+                &ve.damping,
+                "controller.velocity_estimator.damping",
+                "estimator damping",
+                false,
+            );
         }
         let variant = c.variant.value;
         if variant == Variant::C1Lugre {

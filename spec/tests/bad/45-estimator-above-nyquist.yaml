@@ -90,7 +90,7 @@ controller:
     k1: 20 1/s
     k2: 500 N*m*s/rad
     k2s: 100 N*m*s/rad
-    k_force: 120 1/s
+    k_force: 100 1/s
     k_pressure: 50 1/s
     gamma1: 0.1
     gamma2: 0.1

@@ -57,9 +57,11 @@ fn controller_factory<const N: usize>(
 /// When the emulator applies a received valve command.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum Timing {
-    /// From the next period on: one period of transport delay (a real rig).
+    /// From the next period on: one period of transport delay (a real rig;
+    /// the simulator's default latency).
     Next,
-    /// Over the period that just ended: the simulator's timing, no delay.
+    /// Over the period that just ended: no delay (the simulator at zero
+    /// latency).
     Same,
 }
 

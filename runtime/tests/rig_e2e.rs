@@ -1,8 +1,12 @@
 //! End to end over the in-memory bus: the emulator (true plant, noise) and
 //! the driver with C1 (direct engine) on rig4 set 1, compared with the pure
 //! simulation (`hydrac sim spec/manipulators/rig4.yaml --experiment set1
-//! --controller c1`). The bus quantizes (1e-6 rad, 1 kPa, 1/32767) and,
-//! with the default emulator timing, adds one period of transport delay.
+//! --controller c1`). The bus quantizes (1e-6 rad, 1 kPa, 1/32767). The
+//! emulator's default timing, [`CommandTiming::NextPeriod`], is one period
+//! of transport delay: the simulator's default latency (rig4 gives no
+//! `control.latency`, so one control period); [`CommandTiming::SamePeriod`]
+//! is the simulator at `SimOptions { latency: Some(0.0), .. }`. With the
+//! same timing the two differ only by the bus quantization, per joint.
 
 mod rig_common;
 
@@ -12,18 +16,37 @@ use hydrac_runtime::rig::CommandTiming;
 use hydrac_runtime::rig::bus::End;
 use hydrac_runtime::rig::candump::{Logged, parse_line};
 use hydrac_runtime::rig::emulator::EmulatorConfig;
-use hydrac_runtime::sim::{SimOptions, SimSetup, simulate};
+use hydrac_runtime::sim::{Observer, PeriodRecord, SimOptions, SimSetup, simulate};
 use rig_common::{BenchOptions, Logs, bench, rig4, spec_dir};
 
 const JOINTS: [&str; 4] = ["swing", "boom", "arm", "bucket"];
 
-fn pure_sim() -> Metrics {
+/// The pure simulation with the spec's latency (`None`: one period, as
+/// [`CommandTiming::NextPeriod`]) or the given one (`Some(0.0)`: as
+/// [`CommandTiming::SamePeriod`]).
+fn pure_sim(latency: Option<f64>) -> Metrics {
     let (c, _) = rig4();
     let setup = SimSetup::<4>::from_checked(&c, "set1", &spec_dir()).unwrap();
+    assert!(
+        (setup.latency - rig_common::T).abs() < 1e-15,
+        "rig4's default latency is one period"
+    );
     let mut ctl = controllers::build::<4>("c1", &c, &setup.nominal).unwrap();
-    simulate(&setup, &mut *ctl, &SimOptions::default(), &mut ())
+    let options = SimOptions {
+        latency,
+        ..SimOptions::default()
+    };
+    simulate(&setup, &mut *ctl, &options, &mut ())
         .unwrap()
         .metrics
+}
+
+/// The simulation at the emulator's timing.
+fn sim_for(timing: CommandTiming) -> Metrics {
+    pure_sim(match timing {
+        CommandTiming::NextPeriod => None,
+        CommandTiming::SamePeriod => Some(0.0),
+    })
 }
 
 fn over_bus(timing: CommandTiming, dbc: bool) -> (Metrics, Logs, rig_common::Bench) {
@@ -56,51 +79,91 @@ fn over_bus_with(
     (r.metrics, logs, b)
 }
 
-fn report(name: &str, sim: &Metrics, bus: &Metrics) -> Vec<f64> {
+/// Per joint, bus over simulation: (e_max ratio, ITAE ratio); printed.
+fn report(name: &str, sim: &Metrics, bus: &Metrics) -> Vec<(f64, f64)> {
     let mut ratios = Vec::new();
     for (k, j) in JOINTS.iter().enumerate() {
         let (s, b) = (sim.joints[k].e_max, bus.joints[k].e_max);
         let (si, bi) = (sim.joints[k].itae, bus.joints[k].itae);
         println!(
-            "{name:<28} {j:<7} e_max sim {s:.6} bus {b:.6} ({:+.1} %)  ITAE sim {si:.5} bus {bi:.5} ({:+.1} %)",
-            100.0 * (b / s - 1.0),
-            100.0 * (bi / si - 1.0)
+            "{name:<32} {j:<7} e_max sim {s:.6} bus {b:.6} (ratio {:.4})  ITAE sim {si:.6} bus {bi:.6} (ratio {:.4})",
+            b / s,
+            bi / si
         );
-        ratios.push(b / s);
+        ratios.push((b / s, bi / si));
     }
     ratios
 }
 
-#[test]
-fn c1_over_the_bus_tracks_like_the_simulation() {
-    let sim = pure_sim();
-    let (next, logs, b) = over_bus(CommandTiming::NextPeriod, false);
-    let (same, _, _) = over_bus(CommandTiming::SamePeriod, false);
-    let r_next = report("bus, one period delay", &sim, &next);
-    let r_same = report("bus, simulator timing", &sim, &same);
-    // The bar: swing e_max within 20 % of the pure simulation's.
-    assert!(
-        (r_next[0] - 1.0).abs() <= 0.20,
-        "swing e_max ratio {:.3}",
-        r_next[0]
-    );
-    assert!(
-        (r_same[0] - 1.0).abs() <= 0.20,
-        "swing e_max ratio {:.3}",
-        r_same[0]
-    );
-    // Measured (see ARCHITECTURE.md, Rig): with the simulator's timing only
-    // the quantization differs, every joint within 2 % (bound 4 %). One
-    // period of delay costs the swing 12 % but boom, arm and bucket 2–4×
-    // (their force loops are tuned without delay): bounded here only
-    // against divergence.
+/// How closely the bus run's metrics follow the simulation at the same
+/// timing: relative bounds on each joint's e_max and ITAE ratio.
+#[derive(Clone, Copy)]
+struct Agree {
+    e_max: f64,
+    itae: f64,
+}
+
+/// No delay: the closed loop is well damped, the trajectories stay within
+/// 0.1 mrad of each other (1 mrad on the bucket) and the metrics within
+/// 1.5 % (measured: e_max ratios 1.0096 / 1.0027 / 0.9995 / 0.9854, ITAE
+/// 1.0000 / 1.0097 / 1.0046 / 1.0140 for swing / boom / arm / bucket; the
+/// DBC map the same within 1.5 %).
+const NO_DELAY: Agree = Agree {
+    e_max: 0.03,
+    itae: 0.03,
+};
+
+/// One period of delay: the timing is the same (the trajectories agree to
+/// 1e-6 rad over the first periods, [`emulator_timing_is_the_simulators`]),
+/// but rig4's hand-picked force loops are faster than the delay permits
+/// (`hydrac check` warns about k_force), so boom, arm and bucket run 3–4×
+/// the error they have without delay, on a poorly damped loop that
+/// amplifies the bus quantization (first difference ~1e-11 rad after the
+/// first command) until the trajectories part by 1–37 mrad after 2 s. The
+/// integral metric still agrees within 1.6 %; e_max, a single worst
+/// instant, within 19 % (measured: e_max 1.0692 / 0.9683 / 1.0010 /
+/// 1.1875, ITAE 1.0047 / 1.0012 / 0.9856 / 1.0155).
+const ONE_PERIOD: Agree = Agree {
+    e_max: 0.25,
+    itae: 0.03,
+};
+
+/// Every joint's e_max and ITAE ratio within `bound` of 1.
+fn assert_agree(what: &str, ratios: &[(f64, f64)], bound: Agree) {
     for (k, j) in JOINTS.iter().enumerate() {
-        assert!((r_same[k] - 1.0).abs() <= 0.04, "{j}: {:.3}", r_same[k]);
+        let (e, i) = ratios[k];
         assert!(
-            next.joints[k].e_max < 0.1,
-            "{j} diverged with one period of delay"
+            (e - 1.0).abs() <= bound.e_max && (i - 1.0).abs() <= bound.itae,
+            "{what}, {j}: e_max ratio {e:.4} (bound {}), ITAE ratio {i:.4} (bound {})",
+            bound.e_max,
+            bound.itae
         );
     }
+}
+
+/// The bound for a timing.
+fn agree(timing: CommandTiming) -> Agree {
+    match timing {
+        CommandTiming::NextPeriod => ONE_PERIOD,
+        CommandTiming::SamePeriod => NO_DELAY,
+    }
+}
+
+#[test]
+fn c1_over_the_bus_tracks_like_the_simulation() {
+    let (next, logs, b) = over_bus(CommandTiming::NextPeriod, false);
+    let (same, _, _) = over_bus(CommandTiming::SamePeriod, false);
+    // One period of delay on both sides (the simulator's default latency),
+    // and none on either.
+    let r_next = report(
+        "bus, one period delay",
+        &sim_for(CommandTiming::NextPeriod),
+        &next,
+    );
+    let r_same = report("bus, no delay", &sim_for(CommandTiming::SamePeriod), &same);
+    // Bus quantization is the only difference (see NO_DELAY, ONE_PERIOD).
+    assert_agree("one period delay", &r_next, ONE_PERIOD);
+    assert_agree("no delay", &r_same, NO_DELAY);
 
     // The driver's own bus log is the wire transcript (the in-memory bus's
     // independent record): the same frames in the same order.
@@ -135,30 +198,114 @@ fn c1_over_the_bus_tracks_like_the_simulation() {
 #[test]
 fn c1_over_a_dbc_map_tracks_like_the_simulation() {
     // The DBC map (float32, Motorola, offsets, extended id) end to end.
-    let sim = pure_sim();
     let (dbc, _, _) = over_bus(CommandTiming::SamePeriod, true);
-    let r = report("DBC bus, simulator timing", &sim, &dbc);
-    for (k, j) in JOINTS.iter().enumerate() {
-        assert!((r[k] - 1.0).abs() <= 0.04, "{j}: {:.3}", r[k]);
-    }
+    let r = report(
+        "DBC bus, no delay",
+        &sim_for(CommandTiming::SamePeriod),
+        &dbc,
+    );
+    assert_agree("DBC, no delay", &r, NO_DELAY);
 }
 
 #[test]
 fn generated_c1_over_the_bus_tracks_like_the_simulation() {
     // The compiled controller of `generated/rig4` in the same loop.
-    let sim = pure_sim();
-    let generated = Box::new(hydrac_rig4::c1::controller());
-    let (bus, _, _) = over_bus_with(CommandTiming::NextPeriod, false, Some(generated));
-    let r = report("generated C1, one period delay", &sim, &bus);
-    assert!((r[0] - 1.0).abs() <= 0.20, "swing e_max ratio {:.3}", r[0]);
-    let (bus, _, _) = over_bus_with(
-        CommandTiming::SamePeriod,
-        false,
-        Some(Box::new(hydrac_rig4::c1::controller())),
+    for timing in [CommandTiming::NextPeriod, CommandTiming::SamePeriod] {
+        let generated = Box::new(hydrac_rig4::c1::controller());
+        let (bus, _, _) = over_bus_with(timing, false, Some(generated));
+        let what = format!("generated C1, {timing:?}");
+        let r = report(&what, &sim_for(timing), &bus);
+        assert_agree(&what, &r, agree(timing));
+    }
+}
+
+/// The true joint positions of the first `periods` control instants of the
+/// simulation at `latency` and of the bus run at `timing`.
+fn early_positions(
+    timing: CommandTiming,
+    latency: Option<f64>,
+    periods: usize,
+) -> (Vec<[f64; 4]>, Vec<[f64; 4]>) {
+    struct Positions(Vec<[f64; 4]>);
+    impl Observer<4> for Positions {
+        fn period(&mut self, r: &PeriodRecord<'_, 4>) -> std::io::Result<()> {
+            self.0.push(r.state.q);
+            Ok(())
+        }
+    }
+    let (c, _) = rig4();
+    let setup = SimSetup::<4>::from_checked(&c, "set1", &spec_dir()).unwrap();
+    let mut ctl = controllers::build::<4>("c1", &c, &setup.nominal).unwrap();
+    let mut sim = Positions(Vec::new());
+    let options = SimOptions {
+        latency,
+        duration: Some(periods as f64 * rig_common::T),
+        ..SimOptions::default()
+    };
+    simulate(&setup, &mut *ctl, &options, &mut sim).unwrap();
+    let mut b = bench(BenchOptions {
+        emulator: EmulatorConfig {
+            timing,
+            ..EmulatorConfig::default()
+        },
+        ..BenchOptions::default()
+    });
+    let mut bus = Vec::new();
+    b.run(periods as f64 * rig_common::T, |k, d, e| {
+        let r = d.last();
+        if r.stepped {
+            // The driver starts at the first period, as the simulation.
+            assert_eq!(r.experiment_time, Some(k as f64 * rig_common::T));
+            bus.push(e.published().q);
+        }
+    });
+    sim.0.truncate(periods);
+    bus.truncate(periods);
+    assert_eq!(sim.0.len(), periods);
+    assert_eq!(bus.len(), periods);
+    (sim.0, bus)
+}
+
+fn largest_difference(a: &[[f64; 4]], b: &[[f64; 4]]) -> f64 {
+    a.iter()
+        .zip(b)
+        .flat_map(|(x, y)| x.iter().zip(y).map(|(p, q)| (p - q).abs()))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn emulator_timing_is_the_simulators() {
+    // Over the first 10 periods (before the loops amplify the bus
+    // quantization) the true trajectories agree to 1e-6 rad at the same
+    // timing (measured 8.2e-7 without delay, 5.9e-7 with one period), and
+    // part by 5e-5 rad when the timings differ by one period (measured
+    // 5.3e-5 and 5.4e-5): NextPeriod is the simulator's default latency,
+    // SamePeriod its zero latency.
+    let same = |timing, latency| {
+        let (sim, bus) = early_positions(timing, latency, 10);
+        // The first control instant: the same initial state, bit for bit.
+        assert_eq!(sim[0], bus[0]);
+        largest_difference(&sim, &bus)
+    };
+    let matched = [
+        same(CommandTiming::NextPeriod, None),
+        same(CommandTiming::SamePeriod, Some(0.0)),
+    ];
+    let crossed = [
+        same(CommandTiming::NextPeriod, Some(0.0)),
+        same(CommandTiming::SamePeriod, None),
+    ];
+    let e = |d: [f64; 2]| d.map(|v| format!("{v:.3e}")).join(", ");
+    println!(
+        "largest |Δq| over 10 periods: matched {}, crossed {}",
+        e(matched),
+        e(crossed)
     );
-    let r = report("generated C1, simulator timing", &sim, &bus);
-    for (k, j) in JOINTS.iter().enumerate() {
-        assert!((r[k] - 1.0).abs() <= 0.04, "{j}: {:.3}", r[k]);
+    for d in matched {
+        assert!(d < 2e-6, "same timing: {d:.3e} rad apart");
+    }
+    for d in crossed {
+        assert!(d > 2e-5, "one period apart, yet only {d:.3e} rad");
     }
 }
 

@@ -18,11 +18,16 @@
 //! `[t_k, t_{k+1}]` right after publishing `x_k`, with the command held at
 //! `t_k` — computed by the driver from `x_{k−1}`: one period of transport
 //! delay, as on a rig where the sensors sample, the controller computes and
-//! the valves act in successive periods. [`CommandTiming::SamePeriod`]
+//! the valves act in successive periods. This is the simulator's default
+//! timing (`control.latency` defaults to one control period, see
+//! [`crate::sim`]'s latency section): `hydrac sim` with a spec that gives no
+//! latency and this emulator run the same loop. [`CommandTiming::SamePeriod`]
 //! integrates `[t_{k−1}, t_k]` at tick `k` before publishing, with the command
-//! the driver computed from `x_{k−1}`: no delay, the simulator's own timing
-//! (`hydrac sim`), so a run differs from the simulation only by the bus
-//! quantization.
+//! the driver computed from `x_{k−1}`: no delay, the simulator at
+//! `SimOptions { latency: Some(0.0), .. }` (`control.latency: 0 s`). With
+//! either timing a run differs from the simulation at the same latency only
+//! by the bus quantization (`runtime/tests/rig_e2e.rs` checks both, per
+//! joint).
 //!
 //! A valve amplifier's command watchdog is modelled: when no valve frame
 //! arrived for [`EmulatorConfig::watchdog`] the held command becomes closed.
@@ -48,10 +53,12 @@ use crate::sim::{Integrator, Method, SimSetup};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CommandTiming {
-    /// From the period after it arrived: one period of transport delay.
+    /// From the period after it arrived: one period of transport delay (the
+    /// simulator's default latency).
     #[default]
     NextPeriod,
-    /// Over the period that just ended: the simulator's timing.
+    /// Over the period that just ended: no delay (the simulator at zero
+    /// latency).
     SamePeriod,
 }
 
@@ -426,7 +433,7 @@ impl<const N: usize, B: Bus> Emulator<N, B> {
                 self.map.frames.len(),
                 match self.config.timing {
                     CommandTiming::NextPeriod => "in the next period",
-                    CommandTiming::SamePeriod => "over the period that ended (simulator timing)",
+                    CommandTiming::SamePeriod => "over the period that ended (no latency)",
                 }
             );
             self.event(0.0, "start", &msg);

@@ -24,22 +24,13 @@ fn assert_clean_but(path: &str, allowed: &[&str]) {
     }
 }
 
-/// rig4's hand-picked force loops are faster than the gain rule allows with
-/// one period of latency (issue 11: with `CommandTiming::NextPeriod` C1 loses
-/// +131…+279 % e_max). `hydrac check` says so until the spec is re-tuned;
-/// these warnings are known, any other is not.
-const RIG4_GAIN_WARNINGS: [&str; 3] = [
-    "controller.gains.k_force",
-    "controller.joint_gains.swing.k_force",
-    "controller.joint_gains.bucket.k_force",
-];
-
 #[test]
 fn shipped_specs_check_clean() {
-    for name in ["planar2", "subsea6"] {
+    // The shipped gains are the rule's, refined by `hydrac tune`: none
+    // leaves what the rule allows for the one-period latency.
+    for name in ["planar2", "rig4", "subsea6"] {
         assert_clean(&format!("manipulators/{name}.yaml"));
     }
-    assert_clean_but("manipulators/rig4.yaml", &RIG4_GAIN_WARNINGS);
 }
 
 #[test]

@@ -63,8 +63,8 @@ fn generated_only_for_the_spec_it_was_compiled_from() {
     // An edited spec: the compiled code is stale for it, so the direct engine runs.
     let text = std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(RIG4))
         .expect("rig4");
-    let edited = text.replacen("    k1: 20 1/s", "    k1: 19 1/s", 1);
-    assert_ne!(edited, text, "the gain line moved");
+    let edited = text.replacen("  mode_dwell: 0.05 s", "  mode_dwell: 0.06 s", 1);
+    assert_ne!(edited, text, "the mode_dwell line moved");
     let dir = std::env::temp_dir().join(format!("hydrac-engine-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let path = dir.join("rig4_edited.yaml");

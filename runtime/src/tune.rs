@@ -168,8 +168,10 @@ impl<const N: usize> Problem<'_, N> {
     /// Per case the joint metrics, `None` for a failed run.
     fn runs(&self, params: &ArcParams<N>) -> Vec<Option<Vec<JointMetrics>>> {
         let factory = |_: &crate::compare::Contender| {
-            Ok(Box::new(ArcController::new(self.nominal.clone(), params.clone()))
-                as Box<dyn hydrac_core::Controller<N>>)
+            Ok(
+                Box::new(ArcController::new(self.nominal.clone(), params.clone()))
+                    as Box<dyn hydrac_core::Controller<N>>,
+            )
         };
         self.cases
             .par_iter()
@@ -299,9 +301,8 @@ pub fn tune<const N: usize>(
         .iter()
         .zip(&cases)
         .map(|(r, c)| {
-            r.clone().unwrap_or_else(|| {
-                vec![JointMetrics::unit(); c.moves.len()]
-            })
+            r.clone()
+                .unwrap_or_else(|| vec![JointMetrics::unit(); c.moves.len()])
         })
         .collect();
     let cost_before = problem.cost_of(&start_runs);

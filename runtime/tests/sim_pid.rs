@@ -71,16 +71,17 @@ fn check(name: &str, m: &Metrics, bounds: &[(f64, f64)]) {
 #[test]
 fn pid_tracks_rig4_set1() {
     let (r, peak) = run::<4>(&load("rig4"), "set1");
-    // Measured (default step): e_max 1.87, 0.59, 0.35, 0.37 mrad; ITAE
-    // 0.114, 0.036, 0.022, 0.010 rad·s². Bounds: +25 %.
+    // Measured (default step, one period of latency, K1 as the law gets
+    // it): e_max 2.46, 0.79, 0.50, 0.39 mrad; ITAE 0.162, 0.057, 0.035,
+    // 0.012 rad·s². Bounds: +25 %.
     check(
         "rig4 set1",
         &r.metrics,
         &[
-            (2.35e-3, 0.143),
-            (0.73e-3, 0.0455),
-            (0.44e-3, 0.0275),
-            (0.46e-3, 0.0128),
+            (3.07e-3, 0.202),
+            (0.991e-3, 0.0706),
+            (0.627e-3, 0.0435),
+            (0.481e-3, 0.0149),
         ],
     );
     assert_eq!(r.end_stop_contacts, 0);
@@ -97,16 +98,16 @@ fn pid_tracks_rig4_set1() {
 #[test]
 fn pid_tracks_rig4_set2() {
     let (r, peak) = run::<4>(&load("rig4"), "set2");
-    // Measured: e_max 3.87, 0.41, 0.34, 0.47 mrad; ITAE 0.330, 0.022, 0.016,
+    // Measured: e_max 4.73, 0.44, 0.41, 0.43 mrad; ITAE 0.463, 0.029, 0.023,
     // 0.014 rad·s². Bounds: +25 %.
     check(
         "rig4 set2",
         &r.metrics,
         &[
-            (4.85e-3, 0.413),
-            (0.52e-3, 0.028),
-            (0.42e-3, 0.0195),
-            (0.59e-3, 0.017),
+            (5.91e-3, 0.578),
+            (0.547e-3, 0.0366),
+            (0.509e-3, 0.0289),
+            (0.535e-3, 0.017),
         ],
     );
     assert_eq!(r.end_stop_contacts, 0);
@@ -116,24 +117,24 @@ fn pid_tracks_rig4_set2() {
 #[test]
 fn pid_is_stable_on_planar2_and_subsea6() {
     let (r, _) = run::<2>(&load("planar2"), "set1");
-    // Measured: e_max 9.7, 1.1 mrad; ITAE 0.233, 0.046.
+    // Measured: e_max 9.8, 1.4 mrad; ITAE 0.245, 0.073.
     check(
         "planar2 set1",
         &r.metrics,
-        &[(12e-3, 0.29), (1.35e-3, 0.058)],
+        &[(12.3e-3, 0.306), (1.7e-3, 0.0916)],
     );
     let (r, _) = run::<6>(&load("subsea6"), "set1");
-    // Measured: e_max 3.5, 1.2, 0.52, 3.8, 0.87, 8.0 mrad.
+    // Measured: e_max 3.6, 1.0, 0.48, 3.8, 0.91, 6.4 mrad (+25 %).
     check(
         "subsea6 set1",
         &r.metrics,
         &[
-            (4.3e-3, 0.133),
-            (1.55e-3, 0.076),
-            (0.65e-3, 0.0215),
-            (4.7e-3, 0.161),
-            (1.1e-3, 0.030),
-            (10e-3, 0.095),
+            (4.49e-3, 0.169),
+            (1.31e-3, 0.078),
+            (0.596e-3, 0.0227),
+            (4.77e-3, 0.159),
+            (1.14e-3, 0.0328),
+            (8.02e-3, 0.07),
         ],
     );
 }

@@ -26,9 +26,17 @@ fn rel(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-12 * a.abs().max(b.abs())
 }
 
+/// rig4 as it shipped with hand-picked gains (`controller.gains` plus
+/// per-joint overrides), the fixture that exercises the override order.
+fn load_hand_gains() -> Checked {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/rig4_hand_gains.yaml");
+    let outcome = hydrac_spec::load(&path).expect("readable");
+    outcome.result.expect("valid fixture")
+}
+
 #[test]
 fn rig4_gains_setpoints_and_estimator() {
-    let c = load("rig4.yaml");
+    let c = load_hand_gains();
     let model: Model = model_from_checked(&c).unwrap();
     let p = arc_params(&c, &model, ArcVariant::C1Lugre);
     assert!(rel(p.period, 1.0 / 300.0));

@@ -14,8 +14,13 @@ fn manipulators() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("manipulators")
 }
 
+/// rig4 as it shipped with hand-picked gains (before issue 11's rule and
+/// tuning): gains given in both `controller.gains` and `joint_gains`, three
+/// of them faster than the rule allows.
 fn rig4_text() -> String {
-    std::fs::read_to_string(manipulators().join("rig4.yaml")).expect("rig4.yaml")
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/rig4_hand_gains.yaml");
+    std::fs::read_to_string(path).expect("rig4_hand_gains.yaml")
 }
 
 fn check(text: &str) -> Outcome {

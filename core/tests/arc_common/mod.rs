@@ -157,7 +157,9 @@ pub fn settings() -> ArcSettings {
             forgetting: 0.998,
             covariance_bound: 1000.0,
         },
-        latency: 1.0 / 300.0,
+        // The closed-loop tests here apply each command over the next
+        // period (no transport delay).
+        latency: 0.0,
     }
 }
 

@@ -326,8 +326,9 @@ pub fn tune<const N: usize>(
     let mut cost_after = state.get_best_cost();
     let iterations = state.get_iter();
     let mut tuned = apply(&base, &joints, &best_x);
-    if !(cost_after < cost_before) {
-        // Nothing better found: keep the start.
+    let improved = cost_after.is_finite() && cost_after < cost_before;
+    if !improved {
+        // Nothing better found (or a NaN cost): keep the start.
         tuned = base.clone();
         cost_after = cost_before;
     }

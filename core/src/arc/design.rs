@@ -47,6 +47,7 @@
 
 use crate::dynamics::mass_matrix;
 use crate::friction::Friction;
+use crate::hydraulics::chamber_stiffness;
 use crate::model::Model;
 
 use super::JointGains;
@@ -130,7 +131,7 @@ impl JointPhysics {
         let a = j.actuator.as_ref()?;
         let beta = model.hydraulics.bulk_modulus;
         let g = &a.geometry;
-        let (ai, ao) = (g.head_area(), g.rod_side_area());
+        let ai = g.head_area();
         let n = model.dof();
         // Inertia: this joint swept over its range with the others at their
         // limits and mid-range (the corners matter for a crane's reach).
@@ -158,8 +159,7 @@ impl JointPhysics {
         for s in 0..SAMPLES {
             let q = lo + (hi - lo) * s as f64 / (SAMPLES - 1) as f64;
             let jh = a.jacobian(q);
-            let (vi, vo) = a.chamber_volumes(q);
-            let k = jh * jh * beta * (ai * ai / vi + ao * ao / vo);
+            let k = jh * jh * chamber_stiffness(g, beta, a.piston_position(q));
             stiffness_min = stiffness_min.min(k);
         }
         let (vi, _) = a.chamber_volumes(j.mid_range());

@@ -265,7 +265,14 @@ pub const COMMAND_QUEUE: usize = MAX_LATENCY_PERIODS + 1;
 /// (`L = (m + f)·T`), whole periods snapped within 1e-9 of a period and
 /// clamped to [`MAX_LATENCY_PERIODS`].
 pub fn latency_periods(latency: f64, period: f64) -> (usize, f64) {
-    let ratio = (latency / period).clamp(0.0, MAX_LATENCY_PERIODS as f64);
+    split_periods(latency.min(MAX_LATENCY_PERIODS as f64 * period), period)
+}
+
+/// A delay as whole periods `m` and a fraction `f ∈ [0, 1)` (`L = (m + f)·T`,
+/// `L < 0` read as 0), whole periods snapped within 1e-9 of a period; no
+/// upper bound (the simulator's plant may be slower than the law models).
+pub fn split_periods(latency: f64, period: f64) -> (usize, f64) {
+    let ratio = (latency / period).max(0.0);
     let whole = libm::round(ratio);
     if libm::fabs(ratio - whole) < 1e-9 {
         (whole as usize, 0.0)

@@ -504,6 +504,23 @@ impl<const N: usize> Ldlt<N> {
     }
 }
 
+/// Every actuated joint's head and rod spool propagators over a step `h`
+/// (identity for passive joints).
+fn spool_propagators<const N: usize>(model: &Model<N>, h: f64) -> SpoolPropagators<N> {
+    let mut head = [[[1.0, 0.0], [0.0, 1.0]]; N];
+    let mut rod = head;
+    for (i, j) in model.joints().iter().enumerate() {
+        if let Some(a) = &j.actuator {
+            head[i] = spool_propagator(a.head_valve.natural_frequency, a.head_valve.damping, h);
+            rod[i] = spool_propagator(a.rod_valve.natural_frequency, a.rod_valve.damping, h);
+        }
+    }
+    (head, rod)
+}
+
+/// Head and rod spool propagators per joint.
+type SpoolPropagators<const N: usize> = ([[[f64; 2]; 2]; N], [[[f64; 2]; 2]; N]);
+
 /// Integrates the plant with a fixed step (see the [module docs](self)).
 #[derive(Debug, Clone)]
 pub struct Integrator<const N: usize> {
@@ -533,8 +550,7 @@ impl<const N: usize> Integrator<N> {
         h: f64,
         refresh_every: u32,
     ) -> Self {
-        let mut spool_head = [[[1.0, 0.0], [0.0, 1.0]]; N];
-        let mut spool_rod = spool_head;
+        let (spool_head, spool_rod) = spool_propagators(&model, h);
         let mut stroke_safe = [false; N];
         for (i, j) in model.joints().iter().enumerate() {
             if let Some(a) = &j.actuator {
@@ -545,10 +561,6 @@ impl<const N: usize> Integrator<N> {
                     && !r.jacobian_sign_changes
                     && r.min_length >= g.retracted_length
                     && r.max_length <= g.extended_length();
-                spool_head[i] =
-                    spool_propagator(a.head_valve.natural_frequency, a.head_valve.damping, h);
-                spool_rod[i] =
-                    spool_propagator(a.rod_valve.natural_frequency, a.rod_valve.damping, h);
             }
         }
         Integrator {
@@ -579,14 +591,7 @@ impl<const N: usize> Integrator<N> {
             return;
         }
         self.h = h;
-        for (i, j) in self.model.joints().iter().enumerate() {
-            if let Some(a) = &j.actuator {
-                self.spool_head[i] =
-                    spool_propagator(a.head_valve.natural_frequency, a.head_valve.damping, h);
-                self.spool_rod[i] =
-                    spool_propagator(a.rod_valve.natural_frequency, a.rod_valve.damping, h);
-            }
-        }
+        (self.spool_head, self.spool_rod) = spool_propagators(&self.model, h);
     }
 
     /// The model integrated.
@@ -1390,14 +1395,9 @@ struct CommandDelay<const N: usize> {
 
 impl<const N: usize> CommandDelay<N> {
     fn new(latency: f64, period: f64) -> Self {
-        let ratio = (latency / period).max(0.0);
-        // Snap to whole periods within rounding (1e-9 of a period).
-        let whole = ratio.round();
-        let (periods, split) = if (ratio - whole).abs() < 1e-9 {
-            (whole as usize, None)
-        } else {
-            (ratio.floor() as usize, Some(ratio - ratio.floor()))
-        };
+        // The law's own split (whole periods snapped), without its cap.
+        let (periods, fraction) = hydrac_core::arc::split_periods(latency, period);
+        let split = (fraction > 0.0).then_some(fraction);
         let queue = std::iter::repeat_n(Command::CLOSED, periods + 2).collect();
         CommandDelay {
             periods,

@@ -47,7 +47,7 @@ use crate::compare::{C1, C2, CONTENDERS, CompareError, Contender, ControllerFact
 use crate::compare::{RunResult, focus_joint};
 use crate::metrics::JointMetrics;
 use crate::plant::true_model;
-use crate::sim::SimOptions;
+use crate::sim::{SimOptions, SimSetup};
 
 /// The seed of run `k` of a sweep with base seed `base`.
 pub fn run_seed(base: u64, k: usize) -> u64 {
@@ -216,6 +216,44 @@ pub fn draw_plant<const N: usize>(
             joints,
         },
     )
+}
+
+/// The plants of runs `runs` with base seed `seed` ([`draw_plant`] on the
+/// true model); `names` are the experiments, for the error when the true
+/// model does not build.
+pub fn draw_plants<const N: usize>(
+    checked: &Checked,
+    names: &[String],
+    runs: std::ops::Range<usize>,
+    seed: u64,
+) -> Result<Vec<(Model<N>, [f64; N], PlantDraw)>, CompareError> {
+    let truth = true_model::<N>(checked).map_err(|e| CompareError::Setup {
+        experiment: names.first().cloned().unwrap_or_default(),
+        error: crate::sim::SetupError::Model(e),
+    })?;
+    let true_dist = crate::plant::true_disturbance::<N>(checked);
+    Ok(runs
+        .map(|k| draw_plant(checked, &truth, &true_dist, k, run_seed(seed, k)))
+        .collect())
+}
+
+/// `setup` on a drawn plant: its model and joint disturbance replaced, the
+/// noise seeded with the run seed plus the experiment's seed.
+pub fn drawn_setup<const N: usize>(
+    setup: &SimSetup<N>,
+    plant: &Model<N>,
+    disturbance: &[f64; N],
+    run_seed: u64,
+    sim: &SimOptions,
+) -> (SimSetup<N>, SimOptions) {
+    let mut setup = setup.clone();
+    setup.plant = plant.clone();
+    setup.disturbance = *disturbance;
+    let sim = SimOptions {
+        seed: Some(run_seed.wrapping_add(setup.experiment.seed)),
+        ..*sim
+    };
+    (setup, sim)
 }
 
 /// min / median / p90 / max of a sample (finite values only).
@@ -429,14 +467,7 @@ pub fn sweep<const N: usize, F: ControllerFactory<N> + ?Sized>(
 ) -> Result<Sweep, CompareError> {
     let (names, setups) =
         crate::compare::experiment_setups::<N>(checked, spec_dir, &options.experiments)?;
-    let truth = true_model::<N>(checked).map_err(|e| CompareError::Setup {
-        experiment: names.first().cloned().unwrap_or_default(),
-        error: crate::sim::SetupError::Model(e),
-    })?;
-    let true_dist = crate::plant::true_disturbance::<N>(checked);
-    let plants: Vec<(Model<N>, [f64; N], PlantDraw)> = (0..options.runs)
-        .map(|k| draw_plant(checked, &truth, &true_dist, k, run_seed(options.seed, k)))
-        .collect();
+    let plants = draw_plants::<N>(checked, &names, 0..options.runs, options.seed)?;
     let jobs: Vec<(usize, usize, Contender)> = (0..options.runs)
         .flat_map(|k| {
             (0..setups.len()).flat_map(move |e| options.contenders.iter().map(move |c| (k, e, *c)))
@@ -447,13 +478,7 @@ pub fn sweep<const N: usize, F: ControllerFactory<N> + ?Sized>(
         .par_iter()
         .map(|&(k, e, c)| {
             let (plant, dist, draw) = &plants[k];
-            let mut setup = setups[e].clone();
-            setup.plant = plant.clone();
-            setup.disturbance = *dist;
-            let sim = SimOptions {
-                seed: Some(draw.seed.wrapping_add(setup.experiment.seed)),
-                ..options.sim
-            };
+            let (setup, sim) = drawn_setup(&setups[e], plant, dist, draw.seed, &options.sim);
             let result = run_one(&setup, factory, &c, &sim, false, None);
             progress();
             result.map(|result| SweepRun {

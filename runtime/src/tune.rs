@@ -43,9 +43,8 @@ use rayon::prelude::*;
 
 use crate::compare::{C1, CompareError, experiment_setups, run_one};
 use crate::metrics::JointMetrics;
-use crate::plant::{true_disturbance, true_model};
 use crate::sim::{SimOptions, SimSetup};
-use crate::sweep::{draw_plant, run_seed};
+use crate::sweep::{draw_plants, drawn_setup};
 
 /// Multipliers per joint (see the [module docs](self)).
 pub const KNOBS: usize = 5;
@@ -250,23 +249,16 @@ pub fn tune<const N: usize>(
 ) -> Result<TuneResult, CompareError> {
     let started = Instant::now();
     let (names, setups) = experiment_setups::<N>(checked, spec_dir, &[])?;
-    let truth = true_model::<N>(checked).map_err(|e| CompareError::Setup {
-        experiment: names.first().cloned().unwrap_or_default(),
-        error: crate::sim::SetupError::Model(e),
-    })?;
-    let true_dist = true_disturbance::<N>(checked);
+    // The true plant, then sweep runs 1, 2, … (run 0 is the sweep's first
+    // drawn plant; the tuner uses the true one in its place).
+    let drawn = draw_plants::<N>(checked, &names, 1..options.plants.max(1), options.seed)?;
     let mut cases = Vec::new();
     for k in 0..options.plants.max(1) {
         for s in &setups {
-            let mut setup = s.clone();
-            let mut sim = options.sim;
-            if k > 0 {
-                let seed = run_seed(options.seed, k);
-                let (plant, dist, _) = draw_plant(checked, &truth, &true_dist, k, seed);
-                setup.plant = plant;
-                setup.disturbance = dist;
-                sim.seed = Some(seed.wrapping_add(setup.experiment.seed));
-            }
+            let (setup, sim) = match k.checked_sub(1).and_then(|d| drawn.get(d)) {
+                Some((plant, dist, draw)) => drawn_setup(s, plant, dist, draw.seed, &options.sim),
+                None => (s.clone(), options.sim),
+            };
             let moves = setup
                 .experiment
                 .joints

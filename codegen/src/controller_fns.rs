@@ -211,7 +211,7 @@ macro_rules! shape_struct {
 
 shape_struct!(FilterState [] { value, rate, input });
 shape_struct!(ArcState [N] {
-    velocity, measured_lag, z1, z2, z_model, d1, dp_head, dp_rod, dm, mode, mode_timer,
+    velocity, measured_lag, z1, z2, z_model, d1, e1_integral, dp_head, dp_rod, dm, mode, mode_timer,
     spool_head, spool_rod, queue_head, queue_rod, theta_mech, theta_head, theta_rod, cov_mech, cov_head, cov_rod,
     filter_mech, filter_head, filter_rod,
 });

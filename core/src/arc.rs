@@ -135,6 +135,9 @@ pub enum FrictionKind {
 pub struct JointGains {
     /// K1: position error → velocity reference, 1/s.
     pub k1: f64,
+    /// K_I: integral of the position error → velocity reference, 1/s²
+    /// (`q̇_r = q̇_d − K1·e1 − K_I·∫e1`; 0 gives the paper's surface).
+    pub k_integral: f64,
     /// K2: velocity-error feedback, N·m·s/rad (N·s/m).
     pub k2: f64,
     /// K2s: robust feedback, N·m·s/rad (N·s/m).
@@ -204,6 +207,10 @@ pub struct JointArcParams {
     pub head: [ParamBox; 2],
     /// Rod-chamber boxes `[1/β_o (1/Pa), D_Qon (m³/s)]`.
     pub rod: [ParamBox; 2],
+    /// Bound of the position-error integral ∫e1, rad·s (m·s): the
+    /// integral's share of the velocity reference stays within
+    /// `K_I·bound` (anti-windup; 0 switches the integral off).
+    pub integral_bound: f64,
     /// Projection bound of d̂1, N·m (N).
     pub disturbance_bound: f64,
     /// Projection bound of d̂_p, Pa/s.
@@ -346,6 +353,7 @@ impl<const N: usize> ArcParams<N> {
                 mech: [ParamBox::fixed(0.0); MECH_PARAMS],
                 head: [ParamBox::fixed(1.0 / beta), ParamBox::fixed(0.0)],
                 rod: [ParamBox::fixed(1.0 / beta), ParamBox::fixed(0.0)],
+                integral_bound: 0.0,
                 disturbance_bound: 0.0,
                 pressure_rate_bound: 0.0,
                 force_rate_bound: 0.0,
@@ -481,6 +489,9 @@ pub struct ArcState<S, const N: usize> {
     pub z_model: [S; N],
     /// Fast joint-disturbance compensation d̂1, N·m (N).
     pub d1: [S; N],
+    /// Integral of the position error ∫e1 (rad·s), |∫e1| ≤ the joint's
+    /// integral bound.
+    pub e1_integral: [S; N],
     /// Offside-pressure compensation of the head chamber d̂_p, Pa/s.
     pub dp_head: [S; N],
     /// Offside-pressure compensation of the rod chamber d̂_p, Pa/s.
@@ -545,6 +556,7 @@ impl<S: Scalar, const N: usize> ArcState<S, N> {
             z2: z,
             z_model: z,
             d1: z,
+            e1_integral: z,
             dp_head: z,
             dp_rod: z,
             dm: z,
@@ -1061,14 +1073,26 @@ pub fn arc_step<S: Scalar, const N: usize>(
     let mut e2 = zeros::<S, N>();
     for (i, p) in params.joints.iter().enumerate().take(dof) {
         let g = &p.gains;
-        let (_, _, e) = errors(g.k1, q[i], qd[i], r.q[i], r.qd[i]);
+        let (e1, _, e) = errors(
+            g.k1,
+            g.k_integral,
+            q[i],
+            qd[i],
+            r.q[i],
+            r.qd[i],
+            state.e1_integral[i],
+        );
         e2[i] = e;
+        rates.e_int[i] = e1;
         if kind == FrictionKind::Lugre {
+            // The observers run along the reference velocity (desired
+            // compensation, DESIGN deviation): driven by the lagged, noisy
+            // estimate, σ0·ẑ is a stiff spring fed back through the delay.
             (rates.z1[i], rates.z2[i]) = law::observer_rates(
                 &p.friction,
                 g.gamma1,
                 g.gamma2,
-                qd[i],
+                r.qd[i],
                 state.z1[i],
                 state.z2[i],
                 e,
@@ -1101,6 +1125,7 @@ pub fn arc_step<S: Scalar, const N: usize>(
         z1: state.z1,
         z2: state.z2,
         d1: state.d1,
+        e_int: state.e1_integral,
         theta_mech: theta,
     };
     rates.q = qd;
@@ -1109,7 +1134,9 @@ pub fn arc_step<S: Scalar, const N: usize>(
         ForceRateAcceleration::Reference => {
             let mut a = zeros::<S, N>();
             for (i, p) in params.joints.iter().enumerate().take(dof) {
-                a[i] = r.qdd[i] - S::from_f64(p.gains.k1) * (qd[i] - r.qd[i]);
+                a[i] = r.qdd[i]
+                    - S::from_f64(p.gains.k1) * (qd[i] - r.qd[i])
+                    - S::from_f64(p.gains.k_integral) * rates.e_int[i];
             }
             a
         }
@@ -1260,14 +1287,18 @@ pub fn arc_step<S: Scalar, const N: usize>(
         let g = &p.gains;
         let bound = S::from_f64(p.disturbance_bound);
         next.d1[i] = (state.d1[i] + t * rates.d1[i]).clamp(-bound, bound);
+        let ib = S::from_f64(p.integral_bound);
+        next.e1_integral[i] = (state.e1_integral[i] + t * rates.e_int[i]).clamp(-ib, ib);
         if kind == FrictionKind::Lugre {
             let l = &p.friction.lugre;
             let zmax = S::from_f64(p.friction.z_max());
+            let vf = r.qd[i];
+            let af = vf.abs() / l.g(vf);
+            let b1 = vf - S::from_f64(g.gamma1) * e2[i];
+            let b2 = vf + S::from_f64(g.gamma2) * l.h(vf) * af * e2[i];
+            next.z1[i] = law::lugre_advance(state.z1[i], af, b1, period).clamp(-zmax, zmax);
+            next.z2[i] = law::lugre_advance(state.z2[i], af, b2, period).clamp(-zmax, zmax);
             let a = qd[i].abs() / l.g(qd[i]);
-            let b1 = qd[i] - S::from_f64(g.gamma1) * e2[i];
-            let b2 = qd[i] + S::from_f64(g.gamma2) * l.h(qd[i]) * a * e2[i];
-            next.z1[i] = law::lugre_advance(state.z1[i], a, b1, period).clamp(-zmax, zmax);
-            next.z2[i] = law::lugre_advance(state.z2[i], a, b2, period).clamp(-zmax, zmax);
             next.z_model[i] =
                 law::lugre_advance(state.z_model[i], a, qd[i], period).clamp(-zmax, zmax);
         }

@@ -13,10 +13,11 @@ mod arc_common;
 use arc_common::*;
 use hydrac_core::arc::adaptation::{AdaptationSettings, ParamBox};
 use hydrac_core::arc::law::{
-    ForceInputs, desired_force, desired_force_rate, observer_rates, project_rate,
+    ForceInputs, desired_force, desired_force_rate, friction_estimate, observer_rates, project_rate,
 };
 use hydrac_core::arc::{
     ArcController, ArcMeasurement, ArcParams, ArcReference, ArcVariant, ForceRateAcceleration,
+    FrictionKind,
     arc_init, arc_step,
 };
 use hydrac_core::dynamics::{forward_dynamics, gravity};
@@ -35,6 +36,7 @@ fn along(x: &ForceInputs<f64, N>, r: &ForceInputs<f64, N>, t: f64) -> ForceInput
         z1: f(&x.z1, &r.z1),
         z2: f(&x.z2, &r.z2),
         d1: f(&x.d1, &r.d1),
+        e_int: f(&x.e_int, &r.e_int),
         theta_mech: std::array::from_fn(|i| {
             std::array::from_fn(|k| x.theta_mech[i][k] + t * r.theta_mech[i][k])
         }),
@@ -81,7 +83,9 @@ fn inputs() -> impl Strategy<Value = (ForceInputs<f64, N>, ForceInputs<f64, N>)>
                 x.q[i] = lo + 0.05 + (hi - lo - 0.1) * u[i];
                 x.qd[i] = qd[i];
                 x.q_ref[i] = x.q[i] + e[i];
-                x.qd_ref[i] = qd[i] + a[i] * 0.1;
+                // Same sign as q̇ and away from 0: the friction runs
+                // along q̇_d, where |q̇_d| must be differentiable.
+                x.qd_ref[i] = qd[i] * (1.0 + 0.1 * a[i]);
                 x.qdd_ref[i] = a[i];
                 let zmax = match j.friction {
                     hydrac_core::Friction::Lugre(l) => l.alpha_s,
@@ -90,6 +94,7 @@ fn inputs() -> impl Strategy<Value = (ForceInputs<f64, N>, ForceInputs<f64, N>)>
                 x.z1[i] = z[i] * zmax;
                 x.z2[i] = -0.5 * z[i] * zmax;
                 x.d1[i] = 10.0 * a[i];
+                x.e_int[i] = 0.002 * z[i];
                 x.theta_mech[i] = [4e4 * (1.0 + 0.1 * a[i]), 250.0, 100.0, 5.0 * rate[i], 3.0];
                 r.q[i] = qd[i];
                 r.qd[i] = rate[i];
@@ -99,6 +104,7 @@ fn inputs() -> impl Strategy<Value = (ForceInputs<f64, N>, ForceInputs<f64, N>)>
                 r.z1[i] = 0.01 * rate[i];
                 r.z2[i] = -0.02 * rate[i];
                 r.d1[i] = 3.0 * a[i];
+                r.e_int[i] = -e[i];
                 r.theta_mech[i] = [100.0 * a[i], 0.0, -1.0, 0.5, 1.0];
             }
             (x, r)
@@ -178,17 +184,26 @@ proptest! {
         for (i, j) in model.joints().iter().enumerate() {
             let p = &params.joints[i];
             let g = &p.gains;
-            tau[i] = theta[i][3] - tel.friction_est[i];
+            // The plant prediction takes friction at the estimated
+            // velocity; the compensation (tel.friction_est) runs along q̇_d.
+            tau[i] = theta[i][3]
+                - friction_estimate(FrictionKind::Lugre, &p.friction, &theta[i], qd[i], state.z1[i], state.z2[i]);
             if let Some(a) = &j.actuator {
                 tau[i] += a.jacobian(m.q[i]) * tel.force[i];
             }
-            let (z1, z2) = observer_rates(&p.friction, g.gamma1, g.gamma2, qd[i], state.z1[i], state.z2[i], tel.e2[i]);
+            let (z1, z2) = observer_rates(&p.friction, g.gamma1, g.gamma2, r.qd[i], state.z1[i], state.z2[i], tel.e2[i]);
             rate.z1[i] = z1;
             rate.z2[i] = z2;
             let b = p.disturbance_bound;
             rate.d1[i] = project_rate(state.d1[i], g.gamma_force * tel.e2[i], -b, b);
             rate.q[i] = qd[i];
-            rate.qd[i] = if model_prediction { 0.0 } else { r.qdd[i] - g.k1 * (qd[i] - r.qd[i]) };
+            let e1 = m.q[i] - r.q[i];
+            rate.e_int[i] = e1;
+            rate.qd[i] = if model_prediction {
+                0.0
+            } else {
+                r.qdd[i] - g.k1 * (qd[i] - r.qd[i]) - g.k_integral * e1
+            };
             rate.q_ref[i] = r.qd[i];
             rate.qd_ref[i] = r.qdd[i];
             rate.qdd_ref[i] = r.qddd[i];
@@ -213,6 +228,7 @@ proptest! {
             z1: state.z1,
             z2: state.z2,
             d1: state.d1,
+            e_int: state.e1_integral,
             theta_mech: theta,
         };
         let fd = central_difference(&model, &params, &x_step, &rate);

@@ -147,6 +147,8 @@ fn apply<const N: usize>(base: &ArcParams<N>, joints: &[usize], x: &[f64]) -> Ar
         g.k_force *= m[2];
         g.gamma_mismatch *= m[2] * m[2];
         g.k1 *= m[3];
+        // The integral surface keeps its double zero at K1/2.
+        g.k_integral *= m[3] * m[3];
         g.coupling_weight *= m[4];
     }
     p
@@ -390,6 +392,7 @@ pub fn joint_gains_yaml(r: &TuneResult, prismatic: &[bool]) -> String {
                 ("gamma_pressure", g.gamma_pressure, ""),
                 ("gamma_mismatch", g.gamma_mismatch, ""),
                 ("coupling_weight", g.coupling_weight, ""),
+                ("k_integral", g.k_integral, ""),
             ]
         };
         for ((key, v, unit), (_, b, _)) in pick(g).into_iter().zip(pick(before)) {

@@ -397,7 +397,13 @@ controller:
     bandwidth: 20 Hz              # lower than rig4: noisier position sensors
     damping: 0.9
   adaptation:
-    parameters: [sigma0, sigma1, sigma2, disturbance, bulk_modulus_head, bulk_modulus_rod]
+    # D_Fn and the bulk moduli adapt; the LuGre σ's keep their nominal values,
+    # as on rig4. Adapting them too (rule gains, `hydrac compare`, default
+    # latency): σ0's estimate wandered between its box's ends (3.3e4 ↔ 1e5 on
+    # the elbow) under weak excitation, and C1's set1 e_max over the six
+    # joints was 2.16 / 4.16 / 3.33 / 2.42 / 1.51 / 3.33 mrad against
+    # 1.87 / 4.19 / 1.15 / 1.35 / 1.06 / 2.15 without.
+    parameters: [disturbance, bulk_modulus_head, bulk_modulus_rod]
     initial_covariance: 10
     forgetting: 0.998             # ≈ 1.7 s memory at 300 Hz
     covariance_bound: 1000

@@ -29,7 +29,7 @@ use hydrac_core::friction::Friction;
 
 use crate::Checked;
 use crate::schema::{AdaptedParameter, Bound, GainOverrides, JointBounds, Variant};
-use hydrac_core::arc::design::{DesignedJoint, LoopTiming, design};
+use hydrac_core::arc::design::{DesignedJoint, INTEGRAL_RATIO, LoopTiming, design};
 
 /// Minimum time between mode switches when the spec gives none, s.
 pub const DEFAULT_MODE_DWELL: f64 = 0.05;
@@ -68,6 +68,7 @@ pub fn arc_variant(v: Variant) -> Option<ArcVariant> {
 /// Gains of a joint with nothing to design (passive joints; never used).
 const NO_GAINS: JointGains = JointGains {
     k1: 0.0,
+    k_integral: 0.0,
     k2: 0.0,
     k2s: 0.0,
     k_force: 0.0,
@@ -79,6 +80,12 @@ const NO_GAINS: JointGains = JointGains {
     gamma_mismatch: 0.0,
     coupling_weight: 0.0,
 };
+
+/// The position-error integral may contribute this fraction of the joint's
+/// velocity limit to `q̇_r` (anti-windup, as the PID baseline's integrator).
+pub const INTEGRAL_AUTHORITY: f64 = 0.25;
+/// Velocity scale when a joint has no `velocity_limit`, rad/s or m/s.
+pub const DEFAULT_VELOCITY: f64 = 0.5;
 
 /// Velocity estimator bandwidth when the spec gives none, as a fraction of
 /// the control rate.
@@ -141,6 +148,7 @@ pub fn override_gains(base: JointGains, o: &GainOverrides) -> JointGains {
     let pick = |v: Option<f64>, d: f64| v.unwrap_or(d);
     JointGains {
         k1: pick(o.k1.map(|q| q.si), base.k1),
+        k_integral: pick(o.k_integral.map(|q| q.si), base.k_integral),
         k2: pick(o.k2.map(|q| q.si), base.k2),
         k2s: pick(o.k2s.map(|q| q.si), base.k2s),
         k_force: pick(o.k_force.map(|q| q.si), base.k_force),
@@ -242,6 +250,15 @@ pub fn arc_params<const N: usize>(
         if let Some(o) = ctl.joint_gains.get(name) {
             jp.gains = override_gains(jp.gains, o);
         }
+        let own_integral = ctl.joint_gains.get(name).and_then(|o| o.k_integral);
+        if own_integral.or(ctl.gains.k_integral).is_none() {
+            // The integral follows the joint's K1 (given or designed).
+            jp.gains.k_integral = jp.gains.k1 * jp.gains.k1 / INTEGRAL_RATIO;
+        }
+        if jp.gains.k_integral > 0.0 {
+            let v_lim = j.velocity_limit.map_or(DEFAULT_VELOCITY, |v| v.si);
+            jp.integral_bound = INTEGRAL_AUTHORITY * v_lim / jp.gains.k_integral;
+        }
         let b = c.spec.uncertainty.joints.get(name).unwrap_or(&empty);
         let nominal = jp.mech.map(|m| m.nominal);
         match variant.friction_kind() {
@@ -332,7 +349,7 @@ pub fn generated_params<const N: usize>(c: &Checked, model: &Model<N>) -> Vec<Ar
 
 /// The gains of the law in a fixed order, by their spec key (the order of
 /// [`gain_values`] and [`given_gains`]).
-pub const GAIN_KEYS: [&str; 11] = [
+pub const GAIN_KEYS: [&str; GAIN_COUNT] = [
     "k1",
     "k2",
     "k2s",
@@ -344,7 +361,11 @@ pub const GAIN_KEYS: [&str; 11] = [
     "gamma_pressure",
     "gamma_mismatch",
     "coupling_weight",
+    "k_integral",
 ];
+
+/// Number of gains of a joint ([`GAIN_KEYS`]).
+pub const GAIN_COUNT: usize = 12;
 
 /// Index of `k_force` in [`GAIN_KEYS`].
 pub const K_FORCE: usize = 3;
@@ -354,9 +375,11 @@ pub const K_PRESSURE: usize = 4;
 pub const K2: usize = 1;
 /// Index of `k2s` in [`GAIN_KEYS`].
 pub const K2S: usize = 2;
+/// Index of `k_integral` in [`GAIN_KEYS`].
+pub const K_INTEGRAL: usize = 11;
 
 /// The gains as an array in the order of [`GAIN_KEYS`].
-pub fn gain_values(g: &JointGains) -> [f64; 11] {
+pub fn gain_values(g: &JointGains) -> [f64; GAIN_COUNT] {
     [
         g.k1,
         g.k2,
@@ -369,6 +392,7 @@ pub fn gain_values(g: &JointGains) -> [f64; 11] {
         g.gamma_pressure,
         g.gamma_mismatch,
         g.coupling_weight,
+        g.k_integral,
     ]
 }
 
@@ -383,7 +407,7 @@ pub struct GivenGain {
     pub loc: crate::Loc,
 }
 
-fn overrides_array(o: &GainOverrides) -> [Option<(f64, crate::Loc)>; 11] {
+fn overrides_array(o: &GainOverrides) -> [Option<(f64, crate::Loc)>; GAIN_COUNT] {
     fn v<K>(q: &Option<crate::Q<K>>) -> Option<(f64, crate::Loc)> {
         q.as_ref().map(|q| (q.si, q.loc))
     }
@@ -399,13 +423,14 @@ fn overrides_array(o: &GainOverrides) -> [Option<(f64, crate::Loc)>; 11] {
         v(&o.gamma_pressure),
         v(&o.gamma_mismatch),
         v(&o.coupling_weight),
+        v(&o.k_integral),
     ]
 }
 
 /// For each gain of joint `joint` (order of [`GAIN_KEYS`]), where the spec
 /// gives it — `controller.joint_gains.<joint>` before `controller.gains` —
 /// or `None` where the rule's value is used (what [`arc_params`] does).
-pub fn given_gains(c: &Checked, joint: &str) -> [Option<GivenGain>; 11] {
+pub fn given_gains(c: &Checked, joint: &str) -> [Option<GivenGain>; GAIN_COUNT] {
     let ctl = &c.spec.controller;
     let shared = overrides_array(&ctl.gains);
     let own = ctl.joint_gains.get(joint).map(overrides_array);

@@ -638,6 +638,11 @@ pub struct GainOverrides {
     /// w1/w2, weight ratio of the e2–e_F coupling term (N/m).
     #[serde(default)]
     pub coupling_weight: Option<Q<Gain>>,
+    /// K_I, integral of the position error in the velocity reference
+    /// (1/s², `q̇_r = q̇_d − K1·e1 − K_I·∫e1`). Default `K1²/4`; 0 gives the
+    /// paper's surface.
+    #[serde(default)]
+    pub k_integral: Option<Q<Gain>>,
 }
 
 /// Second-order velocity estimator (tracking differentiator) on the encoder.

@@ -8,7 +8,7 @@
 //! times, stiffness, inertia range and motion bandwidth the rule read.
 
 use hydrac_core::arc::ArcVariant;
-use hydrac_core::arc::design::DesignedJoint;
+use hydrac_core::arc::design::{DesignedJoint, INTEGRAL_RATIO};
 use hydrac_core::dynamics::{gravity, mass_matrix};
 use hydrac_core::hydraulics::{
     chamber_stiffness, max_extend_force, max_retract_force, orifice_coefficient,
@@ -18,7 +18,7 @@ use serde_json::{Value, json};
 
 use crate::Checked;
 use crate::controller_params::{
-    GAIN_KEYS, GivenGain, arc_params, designed_gains, gain_values, given_gains,
+    GAIN_COUNT, GAIN_KEYS, GivenGain, K_INTEGRAL, arc_params, designed_gains, gain_values, given_gains,
 };
 use crate::resolve;
 use crate::schema::{JointKind, Segment, Trajectory};
@@ -74,11 +74,11 @@ pub struct GainSummary {
     /// What the rule designed and the quantities it came from.
     pub designed: DesignedJoint,
     /// The gains the controller uses, order of [`GAIN_KEYS`].
-    pub used: [f64; 11],
+    pub used: [f64; GAIN_COUNT],
     /// The rule's gains, order of [`GAIN_KEYS`].
-    pub rule: [f64; 11],
+    pub rule: [f64; GAIN_COUNT],
     /// Where the spec gives a gain (it then replaces the rule's).
-    pub given: [Option<GivenGain>; 11],
+    pub given: [Option<GivenGain>; GAIN_COUNT],
 }
 
 /// How the joint ranges were sampled for the gravity check.
@@ -342,11 +342,17 @@ pub fn summarize(checked: &Checked) -> Vec<JointSummary> {
             gravity: loads.as_ref().and_then(|l| l.get(index).cloned().flatten()),
             hydraulic: model.as_ref().and_then(|m| hydraulic_frequency(m, index)),
             gains: match (&designed, &params) {
-                (Some(d), Some(p)) => d[index].map(|designed| GainSummary {
-                    designed,
-                    used: gain_values(&p.joints[index].gains),
-                    rule: gain_values(&designed.gains),
-                    given: given_gains(checked, &j.name.value),
+                (Some(d), Some(p)) => d[index].map(|designed| {
+                    let used = gain_values(&p.joints[index].gains);
+                    let mut rule = gain_values(&designed.gains);
+                    // The rule's K_I follows the K1 in use.
+                    rule[K_INTEGRAL] = used[0] * used[0] / INTEGRAL_RATIO;
+                    GainSummary {
+                        designed,
+                        used,
+                        rule,
+                        given: given_gains(checked, &j.name.value),
+                    }
                 }),
                 _ => None,
             },
@@ -488,7 +494,7 @@ pub fn sig(v: f64) -> String {
 
 /// Display names and units (revolute, prismatic) of the gains, order of
 /// [`GAIN_KEYS`].
-const GAIN_UNITS: [(&str, &str, &str); 11] = [
+const GAIN_UNITS: [(&str, &str, &str); GAIN_COUNT] = [
     ("K1", "1/s", "1/s"),
     ("K2", "N·m·s/rad", "N·s/m"),
     ("K2s", "N·m·s/rad", "N·s/m"),
@@ -500,6 +506,7 @@ const GAIN_UNITS: [(&str, &str, &str); 11] = [
     ("γ_p", "1/s²", "1/s²"),
     ("γ_m", "1/s²", "1/s²"),
     ("w1/w2", "N/m", "N/m"),
+    ("K_I", "1/s²", "1/s²"),
 ];
 
 /// One gain as `k_F 240 1/s (spec; rule 57.4)` or `k_F 57.4 1/s (rule)`.
@@ -547,7 +554,7 @@ fn render_gains(g: &GainSummary, rot: bool) -> String {
         sig(p.inertia[0]),
         sig(p.inertia[1]),
         d.motion_bandwidth,
-        line(&[0, 1, 2]),
+        line(&[0, K_INTEGRAL, 1, 2]),
         line(&[3, 4, 10]),
         line(&[7, 5, 6, 8, 9]),
     )

@@ -1521,6 +1521,7 @@ impl Validator {
                 (&o.gamma_pressure, "gamma_pressure"),
                 (&o.gamma_mismatch, "gamma_mismatch"),
                 (&o.coupling_weight, "coupling_weight"),
+                (&o.k_integral, "k_integral"),
             ] {
                 if let Some(q) = q {
                     self.gain_sign(q, &format!("{p}.{key}"), key, true);

@@ -14,7 +14,9 @@
 //!    `k_p = φ_p/D_F` ([`FORCE_PHASE`], [`PRESSURE_PHASE`]: the phase, in
 //!    rad, the dead time may take at the loop's crossover; an integrator loop
 //!    with dead time is stable below π/2), capped at a third of the valve's
-//!    ω_v. Their disturbance integrators put the PI zero at a quarter of the
+//!    ω_v. `φ_F` is small (0.15): with the coupling of 3. the motion runs
+//!    through the flow, and a force loop that tracks `F_Ld` hard forces the
+//!    model's errors (friction, payload) onto the joint. Their disturbance integrators put the PI zero at a quarter of the
 //!    loop: `γ_m = k_F²/4`, `γ_p = k_p²/4`.
 //! 3. **Coupling weight** `w1/w2 = β·A_i²/V_i` (the head chamber's oil
 //!    stiffness at mid-range, N/m). The term `−(w1/w2)·J_h·e2` of `Ḟ*` then
@@ -26,21 +28,32 @@
 //!    mode.
 //! 4. **Motion loop.** `K2 + K2s = M_max·ω_m` with `ω_m = φ_m/D_v`
 //!    ([`MOTION_PHASE`]), at most [`HYDRAULIC_SHARE`]`·ω_h,min` (the oil
-//!    spring must stay stiff at the motion loop's frequency), the largest diagonal inertia over the sampled
-//!    workspace (the loop is slowest there); `K2s` is [`ROBUST_SHARE`] of
-//!    it. With the coupling weight of 3. the joint moves as a
-//!    flow-controlled cylinder, damped by its oil spring without the
-//!    estimator's lag; K2 acts on what remains (friction, payload, model
-//!    errors), so `ω_m·D_v` may exceed what a lone velocity loop through
-//!    the estimator could take. `K1 = min(`[`POSITION_SHARE`]`·ω_m,
-//!    ω_h,min/4)`, so `q̇_r` asks no more than the oil spring can follow.
-//! 5. **Integral actions on e2.** The fast compensation `γ_F` and the LuGre
-//!    observers (`σ0·γ1`) both act as integral gains on e2:
+//!    spring must stay stiff at the motion loop's frequency), the largest
+//!    diagonal inertia over the sampled workspace (the loop is slowest
+//!    there); `K2s` is [`ROBUST_SHARE`] of it. With the coupling weight of
+//!    3. the joint moves as a flow-controlled cylinder, damped by its oil
+//!    spring without the estimator's lag; K2 acts on what remains (friction,
+//!    payload, model errors), so `ω_m·D_v` may exceed what a lone velocity
+//!    loop through the estimator could take.
+//! 5. **Position loop.** `K1 = min(`[`POSITION_PHASE`]`/D_F, ω_h,min/4)`:
+//!    K1 reaches the valve through `A·J_h·q̇_r` (3.), which skips the
+//!    velocity estimator, so the force dead time, not `D_v`, bounds it; and
+//!    `q̇_r` asks no more than the oil spring can follow. The integral
+//!    surface `q̇_r = q̇_d − K1·e1 − K_I·∫e1` takes `K_I = K1²/`
+//!    [`INTEGRAL_RATIO`] (a double zero at K1/2, the PID baseline's
+//!    `k_i = k_p²/4`): on a stiff joint the force loop cannot carry an
+//!    integral (d̂1's rate reaches the valve only as a proportional flow),
+//!    so a flow bias or a friction/payload model error would otherwise
+//!    leave a standing position error.
+//! 6. **Integral actions on e2.** The fast compensation `γ_F` and the LuGre
+//!    observer 1 (`σ0·γ1`) both act as integral gains on e2:
 //!    `γ_F = ½·(K2 + K2s)·`[`INTEGRAL_ZERO`]`·ω_m` (a PI zero near the
 //!    loop's bandwidth: unmodelled payload and friction are constant or
-//!    slow), `σ0·γ1 = σ0·γ2 = ½·(K2 + K2s)·`[`OBSERVER_ZERO`]`·ω_m` — the
-//!    observers stay slow, so their offset `γ1·g·e2/|q̇|` stays a small
-//!    share of `g` at the velocity noise.
+//!    slow), `σ0·γ1 = ½·(K2 + K2s)·`[`OBSERVER_ZERO`]`·ω_m` — the observer
+//!    stays slow, so its offset `γ1·g·e2/|q̇|` stays a small share of `g`.
+//!    `γ2 = 0`: observer 2's correction `σ1·γ2·h·(|q̇|/g)·e2` is a gain on
+//!    e2 that grows with speed over the tiny `g = F_s/σ0` (≈ 50× K2 on
+//!    rig4's bucket at 0.4 rad/s), a fast loop with no phase margin left.
 //!
 //! What adapts is the spec's choice (adapting β is opt-in: its regressors
 //! are weak); the rule only designs gains.
@@ -53,7 +66,7 @@ use crate::model::Model;
 use super::JointGains;
 
 /// Phase (rad) the force loop's dead time may take at its crossover.
-pub const FORCE_PHASE: f64 = 0.5;
+pub const FORCE_PHASE: f64 = 0.15;
 /// Phase (rad) the offside pressure loop's dead time may take.
 pub const PRESSURE_PHASE: f64 = 0.3;
 /// `ω_m·D_v` of the motion loop (see the module docs: the oil spring, not
@@ -66,10 +79,15 @@ pub const HYDRAULIC_SHARE: f64 = 0.4;
 pub const INTEGRAL_ZERO: f64 = 1.0;
 /// The LuGre observers' integral zero (σ0·γ1) as a fraction of ω_m.
 pub const OBSERVER_ZERO: f64 = 1.0 / 40.0;
-/// K1 as a fraction of ω_m (and at most ω_h/4).
-pub const POSITION_SHARE: f64 = 0.25;
+/// `K1·D_F`: the phase the force dead time may take at the position loop's
+/// crossover (K1 acts through the flow `A·J_h·q̇_r`, which skips the
+/// velocity estimator; at most ω_h/4).
+pub const POSITION_PHASE: f64 = 0.25;
 /// Share of `K2 + K2s` given to the robust gain `K2s`.
 pub const ROBUST_SHARE: f64 = 0.2;
+/// `K_I = K1²/INTEGRAL_RATIO`: the integral surface's double zero at
+/// `K1/2` (the PID baseline's `k_i = k_p²/4`).
+pub const INTEGRAL_RATIO: f64 = 4.0;
 
 /// How the loops are sampled and delayed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -200,14 +218,16 @@ pub fn design_joint(p: &JointPhysics, t: &LoopTiming) -> DesignedJoint {
     } else {
         0.0
     };
+    let k1 = (POSITION_PHASE / force_dead_time).min(0.25 * p.omega_h);
     let gains = JointGains {
-        k1: (POSITION_SHARE * motion_bandwidth).min(0.25 * p.omega_h),
+        k1,
+        k_integral: k1 * k1 / INTEGRAL_RATIO,
         k2: (1.0 - ROBUST_SHARE) * damping,
         k2s: ROBUST_SHARE * damping,
         k_force,
         k_pressure,
         gamma1: observer,
-        gamma2: observer,
+        gamma2: 0.0,
         gamma_force: 0.5 * damping * INTEGRAL_ZERO * motion_bandwidth,
         gamma_pressure: 0.25 * k_pressure * k_pressure,
         gamma_mismatch: 0.25 * k_force * k_force,

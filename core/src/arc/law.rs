@@ -50,6 +50,8 @@ pub struct ForceInputs<T, const N: usize> {
     pub z2: [T; N],
     /// Fast disturbance compensation d̂1 (joint space).
     pub d1: [T; N],
+    /// Integral of the position error ∫e1.
+    pub e_int: [T; N],
     /// Mechanical estimates (C1 `[σ0, σ1, σ2, D_Fn, ΔM]`, C2
     /// `[θc, θv, 0, D_Fn, ΔM]`).
     pub theta_mech: [[T; MECH_PARAMS]; N],
@@ -68,6 +70,7 @@ impl<T: Scalar, const N: usize> ForceInputs<T, N> {
             z1: z,
             z2: z,
             d1: z,
+            e_int: z,
             theta_mech: [[T::zero(); MECH_PARAMS]; N],
         }
     }
@@ -92,11 +95,20 @@ pub struct ForceOutputs<T, const N: usize> {
     pub force: [T; N],
 }
 
-/// The errors `(e1, q̇_r, e2)` of one joint.
+/// The errors `(e1, q̇_r, e2)` of one joint, with the integral surface
+/// `q̇_r = q̇_d − K1·e1 − K_I·∫e1`.
 #[inline]
-pub fn errors<T: Scalar>(k1: f64, q: T, qd: T, q_ref: T, qd_ref: T) -> (T, T, T) {
+pub fn errors<T: Scalar>(
+    k1: f64,
+    k_integral: f64,
+    q: T,
+    qd: T,
+    q_ref: T,
+    qd_ref: T,
+    e_int: T,
+) -> (T, T, T) {
     let e1 = q - q_ref;
-    let qd_r = qd_ref - T::from_f64(k1) * e1;
+    let qd_r = qd_ref - T::from_f64(k1) * e1 - T::from_f64(k_integral) * e_int;
     (e1, qd_r, qd - qd_r)
 }
 
@@ -192,16 +204,27 @@ pub fn desired_force<T: Scalar, const N: usize>(
     let kind = params.variant.friction_kind();
     for (i, p) in params.joints.iter().enumerate().take(model.dof()) {
         let k1 = p.gains.k1;
-        let (e1, qd_r, e2) = errors(k1, x.q[i], x.qd[i], x.q_ref[i], x.qd_ref[i]);
+        let ki = p.gains.k_integral;
+        let (e1, qd_r, e2) = errors(
+            k1,
+            ki,
+            x.q[i],
+            x.qd[i],
+            x.q_ref[i],
+            x.qd_ref[i],
+            x.e_int[i],
+        );
         out.e1[i] = e1;
         out.qd_r[i] = qd_r;
         out.e2[i] = e2;
-        out.qdd_r[i] = x.qdd_ref[i] - T::from_f64(k1) * (x.qd[i] - x.qd_ref[i]);
+        out.qdd_r[i] =
+            x.qdd_ref[i] - T::from_f64(k1) * (x.qd[i] - x.qd_ref[i]) - T::from_f64(ki) * e1;
+        // Friction along the reference velocity (see `arc_step`'s observers).
         out.friction[i] = friction_estimate(
             kind,
             &p.friction,
             &x.theta_mech[i],
-            x.qd[i],
+            x.qd_ref[i],
             x.z1[i],
             x.z2[i],
         );
@@ -252,6 +275,7 @@ pub fn desired_force_rate<S: Scalar, const N: usize>(
         z1: d(&x.z1, &rate.z1),
         z2: d(&x.z2, &rate.z2),
         d1: d(&x.d1, &rate.d1),
+        e_int: d(&x.e_int, &rate.e_int),
         theta_mech: theta,
     };
     let o = desired_force(model, params, &xd);

@@ -127,6 +127,7 @@ pub fn arm() -> Model<N> {
 pub fn gains() -> JointGains {
     JointGains {
         k1: 20.0,
+        k_integral: 100.0,
         k2: 2500.0,
         k2s: 600.0,
         k_force: 120.0,
@@ -187,6 +188,7 @@ pub fn params(model: &Model<N>, variant: ArcVariant) -> ArcParams<N> {
         }
         j.torque_residual = 20.0;
         j.disturbance_bound = 170.0;
+        j.integral_bound = 0.01;
         j.flow_residual = 3.3e-6;
     }
     p

@@ -460,6 +460,12 @@ impl<const N: usize> ArcParams<N> {
     }
 }
 
+/// Opening (share of the spool's saturation) a metering-out working valve
+/// is sized for when the offside set-point rises for an overrunning load.
+pub const METER_OUT_OPENING: f64 = 0.7;
+/// The offside set-point rises to at most this share of the supply.
+pub const OFFSIDE_CEILING: f64 = 0.6;
+
 /// Number of filtered channels of the mechanical regression: the torque
 /// part `J_h F_L − G + Cᵀq̇`, the momentum `M q̇` (its filtered derivative),
 /// the three velocity-dependent regressors (the fourth, −1 for D_Fn, is
@@ -1214,16 +1220,31 @@ pub fn arc_step<S: Scalar, const N: usize>(
             next.mode[i] = mode;
             next.mode_timer[i] = timer;
             tel.mode[i] = mode;
-            // Offside pressure regulation of either chamber.
+            // Offside pressure regulation of either chamber. Where the
+            // working chamber meters out (an overrunning load), the offside
+            // set-point rises so that the working valve keeps the drop the
+            // reference flow needs at METER_OUT_OPENING (at F_Ld the working
+            // pressure follows the offside one); else the working valve
+            // saturates and the joint falls behind.
+            let yd = y.jh * r.qd[i];
+            let zero = S::zero();
+            let need = |flow: S, v: &crate::hydraulics::Valve| {
+                let q = flow.max(zero) / S::from_f64(v.coefficient * v.saturation * METER_OUT_OPENING);
+                q * q
+            };
+            let p_head_min = tank + need(-(ai * yd), &a.head_valve);
+            let p_rod_min = tank + need(ao * yd, &a.rod_valve);
+            let ceiling = ps * S::from_f64(OFFSIDE_CEILING);
+            let pc_rod = ((ai * p_head_min - fo.force[i]) / ao).max(pc).min(ceiling);
+            let pc_head = ((fo.force[i] + ao * p_rod_min) / ai).max(pc).min(ceiling);
             let kp = S::from_f64(g.k_pressure);
-            let e_ph = pi - pc;
-            let e_pr = po - pc;
+            let e_ph = pi - pc_head;
+            let e_pr = po - pc_rod;
             let qi_reg = head_base - y.vi / beta_i * (kp * e_ph + state.dp_head[i]);
             let qo_reg = rod_base + y.vo / beta_o * (kp * e_pr + state.dp_rod[i]);
             // Working side: solve Ḟ_L = Ḟ* using the offside's flow.
             let qi_work = (f_star + co * (rod_base - qo_reg)) / ci + head_base;
             let qo_work = rod_base - (ci * (qi_reg - head_base) - f_star) / co;
-            let zero = S::zero();
             let qi = S::select_ge(mode, zero, qi_work, qi_reg);
             let qo = S::select_ge(mode, zero, qo_reg, qo_work);
             tel.offside_error[i] = S::select_ge(mode, zero, e_pr, e_ph);

@@ -118,31 +118,33 @@ controller:
   # joint_gains below are `hydrac tune`'s refinement of the rule over set1/set2
   # on the true plant and two drawn plants; each value's comment gives its
   # start (the rule's value) and the factor the tuner applied.
-  joint_gains:                    # hydrac tune: cost 1.002 → 0.153 (116 evaluations)
+  joint_gains:                    # hydrac tune: cost 1.002 → 0.346 (128 evaluations)
     shoulder:
-      k1: 2.8476e1 1/s                        # start 5.037e0 × 5.65
-      k2: 2.0944e3 N*m*s/rad                  # start 6.072e2 × 3.45
-      k2s: 5.2361e2 N*m*s/rad                 # start 1.518e2 × 3.45
-      k_force: 3.9946e1 1/s                   # start 5.738e1 × 0.70
+      k1: 3.0286e1 1/s                        # start 1.259e1 × 2.41
+      k2: 9.9360e2 N*m*s/rad                  # start 6.072e2 × 1.64
+      k2s: 2.4840e2 N*m*s/rad                 # start 1.518e2 × 1.64
+      k_force: 2.4794e1 1/s                   # start 1.721e1 × 1.44
       k_pressure: 3.4429e1 1/s                # start 3.443e1, kept
       gamma1: 0.0000e0                        # start 0.000e0, kept
       gamma2: 0.0000e0                        # start 0.000e0, kept
-      gamma_force: 8.9025e3                   # start 7.646e3 × 1.16
+      gamma_force: 7.1601e3                   # start 7.646e3 × 0.94
       gamma_pressure: 2.9634e2                # start 2.963e2, kept
-      gamma_mismatch: 3.9891e2                # start 8.232e2 × 0.48
-      coupling_weight: 6.7846e5               # start 4.769e6 × 0.14
+      gamma_mismatch: 1.5369e2                # start 7.408e1 × 2.07
+      coupling_weight: 3.0968e6               # start 4.769e6 × 0.65
+      k_integral: 2.2931e2                    # start 3.964e1 × 5.79
     elbow:
-      k1: 3.5430e1 1/s                        # start 6.808e0 × 5.20
-      k2: 1.6182e2 N*m*s/rad                  # start 8.732e1 × 1.85
-      k2s: 4.0455e1 N*m*s/rad                 # start 2.183e1 × 1.85
-      k_force: 7.1727e0 1/s                   # start 5.738e1 × 0.12
+      k1: 3.0788e1 1/s                        # start 1.702e1 × 1.81
+      k2: 1.2148e2 N*m*s/rad                  # start 8.732e1 × 1.39
+      k2s: 3.0369e1 N*m*s/rad                 # start 2.183e1 × 1.39
+      k_force: 3.8555e0 1/s                   # start 1.721e1 × 0.22
       k_pressure: 3.4429e1 1/s                # start 3.443e1, kept
       gamma1: 0.0000e0                        # start 0.000e0, kept
       gamma2: 0.0000e0                        # start 0.000e0, kept
-      gamma_force: 5.2836e3                   # start 1.486e3 × 3.56
+      gamma_force: 1.5541e3                   # start 1.486e3 × 1.05
       gamma_pressure: 2.9634e2                # start 2.963e2, kept
-      gamma_mismatch: 1.2862e1                # start 8.232e2 × 0.02
-      coupling_weight: 2.8870e6               # start 2.797e6 × 1.03
+      gamma_mismatch: 3.7162e0                # start 7.408e1 × 0.05
+      coupling_weight: 3.9966e6               # start 2.797e6 × 1.43
+      k_integral: 2.3697e2                    # start 7.242e1 × 3.27
   offside_pressure: 1.5 MPa       # p_c between tank (0.2 MPa) and supply (10 MPa)
   mode_hysteresis: 200 N          # ≈ 35–55 % of F0 = (A_i − A_o)·p_c = 380 N (shoulder), 254 N (elbow)
   velocity_estimator:
@@ -163,3 +165,4 @@ experiments:
         point_to_point: { from: -0.5 rad, to: 0.5 rad, v_max: 0.4 rad/s, a_max: 0.8 rad/s^2, dwell: 1 s }
       elbow:
         point_to_point: { from: 0.4 rad, to: 1.4 rad, v_max: 0.5 rad/s, a_max: 1.0 rad/s^2, dwell: 1 s }
+

@@ -291,7 +291,14 @@ controller:
   # stiffness it came from) designs them for the 1-period latency, and the
   # joint_gains below are `hydrac tune`'s refinement of the rule over set1/set2
   # on the true plant and two drawn plants; each value's comment gives its
-  # start (the rule's value) and the factor the tuner applied.
+  # start (the rule's value then) and the factor the tuner applied. They were
+  # tuned before the law gained its integral surface and its friction
+  # compensation along q̇_d; with those, γ2 = 0 (the rule's value now) and
+  # k_integral = K1²/4 (not given: it follows k1), C1 is ahead of the PID and
+  # C2 on all four joints in both sets. Re-tuning from here or from the new
+  # rule lowered the tuner's 3-plant cost (1.26 → 0.99) but gave up the true
+  # plant's C1-over-C2 margin on three joints (C2 shares these gains), so
+  # these stay (docs/gains.md).
   joint_gains:                    # hydrac tune: cost 2.190 → 0.684 (395 evaluations)
     swing:
       k1: 1.6927e1 1/s                        # start 5.014e0 × 3.38
@@ -300,7 +307,7 @@ controller:
       k_force: 7.1687e1 1/s                   # start 5.738e1 × 1.25
       k_pressure: 3.4429e1 1/s                # start 3.443e1, kept
       gamma1: 1.6518e-2                       # start 1.652e-2, kept
-      gamma2: 1.6518e-2                       # start 1.652e-2, kept
+      gamma2: 0.0                             # rule: 0 (the tuner's start was 1.652e-2)
       gamma_force: 4.4554e4                   # start 2.643e4 × 1.69
       gamma_pressure: 2.9634e2                # start 2.963e2, kept
       gamma_mismatch: 1.2848e3                # start 8.232e2 × 1.56
@@ -312,7 +319,7 @@ controller:
       k_force: 2.1853e1 1/s                   # start 5.738e1 × 0.38
       k_pressure: 3.4429e1 1/s                # start 3.443e1, kept
       gamma1: 2.9432e-2                       # start 2.943e-2, kept
-      gamma2: 2.9432e-2                       # start 2.943e-2, kept
+      gamma2: 0.0                             # rule: 0 (the tuner's start was 2.943e-2)
       gamma_force: 1.6719e5                   # start 9.418e4 × 1.78
       gamma_pressure: 2.9634e2                # start 2.963e2, kept
       gamma_mismatch: 1.1939e2                # start 8.232e2 × 0.15
@@ -324,7 +331,7 @@ controller:
       k_force: 1.3669e1 1/s                   # start 5.738e1 × 0.24
       k_pressure: 3.4429e1 1/s                # start 3.443e1, kept
       gamma1: 1.4807e-2                       # start 1.481e-2, kept
-      gamma2: 1.4807e-2                       # start 1.481e-2, kept
+      gamma2: 0.0                             # rule: 0 (the tuner's start was 1.481e-2)
       gamma_force: 5.3945e4                   # start 2.369e4 × 2.28
       gamma_pressure: 2.9634e2                # start 2.963e2, kept
       gamma_mismatch: 4.6714e1                # start 8.232e2 × 0.06
@@ -336,7 +343,7 @@ controller:
       k_force: 7.6377e0 1/s                   # start 6.110e1 × 0.12
       k_pressure: 3.6661e1 1/s                # start 3.666e1, kept
       gamma1: 1.9055e-3                       # start 1.905e-3, kept
-      gamma2: 1.9055e-3                       # start 1.905e-3, kept
+      gamma2: 0.0                             # rule: 0 (the tuner's start was 1.905e-3)
       gamma_force: 2.2838e3                   # start 1.143e3 × 2.00
       gamma_pressure: 3.3601e2                # start 3.360e2, kept
       gamma_mismatch: 1.4584e1                # start 9.333e2 × 0.02

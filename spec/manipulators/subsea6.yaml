@@ -317,79 +317,85 @@ controller:
   # joint_gains below are `hydrac tune`'s refinement of the rule over set1/set2
   # on the true plant and two drawn plants; each value's comment gives its
   # start (the rule's value) and the factor the tuner applied.
-  joint_gains:                    # hydrac tune: cost 1.675 → 0.521 (215 evaluations)
+  joint_gains:                    # hydrac tune: cost 1.214 → 0.895 (281 evaluations)
     azimuth:
-      k1: 6.1356e0 1/s                        # start 3.448e0 × 1.78
-      k2: 6.2806e2 N*m*s/rad                  # start 7.223e2 × 0.87
-      k2s: 1.5702e2 N*m*s/rad                 # start 1.806e2 × 0.87
-      k_force: 4.8284e1 1/s                   # start 6.422e1 × 0.75
+      k1: 1.0924e1 1/s                        # start 8.620e0 × 1.27
+      k2: 9.2959e2 N*m*s/rad                  # start 7.223e2 × 1.29
+      k2s: 2.3240e2 N*m*s/rad                 # start 1.806e2 × 1.29
+      k_force: 2.9378e1 1/s                   # start 1.927e1 × 1.52
       k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
       gamma1: 5.1884e-3                       # start 5.188e-3, kept
-      gamma2: 5.1884e-3                       # start 5.188e-3, kept
-      gamma_force: 1.0270e4                   # start 6.226e3 × 1.65
+      gamma2: 0.0000e0                        # start 0.000e0, kept
+      gamma_force: 1.2486e4                   # start 6.226e3 × 2.01
       gamma_pressure: 3.7123e2                # start 3.712e2, kept
-      gamma_mismatch: 5.8283e2                # start 1.031e3 × 0.57
-      coupling_weight: 1.6253e7               # start 1.368e7 × 1.19
+      gamma_mismatch: 2.1577e2                # start 9.281e1 × 2.32
+      coupling_weight: 7.4286e6               # start 1.368e7 × 0.54
+      k_integral: 2.9832e1                    # start 1.858e1 × 1.61
     shoulder:
-      k1: 9.6227e0 1/s                        # start 5.753e0 × 1.67
-      k2: 1.3320e3 N*m*s/rad                  # start 1.210e3 × 1.10
-      k2s: 3.3300e2 N*m*s/rad                 # start 3.025e2 × 1.10
-      k_force: 3.2366e1 1/s                   # start 6.422e1 × 0.50
+      k1: 1.7098e1 1/s                        # start 1.438e1 × 1.19
+      k2: 1.4331e3 N*m*s/rad                  # start 1.210e3 × 1.18
+      k2s: 3.5827e2 N*m*s/rad                 # start 3.025e2 × 1.18
+      k_force: 3.0060e1 1/s                   # start 1.927e1 × 1.56
       k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
       gamma1: 8.7022e-3                       # start 8.702e-3, kept
-      gamma2: 8.7022e-3                       # start 8.702e-3, kept
-      gamma_force: 2.7224e4                   # start 1.740e4 × 1.56
+      gamma2: 0.0000e0                        # start 0.000e0, kept
+      gamma_force: 2.1628e4                   # start 1.740e4 × 1.24
       gamma_pressure: 3.7123e2                # start 3.712e2, kept
-      gamma_mismatch: 2.6189e2                # start 1.031e3 × 0.25
-      coupling_weight: 1.2971e7               # start 1.525e7 × 0.85
+      gamma_mismatch: 2.2590e2                # start 9.281e1 × 2.43
+      coupling_weight: 1.2292e7               # start 1.525e7 × 0.81
+      k_integral: 7.3089e1                    # start 5.172e1 × 1.41
     elbow:
-      k1: 8.6655e0 1/s                        # start 5.608e0 × 1.55
-      k2: 2.1279e2 N*m*s/rad                  # start 2.925e2 × 0.73
-      k2s: 5.3197e1 N*m*s/rad                 # start 7.311e1 × 0.73
-      k_force: 4.0353e1 1/s                   # start 6.422e1 × 0.63
+      k1: 2.0594e1 1/s                        # start 1.402e1 × 1.47
+      k2: 3.1009e2 N*m*s/rad                  # start 2.925e2 × 1.06
+      k2s: 7.7524e1 N*m*s/rad                 # start 7.311e1 × 1.06
+      k_force: 7.1169e0 1/s                   # start 1.927e1 × 0.37
       k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
       gamma1: 2.5627e-3                       # start 2.563e-3, kept
-      gamma2: 2.5627e-3                       # start 2.563e-3, kept
-      gamma_force: 6.9866e3                   # start 4.100e3 × 1.70
+      gamma2: 0.0000e0                        # start 0.000e0, kept
+      gamma_force: 6.1960e3                   # start 4.100e3 × 1.51
       gamma_pressure: 3.7123e2                # start 3.712e2, kept
-      gamma_mismatch: 4.0709e2                # start 1.031e3 × 0.39
-      coupling_weight: 6.3647e6               # start 6.480e6 × 0.98
+      gamma_mismatch: 1.2663e1                # start 9.281e1 × 0.14
+      coupling_weight: 5.9148e6               # start 6.480e6 × 0.91
+      k_integral: 1.0603e2                    # start 4.914e1 × 2.16
     wrist_pitch:
-      k1: 1.4046e1 1/s                        # start 1.349e1 × 1.04
-      k2: 6.7071e1 N*m*s/rad                  # start 6.412e1 × 1.05
-      k2s: 1.6768e1 N*m*s/rad                 # start 1.603e1 × 1.05
-      k_force: 4.0860e1 1/s                   # start 6.422e1 × 0.64
+      k1: 2.6654e1 1/s                        # start 3.211e1 × 0.83
+      k2: 7.7109e1 N*m*s/rad                  # start 6.412e1 × 1.20
+      k2s: 1.9277e1 N*m*s/rad                 # start 1.603e1 × 1.20
+      k_force: 1.3933e1 1/s                   # start 1.927e1 × 0.72
       k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
       gamma1: 3.8618e-3                       # start 3.862e-3, kept
-      gamma2: 3.8618e-3                       # start 3.862e-3, kept
-      gamma_force: 3.0529e3                   # start 2.163e3 × 1.41
+      gamma2: 0.0000e0                        # start 0.000e0, kept
+      gamma_force: 1.8699e3                   # start 2.163e3 × 0.86
       gamma_pressure: 3.7123e2                # start 3.712e2, kept
-      gamma_mismatch: 4.1738e2                # start 1.031e3 × 0.40
-      coupling_weight: 2.0056e7               # start 2.604e7 × 0.77
+      gamma_mismatch: 4.8533e1                # start 9.281e1 × 0.52
+      coupling_weight: 2.4764e7               # start 2.604e7 × 0.95
+      k_integral: 1.7761e2                    # start 2.578e2 × 0.69
     wrist_yaw:
-      k1: 1.1286e1 1/s                        # start 1.357e1 × 0.83
-      k2: 2.2320e1 N*m*s/rad                  # start 2.458e1 × 0.91
-      k2s: 5.5799e0 N*m*s/rad                 # start 6.146e0 × 0.91
-      k_force: 2.7618e1 1/s                   # start 6.422e1 × 0.43
+      k1: 4.1346e1 1/s                        # start 3.211e1 × 1.29
+      k2: 2.8021e1 N*m*s/rad                  # start 2.458e1 × 1.14
+      k2s: 7.0053e0 N*m*s/rad                 # start 6.146e0 × 1.14
+      k_force: 1.4228e1 1/s                   # start 1.927e1 × 0.74
       k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
       gamma1: 1.7375e-3                       # start 1.737e-3, kept
-      gamma2: 1.7375e-3                       # start 1.737e-3, kept
-      gamma_force: 9.9010e2                   # start 8.340e2 × 1.19
+      gamma2: 0.0000e0                        # start 0.000e0, kept
+      gamma_force: 9.8640e2                   # start 8.340e2 × 1.18
       gamma_pressure: 3.7123e2                # start 3.712e2, kept
-      gamma_mismatch: 1.9068e2                # start 1.031e3 × 0.18
-      coupling_weight: 3.3256e7               # start 2.734e7 × 1.22
+      gamma_mismatch: 5.0609e1                # start 9.281e1 × 0.55
+      coupling_weight: 2.7109e7               # start 2.734e7 × 0.99
+      k_integral: 4.2738e2                    # start 2.578e2 × 1.66
     wrist_roll:
-      k1: 2.6305e1 1/s                        # start 1.357e1 × 1.94
-      k2: 7.6530e-1 N*m*s/rad                 # start 7.816e-1 × 0.98
-      k2s: 1.9132e-1 N*m*s/rad                # start 1.954e-1 × 0.98
-      k_force: 5.2628e1 1/s                   # start 6.422e1 × 0.82
+      k1: 5.5416e1 1/s                        # start 3.211e1 × 1.73
+      k2: 2.5114e-1 N*m*s/rad                 # start 7.816e-1 × 0.32
+      k2s: 6.2785e-2 N*m*s/rad                # start 1.954e-1 × 0.32
+      k_force: 1.1687e1 1/s                   # start 1.927e1 × 0.61
       k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
       gamma1: 1.6571e-4                       # start 1.657e-4, kept
-      gamma2: 1.6571e-4                       # start 1.657e-4, kept
-      gamma_force: 3.2779e1                   # start 2.651e1 × 1.24
+      gamma2: 0.0000e0                        # start 0.000e0, kept
+      gamma_force: 3.1817e1                   # start 2.651e1 × 1.20
       gamma_pressure: 3.7123e2                # start 3.712e2, kept
-      gamma_mismatch: 6.9242e2                # start 1.031e3 × 0.67
-      coupling_weight: 8.5916e6               # start 6.639e6 × 1.29
+      gamma_mismatch: 3.4145e1                # start 9.281e1 × 0.37
+      coupling_weight: 9.3326e6               # start 6.639e6 × 1.41
+      k_integral: 7.6773e2                    # start 2.578e2 × 2.98
   offside_pressure: 2 MPa         # p_c ≈ 10 % of supply: back-pressure against cavitation on
                                   # overrunning loads (heavy payloads), still far below supply
   mode_hysteresis: 300 N          # ΔF against F0 = (A_i − A_o)·p_c = 509 N (32/18) … 1924 N (63/35)
@@ -397,12 +403,6 @@ controller:
     bandwidth: 20 Hz              # lower than rig4: noisier position sensors
     damping: 0.9
   adaptation:
-    # D_Fn and the bulk moduli adapt; the LuGre σ's keep their nominal values,
-    # as on rig4. Adapting them too (rule gains, `hydrac compare`, default
-    # latency): σ0's estimate wandered between its box's ends (3.3e4 ↔ 1e5 on
-    # the elbow) under weak excitation, and C1's set1 e_max over the six
-    # joints was 2.16 / 4.16 / 3.33 / 2.42 / 1.51 / 3.33 mrad against
-    # 1.87 / 4.19 / 1.15 / 1.35 / 1.06 / 2.15 without.
     parameters: [disturbance, bulk_modulus_head, bulk_modulus_rod]
     initial_covariance: 10
     forgetting: 0.998             # ≈ 1.7 s memory at 300 Hz
@@ -445,3 +445,4 @@ experiments:
         sine: { center: 0, amplitude: 15 deg, omega: 1.2 rad/s, phase: 90 deg, ramp_in: 3 s }
       wrist_roll:
         sine: { center: 0, amplitude: 60 deg, omega: 1.0 rad/s, ramp_in: 3 s }                # peak 1.05 rad/s
+

@@ -1229,7 +1229,8 @@ pub fn arc_step<S: Scalar, const N: usize>(
             let yd = y.jh * r.qd[i];
             let zero = S::zero();
             let need = |flow: S, v: &crate::hydraulics::Valve| {
-                let q = flow.max(zero) / S::from_f64(v.coefficient * v.saturation * METER_OUT_OPENING);
+                let q =
+                    flow.max(zero) / S::from_f64(v.coefficient * v.saturation * METER_OUT_OPENING);
                 q * q
             };
             let p_head_min = tank + need(-(ai * yd), &a.head_valve);

@@ -17,8 +17,7 @@ use hydrac_core::arc::law::{
 };
 use hydrac_core::arc::{
     ArcController, ArcMeasurement, ArcParams, ArcReference, ArcVariant, ForceRateAcceleration,
-    FrictionKind,
-    arc_init, arc_step,
+    FrictionKind, arc_init, arc_step,
 };
 use hydrac_core::dynamics::{forward_dynamics, gravity};
 use hydrac_core::{Command, Controller, Measurement, Model, Reference};

@@ -531,6 +531,12 @@ fn itae(j: &JointMetrics) -> f64 {
     j.itae
 }
 
+/// Share of the offside pressure's samples within the band (NaN without a
+/// cylinder).
+fn offside_within(j: &JointMetrics) -> f64 {
+    j.offside.as_ref().map_or(f64::NAN, |o| o.within_band)
+}
+
 fn cells(d: &Distribution, scale: f64, prec: usize) -> String {
     let f = |v: f64| {
         if v.is_finite() {
@@ -634,6 +640,27 @@ pub fn render_text(s: &Sweep) -> String {
             }
             out.push('\n');
         }
+        out.push_str(&format!(
+            "offside in band, worst run [%]\n{:<cw$}",
+            "controller"
+        ));
+        for j in &ex.joints {
+            out.push_str(&format!("  {j:>24}"));
+        }
+        out.push('\n');
+        for c in &s.contenders {
+            out.push_str(&format!("{:<cw$}", c.label));
+            for kk in 0..ex.joints.len() {
+                let d = s.distribution(e, c.label, kk, offside_within);
+                let v = if d.min.is_finite() {
+                    format!("{:.1}", 100.0 * d.min)
+                } else {
+                    "-".into()
+                };
+                out.push_str(&format!("  {v:>24}"));
+            }
+            out.push('\n');
+        }
         out.push('\n');
     }
     let flags = s.flags();
@@ -670,7 +697,7 @@ fn dist_json(d: &Distribution) -> Value {
 /// { "spec", "status": "ok" | "flagged" | "diverged", "seed", "runs", "simulations", "wall_time",
 ///   "experiments": { experiment: { "focus_joint", "joints": [..],
 ///       "controllers": { label: { joint: { "e_max": {n,min,median,p90,max},
-///                                          "itae": {...} } } },
+///                                          "itae": {...}, "offside_within_band": {...} } } },
 ///       "c1_beats_c2": { "e_max": wins, "itae": wins, "of": n } } },
 ///   "flags": [ {run, seed, experiment, controller, what} ],
 ///   "plants": [ {run, seed, bulk_modulus, joints: {joint: {sigma0, sigma1, sigma2,
@@ -691,6 +718,7 @@ pub fn to_json(s: &Sweep) -> Value {
                         json!({
                             "e_max": dist_json(&s.distribution(e, c.label, k, e_max)),
                             "itae": dist_json(&s.distribution(e, c.label, k, itae)),
+                            "offside_within_band": dist_json(&s.distribution(e, c.label, k, offside_within)),
                         }),
                     )
                 })

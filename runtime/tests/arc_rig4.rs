@@ -78,17 +78,17 @@ struct Table1Measured {
 const TABLE1: [Table1Measured; 2] = [
     Table1Measured {
         set: "set1",
-        c1_e_max: 0.464e-3,
-        c1_itae: 0.02905,
-        e_max_improvement: 55.4,
-        itae_improvement: 58.9,
+        c1_e_max: 0.396e-3,
+        c1_itae: 0.01907,
+        e_max_improvement: 18.3,
+        itae_improvement: 24.4,
     },
     Table1Measured {
         set: "set2",
-        c1_e_max: 0.673e-3,
-        c1_itae: 0.05303,
-        e_max_improvement: 37.4,
-        itae_improvement: 6.0,
+        c1_e_max: 0.486e-3,
+        c1_itae: 0.02303,
+        e_max_improvement: 48.7,
+        itae_improvement: 32.2,
     },
 ];
 
@@ -178,16 +178,15 @@ fn offside_chamber_stays_at_p_c() {
 }
 
 /// C1 with adaptation against C1 with every estimate fixed at its nominal
-/// value, as measured with the rule + `hydrac tune` gains and one period of
-/// latency (`hydrac compare --json`, `adaptation_gain`, %, swing / boom /
-/// arm / bucket). With these gains adaptation (D_Fn, β) no longer helps:
-/// ITAE set1 −0.3 / +5.5 / −12.4 / +33.6, set2 −0.5 / −4.8 / −4.3 / −5.4;
-/// the swing's e_max −2.4 % (set1), −8.3 % (set2). The test guards these
-/// numbers against getting worse (issue 11 leaves the adaptation to be
-/// re-examined with the new gains).
-const ADAPTATION_ITAE_GAIN: [[f64; 4]; 2] = [[-0.3, 5.5, -12.4, 33.6], [-0.5, -4.8, -4.3, -5.4]];
+/// value, as measured with the shipped gains, the integral surface, the
+/// friction compensation along q̇_d and one period of latency
+/// (`hydrac compare --json`, `adaptation_gain`, %, swing / boom / arm /
+/// bucket): adaptation (D_Fn, β) helps every joint again: ITAE set1
+/// +2.7 / +19.2 / +10.5 / +3.7, set2 +4.2 / +16.0 / +4.2 / +12.8; the
+/// swing's e_max +1.6 % (set1), +16.6 % (set2).
+const ADAPTATION_ITAE_GAIN: [[f64; 4]; 2] = [[2.7, 19.2, 10.5, 3.7], [4.2, 16.0, 4.2, 12.8]];
 /// The swing's e_max gain per set, %.
-const ADAPTATION_SWING_E_MAX_GAIN: [f64; 2] = [-2.4, -8.3];
+const ADAPTATION_SWING_E_MAX_GAIN: [f64; 2] = [1.6, 16.6];
 /// Margin on those gains, percentage points.
 const ADAPTATION_MARGIN: f64 = 8.0;
 
@@ -224,11 +223,11 @@ fn adaptation_effect_stays_as_measured() {
 
 /// Independent metering against the coupled 4-way valve with the same force
 /// design: energy of an ideal load-sensing pump for the same flows. Measured
-/// saving: set1 51.7 %, set2 53.7 %; margin 5 percentage points. (At the
+/// saving: set1 52.6 %, set2 54.3 %; margin 5 percentage points. (At the
 /// rig's constant 10 MPa supply the pump energy and the throttling loss are
 /// within 1.5 % of each other: the flows are set by the motion, the pressure
 /// by the supply.)
-const LS_SAVING: [f64; 2] = [51.7, 53.7];
+const LS_SAVING: [f64; 2] = [52.6, 54.3];
 const LS_MARGIN: f64 = 5.0;
 
 #[test]

@@ -18,7 +18,8 @@ use serde_json::{Value, json};
 
 use crate::Checked;
 use crate::controller_params::{
-    GAIN_COUNT, GAIN_KEYS, GivenGain, K_INTEGRAL, arc_params, designed_gains, gain_values, given_gains,
+    GAIN_COUNT, GAIN_KEYS, GivenGain, K_INTEGRAL, arc_params, designed_gains, gain_values,
+    given_gains,
 };
 use crate::resolve;
 use crate::schema::{JointKind, Segment, Trajectory};

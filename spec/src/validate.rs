@@ -57,17 +57,21 @@ pub fn validate(
     }
 }
 
-/// A given `k_force` or `k_pressure` above this multiple of the rule's is
-/// warned about (the loop is faster than its dead time permits).
-pub const RATE_GAIN_FACTOR: f64 = 2.0;
+/// A given `k_force` whose `k_F·D_F` exceeds this phase (rad) is warned
+/// about: an integrator loop with dead time keeps `π/2 − k·D` of phase
+/// margin, about 33° here.
+pub const FORCE_PHASE_LIMIT: f64 = 1.0;
+/// The same limit for `k_pressure` (twice the rule's
+/// [`hydrac_core::arc::design::PRESSURE_PHASE`]).
+pub const PRESSURE_PHASE_LIMIT: f64 = 0.6;
 /// A given `K2 + K2s` more than this factor above or below the rule's is
 /// warned about.
 pub const DAMPING_GAIN_FACTOR: f64 = 4.0;
 
 /// Gains the spec gives outside what the gain rule (DESIGN §6.8,
 /// [`hydrac_core::arc::design`]) allows for its joints: a `k_force` or
-/// `k_pressure` above [`RATE_GAIN_FACTOR`]× the rule's (faster than the
-/// dead time — hold, latency, spool — and the valve permit), a `K2 + K2s`
+/// `k_pressure` whose phase at the dead time `D_F` (hold, latency, spool)
+/// exceeds [`FORCE_PHASE_LIMIT`] / [`PRESSURE_PHASE_LIMIT`], a `K2 + K2s`
 /// more than [`DAMPING_GAIN_FACTOR`]× above or below the rule's. One
 /// warning per given value, at that value, naming every joint it applies
 /// to out of bounds. Runs on a spec that passed the rules (it needs the
@@ -97,17 +101,21 @@ pub fn gain_rule_warnings(c: &Checked) -> Vec<Diagnostic> {
         let name = &j.name.value;
         let given = given_gains(c, name);
         let rule = gain_values(&d.gains);
-        for k in [K_FORCE, K_PRESSURE] {
+        for (k, limit) in [
+            (K_FORCE, FORCE_PHASE_LIMIT),
+            (K_PRESSURE, PRESSURE_PHASE_LIMIT),
+        ] {
             if let Some(g) = &given[k]
-                && g.value > RATE_GAIN_FACTOR * rule[k]
+                && g.value * d.force_dead_time > limit
             {
                 note(
                     g,
                     k,
                     format!(
-                        "`{name}` (rule {} 1/s, D_F = {:.1} ms)",
+                        "`{name}` ({:.2} rad at D_F = {:.1} ms; rule {} 1/s)",
+                        g.value * d.force_dead_time,
+                        d.force_dead_time * 1e3,
                         sig(rule[k]),
-                        d.force_dead_time * 1e3
                     ),
                 );
             }
@@ -147,15 +155,15 @@ pub fn gain_rule_warnings(c: &Checked) -> Vec<Diagnostic> {
             let (msg, hint) = match k {
                 K_FORCE => (
                     format!(
-                        "force loop k_force = {} 1/s is faster than the latency and valve permit: more than {RATE_GAIN_FACTOR}× the gain rule's on {on}",
+                        "force loop k_force = {} 1/s is faster than the latency and valve permit: k_F·D_F above {FORCE_PHASE_LIMIT} rad on {on}",
                         sig(g.value)
                     ),
-                    "the rule gives k_F = 0.5/D_F (at most ω_v/3), D_F = T/2 + latency + spool lag;                      a force loop much faster than that oscillates or goes unstable with the rig's latency.                      Leave k_force out to use the rule"
+                    "the rule gives k_F = 0.15/D_F (at most ω_v/3), D_F = T/2 + latency + spool lag;                      a force loop much faster than that oscillates or goes unstable with the rig's latency.                      Leave k_force out to use the rule"
                         .to_string(),
                 ),
                 K_PRESSURE => (
                     format!(
-                        "offside pressure loop k_pressure = {} 1/s is faster than the latency and valve permit: more than {RATE_GAIN_FACTOR}× the gain rule's on {on}",
+                        "offside pressure loop k_pressure = {} 1/s is faster than the latency and valve permit: k_p·D_F above {PRESSURE_PHASE_LIMIT} rad on {on}",
                         sig(g.value)
                     ),
                     "the rule gives k_p = 0.3/D_F (at most ω_v/3), D_F = T/2 + latency + spool lag;                      leave k_pressure out to use the rule"

@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use hydrac_core::arc::ArcVariant;
-use hydrac_spec::controller_params::{arc_params, designed_gains, gain_values};
+use hydrac_spec::controller_params::{K_INTEGRAL, arc_params, designed_gains, gain_values};
 use hydrac_spec::model::model_from_checked;
 use hydrac_spec::{Checked, DirReader, Outcome, summary};
 
@@ -72,8 +72,12 @@ fn rig4_summary_prints_the_designed_gains() {
         let g = row.gains.as_ref().expect("gains in the summary");
         assert_eq!(g.designed, d);
         assert_eq!(g.used, gain_values(&used.joints[i].gains));
-        // rig4 gives every gain somewhere (the shared section), so each is `spec`.
-        assert!(g.given.iter().all(Option::is_some), "{}", row.joint);
+        // The fixture gives every gain but k_integral somewhere (the shared
+        // section), so each is `spec`; K_I follows the given K1.
+        for (k, given) in g.given.iter().enumerate() {
+            assert_eq!(given.is_some(), k != K_INTEGRAL, "{} gain {k}", row.joint);
+        }
+        assert_eq!(g.used[K_INTEGRAL], g.used[0] * g.used[0] / 4.0);
     }
     // The swing block: dead times, ω_h, inertia, ω_m and the gains with the
     // rule's value beside the spec's.
@@ -113,7 +117,7 @@ fn rig4_summary_prints_the_designed_gains() {
             .abs()
             < 1e-12
     );
-    assert_eq!(summary::sig(d.gains.k_force), "57.4");
+    assert_eq!(summary::sig(d.gains.k_force), "17.2");
 }
 
 #[test]
@@ -134,7 +138,7 @@ fn gains_the_spec_leaves_out_come_from_the_rule_and_say_so() {
     let bucket =
         &summary[summary.find("joint bucket").unwrap()..summary.find("\n\ngravity check").unwrap()];
     for key in [
-        "K1", "K2", "K2s", "k_F", "k_p", "w1/w2", "γ_F", "γ1", "γ2", "γ_p", "γ_m",
+        "K1", "K_I", "K2", "K2s", "k_F", "k_p", "w1/w2", "γ_F", "γ1", "γ2", "γ_p", "γ_m",
     ] {
         let shown = bucket
             .split(", ")
@@ -143,9 +147,9 @@ fn gains_the_spec_leaves_out_come_from_the_rule_and_say_so() {
             .unwrap_or_else(|| panic!("{key} missing in\n{bucket}"));
         assert!(shown.trim_end().ends_with("(rule)"), "{key}: {shown}");
     }
-    assert!(bucket.contains("k_F 61.1 1/s (rule)"), "{bucket}");
+    assert!(bucket.contains("k_F 18.3 1/s (rule)"), "{bucket}");
     // The swing's own k_force 240 1/s is still given: marked and warned.
-    assert!(summary.contains("k_F 240 1/s (spec; rule 57.4)"));
+    assert!(summary.contains("k_F 240 1/s (spec; rule 17.2)"));
     let line = line_of(&edited, "k_force: 240 1/s");
     assert_eq!(
         warnings
@@ -159,7 +163,8 @@ fn gains_the_spec_leaves_out_come_from_the_rule_and_say_so() {
 #[test]
 fn a_force_loop_faster_than_the_dead_time_permits_is_warned_about_at_its_value() {
     let text = rig4_text();
-    // Within 2× of the rule (57.4 1/s on boom and arm): no warning there.
+    // 110 1/s: k_F·D_F = 0.96 rad on boom and arm (D_F 8.7 ms), inside the
+    // 1 rad limit: no warning there.
     let slow = text.replace("    k_force: 120 1/s ", "    k_force: 110 1/s ");
     assert_ne!(slow, text);
     let (_, w) = summary_of(&slow);
@@ -167,7 +172,7 @@ fn a_force_loop_faster_than_the_dead_time_permits_is_warned_about_at_its_value()
         w.iter().all(|(p, _, _)| p != "controller.gains.k_force"),
         "{w:?}"
     );
-    // 120 1/s: above 2× on boom and arm, the joints the shared value reaches.
+    // 120 1/s: 1.05 rad on boom and arm, the joints the shared value reaches.
     let (_, w) = summary_of(&text);
     let line = line_of(&text, "    k_force: 120 1/s");
     let (_, l, msg) = w
@@ -177,8 +182,8 @@ fn a_force_loop_faster_than_the_dead_time_permits_is_warned_about_at_its_value()
     assert_eq!(*l, line);
     assert!(msg.contains("k_force = 120 1/s"), "{msg}");
     assert!(
-        msg.contains("`boom` (rule 57.4 1/s, D_F = 8.7 ms)")
-            && msg.contains("`arm` (rule 57.4 1/s, D_F = 8.7 ms)"),
+        msg.contains("`boom` (1.05 rad at D_F = 8.7 ms; rule 17.2 1/s)")
+            && msg.contains("`arm` (1.05 rad at D_F = 8.7 ms; rule 17.2 1/s)"),
         "{msg}"
     );
     assert!(
@@ -190,7 +195,7 @@ fn a_force_loop_faster_than_the_dead_time_permits_is_warned_about_at_its_value()
 #[test]
 fn pressure_loop_and_motion_gains_outside_the_rule_are_warned_about() {
     let text = rig4_text();
-    // k_p 50 → 100 1/s: above 2× the rule's 34.4 (36.7 on the bucket).
+    // k_p 50 → 100 1/s: 0.87 rad at D_F (0.82 on the bucket), above 0.6.
     let edited = text
         .replace("    k_pressure: 50 1/s ", "    k_pressure: 100 1/s")
         // Arm: K2 + K2s = 12000 + 120 against the rule's 964: above 4×.

@@ -205,15 +205,7 @@ pub fn desired_force<T: Scalar, const N: usize>(
     for (i, p) in params.joints.iter().enumerate().take(model.dof()) {
         let k1 = p.gains.k1;
         let ki = p.gains.k_integral;
-        let (e1, qd_r, e2) = errors(
-            k1,
-            ki,
-            x.q[i],
-            x.qd[i],
-            x.q_ref[i],
-            x.qd_ref[i],
-            x.e_int[i],
-        );
+        let (e1, qd_r, e2) = errors(k1, ki, x.q[i], x.qd[i], x.q_ref[i], x.qd_ref[i], x.e_int[i]);
         out.e1[i] = e1;
         out.qd_r[i] = qd_r;
         out.e2[i] = e2;

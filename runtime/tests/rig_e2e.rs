@@ -103,27 +103,24 @@ struct Agree {
     itae: f64,
 }
 
-/// No delay (rig4's rule + `hydrac tune` gains): e_max ratios 0.9867 /
-/// 0.9994 / 1.0177 / 0.9721, ITAE 1.0018 / 1.0002 / 0.9954 / 1.0054 for
-/// swing / boom / arm / bucket; the DBC map e_max 0.9921 / 0.9911 / 1.0457 /
-/// 1.0383, ITAE 1.0014 / 0.9993 / 0.9950 / 1.0246 (measured).
+/// No delay (rig4's shipped gains, the law with its integral surface and
+/// friction compensation along q̇_d): e_max ratios 1.0050 / 0.9809 /
+/// 0.9751 / 1.0080, ITAE 1.0038 / 1.0004 / 1.0004 / 1.0021 for swing /
+/// boom / arm / bucket; the DBC map e_max 0.9987 / 0.9779 / 0.9996 /
+/// 1.0137, ITAE 1.0111 / 1.0055 / 0.9985 / 0.9985 (measured).
 const NO_DELAY: Agree = Agree {
     e_max: 0.06,
     itae: 0.03,
 };
 
-/// One period of delay: the timing is the same (the trajectories agree to
-/// 1e-6 rad over the first periods, [`emulator_timing_is_the_simulators`]),
-/// but the tuned loops amplify the bus quantization (1e-6 rad, 1 kPa,
-/// 1/32767 of a spool): measured e_max 1.0036 / 1.7324 / 1.0981 / 1.8903,
-/// ITAE 1.0032 / 1.0067 / 1.0089 / 1.1522. With main's hand-picked gains the
-/// same comparison gave e_max ≤ 1.19, ITAE ≤ 1.016. Why the tuned boom and
-/// bucket are this sensitive to the quantization is open (issue 11's
-/// closing note); the bounds pin today's behaviour.
-const ONE_PERIOD: Agree = Agree {
-    e_max: 1.0,
-    itae: 0.2,
-};
+/// One period of delay (the trajectories agree to 1e-6 rad over the first
+/// periods, [`emulator_timing_is_the_simulators`]): measured e_max 1.0094 /
+/// 0.9993 / 1.0381 / 0.9868, ITAE 1.0002 / 1.0001 / 1.0083 / 1.0022. The
+/// previous law's tuned loops amplified the bus quantization (1e-6 rad,
+/// 1 kPa, 1/32767 of a spool) to e_max ratios of 1.73 (boom) and 1.89
+/// (bucket): the friction compensation on the estimated velocity was the
+/// stiff, delayed loop that did it (ARCHITECTURE, "Gains and latency").
+const ONE_PERIOD: Agree = NO_DELAY;
 
 /// Every joint's e_max and ITAE ratio within `bound` of 1.
 fn assert_agree(what: &str, ratios: &[(f64, f64)], bound: Agree) {

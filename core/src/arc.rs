@@ -1186,6 +1186,11 @@ pub fn arc_step<S: Scalar, const N: usize>(
         let beta_o = S::one() / next.theta_rod[i][0];
         let dqi = next.theta_head[i][1];
         let dqo = next.theta_rod[i][1];
+        // The coupling weight is a stiffness at the nominal β: it follows
+        // β̂ so that its flow −(w/c_i)·J_h·e2 keeps cancelling A_i·ẏ̂ when β̂
+        // adapts (at β̂ = β/2 a fixed weight doubled it: velocity feedback
+        // of the wrong sign).
+        let inv_beta_nominal = S::from_f64(1.0 / hyd.bulk_modulus);
         let ci = ai * beta_i / y.vi;
         let co = ao * beta_o / y.vo;
         // Working-side force tracking: desired force rate Ḟ*.
@@ -1193,7 +1198,7 @@ pub fn arc_step<S: Scalar, const N: usize>(
         let f_star = force_rate[i]
             - S::from_f64(g.k_force) * e_f
             - state.dm[i]
-            - S::from_f64(g.coupling_weight) * y.jh * e2[i];
+            - S::from_f64(g.coupling_weight) * beta_i * inv_beta_nominal * y.jh * e2[i];
         let bound_m = S::from_f64(p.force_rate_bound);
         let dm_rate = law::project_rate(
             state.dm[i],

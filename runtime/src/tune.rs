@@ -38,7 +38,7 @@ use argmin::solver::neldermead::NelderMead;
 use hydrac_core::Model;
 use hydrac_core::arc::{ArcController, ArcParams, ArcVariant, JointGains};
 use hydrac_spec::Checked;
-use hydrac_spec::controller_params::arc_params;
+use hydrac_spec::controller_params::{arc_params, softest_oil};
 use rayon::prelude::*;
 
 use crate::compare::{C1, CompareError, experiment_setups, run_one};
@@ -268,6 +268,27 @@ pub fn tune<const N: usize>(
                 .map(|p| p.moves(setup.experiment.duration))
                 .collect();
             cases.push(Case { setup, sim, moves });
+        }
+    }
+    // The true plant once more with the softest oil the spec's boxes admit:
+    // gains tuned on the true plant and two draws alone ran K1 up to
+    // ω_h/2 there, and the sweep's low-β plants went unstable.
+    let soft = softest_oil(checked, nominal);
+    if soft < nominal.hydraulics.bulk_modulus {
+        for s in &setups {
+            let mut setup = s.clone();
+            setup.plant.hydraulics.bulk_modulus = soft;
+            let moves = setup
+                .experiment
+                .joints
+                .iter()
+                .map(|p| p.moves(setup.experiment.duration))
+                .collect();
+            cases.push(Case {
+                setup,
+                sim: options.sim,
+                moves,
+            });
         }
     }
     let base = arc_params(checked, nominal, ArcVariant::C1Lugre);

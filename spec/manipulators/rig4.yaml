@@ -366,14 +366,17 @@ controller:
                                   # 0.52 / 0.030 and 0.45 / 0.030 at 30 Hz.
     damping: 0.9
   adaptation:
-    # D_Fn and the bulk moduli adapt; the LuGre σ's keep their nominal values
-    # (their boxes above still bound the robust design and other variants).
+    # Only D_Fn adapts; the LuGre σ's and β keep their nominal values (their
+    # boxes above still bound the robust design and other variants). Adapting
+    # β (as until this stop) drove β̂ wrong on the sweep's soft-oil plants:
+    # run 12 (β 0.40 GPa) boom / arm / bucket e_max 9.5 / 10.7 / 12.1 mrad,
+    # without it 1.8 / 1.8 / 0.8.
     # Measured in closed loop with this plant (unmodelled 8 kg payload, 1e-4 rad
     # encoder): adapting σ0/σ2 roughly doubled the swing's e_max (start-up
     # transient of the estimates while the ramp-in excites them weakly), and
     # σ1 is not identifiable at all here (its regressor, the bristle rate ż,
     # is non-zero only in sub-milliradian pre-sliding and ran to its bound).
-    parameters: [disturbance, bulk_modulus_head, bulk_modulus_rod]
+    parameters: [disturbance]
     initial_covariance: 10        # Γ0 in box-normalized units
     forgetting: 0.998             # time constant 1/((1−λ)·300 Hz) ≈ 1.7 s
     covariance_bound: 1000        # ρ_M = 100 Γ0

@@ -316,86 +316,88 @@ controller:
   # stiffness it came from) designs them for the 1-period latency, and the
   # joint_gains below are `hydrac tune`'s refinement of the rule over set1/set2
   # on the true plant and two drawn plants; each value's comment gives its
-  # start (the rule's value) and the factor the tuner applied.
-  joint_gains:                    # hydrac tune: cost 1.214 → 0.895 (281 evaluations)
+  # start (the rule's value) and the factor the tuner applied. The tuner ran
+  # on the true plant, two drawn plants and the true plant with the softest
+  # oil of the boxes (0.4 GPa).
+  joint_gains:                    # hydrac tune: cost 1.203 → 0.815 (334 evaluations)
     azimuth:
-      k1: 1.0924e1 1/s                        # start 8.620e0 × 1.27
-      k2: 9.2959e2 N*m*s/rad                  # start 7.223e2 × 1.29
-      k2s: 2.3240e2 N*m*s/rad                 # start 1.806e2 × 1.29
-      k_force: 2.9378e1 1/s                   # start 1.927e1 × 1.52
+      k1: 6.7660e0 1/s                        # start 6.095e0 × 1.11
+      k2: 8.8515e2 N*m*s/rad                  # start 5.107e2 × 1.73
+      k2s: 2.2129e2 N*m*s/rad                 # start 1.277e2 × 1.73
+      k_force: 1.7708e1 1/s                   # start 1.927e1 × 0.92
       k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
-      gamma1: 5.1884e-3                       # start 5.188e-3, kept
+      gamma1: 2.5942e-3                       # start 2.594e-3, kept
       gamma2: 0.0000e0                        # start 0.000e0, kept
-      gamma_force: 1.2486e4                   # start 6.226e3 × 2.01
+      gamma_force: 4.8716e3                   # start 3.113e3 × 1.56
       gamma_pressure: 3.7123e2                # start 3.712e2, kept
-      gamma_mismatch: 2.1577e2                # start 9.281e1 × 2.32
-      coupling_weight: 7.4286e6               # start 1.368e7 × 0.54
-      k_integral: 2.9832e1                    # start 1.858e1 × 1.61
+      gamma_mismatch: 7.8396e1                # start 9.281e1 × 0.84
+      coupling_weight: 1.0137e7               # start 1.368e7 × 0.74
+      k_integral: 1.1445e1                    # start 9.288e0 × 1.23
     shoulder:
-      k1: 1.7098e1 1/s                        # start 1.438e1 × 1.19
-      k2: 1.4331e3 N*m*s/rad                  # start 1.210e3 × 1.18
-      k2s: 3.5827e2 N*m*s/rad                 # start 3.025e2 × 1.18
-      k_force: 3.0060e1 1/s                   # start 1.927e1 × 1.56
+      k1: 1.0346e1 1/s                        # start 1.017e1 × 1.02
+      k2: 1.8784e2 N*m*s/rad                  # start 8.556e2 × 0.22
+      k2s: 4.6959e1 N*m*s/rad                 # start 2.139e2 × 0.22
+      k_force: 4.0055e0 1/s                   # start 1.927e1 × 0.21
       k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
-      gamma1: 8.7022e-3                       # start 8.702e-3, kept
+      gamma1: 4.3511e-3                       # start 4.351e-3, kept
       gamma2: 0.0000e0                        # start 0.000e0, kept
-      gamma_force: 2.1628e4                   # start 1.740e4 × 1.24
+      gamma_force: 9.4907e3                   # start 8.702e3 × 1.09
       gamma_pressure: 3.7123e2                # start 3.712e2, kept
-      gamma_mismatch: 2.2590e2                # start 9.281e1 × 2.43
-      coupling_weight: 1.2292e7               # start 1.525e7 × 0.81
-      k_integral: 7.3089e1                    # start 5.172e1 × 1.41
+      gamma_mismatch: 4.0109e0                # start 9.281e1 × 0.04
+      coupling_weight: 1.3553e7               # start 1.525e7 × 0.89
+      k_integral: 2.6758e1                    # start 2.586e1 × 1.03
     elbow:
-      k1: 2.0594e1 1/s                        # start 1.402e1 × 1.47
-      k2: 3.1009e2 N*m*s/rad                  # start 2.925e2 × 1.06
-      k2s: 7.7524e1 N*m*s/rad                 # start 7.311e1 × 1.06
-      k_force: 7.1169e0 1/s                   # start 1.927e1 × 0.37
+      k1: 1.4892e1 1/s                        # start 9.914e0 × 1.50
+      k2: 2.7713e2 N*m*s/rad                  # start 2.068e2 × 1.34
+      k2s: 6.9283e1 N*m*s/rad                 # start 5.170e1 × 1.34
+      k_force: 1.2234e1 1/s                   # start 1.927e1 × 0.63
       k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
-      gamma1: 2.5627e-3                       # start 2.563e-3, kept
+      gamma1: 1.2813e-3                       # start 1.281e-3, kept
       gamma2: 0.0000e0                        # start 0.000e0, kept
-      gamma_force: 6.1960e3                   # start 4.100e3 × 1.51
+      gamma_force: 4.1354e3                   # start 2.050e3 × 2.02
       gamma_pressure: 3.7123e2                # start 3.712e2, kept
-      gamma_mismatch: 1.2663e1                # start 9.281e1 × 0.14
-      coupling_weight: 5.9148e6               # start 6.480e6 × 0.91
-      k_integral: 1.0603e2                    # start 4.914e1 × 2.16
+      gamma_mismatch: 3.7416e1                # start 9.281e1 × 0.40
+      coupling_weight: 5.3041e6               # start 6.480e6 × 0.82
+      k_integral: 5.5445e1                    # start 2.457e1 × 2.26
     wrist_pitch:
-      k1: 2.6654e1 1/s                        # start 3.211e1 × 0.83
-      k2: 7.7109e1 N*m*s/rad                  # start 6.412e1 × 1.20
-      k2s: 1.9277e1 N*m*s/rad                 # start 1.603e1 × 1.20
-      k_force: 1.3933e1 1/s                   # start 1.927e1 × 0.72
+      k1: 1.8485e1 1/s                        # start 2.385e1 × 0.78
+      k2: 9.2582e1 N*m*s/rad                  # start 4.534e1 × 2.04
+      k2s: 2.3145e1 N*m*s/rad                 # start 1.134e1 × 2.04
+      k_force: 1.5132e1 1/s                   # start 1.927e1 × 0.79
       k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
-      gamma1: 3.8618e-3                       # start 3.862e-3, kept
+      gamma1: 1.9309e-3                       # start 1.931e-3, kept
       gamma2: 0.0000e0                        # start 0.000e0, kept
-      gamma_force: 1.8699e3                   # start 2.163e3 × 0.86
+      gamma_force: 2.0856e3                   # start 1.081e3 × 1.93
       gamma_pressure: 3.7123e2                # start 3.712e2, kept
-      gamma_mismatch: 4.8533e1                # start 9.281e1 × 0.52
-      coupling_weight: 2.4764e7               # start 2.604e7 × 0.95
-      k_integral: 1.7761e2                    # start 2.578e2 × 0.69
+      gamma_mismatch: 5.7248e1                # start 9.281e1 × 0.62
+      coupling_weight: 3.9513e7               # start 2.604e7 × 1.52
+      k_integral: 8.5420e1                    # start 1.422e2 × 0.60
     wrist_yaw:
-      k1: 4.1346e1 1/s                        # start 3.211e1 × 1.29
-      k2: 2.8021e1 N*m*s/rad                  # start 2.458e1 × 1.14
-      k2s: 7.0053e0 N*m*s/rad                 # start 6.146e0 × 1.14
-      k_force: 1.4228e1 1/s                   # start 1.927e1 × 0.74
+      k1: 5.2488e1 1/s                        # start 3.211e1 × 1.63
+      k2: 1.8717e1 N*m*s/rad                  # start 2.458e1 × 0.76
+      k2s: 4.6792e0 N*m*s/rad                 # start 6.146e0 × 0.76
+      k_force: 1.4221e1 1/s                   # start 1.927e1 × 0.74
       k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
       gamma1: 1.7375e-3                       # start 1.737e-3, kept
       gamma2: 0.0000e0                        # start 0.000e0, kept
-      gamma_force: 9.8640e2                   # start 8.340e2 × 1.18
+      gamma_force: 1.2283e3                   # start 8.340e2 × 1.47
       gamma_pressure: 3.7123e2                # start 3.712e2, kept
-      gamma_mismatch: 5.0609e1                # start 9.281e1 × 0.55
-      coupling_weight: 2.7109e7               # start 2.734e7 × 0.99
-      k_integral: 4.2738e2                    # start 2.578e2 × 1.66
+      gamma_mismatch: 5.0559e1                # start 9.281e1 × 0.54
+      coupling_weight: 2.4321e7               # start 2.734e7 × 0.89
+      k_integral: 6.8876e2                    # start 2.578e2 × 2.67
     wrist_roll:
-      k1: 5.5416e1 1/s                        # start 3.211e1 × 1.73
-      k2: 2.5114e-1 N*m*s/rad                 # start 7.816e-1 × 0.32
-      k2s: 6.2785e-2 N*m*s/rad                # start 1.954e-1 × 0.32
-      k_force: 1.1687e1 1/s                   # start 1.927e1 × 0.61
+      k1: 6.7902e1 1/s                        # start 3.211e1 × 2.11
+      k2: 8.0994e-1 N*m*s/rad                 # start 7.816e-1 × 1.04
+      k2s: 2.0249e-1 N*m*s/rad                # start 1.954e-1 × 1.04
+      k_force: 1.4079e1 1/s                   # start 1.927e1 × 0.73
       k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
       gamma1: 1.6571e-4                       # start 1.657e-4, kept
       gamma2: 0.0000e0                        # start 0.000e0, kept
-      gamma_force: 3.1817e1                   # start 2.651e1 × 1.20
+      gamma_force: 3.4301e1                   # start 2.651e1 × 1.29
       gamma_pressure: 3.7123e2                # start 3.712e2, kept
-      gamma_mismatch: 3.4145e1                # start 9.281e1 × 0.37
-      coupling_weight: 9.3326e6               # start 6.639e6 × 1.41
-      k_integral: 7.6773e2                    # start 2.578e2 × 2.98
+      gamma_mismatch: 4.9554e1                # start 9.281e1 × 0.53
+      coupling_weight: 7.9170e6               # start 6.639e6 × 1.19
+      k_integral: 1.1527e3                    # start 2.578e2 × 4.47
   offside_pressure: 2 MPa         # p_c ≈ 10 % of supply: back-pressure against cavitation on
                                   # overrunning loads (heavy payloads), still far below supply
   mode_hysteresis: 300 N          # ΔF against F0 = (A_i − A_o)·p_c = 509 N (32/18) … 1924 N (63/35)
@@ -403,7 +405,14 @@ controller:
     bandwidth: 20 Hz              # lower than rig4: noisier position sensors
     damping: 0.9
   adaptation:
-    parameters: [disturbance, bulk_modulus_head, bulk_modulus_rod]
+    # Only D_Fn adapts; the LuGre σ's and β keep their nominal values, as on
+    # rig4. Adapting the σ's too (rule gains, `hydrac compare`, default
+    # latency): σ0's estimate wandered between its box's ends (3.3e4 ↔ 1e5 on
+    # the elbow) under weak excitation, and C1's set1 e_max over the six
+    # joints was 2.16 / 4.16 / 3.33 / 2.42 / 1.51 / 3.33 mrad against
+    # 1.87 / 4.19 / 1.15 / 1.35 / 1.06 / 2.15 without. Adapting β broke the
+    # low-β plants of `hydrac sweep` (run 12, β 0.35 GPa: elbow 25 mrad).
+    parameters: [disturbance]
     initial_covariance: 10
     forgetting: 0.998             # ≈ 1.7 s memory at 300 Hz
     covariance_bound: 1000

@@ -120,7 +120,22 @@ pub fn loop_timing(c: &Checked) -> LoopTiming {
 /// The rule's gains for every joint of `model` (DESIGN §6.8,
 /// [`hydrac_core::arc::design`]), before the spec's own gains replace any.
 pub fn designed_gains<const N: usize>(c: &Checked, model: &Model<N>) -> [Option<DesignedJoint>; N] {
-    design(model, &loop_timing(c))
+    design(model, &loop_timing(c), softest_oil(c, model))
+}
+
+/// The lowest bulk modulus the spec admits: the smallest `min` of its
+/// joints' `bulk_modulus_head`/`bulk_modulus_rod` boxes, else the model's.
+/// The rule designs the motion loops for it (a loop sized at the nominal
+/// oil outruns a softer one: K1 above ω_h/4 there).
+pub fn softest_oil<const N: usize>(c: &Checked, model: &Model<N>) -> f64 {
+    c.spec
+        .uncertainty
+        .joints
+        .iter()
+        .flat_map(|(_, b)| [&b.bulk_modulus_head, &b.bulk_modulus_rod])
+        .filter_map(|b| b.as_ref().map(|b| b.min.si))
+        .filter(|&v| v > 0.0)
+        .fold(model.hydraulics.bulk_modulus, f64::min)
 }
 
 /// The mode hysteresis ΔF, N: the spec's, else

@@ -109,9 +109,11 @@ pub struct JointPhysics {
     /// workspace, kg·m² (kg).
     pub inertia: [f64; 2],
     /// Smallest joint-space hydraulic stiffness over the joint range,
-    /// `K_h = J_h²·β·(A_i²/V_i + A_o²/V_o)`, N·m/rad (N/m).
+    /// `K_h = J_h²·β·(A_i²/V_i + A_o²/V_o)` at the softest oil the design
+    /// admits (`β_min`), N·m/rad (N/m).
     pub stiffness_min: f64,
-    /// Head chamber oil stiffness `β·A_i²/V_i` at mid-range, N/m.
+    /// Head chamber oil stiffness `β·A_i²/V_i` at mid-range and the model's
+    /// (nominal) β: the stiffness the law's own model cancels, N/m.
     pub head_stiffness: f64,
     /// Lowest hydraulic natural frequency `√(K_h,min/M_max)`, rad/s.
     pub omega_h: f64,
@@ -143,8 +145,10 @@ pub struct DesignedJoint {
 const SAMPLES: usize = 9;
 
 impl JointPhysics {
-    /// The physics of joint `i` of `model`; `None` for a passive joint.
-    pub fn of<const N: usize>(model: &Model<N>, i: usize) -> Option<Self> {
+    /// The physics of joint `i` of `model`, its stiffness at the bulk
+    /// modulus `beta_min` (the lowest the plant may have; the model's for a
+    /// nominal design); `None` for a passive joint.
+    pub fn of<const N: usize>(model: &Model<N>, i: usize, beta_min: f64) -> Option<Self> {
         let j = model.joints().get(i)?;
         let a = j.actuator.as_ref()?;
         let beta = model.hydraulics.bulk_modulus;
@@ -177,7 +181,7 @@ impl JointPhysics {
         for s in 0..SAMPLES {
             let q = lo + (hi - lo) * s as f64 / (SAMPLES - 1) as f64;
             let jh = a.jacobian(q);
-            let k = jh * jh * chamber_stiffness(g, beta, a.piston_position(q));
+            let k = jh * jh * chamber_stiffness(g, beta_min, a.piston_position(q));
             stiffness_min = stiffness_min.min(k);
         }
         let (vi, _) = a.chamber_volumes(j.mid_range());
@@ -242,7 +246,13 @@ pub fn design_joint(p: &JointPhysics, t: &LoopTiming) -> DesignedJoint {
     }
 }
 
-/// The rule for every joint of `model` (`None` for passive joints).
-pub fn design<const N: usize>(model: &Model<N>, t: &LoopTiming) -> [Option<DesignedJoint>; N] {
-    core::array::from_fn(|i| JointPhysics::of(model, i).map(|p| design_joint(&p, t)))
+/// The rule for every joint of `model` (`None` for passive joints), its
+/// hydraulic frequencies at the bulk modulus `beta_min` (see
+/// [`JointPhysics::of`]).
+pub fn design<const N: usize>(
+    model: &Model<N>,
+    t: &LoopTiming,
+    beta_min: f64,
+) -> [Option<DesignedJoint>; N] {
+    core::array::from_fn(|i| JointPhysics::of(model, i, beta_min).map(|p| design_joint(&p, t)))
 }

@@ -406,7 +406,7 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
 /// state, the spool commands and the telemetry.
 ///
 /// Traced from `hydrac_core::arc::arc_step`. 1625 operations after folding, CSE and DCE (604 add,
-/// 750 mul, 55 div, 12 sqrt, 8 trig, 196 other); 10528 as traced.
+/// 750 mul, 55 div, 12 sqrt, 8 trig, 196 other); 10532 as traced.
 #[must_use]
 pub fn step(
     state: &ArcState<f64, 2>,

@@ -404,7 +404,7 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
 /// state, the spool commands and the telemetry.
 ///
 /// Traced from `hydrac_core::arc::arc_step`. 2141 operations after folding, CSE and DCE (792 add,
-/// 1024 mul, 57 div, 22 sqrt, 8 trig, 238 other); 10206 as traced.
+/// 1024 mul, 57 div, 22 sqrt, 8 trig, 238 other); 10210 as traced.
 #[must_use]
 pub fn step(
     state: &ArcState<f64, 2>,

@@ -403,7 +403,7 @@ pub fn init(m: &ArcMeasurement<f64, 2>) -> ArcState<f64, 2> {
 /// state, the spool commands and the telemetry.
 ///
 /// Traced from `hydrac_core::arc::arc_step`. 1507 operations after folding, CSE and DCE (578 add,
-/// 742 mul, 37 div, 16 sqrt, 8 trig, 126 other); 10398 as traced.
+/// 742 mul, 37 div, 16 sqrt, 8 trig, 126 other); 10402 as traced.
 #[must_use]
 pub fn step(
     state: &ArcState<f64, 2>,

@@ -335,8 +335,14 @@ fn run<const N: usize>(
     if params.adaptation.enabled {
         assert!(cov.projected > min, "{spec} {variant:?}: {cov:?}");
     }
+    // The observers run along q̇_d and observer 2 has γ2 = 0 in the rule:
+    // its clamp binds less often than the other branches (subsea6 C1:
+    // 1.8 % of joint-steps), so a quarter of the bar.
     if variant != ArcVariant::C2CoulombViscous {
-        assert!(cov.observer_clamped > min, "{spec} {variant:?}: {cov:?}");
+        assert!(
+            cov.observer_clamped > min / 4,
+            "{spec} {variant:?}: {cov:?}"
+        );
     }
 }
 

@@ -52,6 +52,11 @@ pub const KNOBS: usize = 5;
 pub const KNOB_NAMES: [&str; KNOBS] = ["k2+k2s", "gamma_force", "k_force", "k1", "coupling_weight"];
 /// Largest |log₂ multiplier|.
 pub const MAX_OCTAVES: f64 = 3.0;
+/// Largest |log₂ multiplier| per knob: K2 + K2s stays inside the 4× band
+/// and k_F within 1 rad at D_F (from the rule's 0.15) — the bounds
+/// `hydrac check` warns outside of, so a tuned spec from the rule checks
+/// clean.
+pub const KNOB_OCTAVES: [f64; KNOBS] = [1.9, MAX_OCTAVES, 2.5, MAX_OCTAVES, MAX_OCTAVES];
 /// Weight of valve travel beyond the start's.
 pub const CHATTER_WEIGHT: f64 = 0.2;
 /// Weight of mode switches per second.
@@ -137,7 +142,7 @@ fn apply<const N: usize>(base: &ArcParams<N>, joints: &[usize], x: &[f64]) -> Ar
         let m: [f64; KNOBS] = core::array::from_fn(|j| {
             let v = x.get(k * KNOBS + j).copied().unwrap_or(0.0);
             (if v.is_finite() { v } else { 0.0 })
-                .clamp(-MAX_OCTAVES, MAX_OCTAVES)
+                .clamp(-KNOB_OCTAVES[j], KNOB_OCTAVES[j])
                 .exp2()
         });
         let g = &mut p.joints[i].gains;

@@ -78,17 +78,17 @@ struct Table1Measured {
 const TABLE1: [Table1Measured; 2] = [
     Table1Measured {
         set: "set1",
-        c1_e_max: 0.396e-3,
-        c1_itae: 0.01907,
-        e_max_improvement: 18.3,
-        itae_improvement: 24.4,
+        c1_e_max: 0.426e-3,
+        c1_itae: 0.01991,
+        e_max_improvement: 12.4,
+        itae_improvement: 22.3,
     },
     Table1Measured {
         set: "set2",
-        c1_e_max: 0.486e-3,
-        c1_itae: 0.02303,
-        e_max_improvement: 48.7,
-        itae_improvement: 32.2,
+        c1_e_max: 0.589e-3,
+        c1_itae: 0.02481,
+        e_max_improvement: 38.0,
+        itae_improvement: 30.4,
     },
 ];
 
@@ -181,12 +181,13 @@ fn offside_chamber_stays_at_p_c() {
 /// value, as measured with the shipped gains, the integral surface, the
 /// friction compensation along q̇_d and one period of latency
 /// (`hydrac compare --json`, `adaptation_gain`, %, swing / boom / arm /
-/// bucket): adaptation (D_Fn, β) helps every joint again: ITAE set1
-/// +2.7 / +19.2 / +10.5 / +3.7, set2 +4.2 / +16.0 / +4.2 / +12.8; the
-/// swing's e_max +1.6 % (set1), +16.6 % (set2).
-const ADAPTATION_ITAE_GAIN: [[f64; 4]; 2] = [[2.7, 19.2, 10.5, 3.7], [4.2, 16.0, 4.2, 12.8]];
+/// bucket). Only D_Fn adapts now (β adaptation broke the sweep's soft-oil
+/// plants), and its effect on the true plant is within a few percent:
+/// ITAE set1 −1.6 / −1.3 / −0.8 / +0.3, set2 −3.1 / −1.5 / +1.9 / −1.0;
+/// the swing's e_max −5.8 % (set1), −1.1 % (set2).
+const ADAPTATION_ITAE_GAIN: [[f64; 4]; 2] = [[-1.6, -1.3, -0.8, 0.3], [-3.1, -1.5, 1.9, -1.0]];
 /// The swing's e_max gain per set, %.
-const ADAPTATION_SWING_E_MAX_GAIN: [f64; 2] = [1.6, 16.6];
+const ADAPTATION_SWING_E_MAX_GAIN: [f64; 2] = [-5.8, -1.1];
 /// Margin on those gains, percentage points.
 const ADAPTATION_MARGIN: f64 = 8.0;
 
@@ -223,11 +224,11 @@ fn adaptation_effect_stays_as_measured() {
 
 /// Independent metering against the coupled 4-way valve with the same force
 /// design: energy of an ideal load-sensing pump for the same flows. Measured
-/// saving: set1 52.6 %, set2 54.3 %; margin 5 percentage points. (At the
+/// saving: set1 53.0 %, set2 54.4 %; margin 5 percentage points. (At the
 /// rig's constant 10 MPa supply the pump energy and the throttling loss are
 /// within 1.5 % of each other: the flows are set by the motion, the pressure
 /// by the supply.)
-const LS_SAVING: [f64; 2] = [52.6, 54.3];
+const LS_SAVING: [f64; 2] = [53.0, 54.4];
 const LS_MARGIN: f64 = 5.0;
 
 #[test]

@@ -614,53 +614,34 @@ pub fn render_text(s: &Sweep) -> String {
                 "C1 beats C2 on {joint}: e_max in {we}/{n} plants, ITAE in {wi}/{n}\n"
             ));
         }
-        out.push_str(&format!(
-            "all joints — e_max [{unit}] median / p90 / max\n{:<cw$}",
-            "controller"
-        ));
-        for j in &ex.joints {
-            out.push_str(&format!("  {j:>24}"));
-        }
-        out.push('\n');
-        for c in &s.contenders {
-            out.push_str(&format!("{:<cw$}", c.label));
-            for kk in 0..ex.joints.len() {
-                let d = s.distribution(e, c.label, kk, e_max);
-                let f = |v: f64| {
-                    if v.is_finite() {
-                        format!("{:.2}", v * 1e3)
-                    } else {
-                        "-".into()
-                    }
-                };
-                out.push_str(&format!(
-                    "  {:>24}",
-                    format!("{} / {} / {}", f(d.median), f(d.p90), f(d.max))
-                ));
+        let shown = |v: f64, scale: f64, digits: usize| {
+            if v.is_finite() {
+                format!("{:.digits$}", v * scale)
+            } else {
+                "-".into()
             }
-            out.push('\n');
-        }
-        out.push_str(&format!(
-            "offside in band, worst run [%]\n{:<cw$}",
-            "controller"
-        ));
-        for j in &ex.joints {
-            out.push_str(&format!("  {j:>24}"));
-        }
-        out.push('\n');
-        for c in &s.contenders {
-            out.push_str(&format!("{:<cw$}", c.label));
-            for kk in 0..ex.joints.len() {
-                let d = s.distribution(e, c.label, kk, offside_within);
-                let v = if d.min.is_finite() {
-                    format!("{:.1}", 100.0 * d.min)
-                } else {
-                    "-".into()
-                };
-                out.push_str(&format!("  {v:>24}"));
-            }
-            out.push('\n');
-        }
+        };
+        joint_table(
+            &mut out,
+            s,
+            e,
+            cw,
+            &format!("all joints — e_max [{unit}] median / p90 / max"),
+            e_max,
+            |d| {
+                let f = |v| shown(v, 1e3, 2);
+                format!("{} / {} / {}", f(d.median), f(d.p90), f(d.max))
+            },
+        );
+        joint_table(
+            &mut out,
+            s,
+            e,
+            cw,
+            "offside in band, worst run [%]",
+            offside_within,
+            |d| shown(d.min, 100.0, 1),
+        );
         out.push('\n');
     }
     let flags = s.flags();
@@ -677,6 +658,35 @@ pub fn render_text(s: &Sweep) -> String {
         out.push_str("reproduce one with `hydrac sweep <spec> --runs 1 --seed <seed>`\n");
     }
     out
+}
+
+/// One row per controller, one column per joint of experiment `e`: `cell`
+/// of the distribution of `metric`, under `title`.
+fn joint_table(
+    out: &mut String,
+    s: &Sweep,
+    e: usize,
+    cw: usize,
+    title: &str,
+    metric: fn(&JointMetrics) -> f64,
+    cell: impl Fn(&Distribution) -> String,
+) {
+    let ex = &s.experiments[e];
+    out.push_str(&format!("{title}\n{:<cw$}", "controller"));
+    for j in &ex.joints {
+        out.push_str(&format!("  {j:>24}"));
+    }
+    out.push('\n');
+    for c in &s.contenders {
+        out.push_str(&format!("{:<cw$}", c.label));
+        for k in 0..ex.joints.len() {
+            out.push_str(&format!(
+                "  {:>24}",
+                cell(&s.distribution(e, c.label, k, metric))
+            ));
+        }
+        out.push('\n');
+    }
 }
 
 impl Distribution {

@@ -135,6 +135,19 @@ struct Case<const N: usize> {
     moves: Vec<bool>,
 }
 
+impl<const N: usize> Case<N> {
+    /// The case of `setup` run with `sim`, with which joints move in it.
+    fn new(setup: SimSetup<N>, sim: SimOptions) -> Self {
+        let moves = setup
+            .experiment
+            .joints
+            .iter()
+            .map(|p| p.moves(setup.experiment.duration))
+            .collect();
+        Case { setup, sim, moves }
+    }
+}
+
 /// Applies log₂ multipliers `x` to the actuated joints of `base`.
 fn apply<const N: usize>(base: &ArcParams<N>, joints: &[usize], x: &[f64]) -> ArcParams<N> {
     let mut p = base.clone();
@@ -266,13 +279,7 @@ pub fn tune<const N: usize>(
                 Some((plant, dist, draw)) => drawn_setup(s, plant, dist, draw.seed, &options.sim),
                 None => (s.clone(), options.sim),
             };
-            let moves = setup
-                .experiment
-                .joints
-                .iter()
-                .map(|p| p.moves(setup.experiment.duration))
-                .collect();
-            cases.push(Case { setup, sim, moves });
+            cases.push(Case::new(setup, sim));
         }
     }
     // The true plant once more with the softest oil the spec's boxes admit:
@@ -283,17 +290,7 @@ pub fn tune<const N: usize>(
         for s in &setups {
             let mut setup = s.clone();
             setup.plant.hydraulics.bulk_modulus = soft;
-            let moves = setup
-                .experiment
-                .joints
-                .iter()
-                .map(|p| p.moves(setup.experiment.duration))
-                .collect();
-            cases.push(Case {
-                setup,
-                sim: options.sim,
-                moves,
-            });
+            cases.push(Case::new(setup, options.sim));
         }
     }
     let base = arc_params(checked, nominal, ArcVariant::C1Lugre);

@@ -78,17 +78,17 @@ struct Table1Measured {
 const TABLE1: [Table1Measured; 2] = [
     Table1Measured {
         set: "set1",
-        c1_e_max: 0.426e-3,
-        c1_itae: 0.01991,
-        e_max_improvement: 12.4,
-        itae_improvement: 22.3,
+        c1_e_max: 0.476e-3,
+        c1_itae: 0.03115,
+        e_max_improvement: 29.2,
+        itae_improvement: 28.5,
     },
     Table1Measured {
         set: "set2",
-        c1_e_max: 0.589e-3,
-        c1_itae: 0.02481,
-        e_max_improvement: 38.0,
-        itae_improvement: 30.4,
+        c1_e_max: 0.570e-3,
+        c1_itae: 0.02962,
+        e_max_improvement: 53.1,
+        itae_improvement: 33.7,
     },
 ];
 
@@ -183,11 +183,11 @@ fn offside_chamber_stays_at_p_c() {
 /// (`hydrac compare --json`, `adaptation_gain`, %, swing / boom / arm /
 /// bucket). Only D_Fn adapts now (β adaptation broke the sweep's soft-oil
 /// plants), and its effect on the true plant is within a few percent:
-/// ITAE set1 −1.6 / −1.3 / −0.8 / +0.3, set2 −3.1 / −1.5 / +1.9 / −1.0;
-/// the swing's e_max −5.8 % (set1), −1.1 % (set2).
-const ADAPTATION_ITAE_GAIN: [[f64; 4]; 2] = [[-1.6, -1.3, -0.8, 0.3], [-3.1, -1.5, 1.9, -1.0]];
+/// ITAE set1 −5.7 / −0.4 / +0.1 / +0.1, set2 −2.2 / −1.7 / −1.6 / −0.2;
+/// the swing's e_max −5.6 % (set1), −7.6 % (set2).
+const ADAPTATION_ITAE_GAIN: [[f64; 4]; 2] = [[-5.7, -0.4, 0.1, 0.1], [-2.2, -1.7, -1.6, -0.2]];
 /// The swing's e_max gain per set, %.
-const ADAPTATION_SWING_E_MAX_GAIN: [f64; 2] = [-5.8, -1.1];
+const ADAPTATION_SWING_E_MAX_GAIN: [f64; 2] = [-5.6, -7.6];
 /// Margin on those gains, percentage points.
 const ADAPTATION_MARGIN: f64 = 8.0;
 
@@ -224,11 +224,11 @@ fn adaptation_effect_stays_as_measured() {
 
 /// Independent metering against the coupled 4-way valve with the same force
 /// design: energy of an ideal load-sensing pump for the same flows. Measured
-/// saving: set1 53.0 %, set2 54.4 %; margin 5 percentage points. (At the
+/// saving: set1 52.9 %, set2 54.4 %; margin 5 percentage points. (At the
 /// rig's constant 10 MPa supply the pump energy and the throttling loss are
 /// within 1.5 % of each other: the flows are set by the motion, the pressure
 /// by the supply.)
-const LS_SAVING: [f64; 2] = [53.0, 54.4];
+const LS_SAVING: [f64; 2] = [52.9, 54.4];
 const LS_MARGIN: f64 = 5.0;
 
 #[test]

@@ -104,18 +104,19 @@ struct Agree {
 }
 
 /// No delay (rig4's shipped gains, the law with its integral surface and
-/// friction compensation along q̇_d): e_max ratios 1.0050 / 0.9809 /
-/// 0.9751 / 1.0080, ITAE 1.0038 / 1.0004 / 1.0004 / 1.0021 for swing /
-/// boom / arm / bucket; the DBC map e_max 0.9987 / 0.9779 / 0.9996 /
-/// 1.0137, ITAE 1.0111 / 1.0055 / 0.9985 / 0.9985 (measured).
+/// friction compensation along q̇_d): e_max ratios 0.9950 / 1.0180 /
+/// 0.9748 / 1.0265, ITAE 0.9980 / 1.0031 / 1.0082 / 0.9974 for swing /
+/// boom / arm / bucket; the DBC map e_max 1.0090 / 1.0091 / 0.9938 /
+/// 0.9690, ITAE 0.9988 / 0.9987 / 1.0139 / 0.9998 (measured). e_max is one
+/// sample of a noisy signal, so its bound is the wider.
 const NO_DELAY: Agree = Agree {
-    e_max: 0.06,
+    e_max: 0.08,
     itae: 0.03,
 };
 
 /// One period of delay (the trajectories agree to 1e-6 rad over the first
-/// periods, [`emulator_timing_is_the_simulators`]): measured e_max 1.0094 /
-/// 0.9993 / 1.0381 / 0.9868, ITAE 1.0002 / 1.0001 / 1.0083 / 1.0022. The
+/// periods, [`emulator_timing_is_the_simulators`]): measured e_max 0.9979 /
+/// 1.0161 / 0.9357 / 1.0216, ITAE 0.9983 / 1.0007 / 0.9997 / 1.0026. The
 /// previous law's tuned loops amplified the bus quantization (1e-6 rad,
 /// 1 kPa, 1/32767 of a spool) to e_max ratios of 1.73 (boom) and 1.89
 /// (bucket): the friction compensation on the estimated velocity was the

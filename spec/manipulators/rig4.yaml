@@ -290,64 +290,62 @@ controller:
   # `hydrac check` prints every designed gain with the dead times, inertia and
   # stiffness it came from) designs them for the 1-period latency, and the
   # joint_gains below are `hydrac tune`'s refinement of the rule over set1/set2
-  # on the true plant and two drawn plants; each value's comment gives its
-  # start (the rule's value then) and the factor the tuner applied. They were
-  # tuned before the law gained its integral surface and its friction
-  # compensation along q̇_d; with those, γ2 = 0 (the rule's value now) and
-  # k_integral = K1²/4 (not given: it follows k1), C1 is ahead of the PID and
-  # C2 on all four joints in both sets. Re-tuning from here or from the new
-  # rule lowered the tuner's 3-plant cost (1.26 → 0.99) but gave up the true
-  # plant's C1-over-C2 margin on three joints (C2 shares these gains), so
-  # these stay (docs/gains.md).
-  joint_gains:                    # hydrac tune: cost 2.190 → 0.684 (395 evaluations)
+  # on the true plant, two drawn plants and the true plant with the softest
+  # oil of the boxes (0.4 GPa); each value's comment gives its start (the
+  # rule's value) and the factor the tuner applied (docs/gains.md).
+  joint_gains:                    # hydrac tune: cost 1.051 → 0.555 (332 evaluations)
     swing:
-      k1: 1.6927e1 1/s                        # start 5.014e0 × 3.38
-      k2: 1.3581e3 N*m*s/rad                  # start 2.109e3 × 0.64
-      k2s: 3.3953e2 N*m*s/rad                 # start 5.272e2 × 0.64
-      k_force: 7.1687e1 1/s                   # start 5.738e1 × 1.25
+      k1: 1.4575e1 1/s                        # start 8.863e0 × 1.64
+      k2: 1.4363e3 N*m*s/rad                  # start 1.491e3 × 0.96
+      k2s: 3.5907e2 N*m*s/rad                 # start 3.728e2 × 0.96
+      k_force: 5.5670e1 1/s                   # start 1.721e1 × 3.23
       k_pressure: 3.4429e1 1/s                # start 3.443e1, kept
-      gamma1: 1.6518e-2                       # start 1.652e-2, kept
-      gamma2: 0.0                             # rule: 0 (the tuner's start was 1.652e-2)
-      gamma_force: 4.4554e4                   # start 2.643e4 × 1.69
+      gamma1: 8.2591e-3                       # start 8.259e-3, kept
+      gamma2: 0.0000e0                        # start 0.000e0, kept
+      gamma_force: 2.1715e4                   # start 1.321e4 × 1.64
       gamma_pressure: 2.9634e2                # start 2.963e2, kept
-      gamma_mismatch: 1.2848e3                # start 8.232e2 × 1.56
-      coupling_weight: 4.8576e6               # start 9.190e6 × 0.53
+      gamma_mismatch: 7.7479e2                # start 7.408e1 × 10.46
+      coupling_weight: 2.9658e6               # start 9.190e6 × 0.32
+      k_integral: 5.3108e1                    # start 1.964e1 × 2.70
     boom:
-      k1: 2.2453e1 1/s                        # start 9.042e0 × 2.48
-      k2: 7.0903e3 N*m*s/rad                  # start 4.167e3 × 1.70
-      k2s: 1.7726e3 N*m*s/rad                 # start 1.042e3 × 1.70
-      k_force: 2.1853e1 1/s                   # start 5.738e1 × 0.38
+      k1: 2.2464e1 1/s                        # start 1.598e1 × 1.41
+      k2: 4.8301e3 N*m*s/rad                  # start 2.946e3 × 1.64
+      k2s: 1.2075e3 N*m*s/rad                 # start 7.366e2 × 1.64
+      k_force: 1.3537e1 1/s                   # start 1.721e1 × 0.79
       k_pressure: 3.4429e1 1/s                # start 3.443e1, kept
-      gamma1: 2.9432e-2                       # start 2.943e-2, kept
-      gamma2: 0.0                             # rule: 0 (the tuner's start was 2.943e-2)
-      gamma_force: 1.6719e5                   # start 9.418e4 × 1.78
+      gamma1: 1.4716e-2                       # start 1.472e-2, kept
+      gamma2: 0.0000e0                        # start 0.000e0, kept
+      gamma_force: 4.4406e4                   # start 4.709e4 × 0.94
       gamma_pressure: 2.9634e2                # start 2.963e2, kept
-      gamma_mismatch: 1.1939e2                # start 8.232e2 × 0.15
-      coupling_weight: 5.8904e6               # start 1.123e7 × 0.52
+      gamma_mismatch: 4.5814e1                # start 7.408e1 × 0.62
+      coupling_weight: 9.1914e6               # start 1.123e7 × 0.82
+      k_integral: 1.2616e2                    # start 6.387e1 × 1.98
     arm:
-      k1: 2.7768e1 1/s                        # start 1.229e1 × 2.26
-      k2: 8.6463e2 N*m*s/rad                  # start 7.713e2 × 1.12
-      k2s: 2.1616e2 N*m*s/rad                 # start 1.928e2 × 1.12
-      k_force: 1.3669e1 1/s                   # start 5.738e1 × 0.24
+      k1: 3.1403e1 1/s                        # start 2.172e1 × 1.45
+      k2: 1.4613e2 N*m*s/rad                  # start 5.454e2 × 0.27
+      k2s: 3.6532e1 N*m*s/rad                 # start 1.363e2 × 0.27
+      k_force: 1.4471e1 1/s                   # start 1.721e1 × 0.84
       k_pressure: 3.4429e1 1/s                # start 3.443e1, kept
-      gamma1: 1.4807e-2                       # start 1.481e-2, kept
-      gamma2: 0.0                             # rule: 0 (the tuner's start was 1.481e-2)
-      gamma_force: 5.3945e4                   # start 2.369e4 × 2.28
+      gamma1: 7.4036e-3                       # start 7.404e-3, kept
+      gamma2: 0.0000e0                        # start 0.000e0, kept
+      gamma_force: 1.1744e4                   # start 1.185e4 × 0.99
       gamma_pressure: 2.9634e2                # start 2.963e2, kept
-      gamma_mismatch: 4.6714e1                # start 8.232e2 × 0.06
-      coupling_weight: 5.4196e6               # start 7.237e6 × 0.75
+      gamma_mismatch: 5.2356e1                # start 7.408e1 × 0.71
+      coupling_weight: 8.6505e6               # start 7.237e6 × 1.20
+      k_integral: 2.4653e2                    # start 1.179e2 × 2.09
     bucket:
-      k1: 3.7815e1 1/s                        # start 1.692e1 × 2.24
-      k2: 3.1074e1 N*m*s/rad                  # start 2.703e1 × 1.15
-      k2s: 7.7686e0 N*m*s/rad                 # start 6.758e0 × 1.15
-      k_force: 7.6377e0 1/s                   # start 6.110e1 × 0.12
+      k1: 5.2101e1 1/s                        # start 3.055e1 × 1.71
+      k2: 2.6349e1 N*m*s/rad                  # start 2.703e1 × 0.97
+      k2s: 6.5872e0 N*m*s/rad                 # start 6.758e0 × 0.97
+      k_force: 8.0383e0 1/s                   # start 1.833e1 × 0.44
       k_pressure: 3.6661e1 1/s                # start 3.666e1, kept
       gamma1: 1.9055e-3                       # start 1.905e-3, kept
-      gamma2: 0.0                             # rule: 0 (the tuner's start was 1.905e-3)
-      gamma_force: 2.2838e3                   # start 1.143e3 × 2.00
+      gamma2: 0.0000e0                        # start 0.000e0, kept
+      gamma_force: 1.9519e3                   # start 1.143e3 × 1.71
       gamma_pressure: 3.3601e2                # start 3.360e2, kept
-      gamma_mismatch: 1.4584e1                # start 9.333e2 × 0.02
-      coupling_weight: 4.5584e6               # start 4.542e6 × 1.00
+      gamma_mismatch: 1.6154e1                # start 8.400e1 × 0.19
+      coupling_weight: 5.2589e6               # start 4.542e6 × 1.16
+      k_integral: 6.7864e2                    # start 2.333e2 × 2.91
   offside_pressure: 1.5 MPa       # p_c: enough back-pressure to avoid cavitation on overrunning
                                   # loads, low enough to save energy (typ. 1–2 MPa)
   mode_hysteresis: 300 N          # ΔF: ≈ 20–50 % of F0 = (A_i − A_o)·p_c (570 N bucket … 1440 N boom)

@@ -15,7 +15,7 @@ use hydrac_core::arc::{
 /// Fingerprint of the model and parameters this code was traced for
 /// (`hydrac_codegen::controller_fns::fingerprint`): the CLI runs [`C1`] in place of the direct
 /// engine only for a spec with the same fingerprint.
-pub const FINGERPRINT: u64 = 4474694206837585107;
+pub const FINGERPRINT: u64 = 3028913539853131316;
 
 /// The joints' mid-range positions: the pose the state starts at before the first reset.
 pub const REST_POSITION: [f64; 4] = [
@@ -4053,9 +4053,9 @@ pub fn step_into(
     out.0.filter_rod[3][2].rate = t2724;
     let t2725 = m.q[0] - r.q[0];
     out.2.e1[0] = t2725;
-    let t2726 = 16.927 * t2725;
+    let t2726 = 14.575 * t2725;
     let t2727 = r.qd[0] - t2726;
-    let t2728 = 71.63083225 * state.e1_integral[0];
+    let t2728 = 53.108 * state.e1_integral[0];
     let t2729 = t2727 - t2728;
     let t2730 = t14 - t2729;
     out.2.e2[0] = t2730;
@@ -4069,7 +4069,7 @@ pub fn step_into(
     let t2738 = t2731 / t2737;
     let t2739 = state.z1[0] * t2738;
     let t2740 = r.qd[0] - t2739;
-    let t2741 = 0.016518 * t2730;
+    let t2741 = 0.0082591 * t2730;
     let t2742 = t2740 - t2741;
     let t2743 = state.z2[0] * t2738;
     let t2744 = r.qd[0] - t2743;
@@ -4081,7 +4081,7 @@ pub fn step_into(
     let t2750 = if state.z2[0] >= 0.00225 { t2749 } else { t2744 };
     let t2751 = f64::max(0.0, t2750);
     let t2752 = if -0.00225 >= state.z2[0] { t2751 } else { t2750 };
-    let t2753 = 44554.0 * t2730;
+    let t2753 = 21715.0 * t2730;
     let t2754 = f64::min(0.0, t2753);
     let t2755 = if state.d1[0] >= 170.0 { t2754 } else { t2753 };
     let t2756 = f64::max(0.0, t2755);
@@ -4099,9 +4099,9 @@ pub fn step_into(
     let t2768 = t1154 + t2767;
     let t2769 = m.q[1] - r.q[1];
     out.2.e1[1] = t2769;
-    let t2770 = 22.453 * t2769;
+    let t2770 = 22.464 * t2769;
     let t2771 = r.qd[1] - t2770;
-    let t2772 = 126.03430225 * state.e1_integral[1];
+    let t2772 = 126.16 * state.e1_integral[1];
     let t2773 = t2771 - t2772;
     let t2774 = t29 - t2773;
     out.2.e2[1] = t2774;
@@ -4115,7 +4115,7 @@ pub fn step_into(
     let t2782 = t2775 / t2781;
     let t2783 = state.z1[1] * t2782;
     let t2784 = r.qd[1] - t2783;
-    let t2785 = 0.029432 * t2774;
+    let t2785 = 0.014716 * t2774;
     let t2786 = t2784 - t2785;
     let t2787 = state.z2[1] * t2782;
     let t2788 = r.qd[1] - t2787;
@@ -4127,7 +4127,7 @@ pub fn step_into(
     let t2794 = if state.z2[1] >= 0.001625 { t2793 } else { t2788 };
     let t2795 = f64::max(0.0, t2794);
     let t2796 = if -0.001625 >= state.z2[1] { t2795 } else { t2794 };
-    let t2797 = 167190.0 * t2774;
+    let t2797 = 44406.0 * t2774;
     let t2798 = f64::min(0.0, t2797);
     let t2799 = if state.d1[1] >= 440.0 { t2798 } else { t2797 };
     let t2800 = f64::max(0.0, t2799);
@@ -4145,9 +4145,9 @@ pub fn step_into(
     let t2812 = t1159 + t2811;
     let t2813 = m.q[2] - r.q[2];
     out.2.e1[2] = t2813;
-    let t2814 = 27.768 * t2813;
+    let t2814 = 31.403 * t2813;
     let t2815 = r.qd[2] - t2814;
-    let t2816 = 192.765456 * state.e1_integral[2];
+    let t2816 = 246.53 * state.e1_integral[2];
     let t2817 = t2815 - t2816;
     let t2818 = t44 - t2817;
     out.2.e2[2] = t2818;
@@ -4161,7 +4161,7 @@ pub fn step_into(
     let t2826 = t2819 / t2825;
     let t2827 = state.z1[2] * t2826;
     let t2828 = r.qd[2] - t2827;
-    let t2829 = 0.014807 * t2818;
+    let t2829 = 0.0074036 * t2818;
     let t2830 = t2828 - t2829;
     let t2831 = state.z2[2] * t2826;
     let t2832 = r.qd[2] - t2831;
@@ -4173,7 +4173,7 @@ pub fn step_into(
     let t2838 = if state.z2[2] >= 0.00175 { t2837 } else { t2832 };
     let t2839 = f64::max(0.0, t2838);
     let t2840 = if -0.00175 >= state.z2[2] { t2839 } else { t2838 };
-    let t2841 = 53945.0 * t2818;
+    let t2841 = 11744.0 * t2818;
     let t2842 = f64::min(0.0, t2841);
     let t2843 = if state.d1[2] >= 275.0 { t2842 } else { t2841 };
     let t2844 = f64::max(0.0, t2843);
@@ -4191,9 +4191,9 @@ pub fn step_into(
     let t2856 = t1165 + t2855;
     let t2857 = m.q[3] - r.q[3];
     out.2.e1[3] = t2857;
-    let t2858 = 37.815 * t2857;
+    let t2858 = 52.101 * t2857;
     let t2859 = r.qd[3] - t2858;
-    let t2860 = 357.49355625 * state.e1_integral[3];
+    let t2860 = 678.64 * state.e1_integral[3];
     let t2861 = t2859 - t2860;
     let t2862 = t59 - t2861;
     out.2.e2[3] = t2862;
@@ -4219,7 +4219,7 @@ pub fn step_into(
     let t2882 = if state.z2[3] >= 0.0021333333333333334 { t2881 } else { t2876 };
     let t2883 = f64::max(0.0, t2882);
     let t2884 = if -0.0021333333333333334 >= state.z2[3] { t2883 } else { t2882 };
-    let t2885 = 2283.8 * t2862;
+    let t2885 = 1951.9 * t2862;
     let t2886 = f64::min(0.0, t2885);
     let t2887 = if state.d1[3] >= 70.0 { t2886 } else { t2885 };
     let t2888 = f64::max(0.0, t2887);
@@ -4271,29 +4271,29 @@ pub fn step_into(
     let t2931 = t2929 + t2930;
     out.2.qdd_pred[1] = t2931;
     let t2932 = t14 - r.qd[0];
-    let t2933 = 16.927 * t2932;
+    let t2933 = 14.575 * t2932;
     let t2934 = r.qdd[0] - t2933;
-    let t2935 = 71.63083225 * t2725;
+    let t2935 = 53.108 * t2725;
     let t2936 = t2934 - t2935;
     let t2937 = t29 - r.qd[1];
-    let t2938 = 22.453 * t2937;
+    let t2938 = 22.464 * t2937;
     let t2939 = r.qdd[1] - t2938;
-    let t2940 = 126.03430225 * t2769;
+    let t2940 = 126.16 * t2769;
     let t2941 = t2939 - t2940;
     let t2942 = t44 - r.qd[2];
-    let t2943 = 27.768 * t2942;
+    let t2943 = 31.403 * t2942;
     let t2944 = r.qdd[2] - t2943;
-    let t2945 = 192.765456 * t2813;
+    let t2945 = 246.53 * t2813;
     let t2946 = t2944 - t2945;
     let t2947 = t59 - r.qd[3];
-    let t2948 = 37.815 * t2947;
+    let t2948 = 52.101 * t2947;
     let t2949 = r.qdd[3] - t2948;
-    let t2950 = 357.49355625 * t2857;
+    let t2950 = 678.64 * t2857;
     let t2951 = t2949 - t2950;
     let t2952 = t2936 - r.qdd[0];
-    let t2953 = 16.927 * t2952;
+    let t2953 = 14.575 * t2952;
     let t2954 = r.qddd[0] - t2953;
-    let t2955 = 71.63083225 * t2932;
+    let t2955 = 53.108 * t2932;
     let t2956 = t2954 - t2955;
     let t2957 = -r.qd[0];
     let t2958 = -r.qdd[0];
@@ -4325,9 +4325,9 @@ pub fn step_into(
     out.2.friction_est[0] = t2983;
     let t2984 = t2980 + t2982;
     let t2985 = t2941 - r.qdd[1];
-    let t2986 = 22.453 * t2985;
+    let t2986 = 22.464 * t2985;
     let t2987 = r.qddd[1] - t2986;
-    let t2988 = 126.03430225 * t2937;
+    let t2988 = 126.16 * t2937;
     let t2989 = -r.qd[1];
     let t2990 = -r.qdd[1];
     let t2991 = if r.qd[1] >= 0.0 { r.qd[1] } else { t2989 };
@@ -4358,9 +4358,9 @@ pub fn step_into(
     out.2.friction_est[1] = t3015;
     let t3016 = t3012 + t3014;
     let t3017 = t2946 - r.qdd[2];
-    let t3018 = 27.768 * t3017;
+    let t3018 = 31.403 * t3017;
     let t3019 = r.qddd[2] - t3018;
-    let t3020 = 192.765456 * t2942;
+    let t3020 = 246.53 * t2942;
     let t3021 = -r.qd[2];
     let t3022 = -r.qdd[2];
     let t3023 = if r.qd[2] >= 0.0 { r.qd[2] } else { t3021 };
@@ -4391,9 +4391,9 @@ pub fn step_into(
     out.2.friction_est[2] = t3047;
     let t3048 = t3044 + t3046;
     let t3049 = t2951 - r.qdd[3];
-    let t3050 = 37.815 * t3049;
+    let t3050 = 52.101 * t3049;
     let t3051 = r.qddd[3] - t3050;
-    let t3052 = 357.49355625 * t2947;
+    let t3052 = 678.64 * t2947;
     let t3053 = -r.qd[3];
     let t3054 = -r.qdd[3];
     let t3055 = if r.qd[3] >= 0.0 { r.qd[3] } else { t3053 };
@@ -6174,7 +6174,7 @@ pub fn step_into(
     let t4829 = t4827 - t1783;
     let t4830 = t4829 - state.d1[0];
     let t4831 = t4828 - t2757;
-    let t4832 = 1697.6299999999999 * t2730;
+    let t4832 = 1795.37 * t2730;
     let t4833 = t4830 - t4832;
     out.2.tau_d[0] = t4833;
     let t4834 = t4833 / 0.15;
@@ -6186,7 +6186,7 @@ pub fn step_into(
     let t4838 = t4836 - t2048;
     let t4839 = t4838 - state.d1[1];
     let t4840 = t4837 - t2801;
-    let t4841 = 8862.9 * t2774;
+    let t4841 = 6037.6 * t2774;
     let t4842 = t4839 - t4841;
     out.2.tau_d[1] = t4842;
     let t4843 = t29 * t82;
@@ -6209,7 +6209,7 @@ pub fn step_into(
     let t4858 = t4856 - t2313;
     let t4859 = t4858 - state.d1[2];
     let t4860 = t4857 - t2845;
-    let t4861 = 1080.79 * t2818;
+    let t4861 = 182.66199999999998 * t2818;
     let t4862 = t4859 - t4861;
     out.2.tau_d[2] = t4862;
     let t4863 = t44 * t110;
@@ -6232,7 +6232,7 @@ pub fn step_into(
     let t4878 = t4876 - t2578;
     let t4879 = t4878 - state.d1[3];
     let t4880 = t4877 - t2889;
-    let t4881 = 38.842600000000004 * t2862;
+    let t4881 = 32.9362 * t2862;
     let t4882 = t4879 - t4881;
     out.2.tau_d[3] = t4882;
     let t4883 = t59 * t138;
@@ -6365,12 +6365,12 @@ pub fn step_into(
     let t5008 = 1570796.3267948967 / t64;
     let t5009 = 1078194.5987120173 / t68;
     let t5010 = t72 - t4834;
-    let t5011 = 71.687 * t5010;
+    let t5011 = 55.67 * t5010;
     let t5012 = t4835 - t5011;
     let t5013 = t5012 - state.dm[0];
-    let t5014 = 728640.0 * t2730;
+    let t5014 = 444870.0 * t2730;
     let t5015 = t5013 - t5014;
-    let t5016 = 1284.8 * t5010;
+    let t5016 = 774.79 * t5010;
     let t5017 = f64::min(0.0, t5016);
     let t5018 = if state.dm[0] >= 214848.20560781058 { t5017 } else { t5016 };
     let t5019 = f64::max(0.0, t5018);
@@ -6492,13 +6492,13 @@ pub fn step_into(
     let t5122 = 2493796.2484195777 / t92;
     let t5123 = 1724106.0482900785 / t96;
     let t5124 = t100 - t4852;
-    let t5125 = 21.853 * t5124;
+    let t5125 = 13.537 * t5124;
     let t5126 = t4855 - t5125;
     let t5127 = t5126 - state.dm[1];
-    let t5128 = 5890400.0 * t88;
+    let t5128 = 9191400.0 * t88;
     let t5129 = t2774 * t5128;
     let t5130 = t5127 - t5129;
-    let t5131 = 119.39 * t5124;
+    let t5131 = 45.814 * t5124;
     let t5132 = f64::min(0.0, t5131);
     let t5133 = if state.dm[1] >= 165268.9275791036 { t5132 } else { t5131 };
     let t5134 = f64::max(0.0, t5133);
@@ -6621,13 +6621,13 @@ pub fn step_into(
     let t5238 = 1570796.3267948967 / t120;
     let t5239 = 1078194.5987120173 / t124;
     let t5240 = t128 - t4872;
-    let t5241 = 13.669 * t5240;
+    let t5241 = 14.471 * t5240;
     let t5242 = t4875 - t5241;
     let t5243 = t5242 - state.dm[2];
-    let t5244 = 5419600.0 * t116;
+    let t5244 = 8650500.0 * t116;
     let t5245 = t2818 * t5244;
     let t5246 = t5243 - t5245;
-    let t5247 = 46.714 * t5240;
+    let t5247 = 52.356 * t5240;
     let t5248 = f64::min(0.0, t5247);
     let t5249 = if state.dm[2] >= 164937.92774389224 { t5248 } else { t5247 };
     let t5250 = f64::max(0.0, t5249);
@@ -6750,13 +6750,13 @@ pub fn step_into(
     let t5354 = 1005309.6491487339 / t221;
     let t5355 = 701203.480281242 / t225;
     let t5356 = t229 - t5004;
-    let t5357 = 7.6377 * t5356;
+    let t5357 = 8.0383 * t5356;
     let t5358 = t5007 - t5357;
     let t5359 = t5358 - state.dm[3];
-    let t5360 = 4558400.0 * t205;
+    let t5360 = 5258900.0 * t205;
     let t5361 = t2862 * t5360;
     let t5362 = t5359 - t5361;
-    let t5363 = 14.584 * t5356;
+    let t5363 = 16.154 * t5356;
     let t5364 = f64::min(0.0, t5363);
     let t5365 = if state.dm[3] >= 98639.79310103865 { t5364 } else { t5363 };
     let t5366 = f64::max(0.0, t5365);
@@ -6883,8 +6883,8 @@ pub fn step_into(
     out.0.d1[0] = t5473;
     let t5474 = 0.0033333333333333335 * t2725;
     let t5475 = state.e1_integral[0] + t5474;
-    let t5476 = f64::max(-0.0027920937635064268, t5475);
-    let t5477 = f64::min(0.0027920937635064268, t5476);
+    let t5476 = f64::max(-0.0037659109738645783, t5475);
+    let t5477 = f64::min(0.0037659109738645783, t5476);
     out.0.e1_integral[0] = t5477;
     let t5478 = r.qd[0] - t2741;
     let t5479 = 0.0033333333333333335 * t2738;
@@ -6940,8 +6940,8 @@ pub fn step_into(
     out.0.d1[1] = t5525;
     let t5526 = 0.0033333333333333335 * t2769;
     let t5527 = state.e1_integral[1] + t5526;
-    let t5528 = f64::max(-0.0011901521833513383, t5527);
-    let t5529 = f64::min(0.0011901521833513383, t5528);
+    let t5528 = f64::max(-0.0011889663918833227, t5527);
+    let t5529 = f64::min(0.0011889663918833227, t5528);
     out.0.e1_integral[1] = t5529;
     let t5530 = r.qd[1] - t2785;
     let t5531 = 0.0033333333333333335 * t2782;
@@ -6997,8 +6997,8 @@ pub fn step_into(
     out.0.d1[2] = t5577;
     let t5578 = 0.0033333333333333335 * t2813;
     let t5579 = state.e1_integral[2] + t5578;
-    let t5580 = f64::max(-0.0007781477195789685, t5579);
-    let t5581 = f64::min(0.0007781477195789685, t5580);
+    let t5580 = f64::max(-0.0006084452196487242, t5579);
+    let t5581 = f64::min(0.0006084452196487242, t5580);
     out.0.e1_integral[2] = t5581;
     let t5582 = r.qd[2] - t2829;
     let t5583 = 0.0033333333333333335 * t2826;
@@ -7054,8 +7054,8 @@ pub fn step_into(
     out.0.d1[3] = t5629;
     let t5630 = 0.0033333333333333335 * t2857;
     let t5631 = state.e1_integral[3] + t5630;
-    let t5632 = f64::max(-0.0005594506432449858, t5631);
-    let t5633 = f64::min(0.0005594506432449858, t5632);
+    let t5632 = f64::max(-0.00029470706118118594, t5631);
+    let t5633 = f64::min(0.00029470706118118594, t5632);
     out.0.e1_integral[3] = t5633;
     let t5634 = r.qd[3] - t2873;
     let t5635 = 0.0033333333333333335 * t2870;

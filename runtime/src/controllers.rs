@@ -15,20 +15,22 @@
 //!   the meter-out edge (`ζ_h` of a few %), and the pressure-compensated
 //!   meter-in edge adds no damping, so the ARC's `K1` (20 1/s on rig4, whose
 //!   swing has `ω_h` ≈ 51 rad/s) would make the PID oscillate.
-//! - `k_i = k_p²/`[`PID_INTEGRAL_RATIO`]: the PI zero at `k_p/`[`PID_INTEGRAL_RATIO`],
-//!   well below the crossover, for steady load and leakage errors.
+//! - `k_i = `[`integral_gain`]`(k_p) = k_p²/4`, the function that gives the
+//!   law its `K_I`: a double zero at `k_p/2`, well below the crossover, for
+//!   steady load and leakage errors.
 //! - `k_d = `[`PID_DERIVATIVE_GAIN`] on the velocity error `q̇̂ − q̇_d`.
-//! - integrator authority `|k_i·∫e| ≤ `[`PID_INTEGRAL_AUTHORITY`]` × v_lim`
-//!   with the joint's `velocity_limit` (or [`PID_DEFAULT_VELOCITY`]).
+//! - integrator authority `|k_i·∫e| ≤ `[`integral_authority`]: a quarter of
+//!   the joint's `velocity_limit`, as the law's `K_I·∫e1`.
 //! - velocity filter: `controller.velocity_estimator.bandwidth`; meter-out
 //!   sizing: `controller.offside_pressure`; `Δp_min`:
 //!   `controller.min_pressure_drop` (default [`DEFAULT_MIN_PRESSURE_DROP`]).
 
+use hydrac_core::arc::design::integral_gain;
 use hydrac_core::arc::{ArcController, ArcVariant};
 use hydrac_core::pid::{Pid, PidConfig, PidGains};
 use hydrac_core::{Controller, Model};
 use hydrac_spec::Checked;
-use hydrac_spec::controller_params::arc_params;
+use hydrac_spec::controller_params::{arc_params, integral_authority};
 use hydrac_spec::summary::hydraulic_frequency;
 
 /// The controllers available, by name: the PID baseline and the adaptive
@@ -38,14 +40,8 @@ pub const CONTROLLERS: [&str; 4] = ["pid", "c1", "c2", "coupled"];
 
 /// `k_p ≤ fraction·ω_h` (a hydraulic damping ratio of 2.5 % in `k_p < 2·ζ_h·ω_h`).
 pub const PID_HYDRAULIC_FRACTION: f64 = 0.05;
-/// `k_i = k_p²/ratio`.
-pub const PID_INTEGRAL_RATIO: f64 = 4.0;
 /// `k_d` of the PID (dimensionless).
 pub const PID_DERIVATIVE_GAIN: f64 = 0.0;
-/// The integrator may contribute this fraction of the joint's velocity limit.
-pub const PID_INTEGRAL_AUTHORITY: f64 = 0.25;
-/// Velocity scale when a joint has no `velocity_limit`, rad/s or m/s.
-pub const PID_DEFAULT_VELOCITY: f64 = 0.5;
 /// `Δp_min` when the spec gives none (DESIGN §6.5), Pa.
 pub const DEFAULT_MIN_PRESSURE_DROP: f64 = 0.5e6;
 
@@ -76,14 +72,13 @@ pub fn pid_config<const N: usize>(checked: &Checked, nominal: &Model<N>) -> PidC
     let mut gains = [PidGains::ZERO; N];
     for (k, (g, j)) in gains.iter_mut().zip(&checked.joints).enumerate() {
         let k1 = law.joints[k].gains.k1;
-        let v_lim = j.velocity_limit.map_or(PID_DEFAULT_VELOCITY, |v| v.si);
         let kp = hydraulic_frequency(nominal, k)
             .map_or(k1, |h| k1.min(PID_HYDRAULIC_FRACTION * h.omega));
         *g = PidGains {
             kp,
-            ki: kp * kp / PID_INTEGRAL_RATIO,
+            ki: integral_gain(kp),
             kd: PID_DERIVATIVE_GAIN,
-            integral_limit: PID_INTEGRAL_AUTHORITY * v_lim,
+            integral_limit: integral_authority(j),
         };
     }
     PidConfig {

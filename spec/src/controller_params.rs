@@ -29,7 +29,7 @@ use hydrac_core::friction::Friction;
 
 use crate::Checked;
 use crate::schema::{AdaptedParameter, Bound, GainOverrides, JointBounds, Variant};
-use hydrac_core::arc::design::{DesignedJoint, INTEGRAL_RATIO, LoopTiming, design};
+use hydrac_core::arc::design::{DesignedJoint, LoopTiming, design, integral_gain};
 
 /// Minimum time between mode switches when the spec gives none, s.
 pub const DEFAULT_MODE_DWELL: f64 = 0.05;
@@ -81,11 +81,19 @@ const NO_GAINS: JointGains = JointGains {
     coupling_weight: 0.0,
 };
 
-/// The position-error integral may contribute this fraction of the joint's
-/// velocity limit to `q̇_r` (anti-windup, as the PID baseline's integrator).
+/// A position-error integrator (the law's `K_I·∫e1`, the PID baseline's
+/// `k_i·∫e`) may contribute this fraction of the joint's velocity limit
+/// (anti-windup).
 pub const INTEGRAL_AUTHORITY: f64 = 0.25;
 /// Velocity scale when a joint has no `velocity_limit`, rad/s or m/s.
 pub const DEFAULT_VELOCITY: f64 = 0.5;
+
+/// The largest velocity a position-error integrator of joint `j` may
+/// contribute: [`INTEGRAL_AUTHORITY`] of its `velocity_limit` (or of
+/// [`DEFAULT_VELOCITY`]), rad/s or m/s.
+pub fn integral_authority(j: &crate::schema::Joint) -> f64 {
+    INTEGRAL_AUTHORITY * j.velocity_limit.map_or(DEFAULT_VELOCITY, |v| v.si)
+}
 
 /// Velocity estimator bandwidth when the spec gives none, as a fraction of
 /// the control rate.
@@ -268,11 +276,10 @@ pub fn arc_params<const N: usize>(
         let own_integral = ctl.joint_gains.get(name).and_then(|o| o.k_integral);
         if own_integral.or(ctl.gains.k_integral).is_none() {
             // The integral follows the joint's K1 (given or designed).
-            jp.gains.k_integral = jp.gains.k1 * jp.gains.k1 / INTEGRAL_RATIO;
+            jp.gains.k_integral = integral_gain(jp.gains.k1);
         }
         if jp.gains.k_integral > 0.0 {
-            let v_lim = j.velocity_limit.map_or(DEFAULT_VELOCITY, |v| v.si);
-            jp.integral_bound = INTEGRAL_AUTHORITY * v_lim / jp.gains.k_integral;
+            jp.integral_bound = integral_authority(j) / jp.gains.k_integral;
         }
         let b = c.spec.uncertainty.joints.get(name).unwrap_or(&empty);
         let nominal = jp.mech.map(|m| m.nominal);

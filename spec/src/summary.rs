@@ -8,7 +8,7 @@
 //! times, stiffness, inertia range and motion bandwidth the rule read.
 
 use hydrac_core::arc::ArcVariant;
-use hydrac_core::arc::design::{DesignedJoint, INTEGRAL_RATIO};
+use hydrac_core::arc::design::{DesignedJoint, integral_gain};
 use hydrac_core::dynamics::{gravity, mass_matrix};
 use hydrac_core::hydraulics::{
     chamber_stiffness, max_extend_force, max_retract_force, orifice_coefficient,
@@ -347,7 +347,7 @@ pub fn summarize(checked: &Checked) -> Vec<JointSummary> {
                     let used = gain_values(&p.joints[index].gains);
                     let mut rule = gain_values(&designed.gains);
                     // The rule's K_I follows the K1 in use.
-                    rule[K_INTEGRAL] = used[0] * used[0] / INTEGRAL_RATIO;
+                    rule[K_INTEGRAL] = integral_gain(used[0]);
                     GainSummary {
                         designed,
                         used,

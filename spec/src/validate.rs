@@ -61,9 +61,9 @@ pub fn validate(
 /// about: an integrator loop with dead time keeps `π/2 − k·D` of phase
 /// margin, about 33° here.
 pub const FORCE_PHASE_LIMIT: f64 = 1.0;
-/// The same limit for `k_pressure` (twice the rule's
-/// [`hydrac_core::arc::design::PRESSURE_PHASE`]).
-pub const PRESSURE_PHASE_LIMIT: f64 = 0.6;
+/// The same limit for `k_pressure`: twice the rule's
+/// [`hydrac_core::arc::design::PRESSURE_PHASE`].
+pub const PRESSURE_PHASE_LIMIT: f64 = 2.0 * hydrac_core::arc::design::PRESSURE_PHASE;
 /// A given `K2 + K2s` more than this factor above or below the rule's is
 /// warned about.
 pub const DAMPING_GAIN_FACTOR: f64 = 4.0;
@@ -158,16 +158,20 @@ pub fn gain_rule_warnings(c: &Checked) -> Vec<Diagnostic> {
                         "force loop k_force = {} 1/s is faster than the latency and valve permit: k_F·D_F above {FORCE_PHASE_LIMIT} rad on {on}",
                         sig(g.value)
                     ),
-                    "the rule gives k_F = 0.15/D_F (at most ω_v/3), D_F = T/2 + latency + spool lag;                      a force loop much faster than that oscillates or goes unstable with the rig's latency.                      Leave k_force out to use the rule"
-                        .to_string(),
+                    format!(
+                        "the rule gives k_F = {}/D_F (at most ω_v/3), D_F = T/2 + latency + spool lag;                      a force loop much faster than that oscillates or goes unstable with the rig's latency.                      Leave k_force out to use the rule",
+                        hydrac_core::arc::design::FORCE_PHASE
+                    ),
                 ),
                 K_PRESSURE => (
                     format!(
                         "offside pressure loop k_pressure = {} 1/s is faster than the latency and valve permit: k_p·D_F above {PRESSURE_PHASE_LIMIT} rad on {on}",
                         sig(g.value)
                     ),
-                    "the rule gives k_p = 0.3/D_F (at most ω_v/3), D_F = T/2 + latency + spool lag;                      leave k_pressure out to use the rule"
-                        .to_string(),
+                    format!(
+                        "the rule gives k_p = {}/D_F (at most ω_v/3), D_F = T/2 + latency + spool lag;                      leave k_pressure out to use the rule",
+                        hydrac_core::arc::design::PRESSURE_PHASE
+                    ),
                 ),
                 _ => (
                     format!(

@@ -16,8 +16,9 @@
 //!    with dead time is stable below π/2), capped at a third of the valve's
 //!    ω_v. `φ_F` is small (0.15): with the coupling of 3. the motion runs
 //!    through the flow, and a force loop that tracks `F_Ld` hard forces the
-//!    model's errors (friction, payload) onto the joint. Their disturbance integrators put the PI zero at a quarter of the
-//!    loop: `γ_m = k_F²/4`, `γ_p = k_p²/4`.
+//!    model's errors (friction, payload) onto the joint. Their disturbance
+//!    integrators put the PI zero at a quarter of the loop:
+//!    `γ_m = k_F²/4`, `γ_p = k_p²/4`.
 //! 3. **Coupling weight** `w1/w2 = β·A_i²/V_i` (the head chamber's oil
 //!    stiffness at mid-range, N/m). The term `−(w1/w2)·J_h·e2` of `Ḟ*` then
 //!    takes the measured piston velocity back out of the working flow
@@ -86,8 +87,15 @@ pub const POSITION_PHASE: f64 = 0.25;
 /// Share of `K2 + K2s` given to the robust gain `K2s`.
 pub const ROBUST_SHARE: f64 = 0.2;
 /// `K_I = K1²/INTEGRAL_RATIO`: the integral surface's double zero at
-/// `K1/2` (the PID baseline's `k_i = k_p²/4`).
+/// `K1/2` (the PID baseline's `k_i` is the same function of its `k_p`).
 pub const INTEGRAL_RATIO: f64 = 4.0;
+
+/// The integral gain that goes with a proportional gain `k` (1/s):
+/// `k²/`[`INTEGRAL_RATIO`] (1/s²). The law's `K_I` from its K1 and the PID
+/// baseline's `k_i` from its `k_p`.
+pub fn integral_gain(k: f64) -> f64 {
+    k * k / INTEGRAL_RATIO
+}
 
 /// How the loops are sampled and delayed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -225,7 +233,7 @@ pub fn design_joint(p: &JointPhysics, t: &LoopTiming) -> DesignedJoint {
     let k1 = (POSITION_PHASE / force_dead_time).min(0.25 * p.omega_h);
     let gains = JointGains {
         k1,
-        k_integral: k1 * k1 / INTEGRAL_RATIO,
+        k_integral: integral_gain(k1),
         k2: (1.0 - ROBUST_SHARE) * damping,
         k2s: ROBUST_SHARE * damping,
         k_force,

@@ -151,6 +151,7 @@ impl<const D: usize, const C: usize> Controller<C> for Widened<D, C> {
         telemetry.friction_est[..D].copy_from_slice(&t.friction_est);
         telemetry.disturbance_est[..D].copy_from_slice(&t.disturbance_est);
         telemetry.theta[..D].copy_from_slice(&t.theta);
+        telemetry.offside_setpoint[..D].copy_from_slice(&t.offside_setpoint);
         (command, telemetry)
     }
 

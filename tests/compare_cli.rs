@@ -114,7 +114,7 @@ fn compare_text_report() {
         "set2 — all joints",
         "c1_noadapt",
         // The band is ±20 % of p_c (at least 0.1 MPa), and the header says so.
-        "offside chamber within ±0.30 MPa of p_c = 1.50 MPa (the band: ±20 % of p_c, at least 0.10 MPa) after 1.0 s",
+        "offside chamber within ±0.30 MPa of its set-point (the law's, raised from p_c = 1.50 MPa where a metering-out valve needs the drop; p_c for the PID; the band: ±20 % of p_c, at least 0.10 MPa) after 1.0 s",
         "independent metering (c1) against the coupled valve",
     ] {
         assert!(text.contains(needle), "{needle}:\n{text}");

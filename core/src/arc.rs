@@ -1225,12 +1225,14 @@ pub fn arc_step<S: Scalar, const N: usize>(
             next.mode[i] = mode;
             next.mode_timer[i] = timer;
             tel.mode[i] = mode;
-            // Offside pressure regulation of either chamber. Where the
-            // working chamber meters out (an overrunning load), the offside
-            // set-point rises so that the working valve keeps the drop the
-            // reference flow needs at METER_OUT_OPENING (at F_Ld the working
-            // pressure follows the offside one); else the working valve
-            // saturates and the joint falls behind.
+            // Offside pressure regulation of either chamber. The set-point
+            // rises above p_c where a metering-out valve needs more drop for
+            // the reference flow at METER_OUT_OPENING: the offside's own
+            // (a fast move out of a large chamber; at p_c its valve nears
+            // saturation and the regulation loses authority) or the working
+            // one's (an overrunning load: at F_Ld the working pressure
+            // follows the offside one; else the working valve saturates and
+            // the joint falls behind).
             let yd = y.jh * r.qd[i];
             let zero = S::zero();
             let need = |flow: S, v: &crate::hydraulics::Valve| {
@@ -1241,8 +1243,14 @@ pub fn arc_step<S: Scalar, const N: usize>(
             let p_head_min = tank + need(-(ai * yd), &a.head_valve);
             let p_rod_min = tank + need(ao * yd, &a.rod_valve);
             let ceiling = ps * S::from_f64(OFFSIDE_CEILING);
-            let pc_rod = ((ai * p_head_min - fo.force[i]) / ao).max(pc).min(ceiling);
-            let pc_head = ((fo.force[i] + ao * p_rod_min) / ai).max(pc).min(ceiling);
+            let pc_rod = ((ai * p_head_min - fo.force[i]) / ao)
+                .max(p_rod_min)
+                .max(pc)
+                .min(ceiling);
+            let pc_head = ((fo.force[i] + ao * p_rod_min) / ai)
+                .max(p_head_min)
+                .max(pc)
+                .min(ceiling);
             let kp = S::from_f64(g.k_pressure);
             let e_ph = pi - pc_head;
             let e_pr = po - pc_rod;
@@ -1504,13 +1512,18 @@ impl<const N: usize, E: ArcEngine<N>> Controller<N> for ArcController<N, E> {
         let (c, tel) = self.step_detailed(m, r);
         let mut t = Telemetry::ZERO;
         for i in 0..self.engine.dof().min(N) {
-            t.mode[i] = if tel.mode[i] > 0.5 {
-                crate::controller::MODE_HEAD_WORKING
+            let (mode, offside) = if tel.mode[i] > 0.5 {
+                (crate::controller::MODE_HEAD_WORKING, m.p_rod[i])
             } else if tel.mode[i] < -0.5 {
-                crate::controller::MODE_ROD_WORKING
+                (crate::controller::MODE_ROD_WORKING, m.p_head[i])
             } else {
-                crate::controller::MODE_NONE
+                (crate::controller::MODE_NONE, 0.0)
             };
+            t.mode[i] = mode;
+            // The law's offside error is measured − set-point.
+            if mode != crate::controller::MODE_NONE {
+                t.offside_setpoint[i] = offside - tel.offside_error[i];
+            }
         }
         t.qd_est = tel.qd_est;
         t.force_desired = tel.force_desired;

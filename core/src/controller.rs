@@ -165,6 +165,10 @@ pub struct Telemetry<const N: usize> {
     /// damping σ1 and viscous coefficient σ2 (N·m·s/rad or N·s/m), and the
     /// nominal lumped disturbance D_Fn (N·m or N).
     pub theta: [[f64; 4]; N],
+    /// Set-point the controller regulated the offside chamber to this
+    /// period, Pa (the law raises it above `p_c` where a metering-out valve
+    /// needs the drop); 0 where the controller has none (then `p_c` applies).
+    pub offside_setpoint: [f64; N],
 }
 
 impl<const N: usize> Telemetry<N> {
@@ -176,6 +180,7 @@ impl<const N: usize> Telemetry<N> {
         friction_est: [0.0; N],
         disturbance_est: [0.0; N],
         theta: [[0.0; 4]; N],
+        offside_setpoint: [0.0; N],
     };
 }
 

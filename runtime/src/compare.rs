@@ -15,7 +15,8 @@
 //!   (`c1` over `c1_noadapt`);
 //! - offside-pressure statistics per cylinder (fraction of the control
 //!   instants after [`OFFSIDE_START`](crate::sim::OFFSIDE_START) with the
-//!   offside chamber within the band around `p_c`);
+//!   offside chamber within the band around its set-point: the law's, which
+//!   rises above `p_c` for a metering-out valve, or `p_c` for the PID);
 //! - energies: pump (supply), ideal load-sensing pump, throttling loss,
 //!   mechanical work, and the saving of independent metering (`c1`) over the
 //!   coupled 4-way valve (`coupled`), `100·(coupled − c1)/coupled` %.
@@ -910,7 +911,7 @@ fn render_experiment(e: &ExperimentResult) -> String {
         .collect();
     if !with_offside.is_empty() {
         s.push_str(&format!(
-            "offside chamber within ±{:.2} MPa of p_c = {:.2} MPa (the band: ±{:.0} % of p_c, at least {:.2} MPa) after {:.1} s (mean |p − p_c| in MPa)\n",
+            "offside chamber within ±{:.2} MPa of its set-point (the law's, raised from p_c = {:.2} MPa where a metering-out valve needs the drop; p_c for the PID; the band: ±{:.0} % of p_c, at least {:.2} MPa) after {:.1} s (mean |p − set-point| in MPa)\n",
             e.offside_band * 1e-6,
             e.offside_setpoint * 1e-6,
             100.0 * crate::sim::OFFSIDE_BAND_FRACTION,

@@ -45,7 +45,7 @@ use std::path::Path;
 use hydrac_core::{Command, Measurement, Reference, Telemetry};
 
 /// The per-joint signal groups, in column order.
-pub const SIGNALS: [&str; 17] = [
+pub const SIGNALS: [&str; 18] = [
     "q",
     "q_d",
     "qd_d",
@@ -63,6 +63,7 @@ pub const SIGNALS: [&str; 17] = [
     "sigma1_est",
     "sigma2_est",
     "dfn_est",
+    "offside_setpoint",
 ];
 
 /// How floating-point numbers are written.
@@ -233,6 +234,9 @@ impl<W: Write> RunLog<W> {
             for k in 0..N {
                 self.num(t.theta[k][p]);
             }
+        }
+        for &x in &t.offside_setpoint {
+            self.num(x);
         }
         for &x in extra {
             self.num(x);

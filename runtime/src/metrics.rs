@@ -58,6 +58,9 @@ pub struct Sample<'a> {
     /// Working mode per cylinder (+1 head works, so the rod is the offside;
     /// −1 rod works, head is the offside; 0 none, not scored).
     pub mode: &'a [i8],
+    /// Per cylinder, the set-point the controller regulated the offside to,
+    /// Pa; where it is missing or 0 the configured `p_c` is scored against.
+    pub offside_setpoint: &'a [f64],
     /// Joint velocity per joint, rad/s or m/s.
     pub velocity: &'a [f64],
     /// Actuator joint force `τ = J_h·F_L` per joint, N·m or N (positive in
@@ -98,7 +101,8 @@ pub struct ChatterStats {
     pub valve_travel: f64,
 }
 
-/// Offside pressure statistics of one cylinder against its set-point `p_c`.
+/// Offside pressure statistics of one cylinder against its set-point: the
+/// controller's ([`Sample::offside_setpoint`]) where it reports one, else `p_c`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct OffsideStats {
     /// Samples scored (after `offside_start`, with a mode selected).
@@ -303,7 +307,10 @@ impl MetricsRecorder {
                 j.spool_prev = x;
             }
 
-            let p_c = cfg.offside_setpoint[k];
+            let p_c = match s.offside_setpoint.get(k) {
+                Some(&p) if p > 0.0 => p,
+                _ => cfg.offside_setpoint[k],
+            };
             let offside = match at(s.mode, k) {
                 MODE_HEAD_WORKING => Some(at(s.p_rod, k)),
                 MODE_ROD_WORKING => Some(at(s.p_head, k)),

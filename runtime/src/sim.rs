@@ -1106,6 +1106,7 @@ struct SampleData<const N: usize> {
     p_head: [f64; N],
     p_rod: [f64; N],
     mode: [i8; N],
+    setpoint: [f64; N],
     velocity: [f64; N],
     torque: [f64; N],
     flow: [[f64; 2]; N],
@@ -1120,7 +1121,7 @@ impl<const N: usize> SampleData<N> {
         x: &PlantState<f64, N>,
         sig: &PlantSignals<f64, N>,
         q_d: Option<&[f64; N]>,
-        mode: Option<&[i8; N]>,
+        tel: Option<&Telemetry<N>>,
     ) -> Self {
         let m = &setup.plant;
         let tank = m.hydraulics.tank;
@@ -1130,6 +1131,7 @@ impl<const N: usize> SampleData<N> {
             p_head: [0.0; N],
             p_rod: [0.0; N],
             mode: [0; N],
+            setpoint: [0.0; N],
             velocity: [0.0; N],
             torque: [0.0; N],
             flow: [[0.0; 2]; N],
@@ -1141,8 +1143,9 @@ impl<const N: usize> SampleData<N> {
             if let Some(qd) = q_d {
                 s.error[k] = x.q[i] - qd[i];
             }
-            if let Some(md) = mode {
-                s.mode[k] = md[i];
+            if let Some(t) = tel {
+                s.mode[k] = t.mode[i];
+                s.setpoint[k] = t.offside_setpoint[i];
             }
             s.p_head[k] = x.p_head[i];
             s.p_rod[k] = x.p_rod[i];
@@ -1181,6 +1184,7 @@ impl<const N: usize> SampleData<N> {
             p_head: &self.p_head[..n],
             p_rod: &self.p_rod[..n],
             mode: &self.mode[..n],
+            offside_setpoint: &self.setpoint[..n],
             velocity: &self.velocity[..n],
             torque: &self.torque[..n],
             edge_flow: &self.flow[..n],
@@ -1351,7 +1355,7 @@ fn run_loop<const N: usize, C: Controller<N> + ?Sized, O: Observer<N> + ?Sized>(
             fine.record(&d.sample(n, t, &sig));
             sig
         };
-        let d = SampleData::new(setup, &xk, &sig_k, Some(&r.q), Some(&tel.mode));
+        let d = SampleData::new(setup, &xk, &sig_k, Some(&r.q), Some(&tel));
         coarse.record(&d.sample(n, t, &sig_k));
         observer
             .period(&PeriodRecord {

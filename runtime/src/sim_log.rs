@@ -168,6 +168,9 @@ impl<const N: usize, W: Write> Observer<N> for CsvLog<W> {
                 self.num(t.theta[i][p]);
             }
         }
+        for &i in idx {
+            self.num(t.offside_setpoint[i]);
+        }
         let mut extra = std::mem::take(&mut self.extra);
         extra_values(r, &mut extra);
         for &x in &extra {

@@ -3,9 +3,9 @@
 //! **Search space.** Per actuated joint five log₂ multipliers on the gains
 //! C1 gets from the spec (the rule's, or the spec's own where it gives
 //! them): the motion-loop damping `K2` and `K2s` together, the fast
-//! compensation `γ_F`, the force loop `k_F` (with `γ_m ∝ k_F²`), the
-//! position gain `K1` and the coupling weight `w1/w2`; each multiplier is
-//! clamped to `[2⁻³, 2³]`.
+//! compensation `γ_F`, the force loop `k_F` (a given `γ_m` scales with
+//! `k_F²`; the rule's is 0), the position gain `K1` and the coupling weight
+//! `w1/w2`; each multiplier is clamped to `[2⁻³, 2³]`.
 //!
 //! **Cost.** Every experiment of the spec on [`TuneOptions::plants`]
 //! plants: the true plant and plants drawn in the uncertainty boxes as

@@ -78,17 +78,17 @@ struct Table1Measured {
 const TABLE1: [Table1Measured; 2] = [
     Table1Measured {
         set: "set1",
-        c1_e_max: 0.476e-3,
-        c1_itae: 0.03115,
-        e_max_improvement: 29.2,
-        itae_improvement: 28.5,
+        c1_e_max: 0.288e-3,
+        c1_itae: 0.01876,
+        e_max_improvement: 47.7,
+        itae_improvement: 37.7,
     },
     Table1Measured {
         set: "set2",
-        c1_e_max: 0.570e-3,
-        c1_itae: 0.02962,
-        e_max_improvement: 53.1,
-        itae_improvement: 33.7,
+        c1_e_max: 0.545e-3,
+        c1_itae: 0.02176,
+        e_max_improvement: 29.7,
+        itae_improvement: 27.0,
     },
 ];
 
@@ -147,8 +147,9 @@ fn c1_beats_c2_on_the_swing_joint_in_both_sets() {
 }
 
 /// Every independent-metering run (c1, c2, c1 without adaptation) keeps the
-/// offside chamber within ±0.3 MPa of p_c after the first second. Measured
-/// lowest fraction over all cylinders, runs and sets: 97.3 %; threshold
+/// offside chamber within ±0.3 MPa of its set-point (p_c, raised where a
+/// metering-out valve needs the drop) after the first second. Measured
+/// lowest fraction over all cylinders, runs and sets: 97.2 %; threshold
 /// 95 % (the claim is 90 %).
 const OFFSIDE_MIN: f64 = 0.95;
 
@@ -179,15 +180,15 @@ fn offside_chamber_stays_at_p_c() {
 
 /// C1 with adaptation against C1 with every estimate fixed at its nominal
 /// value, as measured with the shipped gains, the integral surface, the
-/// friction compensation along q̇_d and one period of latency
+/// friction compensation along q̇_d, γ_m = 0 and one period of latency
 /// (`hydrac compare --json`, `adaptation_gain`, %, swing / boom / arm /
 /// bucket). Only D_Fn adapts now (β adaptation broke the sweep's soft-oil
 /// plants), and its effect on the true plant is within a few percent:
-/// ITAE set1 −5.7 / −0.4 / +0.1 / +0.1, set2 −2.2 / −1.7 / −1.6 / −0.2;
-/// the swing's e_max −5.6 % (set1), −7.6 % (set2).
-const ADAPTATION_ITAE_GAIN: [[f64; 4]; 2] = [[-5.7, -0.4, 0.1, 0.1], [-2.2, -1.7, -1.6, -0.2]];
+/// ITAE set1 −4.5 / −3.0 / −0.3 / −0.6, set2 −3.1 / −1.0 / −2.4 / −0.8;
+/// the swing's e_max −2.0 % (set1), +1.6 % (set2).
+const ADAPTATION_ITAE_GAIN: [[f64; 4]; 2] = [[-4.5, -3.0, -0.3, -0.6], [-3.1, -1.0, -2.4, -0.8]];
 /// The swing's e_max gain per set, %.
-const ADAPTATION_SWING_E_MAX_GAIN: [f64; 2] = [-5.6, -7.6];
+const ADAPTATION_SWING_E_MAX_GAIN: [f64; 2] = [-2.0, 1.6];
 /// Margin on those gains, percentage points.
 const ADAPTATION_MARGIN: f64 = 8.0;
 
@@ -224,11 +225,11 @@ fn adaptation_effect_stays_as_measured() {
 
 /// Independent metering against the coupled 4-way valve with the same force
 /// design: energy of an ideal load-sensing pump for the same flows. Measured
-/// saving: set1 52.9 %, set2 54.4 %; margin 5 percentage points. (At the
+/// saving: set1 53.2 %, set2 54.4 %; margin 5 percentage points. (At the
 /// rig's constant 10 MPa supply the pump energy and the throttling loss are
 /// within 1.5 % of each other: the flows are set by the motion, the pressure
 /// by the supply.)
-const LS_SAVING: [f64; 2] = [52.9, 54.4];
+const LS_SAVING: [f64; 2] = [53.2, 54.4];
 const LS_MARGIN: f64 = 5.0;
 
 #[test]

@@ -56,7 +56,9 @@ fn header_is_plain_and_starts_with_time() {
     let header = text.lines().next().unwrap();
     assert!(header.is_ascii());
     assert!(header.starts_with("time,q_swing,q_boom,q_d_swing,q_d_boom,qd_d_swing,qd_d_boom,e_swing,e_boom,p_head_swing,p_head_boom,p_rod_swing,p_rod_boom,u_head_swing,u_head_boom,u_rod_swing,u_rod_boom,mode_swing,mode_boom,qd_est_swing,qd_est_boom,"));
-    assert!(header.ends_with(",dfn_est_swing,dfn_est_boom,p_supply"));
+    assert!(header.ends_with(
+        ",dfn_est_swing,dfn_est_boom,offside_setpoint_swing,offside_setpoint_boom,p_supply"
+    ));
     assert_eq!(header.split(',').count(), 1 + SIGNALS.len() * 2 + 1);
     assert_eq!(column_names(&["a-b c"], &["x.y"]), {
         let mut v = vec!["time".to_string()];

@@ -11,6 +11,8 @@ struct In {
     p_head: f64,
     p_rod: f64,
     mode: i8,
+    /// The controller's offside set-point (0: none reported).
+    setpoint: f64,
     v: f64,
     tau: f64,
     flow: [f64; 2],
@@ -39,6 +41,7 @@ fn feed(rec: &mut MetricsRecorder, t: f64, joints: &[In], s: &Supply) {
         col(|j| j.tau),
     );
     let mode: Vec<i8> = joints.iter().map(|j| j.mode).collect();
+    let setpoint = col(|j| j.setpoint);
     let flow: Vec<[f64; 2]> = joints.iter().map(|j| j.flow).collect();
     let drop: Vec<[f64; 2]> = joints.iter().map(|j| j.drop).collect();
     rec.record(&Sample {
@@ -47,6 +50,7 @@ fn feed(rec: &mut MetricsRecorder, t: f64, joints: &[In], s: &Supply) {
         p_head: &ph,
         p_rod: &pr,
         mode: &mode,
+        offside_setpoint: &setpoint,
         velocity: &v,
         torque: &tau,
         edge_flow: &flow,
@@ -259,6 +263,22 @@ fn offside_statistics_pick_the_offside_chamber_after_the_start() {
         "{}",
         o.mean_deviation
     );
+    // Where the controller reports its (raised) set-point, the offside is
+    // scored against it, not against p_c.
+    let mut rec = recorder(1);
+    for (t, p, sp) in [(1.0, 3.0e6, 3.05e6), (1.1, 3.0e6, 0.0), (1.2, 1.02e6, 0.0)] {
+        let s = In {
+            mode: 1,
+            p_rod: p,
+            setpoint: sp,
+            ..In::default()
+        };
+        feed(&mut rec, t, &[s], &NO_SUPPLY);
+    }
+    let o = rec.finish().joints[0].offside.unwrap();
+    assert_eq!(o.samples, 3);
+    assert!(close(o.within_band, 2.0 / 3.0, 1e-12), "{}", o.within_band);
+    assert!(close(o.max_abs_deviation, 2.0e6, 1e-12));
     // No mode ever selected: no statistics.
     let mut rec = recorder(1);
     feed(&mut rec, 2.0, &[In::default()], &NO_SUPPLY);

@@ -62,6 +62,7 @@ fn a_delayed_follower_scores_as_expected() {
             p_head: &at(&ph),
             p_rod: &at(&pr),
             mode: &modes,
+            offside_setpoint: &[],
             velocity: &[],
             torque: &[],
             edge_flow: &[],

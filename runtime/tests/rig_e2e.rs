@@ -103,20 +103,20 @@ struct Agree {
     itae: f64,
 }
 
-/// No delay (rig4's shipped gains, the law with its integral surface and
-/// friction compensation along q̇_d): e_max ratios 0.9950 / 1.0180 /
-/// 0.9748 / 1.0265, ITAE 0.9980 / 1.0031 / 1.0082 / 0.9974 for swing /
-/// boom / arm / bucket; the DBC map e_max 1.0090 / 1.0091 / 0.9938 /
-/// 0.9690, ITAE 0.9988 / 0.9987 / 1.0139 / 0.9998 (measured). e_max is one
-/// sample of a noisy signal, so its bound is the wider.
+/// No delay (rig4's shipped gains, the law with its integral surface,
+/// friction compensation along q̇_d and γ_m = 0): e_max ratios 0.9846 /
+/// 0.9895 / 1.0096 / 1.0040, ITAE 0.9987 / 1.0020 / 0.9934 / 0.9967 for
+/// swing / boom / arm / bucket; the DBC map e_max 0.9870 / 0.9801 / 0.9996
+/// / 0.9903, ITAE 0.9986 / 1.0053 / 0.9973 / 1.0024 (measured). e_max is
+/// one sample of a noisy signal, so its bound is the wider.
 const NO_DELAY: Agree = Agree {
     e_max: 0.08,
     itae: 0.03,
 };
 
 /// One period of delay (the trajectories agree to 1e-6 rad over the first
-/// periods, [`emulator_timing_is_the_simulators`]): measured e_max 0.9979 /
-/// 1.0161 / 0.9357 / 1.0216, ITAE 0.9983 / 1.0007 / 0.9997 / 1.0026. The
+/// periods, [`emulator_timing_is_the_simulators`]): measured e_max 0.9901 /
+/// 1.0063 / 1.0048 / 0.9800, ITAE 1.0034 / 0.9958 / 1.0020 / 0.9992. The
 /// previous law's tuned loops amplified the bus quantization (1e-6 rad,
 /// 1 kPa, 1/32767 of a spool) to e_max ratios of 1.73 (boom) and 1.89
 /// (bucket): the friction compensation on the estimated velocity was the
@@ -272,10 +272,11 @@ fn largest_difference(a: &[[f64; 4]], b: &[[f64; 4]]) -> f64 {
 fn emulator_timing_is_the_simulators() {
     // Over the first 10 periods (before the loops amplify the bus
     // quantization) the true trajectories agree to 1e-6 rad at the same
-    // timing (bound 2e-6), and part by more than 1e-5 rad when the timings
-    // differ by one period (with main's gains 5.3e-5 / 5.4e-5, with the
-    // tuned ones 1.6e-5 at least): NextPeriod is the simulator's default latency,
-    // SamePeriod its zero latency.
+    // timing (bound 2e-6; measured 1.8e-7 / 2.8e-7), and part by more than
+    // 5e-6 rad when the timings differ by one period (with main's gains
+    // 5.3e-5 / 5.4e-5, with the shipped tuned ones 9.6e-6 / 9.7e-6):
+    // NextPeriod is the simulator's default latency, SamePeriod its zero
+    // latency.
     let same = |timing, latency| {
         let (sim, bus) = early_positions(timing, latency, 10);
         // The first control instant: the same initial state, bit for bit.
@@ -300,7 +301,7 @@ fn emulator_timing_is_the_simulators() {
         assert!(d < 2e-6, "same timing: {d:.3e} rad apart");
     }
     for d in crossed {
-        assert!(d > 1e-5, "one period apart, yet only {d:.3e} rad");
+        assert!(d > 5e-6, "one period apart, yet only {d:.3e} rad");
     }
 }
 

@@ -118,33 +118,33 @@ controller:
   # joint_gains below are `hydrac tune`'s refinement of the rule over set1/set2
   # on the true plant and two drawn plants; each value's comment gives its
   # start (the rule's value) and the factor the tuner applied.
-  joint_gains:                    # hydrac tune: cost 1.002 → 0.346 (128 evaluations)
+  joint_gains:                    # hydrac tune: cost 1.001 → 0.375 (140 evaluations)
     shoulder:
-      k1: 3.0286e1 1/s                        # start 1.259e1 × 2.41
-      k2: 9.9360e2 N*m*s/rad                  # start 6.072e2 × 1.64
-      k2s: 2.4840e2 N*m*s/rad                 # start 1.518e2 × 1.64
-      k_force: 2.4794e1 1/s                   # start 1.721e1 × 1.44
+      k1: 2.7686e1 1/s                        # start 1.259e1 × 2.20
+      k2: 7.5829e2 N*m*s/rad                  # start 6.072e2 × 1.25
+      k2s: 1.8957e2 N*m*s/rad                 # start 1.518e2 × 1.25
+      k_force: 3.7024e1 1/s                   # start 1.721e1 × 2.15
       k_pressure: 3.4429e1 1/s                # start 3.443e1, kept
       gamma1: 0.0000e0                        # start 0.000e0, kept
       gamma2: 0.0000e0                        # start 0.000e0, kept
-      gamma_force: 7.1601e3                   # start 7.646e3 × 0.94
+      gamma_force: 1.5957e4                   # start 7.646e3 × 2.09
       gamma_pressure: 2.9634e2                # start 2.963e2, kept
-      gamma_mismatch: 1.5369e2                # start 7.408e1 × 2.07
-      coupling_weight: 3.0968e6               # start 4.769e6 × 0.65
-      k_integral: 2.2931e2                    # start 3.964e1 × 5.79
+      gamma_mismatch: 0.0000e0                # start 0.000e0, kept
+      coupling_weight: 3.6568e6               # start 4.769e6 × 0.77
+      k_integral: 1.9163e2                    # start 3.964e1 × 4.83
     elbow:
-      k1: 3.0788e1 1/s                        # start 1.702e1 × 1.81
-      k2: 1.2148e2 N*m*s/rad                  # start 8.732e1 × 1.39
-      k2s: 3.0369e1 N*m*s/rad                 # start 2.183e1 × 1.39
-      k_force: 3.8555e0 1/s                   # start 1.721e1 × 0.22
+      k1: 3.6689e1 1/s                        # start 1.702e1 × 2.16
+      k2: 3.7080e1 N*m*s/rad                  # start 8.732e1 × 0.42
+      k2s: 9.2700e0 N*m*s/rad                 # start 2.183e1 × 0.42
+      k_force: 8.2637e0 1/s                   # start 1.721e1 × 0.48
       k_pressure: 3.4429e1 1/s                # start 3.443e1, kept
       gamma1: 0.0000e0                        # start 0.000e0, kept
       gamma2: 0.0000e0                        # start 0.000e0, kept
-      gamma_force: 1.5541e3                   # start 1.486e3 × 1.05
+      gamma_force: 1.7251e3                   # start 1.486e3 × 1.16
       gamma_pressure: 2.9634e2                # start 2.963e2, kept
-      gamma_mismatch: 3.7162e0                # start 7.408e1 × 0.05
-      coupling_weight: 3.9966e6               # start 2.797e6 × 1.43
-      k_integral: 2.3697e2                    # start 7.242e1 × 3.27
+      gamma_mismatch: 0.0000e0                # start 0.000e0, kept
+      coupling_weight: 3.6347e6               # start 2.797e6 × 1.30
+      k_integral: 3.3653e2                    # start 7.242e1 × 4.65
   offside_pressure: 1.5 MPa       # p_c between tank (0.2 MPa) and supply (10 MPa)
   mode_hysteresis: 200 N          # ≈ 35–55 % of F0 = (A_i − A_o)·p_c = 380 N (shoulder), 254 N (elbow)
   velocity_estimator:

@@ -293,59 +293,59 @@ controller:
   # on the true plant, two drawn plants and the true plant with the softest
   # oil of the boxes (0.4 GPa); each value's comment gives its start (the
   # rule's value) and the factor the tuner applied (docs/gains.md).
-  joint_gains:                    # hydrac tune: cost 1.051 → 0.555 (332 evaluations)
+  joint_gains:                    # hydrac tune: cost 1.044 → 0.638 (288 evaluations)
     swing:
-      k1: 1.4575e1 1/s                        # start 8.863e0 × 1.64
-      k2: 1.4363e3 N*m*s/rad                  # start 1.491e3 × 0.96
-      k2s: 3.5907e2 N*m*s/rad                 # start 3.728e2 × 0.96
-      k_force: 5.5670e1 1/s                   # start 1.721e1 × 3.23
+      k1: 1.7589e1 1/s                        # start 8.863e0 × 1.98
+      k2: 6.6831e2 N*m*s/rad                  # start 1.491e3 × 0.45
+      k2s: 1.6708e2 N*m*s/rad                 # start 3.728e2 × 0.45
+      k_force: 5.1737e1 1/s                   # start 1.721e1 × 3.01
       k_pressure: 3.4429e1 1/s                # start 3.443e1, kept
       gamma1: 8.2591e-3                       # start 8.259e-3, kept
       gamma2: 0.0000e0                        # start 0.000e0, kept
-      gamma_force: 2.1715e4                   # start 1.321e4 × 1.64
+      gamma_force: 3.1502e4                   # start 1.321e4 × 2.38
       gamma_pressure: 2.9634e2                # start 2.963e2, kept
-      gamma_mismatch: 7.7479e2                # start 7.408e1 × 10.46
-      coupling_weight: 2.9658e6               # start 9.190e6 × 0.32
-      k_integral: 5.3108e1                    # start 1.964e1 × 2.70
+      gamma_mismatch: 0.0000e0                # start 0.000e0, kept
+      coupling_weight: 8.6555e6               # start 9.190e6 × 0.94
+      k_integral: 7.7341e1                    # start 1.964e1 × 3.94
     boom:
-      k1: 2.2464e1 1/s                        # start 1.598e1 × 1.41
-      k2: 4.8301e3 N*m*s/rad                  # start 2.946e3 × 1.64
-      k2s: 1.2075e3 N*m*s/rad                 # start 7.366e2 × 1.64
-      k_force: 1.3537e1 1/s                   # start 1.721e1 × 0.79
+      k1: 2.0626e1 1/s                        # start 1.598e1 × 1.29
+      k2: 3.4618e3 N*m*s/rad                  # start 2.946e3 × 1.18
+      k2s: 8.6546e2 N*m*s/rad                 # start 7.366e2 × 1.18
+      k_force: 3.3782e1 1/s                   # start 1.721e1 × 1.96
       k_pressure: 3.4429e1 1/s                # start 3.443e1, kept
       gamma1: 1.4716e-2                       # start 1.472e-2, kept
       gamma2: 0.0000e0                        # start 0.000e0, kept
-      gamma_force: 4.4406e4                   # start 4.709e4 × 0.94
+      gamma_force: 2.3084e4                   # start 4.709e4 × 0.49
       gamma_pressure: 2.9634e2                # start 2.963e2, kept
-      gamma_mismatch: 4.5814e1                # start 7.408e1 × 0.62
-      coupling_weight: 9.1914e6               # start 1.123e7 × 0.82
-      k_integral: 1.2616e2                    # start 6.387e1 × 1.98
+      gamma_mismatch: 0.0000e0                # start 0.000e0, kept
+      coupling_weight: 1.0875e7               # start 1.123e7 × 0.97
+      k_integral: 1.0636e2                    # start 6.387e1 × 1.67
     arm:
-      k1: 3.1403e1 1/s                        # start 2.172e1 × 1.45
-      k2: 1.4613e2 N*m*s/rad                  # start 5.454e2 × 0.27
-      k2s: 3.6532e1 N*m*s/rad                 # start 1.363e2 × 0.27
-      k_force: 1.4471e1 1/s                   # start 1.721e1 × 0.84
+      k1: 2.7008e1 1/s                        # start 2.172e1 × 1.24
+      k2: 8.0810e2 N*m*s/rad                  # start 5.454e2 × 1.48
+      k2s: 2.0202e2 N*m*s/rad                 # start 1.363e2 × 1.48
+      k_force: 1.0364e1 1/s                   # start 1.721e1 × 0.60
       k_pressure: 3.4429e1 1/s                # start 3.443e1, kept
       gamma1: 7.4036e-3                       # start 7.404e-3, kept
       gamma2: 0.0000e0                        # start 0.000e0, kept
-      gamma_force: 1.1744e4                   # start 1.185e4 × 0.99
+      gamma_force: 1.2117e4                   # start 1.185e4 × 1.02
       gamma_pressure: 2.9634e2                # start 2.963e2, kept
-      gamma_mismatch: 5.2356e1                # start 7.408e1 × 0.71
-      coupling_weight: 8.6505e6               # start 7.237e6 × 1.20
-      k_integral: 2.4653e2                    # start 1.179e2 × 2.09
+      gamma_mismatch: 0.0000e0                # start 0.000e0, kept
+      coupling_weight: 8.0088e6               # start 7.237e6 × 1.11
+      k_integral: 1.8236e2                    # start 1.179e2 × 1.55
     bucket:
-      k1: 5.2101e1 1/s                        # start 3.055e1 × 1.71
-      k2: 2.6349e1 N*m*s/rad                  # start 2.703e1 × 0.97
-      k2s: 6.5872e0 N*m*s/rad                 # start 6.758e0 × 0.97
-      k_force: 8.0383e0 1/s                   # start 1.833e1 × 0.44
+      k1: 3.9512e1 1/s                        # start 3.055e1 × 1.29
+      k2: 1.6921e1 N*m*s/rad                  # start 2.703e1 × 0.63
+      k2s: 4.2303e0 N*m*s/rad                 # start 6.758e0 × 0.63
+      k_force: 3.2404e0 1/s                   # start 1.833e1 × 0.18
       k_pressure: 3.6661e1 1/s                # start 3.666e1, kept
       gamma1: 1.9055e-3                       # start 1.905e-3, kept
       gamma2: 0.0000e0                        # start 0.000e0, kept
-      gamma_force: 1.9519e3                   # start 1.143e3 × 1.71
+      gamma_force: 1.9041e3                   # start 1.143e3 × 1.67
       gamma_pressure: 3.3601e2                # start 3.360e2, kept
-      gamma_mismatch: 1.6154e1                # start 8.400e1 × 0.19
-      coupling_weight: 5.2589e6               # start 4.542e6 × 1.16
-      k_integral: 6.7864e2                    # start 2.333e2 × 2.91
+      gamma_mismatch: 0.0000e0                # start 0.000e0, kept
+      coupling_weight: 6.0945e6               # start 4.542e6 × 1.34
+      k_integral: 3.9031e2                    # start 2.333e2 × 1.67
   offside_pressure: 1.5 MPa       # p_c: enough back-pressure to avoid cavitation on overrunning
                                   # loads, low enough to save energy (typ. 1–2 MPa)
   mode_hysteresis: 300 N          # ΔF: ≈ 20–50 % of F0 = (A_i − A_o)·p_c (570 N bucket … 1440 N boom)

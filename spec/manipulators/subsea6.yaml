@@ -319,85 +319,85 @@ controller:
   # start (the rule's value) and the factor the tuner applied. The tuner ran
   # on the true plant, two drawn plants and the true plant with the softest
   # oil of the boxes (0.4 GPa).
-  joint_gains:                    # hydrac tune: cost 1.203 → 0.815 (302 evaluations)
+  joint_gains:                    # hydrac tune: cost 1.009 → 0.756 (290 evaluations)
     azimuth:
-      k1: 7.0998e0 1/s                        # start 6.095e0 × 1.16
-      k2: 7.4375e2 N*m*s/rad                  # start 5.107e2 × 1.46
-      k2s: 1.8594e2 N*m*s/rad                 # start 1.277e2 × 1.46
-      k_force: 2.3833e1 1/s                   # start 1.927e1 × 1.24
+      k1: 8.1221e0 1/s                        # start 6.095e0 × 1.33
+      k2: 4.7001e2 N*m*s/rad                  # start 5.107e2 × 0.92
+      k2s: 1.1750e2 N*m*s/rad                 # start 1.277e2 × 0.92
+      k_force: 2.1446e1 1/s                   # start 1.927e1 × 1.11
       k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
       gamma1: 2.5942e-3                       # start 2.594e-3, kept
       gamma2: 0.0000e0                        # start 0.000e0, kept
-      gamma_force: 4.2952e3                   # start 3.113e3 × 1.38
+      gamma_force: 3.4820e3                   # start 3.113e3 × 1.12
       gamma_pressure: 3.7123e2                # start 3.712e2, kept
-      gamma_mismatch: 1.4200e2                # start 9.281e1 × 1.53
-      coupling_weight: 1.0431e7               # start 1.368e7 × 0.76
-      k_integral: 1.2602e1                    # start 9.288e0 × 1.36
+      gamma_mismatch: 0.0000e0                # start 0.000e0, kept
+      coupling_weight: 1.5744e7               # start 1.368e7 × 1.15
+      k_integral: 1.6492e1                    # start 9.288e0 × 1.78
     shoulder:
-      k1: 1.0174e1 1/s                        # start 1.017e1 × 1.00
-      k2: 3.6758e2 N*m*s/rad                  # start 8.556e2 × 0.43
-      k2s: 9.1895e1 N*m*s/rad                 # start 2.139e2 × 0.43
-      k_force: 4.2349e0 1/s                   # start 1.927e1 × 0.22
+      k1: 1.1087e1 1/s                        # start 1.017e1 × 1.09
+      k2: 1.3556e3 N*m*s/rad                  # start 8.556e2 × 1.58
+      k2s: 3.3890e2 N*m*s/rad                 # start 2.139e2 × 1.58
+      k_force: 1.9788e1 1/s                   # start 1.927e1 × 1.03
       k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
       gamma1: 4.3511e-3                       # start 4.351e-3, kept
       gamma2: 0.0000e0                        # start 0.000e0, kept
-      gamma_force: 8.9135e3                   # start 8.702e3 × 1.02
+      gamma_force: 8.2922e3                   # start 8.702e3 × 0.95
       gamma_pressure: 3.7123e2                # start 3.712e2, kept
-      gamma_mismatch: 4.4835e0                # start 9.281e1 × 0.05
-      coupling_weight: 1.3415e7               # start 1.525e7 × 0.88
-      k_integral: 2.5876e1                    # start 2.586e1 × 1.00
+      gamma_mismatch: 0.0000e0                # start 0.000e0, kept
+      coupling_weight: 1.8184e7               # start 1.525e7 × 1.19
+      k_integral: 3.0729e1                    # start 2.586e1 × 1.19
     elbow:
-      k1: 1.3660e1 1/s                        # start 9.914e0 × 1.38
-      k2: 2.6492e2 N*m*s/rad                  # start 2.068e2 × 1.28
-      k2s: 6.6229e1 N*m*s/rad                 # start 5.170e1 × 1.28
-      k_force: 1.4161e1 1/s                   # start 1.927e1 × 0.73
+      k1: 1.6807e1 1/s                        # start 9.914e0 × 1.70
+      k2: 1.5856e2 N*m*s/rad                  # start 2.068e2 × 0.77
+      k2s: 3.9639e1 N*m*s/rad                 # start 5.170e1 × 0.77
+      k_force: 1.2575e1 1/s                   # start 1.927e1 × 0.65
       k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
       gamma1: 1.2813e-3                       # start 1.281e-3, kept
       gamma2: 0.0000e0                        # start 0.000e0, kept
-      gamma_force: 3.5507e3                   # start 2.050e3 × 1.73
+      gamma_force: 2.0392e3                   # start 2.050e3 × 0.99
       gamma_pressure: 3.7123e2                # start 3.712e2, kept
-      gamma_mismatch: 5.0133e1                # start 9.281e1 × 0.54
-      coupling_weight: 5.4503e6               # start 6.480e6 × 0.84
-      k_integral: 4.6648e1                    # start 2.457e1 × 1.90
+      gamma_mismatch: 0.0000e0                # start 0.000e0, kept
+      coupling_weight: 5.4987e6               # start 6.480e6 × 0.85
+      k_integral: 7.0615e1                    # start 2.457e1 × 2.87
     wrist_pitch:
-      k1: 1.8922e1 1/s                        # start 2.385e1 × 0.79
-      k2: 8.0822e1 N*m*s/rad                  # start 4.534e1 × 1.78
-      k2s: 2.0206e1 N*m*s/rad                 # start 1.134e1 × 1.78
-      k_force: 1.5826e1 1/s                   # start 1.927e1 × 0.82
+      k1: 2.1207e1 1/s                        # start 2.385e1 × 0.89
+      k2: 3.7820e1 N*m*s/rad                  # start 4.534e1 × 0.83
+      k2s: 9.4549e0 N*m*s/rad                 # start 1.134e1 × 0.83
+      k_force: 2.7338e1 1/s                   # start 1.927e1 × 1.42
       k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
       gamma1: 1.9309e-3                       # start 1.931e-3, kept
       gamma2: 0.0000e0                        # start 0.000e0, kept
-      gamma_force: 2.0008e3                   # start 1.081e3 × 1.85
+      gamma_force: 1.8170e3                   # start 1.081e3 × 1.68
       gamma_pressure: 3.7123e2                # start 3.712e2, kept
-      gamma_mismatch: 6.2617e1                # start 9.281e1 × 0.67
-      coupling_weight: 3.7979e7               # start 2.604e7 × 1.46
-      k_integral: 8.9511e1                    # start 1.422e2 × 0.63
+      gamma_mismatch: 0.0000e0                # start 0.000e0, kept
+      coupling_weight: 4.8392e7               # start 2.604e7 × 1.86
+      k_integral: 1.1244e2                    # start 1.422e2 × 0.79
     wrist_yaw:
-      k1: 5.1744e1 1/s                        # start 3.211e1 × 1.61
-      k2: 1.7822e1 N*m*s/rad                  # start 2.458e1 × 0.72
-      k2s: 4.4556e0 N*m*s/rad                 # start 6.146e0 × 0.72
-      k_force: 1.4950e1 1/s                   # start 1.927e1 × 0.78
+      k1: 4.0465e1 1/s                        # start 3.211e1 × 1.26
+      k2: 1.7206e1 N*m*s/rad                  # start 2.458e1 × 0.70
+      k2s: 4.3014e0 N*m*s/rad                 # start 6.146e0 × 0.70
+      k_force: 1.1896e1 1/s                   # start 1.927e1 × 0.62
       k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
       gamma1: 1.7375e-3                       # start 1.737e-3, kept
       gamma2: 0.0000e0                        # start 0.000e0, kept
-      gamma_force: 1.1403e3                   # start 8.340e2 × 1.37
+      gamma_force: 8.1273e2                   # start 8.340e2 × 0.97
       gamma_pressure: 3.7123e2                # start 3.712e2, kept
-      gamma_mismatch: 5.5879e1                # start 9.281e1 × 0.60
-      coupling_weight: 2.4781e7               # start 2.734e7 × 0.91
-      k_integral: 6.6937e2                    # start 2.578e2 × 2.60
+      gamma_mismatch: 0.0000e0                # start 0.000e0, kept
+      coupling_weight: 2.8894e7               # start 2.734e7 × 1.06
+      k_integral: 4.0935e2                    # start 2.578e2 × 1.59
     wrist_roll:
-      k1: 6.2534e1 1/s                        # start 3.211e1 × 1.95
-      k2: 7.9364e-1 N*m*s/rad                 # start 7.816e-1 × 1.02
-      k2s: 1.9841e-1 N*m*s/rad                # start 1.954e-1 × 1.02
-      k_force: 1.1880e1 1/s                   # start 1.927e1 × 0.62
+      k1: 4.8706e1 1/s                        # start 3.211e1 × 1.52
+      k2: 4.1578e-1 N*m*s/rad                 # start 7.816e-1 × 0.53
+      k2s: 1.0394e-1 N*m*s/rad                # start 1.954e-1 × 0.53
+      k_force: 1.1599e1 1/s                   # start 1.927e1 × 0.60
       k_pressure: 3.8535e1 1/s                # start 3.853e1, kept
       gamma1: 1.6571e-4                       # start 1.657e-4, kept
       gamma2: 0.0000e0                        # start 0.000e0, kept
-      gamma_force: 3.3134e1                   # start 2.651e1 × 1.25
+      gamma_force: 2.4122e1                   # start 2.651e1 × 0.91
       gamma_pressure: 3.7123e2                # start 3.712e2, kept
-      gamma_mismatch: 3.5284e1                # start 9.281e1 × 0.38
-      coupling_weight: 7.7422e6               # start 6.639e6 × 1.17
-      k_integral: 9.7762e2                    # start 2.578e2 × 3.79
+      gamma_mismatch: 0.0000e0                # start 0.000e0, kept
+      coupling_weight: 8.4145e6               # start 6.639e6 × 1.27
+      k_integral: 5.9306e2                    # start 2.578e2 × 2.30
   offside_pressure: 2 MPa         # p_c ≈ 10 % of supply: back-pressure against cavitation on
                                   # overrunning loads (heavy payloads), still far below supply
   mode_hysteresis: 300 N          # ΔF against F0 = (A_i − A_o)·p_c = 509 N (32/18) … 1924 N (63/35)

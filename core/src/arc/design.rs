@@ -16,9 +16,14 @@
 //!    with dead time is stable below π/2), capped at a third of the valve's
 //!    ω_v. `φ_F` is small (0.15): with the coupling of 3. the motion runs
 //!    through the flow, and a force loop that tracks `F_Ld` hard forces the
-//!    model's errors (friction, payload) onto the joint. Their disturbance
-//!    integrators put the PI zero at a quarter of the loop:
-//!    `γ_m = k_F²/4`, `γ_p = k_p²/4`.
+//!    model's errors (friction, payload) onto the joint. The offside
+//!    pressure loop's disturbance integrator puts its PI zero at a quarter
+//!    of the loop, `γ_p = k_p²/4`; the force loop gets none, `γ_m = 0`: a
+//!    load the model does not know (friction or payload error) shows as a
+//!    standing force error `e_F`, and integrating it drives `F_L` back to
+//!    `F_Ld`, so the cylinder yields to that load until the motion loop's
+//!    slower K2·e2 and d̂ catch up (subsea6's elbow: e_max 0.93 → 0.64 mrad
+//!    on its own; flow-model errors have their own estimates `D̂_Q`).
 //! 3. **Coupling weight** `w1/w2 = β·A_i²/V_i` (the head chamber's oil
 //!    stiffness at mid-range, N/m). The term `−(w1/w2)·J_h·e2` of `Ḟ*` then
 //!    takes the measured piston velocity back out of the working flow
@@ -242,7 +247,7 @@ pub fn design_joint(p: &JointPhysics, t: &LoopTiming) -> DesignedJoint {
         gamma2: 0.0,
         gamma_force: 0.5 * damping * INTEGRAL_ZERO * motion_bandwidth,
         gamma_pressure: 0.25 * k_pressure * k_pressure,
-        gamma_mismatch: 0.25 * k_force * k_force,
+        gamma_mismatch: 0.0,
         coupling_weight: p.head_stiffness,
     };
     DesignedJoint {

@@ -56,6 +56,7 @@ pub fn cosimulate<const N: usize>(
     let zeros = vec![0.0; n];
     let zeros2 = vec![[0.0; 2]; n];
     let mut spools = vec![[0.0; 2]; n];
+    let mut setpoint = vec![0.0; n];
     let mut periods = 0;
     for k in 0..max_periods {
         periods = k + 1;
@@ -84,6 +85,7 @@ pub fn cosimulate<const N: usize>(
                 ph[s] = x.p_head[i];
                 pr[s] = x.p_rod[i];
                 mode[s] = rec.telemetry.mode[i];
+                setpoint[s] = rec.telemetry.offside_setpoint[i];
                 spools[s] = [x.spool_head[i], x.spool_rod[i]];
             }
             metrics.record(&Sample {
@@ -92,6 +94,7 @@ pub fn cosimulate<const N: usize>(
                 p_head: &ph,
                 p_rod: &pr,
                 mode: &mode,
+                offside_setpoint: &setpoint,
                 velocity: &zeros,
                 torque: &zeros,
                 edge_flow: &zeros2,

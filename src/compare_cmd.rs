@@ -94,7 +94,7 @@ fn compare_with<const N: usize>(checked: &hydrac_spec::Checked, args: &CompareAr
     if !args.json {
         eprintln!("{}", engine.describe(&options.contenders));
     }
-    let dir = args.spec.parent().unwrap_or(std::path::Path::new("."));
+    let dir = checked.dir.as_path();
     // Progress on stderr, only on a terminal (and not with --json): the
     // runs' simulated time, in thousandths of a run.
     let runs = compare::runs(checked, &options) as u64;

@@ -327,18 +327,7 @@ fn check(path: &std::path::Path, as_json: bool) -> ExitCode {
 fn load_model(
     path: &std::path::Path,
 ) -> Result<(hydrac_spec::Checked, hydrac_core::model::Model), ExitCode> {
-    let outcome = hydrac_spec::load(path).map_err(|e| {
-        eprintln!("error: {e}");
-        ExitCode::from(2)
-    })?;
-    let checked = match outcome.result {
-        Ok(c) => c,
-        Err(diags) => {
-            let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
-            eprint!("{}", diags.render_with(&outcome.sources, color));
-            return Err(ExitCode::from(1));
-        }
-    };
+    let checked = load_checked(path)?;
     let model = hydrac_spec::model::model_from_checked(&checked).map_err(|e| {
         eprintln!("error: {e}");
         ExitCode::from(1)
@@ -446,12 +435,19 @@ fn core_path_for(dir: &std::path::Path) -> (String, bool) {
 fn generate(path: &std::path::Path, out: Option<PathBuf>, check: bool, stats: bool) -> ExitCode {
     use hydrac_codegen::krate::{Home, stats_all};
     use hydrac_codegen::{CrateInput, generate_crate};
-    let (checked, model) = match load_model(path) {
-        Ok(loaded) => loaded,
+    let checked = match load_checked(path) {
+        Ok(c) => c,
         Err(code) => return code,
     };
-    let checked = &checked;
-    let name = checked.spec.name.value.as_str();
+    let g = match hydrac_spec::controller_params::generator_input(&checked) {
+        Ok(g) => g,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let model = &g.model;
+    let name = g.name.as_str();
     let default_dir = PathBuf::from("generated").join(name);
     let dir = out.unwrap_or_else(|| default_dir.clone());
     // The command as a user in this directory would type it, so the header
@@ -482,26 +478,20 @@ fn generate(path: &std::path::Path, out: Option<PathBuf>, check: bool, stats: bo
     if slash(&dir) != slash(&default_dir) {
         command.push_str(&format!(" -o {}", slash(&dir)));
     }
-    let joints: Vec<String> = checked
-        .joints
-        .iter()
-        .map(|j| j.name.value.clone())
-        .collect();
-    let controllers = hydrac_spec::controller_params::generated_params(checked, &model);
     let (core, inside) = core_path_for(&dir);
     let input = CrateInput {
         name,
-        description: checked.spec.description.as_deref(),
+        description: g.description.as_deref(),
         command: &command,
-        joints: &joints,
-        controllers: &controllers,
+        joints: &g.joints,
+        controllers: &g.controllers,
         home: if inside {
             Home::Workspace { core: &core }
         } else {
             Home::Standalone { core: &core }
         },
     };
-    let krate = match generate_crate(&model, &input) {
+    let krate = match generate_crate(model, &input) {
         Ok(k) => k,
         Err(e) => {
             eprintln!("error: {e}");
@@ -509,7 +499,7 @@ fn generate(path: &std::path::Path, out: Option<PathBuf>, check: bool, stats: bo
         }
     };
     if stats {
-        let rows = match stats_all(&model) {
+        let rows = match stats_all(model) {
             Ok(r) => r,
             Err(e) => {
                 eprintln!("error: {e}");
@@ -543,7 +533,7 @@ fn generate(path: &std::path::Path, out: Option<PathBuf>, check: bool, stats: bo
         for r in &rows {
             text.push_str(&row(r.function.name(), r.traced, r.folded, r.emitted));
         }
-        let crows = match hydrac_codegen::krate::controller_stats_all(&model, &controllers) {
+        let crows = match hydrac_codegen::krate::controller_stats_all(model, &g.controllers) {
             Ok(r) => r,
             Err(e) => {
                 eprintln!("error: {e}");
@@ -692,7 +682,7 @@ fn sim_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SimArgs) -> E
         );
         return ExitCode::from(2);
     };
-    let dir = args.spec.parent().unwrap_or(std::path::Path::new("."));
+    let dir = checked.dir.as_path();
     let setup = match SimSetup::<N>::from_checked(checked, experiment, dir) {
         Ok(s) => s,
         Err(

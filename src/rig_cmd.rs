@@ -165,12 +165,8 @@ fn load(path: &Path) -> Result<Checked, ExitCode> {
     Ok(c)
 }
 
-fn spec_dir(spec: &Path) -> &Path {
-    spec.parent().unwrap_or(Path::new("."))
-}
-
-fn map_of(checked: &Checked, spec: &Path) -> Result<CanMap, ExitCode> {
-    CanMap::from_checked(checked, &DirReader(spec_dir(spec))).map_err(|e| {
+fn map_of(checked: &Checked) -> Result<CanMap, ExitCode> {
+    CanMap::from_checked(checked, &DirReader(&checked.dir)).map_err(|e| {
         eprintln!("error: the CAN map: {e}");
         ExitCode::from(1)
     })
@@ -229,7 +225,6 @@ pub fn emulate(args: &EmulateArgs) -> ExitCode {
 
 fn sim_setup<const N: usize>(
     checked: &Checked,
-    spec: &Path,
     experiment: Option<&str>,
 ) -> Result<SimSetup<N>, ExitCode> {
     let names = hydrac_runtime::compare::experiment_names(checked);
@@ -237,14 +232,14 @@ fn sim_setup<const N: usize>(
         eprintln!("error: the emulator needs an experiment (start pose, seed); the spec has none");
         return Err(ExitCode::from(2));
     };
-    SimSetup::<N>::from_checked(checked, name, spec_dir(spec)).map_err(|e| {
+    SimSetup::<N>::from_checked(checked, name, &checked.dir).map_err(|e| {
         eprintln!("error: {e}");
         ExitCode::from(2)
     })
 }
 
 fn rig_with<const N: usize>(checked: &Checked, args: &RigArgs) -> ExitCode {
-    let map = match map_of(checked, &args.spec) {
+    let map = match map_of(checked) {
         Ok(m) => m,
         Err(code) => return code,
     };
@@ -260,7 +255,7 @@ fn rig_with<const N: usize>(checked: &Checked, args: &RigArgs) -> ExitCode {
         Err(_) => return unknown_controller(&args.controller),
     };
     let plan = match &args.experiment {
-        Some(name) => match ReferencePlan::experiment(checked, name, spec_dir(&args.spec)) {
+        Some(name) => match ReferencePlan::experiment(checked, name, &checked.dir) {
             Ok(p) => p,
             Err(e) => {
                 eprintln!("error: {e}");
@@ -353,7 +348,7 @@ fn rig_with<const N: usize>(checked: &Checked, args: &RigArgs) -> ExitCode {
         eprintln!("rig: driver on {iface}; logs in {}", out.display());
         driver.run(&mut clock, None)
     } else {
-        let setup = match sim_setup::<N>(checked, &args.spec, args.experiment.as_deref()) {
+        let setup = match sim_setup::<N>(checked, args.experiment.as_deref()) {
             Ok(s) => s,
             Err(code) => return code,
         };
@@ -439,11 +434,11 @@ fn finish_rig(report: &RigReport, out: &Path) -> ExitCode {
 }
 
 fn emulate_with<const N: usize>(checked: &Checked, args: &EmulateArgs) -> ExitCode {
-    let map = match map_of(checked, &args.spec) {
+    let map = match map_of(checked) {
         Ok(m) => m,
         Err(code) => return code,
     };
-    let setup = match sim_setup::<N>(checked, &args.spec, args.experiment.as_deref()) {
+    let setup = match sim_setup::<N>(checked, args.experiment.as_deref()) {
         Ok(s) => s,
         Err(code) => return code,
     };

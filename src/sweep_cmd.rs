@@ -110,7 +110,7 @@ fn sweep_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SweepArgs) 
     } else {
         indicatif::ProgressBar::hidden()
     };
-    let dir = args.spec.parent().unwrap_or(std::path::Path::new("."));
+    let dir = checked.dir.as_path();
     let tick = || bar.inc(1);
     let result = sweep::sweep::<N, _>(checked, dir, &engine, &options, &tick);
     bar.finish_and_clear();

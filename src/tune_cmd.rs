@@ -88,7 +88,7 @@ fn tune_with<const N: usize>(checked: &hydrac_spec::Checked, args: &TuneArgs) ->
         bar.set_message(format!("{n} evaluations, best cost {best:.4}"));
         bar.tick();
     };
-    let dir = args.spec.parent().unwrap_or(std::path::Path::new("."));
+    let dir = checked.dir.as_path();
     let result = tune::tune::<N>(checked, dir, &nominal, &options, &progress);
     bar.finish_and_clear();
     let result = match result {

@@ -127,15 +127,14 @@ macro_rules! bench_spec {
             g.bench_function("direct_n", |b| b.iter(|| gravity(&mn, black_box(&q))));
             g.finish();
 
-            let joints: Vec<String> = spec.joints.iter().map(|j| j.name.value.clone()).collect();
+            let gen_input = hydrac_spec::controller_params::generator_input(&spec).expect("model");
             let command = format!("hydrac generate spec/manipulators/{name}.yaml");
-            let controllers = hydrac_spec::controller_params::generated_params(&spec, &m12);
             let input = CrateInput {
                 name,
-                description: spec.spec.description.as_deref(),
+                description: gen_input.description.as_deref(),
                 command: &command,
-                joints: &joints,
-                controllers: &controllers,
+                joints: &gen_input.joints,
+                controllers: &gen_input.controllers,
                 home: hydrac_codegen::krate::Home::GENERATED,
             };
             c.bench_function(&format!("{name}/codegen"), |b| {

@@ -6,7 +6,6 @@ use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::graph::{Graph, Node, NodeId, Op};
-use crate::krate::wrap;
 use crate::model_fns::{OutputShape, TracedFunction};
 
 /// The tokens of a constant: a float literal that reads back to exactly the
@@ -346,4 +345,23 @@ pub fn function_item(f: &TracedFunction, spec: &str) -> TokenStream {
 pub fn format_file(tokens: TokenStream) -> String {
     let file: syn::File = syn::parse2(tokens).expect("the emitter produces a valid Rust file");
     prettyplease::unparse(&file)
+}
+
+/// Splits `text` into lines of at most `width` characters at spaces.
+pub(crate) fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = Vec::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        if !line.is_empty() && line.chars().count() + 1 + word.chars().count() > width {
+            lines.push(core::mem::take(&mut line));
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(word);
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    lines
 }

@@ -26,6 +26,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod controller_emit;
 pub mod controller_fns;
 pub mod emit;
 pub mod expr;

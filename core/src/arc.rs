@@ -110,7 +110,7 @@ pub enum ForceRateAcceleration {
     /// `q̈_r = q̈_d − K1·(q̇ − q̇_d)` (the default). The rest of `dF_Ld/dt`,
     /// `∂F_Ld/∂q̇·(q̈ − q̈_r)`, is left to the robust and fast-compensation
     /// terms. On rig4 this is what keeps the force loops stable: see
-    /// ARCHITECTURE.md.
+    /// ARCHITECTURE.md, "Deviations".
     Reference,
     /// DESIGN §6.4 literally: the model prediction
     /// `M⁻¹(J_h·F_L − C·q̇ − G − T̂_f + θ̂4)` from the measured pressures.

@@ -369,6 +369,37 @@ pub fn generated_params<const N: usize>(c: &Checked, model: &Model<N>) -> Vec<Ar
         .collect()
 }
 
+/// What the code generator reads from a checked spec: its names, the
+/// nominal model and the parameters of every generated variant. The one
+/// step from a checked spec to the generator's input, for the CLI, the
+/// `controller!` macro, `tools/regen`, the tests and the benches.
+#[derive(Clone, Debug)]
+pub struct GeneratorInput {
+    /// The spec's `name` (the crate is `hydrac-<name>`).
+    pub name: String,
+    /// The spec's free-text description, if any.
+    pub description: Option<String>,
+    /// Joint names in model order.
+    pub joints: Vec<String>,
+    /// The nominal model.
+    pub model: Model,
+    /// [`generated_params`]: one parameter set per generated variant.
+    pub controllers: Vec<ArcParams<{ hydrac_core::MAX_DOF }>>,
+}
+
+/// The generator's input for a checked spec (see [`GeneratorInput`]).
+pub fn generator_input(c: &Checked) -> Result<GeneratorInput, crate::model::FromSpecError> {
+    let model = crate::model::model_from_checked(c)?;
+    let controllers = generated_params(c, &model);
+    Ok(GeneratorInput {
+        name: c.spec.name.value.clone(),
+        description: c.spec.description.clone(),
+        joints: c.joints.iter().map(|j| j.name.value.clone()).collect(),
+        model,
+        controllers,
+    })
+}
+
 /// The gains of the law in a fixed order, by their spec key (the order of
 /// [`gain_values`] and [`given_gains`]).
 pub const GAIN_KEYS: [&str; GAIN_COUNT] = [

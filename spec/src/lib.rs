@@ -68,6 +68,10 @@ pub struct Checked {
     pub joints: Vec<schema::Joint>,
     /// Warnings (no errors).
     pub warnings: Diagnostics,
+    /// The directory the spec's relative file names (URDF, CSV, DBC)
+    /// resolve against: the spec file's for [`load`], `.` for a spec
+    /// checked from text.
+    pub dir: std::path::PathBuf,
 }
 
 /// The result of checking: the sources read (for rendering) and either the
@@ -156,5 +160,9 @@ pub fn load(path: &Path) -> Result<Outcome, String> {
         }
     };
     let dir = path.parent().unwrap_or(Path::new("."));
-    Ok(check(&name, &text, &DirReader(dir)))
+    let mut outcome = check(&name, &text, &DirReader(dir));
+    if let Ok(c) = &mut outcome.result {
+        c.dir = dir.to_path_buf();
+    }
+    Ok(outcome)
 }

@@ -47,6 +47,7 @@ pub fn validate(
                 spec,
                 joints,
                 warnings: diags,
+                dir: std::path::PathBuf::from("."),
             };
             let found = gain_rule_warnings(&checked);
             checked.warnings.items.extend(found);

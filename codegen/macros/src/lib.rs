@@ -67,27 +67,21 @@ fn expand(spec: &str, base: &Path, span: Span) -> TokenStream {
             return quote! { #track #e };
         }
     };
-    let model = match hydrac_spec::model::model_from_checked(&checked) {
-        Ok(m) => m,
+    let g = match hydrac_spec::controller_params::generator_input(&checked) {
+        Ok(g) => g,
         Err(e) => return error(format!("hydrac: {spec}: {e}")),
     };
-    let joints: Vec<String> = checked
-        .joints
-        .iter()
-        .map(|j| j.name.value.clone())
-        .collect();
-    let controllers = hydrac_spec::controller_params::generated_params(&checked, &model);
     let command = format!("hydrac_macros::controller!(\"{spec}\")");
     let input = hydrac_codegen::CrateInput {
-        name: &checked.spec.name.value,
-        description: checked.spec.description.as_deref(),
+        name: &g.name,
+        description: g.description.as_deref(),
         command: &command,
-        joints: &joints,
-        controllers: &controllers,
+        joints: &g.joints,
+        controllers: &g.controllers,
         // Only `Cargo.toml` uses it; the macro expands to items.
         home: hydrac_codegen::krate::Home::GENERATED,
     };
-    match hydrac_codegen::krate::crate_tokens(&model, &input) {
+    match hydrac_codegen::krate::crate_tokens(&g.model, &input) {
         Ok(items) => quote! { #track #items },
         Err(e) => error(format!("hydrac: {spec}: {e}")),
     }

@@ -30,24 +30,18 @@ fn regenerate(rel: &str) -> Result<(), String> {
     let checked = outcome
         .result
         .map_err(|_| "the spec has errors (run `hydrac check`)".to_string())?;
-    let model = hydrac_spec::model::model_from_checked(&checked).map_err(|e| e.to_string())?;
-    let joints: Vec<String> = checked
-        .joints
-        .iter()
-        .map(|j| j.name.value.clone())
-        .collect();
+    let g = hydrac_spec::controller_params::generator_input(&checked).map_err(|e| e.to_string())?;
     let command = format!("hydrac generate {rel}");
-    let controllers = hydrac_spec::controller_params::generated_params(&checked, &model);
     let input = CrateInput {
-        name: &checked.spec.name.value,
-        description: checked.spec.description.as_deref(),
+        name: &g.name,
+        description: g.description.as_deref(),
         command: &command,
-        joints: &joints,
-        controllers: &controllers,
+        joints: &g.joints,
+        controllers: &g.controllers,
         home: hydrac_codegen::krate::Home::GENERATED,
     };
-    let krate = generate_crate(&model, &input).map_err(|e| e.to_string())?;
-    let dir = Path::new("generated").join(&checked.spec.name.value);
+    let krate = generate_crate(&g.model, &input).map_err(|e| e.to_string())?;
+    let dir = Path::new("generated").join(&g.name);
     for f in &krate.files {
         let path = dir.join(f.path);
         if let Some(parent) = path.parent() {

@@ -8,9 +8,7 @@
 // Joint-indexed checks read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
-mod arc_common;
-
-use arc_common::*;
+use crate::arc_common::*;
 use hydrac_core::arc::adaptation::{AdaptationSettings, ParamBox};
 use hydrac_core::arc::law::{
     ForceInputs, desired_force, desired_force_rate, friction_estimate, observer_rates, project_rate,

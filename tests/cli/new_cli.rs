@@ -2,9 +2,7 @@
 //! new name, and refusals (bad name, non-empty directory). `.ci/run` builds
 //! and runs a scaffolded crate (its compiled C1 in `hydrac sim`).
 
-mod common;
-
-use common::hydrac;
+use crate::common::hydrac;
 
 fn temp_dir(tag: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("hydrac-new-{tag}-{}", std::process::id()));

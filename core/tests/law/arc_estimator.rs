@@ -6,9 +6,7 @@
 // Joint-indexed checks read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
-mod arc_common;
-
-use arc_common::*;
+use crate::arc_common::*;
 use hydrac_core::arc::filter::{FilterState, SecondOrderFilter};
 use hydrac_core::arc::{ArcMeasurement, ArcReference, ArcVariant, arc_init, arc_step};
 use proptest::prelude::*;

@@ -12,9 +12,7 @@
 // Joint-indexed checks read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
-mod arc_common;
-
-use arc_common::*;
+use crate::arc_common::*;
 use hydrac_core::arc::{ArcController, ArcVariant};
 use hydrac_core::dynamics::{gravity, mass_matrix};
 use hydrac_core::plant::{PlantInput, PlantState, plant_derivative};

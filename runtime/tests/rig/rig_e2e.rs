@@ -8,8 +8,9 @@
 //! is the simulator at `SimOptions { latency: Some(0.0), .. }`. With the
 //! same timing the two differ only by the bus quantization, per joint.
 
-mod rig_common;
+use crate::rig_common;
 
+use crate::rig_common::{BenchOptions, Logs, bench, rig4, spec_dir};
 use hydrac_runtime::controllers;
 use hydrac_runtime::metrics::Metrics;
 use hydrac_runtime::rig::CommandTiming;
@@ -17,7 +18,6 @@ use hydrac_runtime::rig::bus::End;
 use hydrac_runtime::rig::candump::{Logged, parse_line};
 use hydrac_runtime::rig::emulator::EmulatorConfig;
 use hydrac_runtime::sim::{Observer, PeriodRecord, SimOptions, SimSetup, simulate};
-use rig_common::{BenchOptions, Logs, bench, rig4, spec_dir};
 
 const JOINTS: [&str; 4] = ["swing", "boom", "arm", "bucket"];
 
@@ -120,7 +120,7 @@ const NO_DELAY: Agree = Agree {
 /// previous law's tuned loops amplified the bus quantization (1e-6 rad,
 /// 1 kPa, 1/32767 of a spool) to e_max ratios of 1.73 (boom) and 1.89
 /// (bucket): the friction compensation on the estimated velocity was the
-/// stiff, delayed loop that did it (ARCHITECTURE, "Gains and latency").
+/// stiff, delayed loop that did it (docs/gains.md, "Mechanisms").
 const ONE_PERIOD: Agree = NO_DELAY;
 
 /// Every joint's e_max and ITAE ratio within `bound` of 1.

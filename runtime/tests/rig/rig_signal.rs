@@ -3,12 +3,12 @@
 //! handler `hydrac rig` installs, and the driver enters the safe state in
 //! the next period, logs it and stops (the CLI then exits 4).
 
-mod rig_common;
+use crate::rig_common;
 
+use crate::rig_common::{BenchOptions, T, assert_safe_state, assert_valves_were_open, bench};
 use hydrac_runtime::rig::Trigger;
 use hydrac_runtime::rig::rt::stop_on_signals;
 use nix::sys::signal::{Signal, raise};
-use rig_common::{BenchOptions, T, assert_safe_state, assert_valves_were_open, bench};
 
 #[test]
 fn sigint_stops_the_rig_within_one_period() {

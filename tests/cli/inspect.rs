@@ -7,9 +7,7 @@
 use hydrac_core::MAX_DOF;
 use hydrac_core::dynamics::{gravity, mass_matrix, rnea};
 
-mod common;
-
-use common::{RIG4, hydrac};
+use crate::common::{RIG4, hydrac};
 
 #[test]
 fn json_matches_the_core() {

@@ -5,7 +5,7 @@
 //! Every input runs on its own thread; the 5 s bound on its elapsed time is a
 //! hang detector, not a performance claim (a run that does not finish within
 //! 60 s fails without waiting for it). Measured times are printed with
-//! `eprintln!` (`cargo test --test hostile -- --nocapture` shows them).
+//! `eprintln!` (`cargo test -p hydrac-spec --test checks hostile -- --nocapture` shows them).
 
 use std::path::PathBuf;
 use std::sync::mpsc;

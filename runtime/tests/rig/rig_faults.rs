@@ -5,17 +5,17 @@
 //! after the fault became detectable, that the closed command is held (no
 //! restart) and that the fault is logged (event log and CSV).
 
-mod rig_common;
+use crate::rig_common;
 
+use crate::rig_common::{
+    BenchOptions, Faulty, PHASE, T, assert_safe_state, assert_valves_were_open, bench,
+    driver_period, rig4, spec_dir,
+};
 use hydrac_runtime::controllers;
 use hydrac_runtime::rig::Trigger;
 use hydrac_runtime::rig::bus::{BusEvent, End, ErrorFrame, FaultAction, FaultRule, err_class};
 use hydrac_runtime::rig::emulator::EmulatorConfig;
 use hydrac_runtime::sim::SimSetup;
-use rig_common::{
-    BenchOptions, Faulty, PHASE, T, assert_safe_state, assert_valves_were_open, bench,
-    driver_period, rig4, spec_dir,
-};
 
 /// The fault injection time, s (the controller is tracking by then).
 const AT: f64 = 0.5;

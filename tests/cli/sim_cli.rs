@@ -2,9 +2,7 @@
 //! joint, the files of `--out`, and the exit code 2 with the valid names for
 //! an unknown experiment or controller.
 
-mod common;
-
-use common::{RIG4, hydrac};
+use crate::common::{RIG4, hydrac};
 
 #[test]
 fn json_is_keyed_by_experiment_controller_and_joint() {

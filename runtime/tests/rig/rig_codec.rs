@@ -2,8 +2,9 @@
 //! bit patterns and edge cases, the spec's and the DBC's maps, malformed
 //! frames rejected with a counted reason, and the candump log format.
 
-mod rig_common;
+use crate::rig_common;
 
+use crate::rig_common::{rig4, rig4_dbc};
 use hydrac_core::{Command, Measurement};
 use hydrac_runtime::rig::bus::{CanFrame, ErrorFrame, err_class};
 use hydrac_runtime::rig::candump::{Logged, frame_line, parse_line, push_error};
@@ -13,7 +14,6 @@ use hydrac_runtime::rig::codec::{
 use hydrac_spec::schema::{ByteOrder, Direction};
 use hydrac_spec::validate::signal_bits;
 use proptest::prelude::*;
-use rig_common::{rig4, rig4_dbc};
 
 fn int(signed: bool) -> ValueKind {
     ValueKind::Integer { signed }

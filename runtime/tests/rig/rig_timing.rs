@@ -4,14 +4,13 @@
 //! timing measurement: C1 on rig4 set 1 against the emulator in a second
 //! thread over the in-memory bus, 60 s at 300 Hz, wake-up latency
 //! percentiles and overruns printed —
-//! `cargo test -p hydrac-runtime --test rig_timing -- --ignored --nocapture`
+//! `cargo test -p hydrac-runtime --test rig rig_timing -- --ignored --nocapture`
 //! (or `hydrac rig spec/manipulators/rig4.yaml --iface mem --experiment set1 --duration 60`).
-
-mod rig_common;
 
 use std::ops::ControlFlow;
 use std::sync::atomic::Ordering;
 
+use crate::rig_common::{rig4, spec_dir};
 use hydrac_runtime::controllers;
 use hydrac_runtime::rig::bus::{MemTime, mem_bus};
 use hydrac_runtime::rig::rt::{Clock, MonotonicClock, TimingStats, run_periodic};
@@ -19,7 +18,6 @@ use hydrac_runtime::rig::{
     Driver, DriverConfig, DriverLogs, Emulator, EmulatorConfig, ReferencePlan, SafetyConfig,
 };
 use hydrac_runtime::sim::SimSetup;
-use rig_common::{rig4, spec_dir};
 
 #[test]
 fn histogram_percentiles_are_exact_to_the_bin() {
@@ -115,7 +113,7 @@ fn loop_timing_60s_at_300hz() {
     assert!(report.fault.is_none(), "{:?}", report.fault);
     assert_eq!(report.running_periods, 18_001 - t.skipped.min(18_001));
     // Generous bounds on a shared 2-core machine without PREEMPT_RT
-    // (measured: see ARCHITECTURE.md, Rig): the median wake-up is well
+    // (measured: see docs/rig.md): the median wake-up is well
     // inside the period, overruns are rare (≤ 2 %).
     assert!(t.latency_p50_us < 1000.0, "{t}");
     assert!(t.overruns * 50 <= t.periods, "{t}");

@@ -3,9 +3,7 @@
 //! says so, `--engine direct` never runs generated code, and both engines
 //! print the same metrics for the shipped spec.
 
-mod common;
-
-use common::{RIG4, hydrac};
+use crate::common::{RIG4, hydrac};
 
 /// The JSON of a `sim --json` run of C1, and the engine it says ran it.
 fn sim(spec: &str, engine: &str) -> (String, String) {

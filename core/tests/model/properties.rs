@@ -6,9 +6,7 @@
 // Matrix code reads best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use hydrac_core::dynamics::*;
 use hydrac_core::hydraulics::chamber_pressure_rates;
 use hydrac_core::plant::{PlantInput, PlantState, plant_derivative};

@@ -28,24 +28,18 @@ fn shipped() -> Vec<String> {
 fn regenerate(rel: &str) -> (String, GeneratedCrate, String) {
     let outcome = hydrac_spec::load(&root().join(rel)).expect("read spec");
     let checked = outcome.result.expect("shipped spec is valid");
-    let model = hydrac_spec::model::model_from_checked(&checked).expect("model");
-    let joints: Vec<String> = checked
-        .joints
-        .iter()
-        .map(|j| j.name.value.clone())
-        .collect();
+    let g = hydrac_spec::controller_params::generator_input(&checked).expect("model");
     let command = format!("hydrac generate {rel}");
-    let controllers = hydrac_spec::controller_params::generated_params(&checked, &model);
     let input = CrateInput {
-        name: &checked.spec.name.value,
-        description: checked.spec.description.as_deref(),
+        name: &g.name,
+        description: g.description.as_deref(),
         command: &command,
-        joints: &joints,
-        controllers: &controllers,
+        joints: &g.joints,
+        controllers: &g.controllers,
         home: hydrac_codegen::krate::Home::GENERATED,
     };
-    let krate = generate_crate(&model, &input).expect("generate");
-    (checked.spec.name.value.clone(), krate, command)
+    let krate = generate_crate(&g.model, &input).expect("generate");
+    (g.name.clone(), krate, command)
 }
 
 #[test]

@@ -3,9 +3,9 @@
 //! `--out`, the text report, and the exit codes. The closed-loop claims
 //! themselves are asserted in `runtime/tests/arc_rig4.rs`.
 
-mod common;
+use crate::common;
 
-use common::hydrac;
+use crate::common::hydrac;
 
 #[test]
 fn compare_json_has_table1_and_writes_logs_and_figures() {

@@ -1,0 +1,15 @@
+//! The CLI end to end: every command through the `hydrac` binary.
+//!
+//! One test binary for these modules (each was its own binary, linked on
+//! its own against every dependency).
+
+#[allow(dead_code)]
+#[path = "../common/mod.rs"]
+mod common;
+
+mod compare_cli;
+mod engine_cli;
+mod inspect;
+mod new_cli;
+mod scaffold_engines;
+mod sim_cli;

@@ -17,13 +17,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use clap::{Args, ValueEnum};
 
 use hydrac_core::{Controller, Model};
-use hydrac_runtime::rig::bus::{Bus, MemTime, mem_bus};
-use hydrac_runtime::rig::candump::CandumpLog;
-use hydrac_runtime::rig::logs::{EventLog, PeriodCsv};
-use hydrac_runtime::rig::rt::{
-    Clock, MonotonicClock, REALTIME_PRIORITY, enable_realtime, stop_on_signals,
-};
-use hydrac_runtime::rig::{
+use hydrac_rig::bus::{Bus, MemTime, mem_bus};
+use hydrac_rig::candump::CandumpLog;
+use hydrac_rig::logs::{EventLog, PeriodCsv};
+use hydrac_rig::rt::{Clock, MonotonicClock, REALTIME_PRIORITY, enable_realtime, stop_on_signals};
+use hydrac_rig::{
     CanMap, CommandTiming, Driver, DriverConfig, DriverLogs, Emulator, EmulatorConfig,
     ReferencePlan, RigReport, SafetyConfig,
 };
@@ -109,10 +107,10 @@ pub struct RigArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Seconds to wait for every sensor frame before reporting them missing.
-    #[arg(long, default_value_t = hydrac_runtime::rig::driver::DEFAULT_STARTUP_TIMEOUT)]
+    #[arg(long, default_value_t = hydrac_rig::driver::DEFAULT_STARTUP_TIMEOUT)]
     pub startup_timeout: f64,
     /// Largest start-pose error, rad or m.
-    #[arg(long, default_value_t = hydrac_runtime::rig::safety::DEFAULT_START_TOLERANCE)]
+    #[arg(long, default_value_t = hydrac_rig::safety::DEFAULT_START_TOLERANCE)]
     pub start_tolerance: f64,
     /// With `--iface mem`: when the emulator applies commands.
     #[arg(long, value_enum, default_value = "next")]
@@ -185,7 +183,7 @@ fn create(dir: &Path, name: &str) -> Result<Box<dyn std::io::Write + Send>, Exit
 fn open_bus(iface: &str) -> Result<Box<dyn Bus>, ExitCode> {
     #[cfg(target_os = "linux")]
     {
-        hydrac_runtime::rig::bus::SocketCanBus::open(iface)
+        hydrac_rig::bus::SocketCanBus::open(iface)
             .map(|b| Box::new(b) as Box<dyn Bus>)
             .map_err(|e| {
                 eprintln!("error: {e}");

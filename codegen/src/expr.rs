@@ -32,7 +32,7 @@
 //!   These reorder roundings only; the differential tests bound the effect.
 //! - After dead-code elimination, `sin(x ± c)`/`cos(x ± c)` are expanded by
 //!   angle addition where `sin x` or `cos x` is computed anyway
-//!   ([`share_shifted_trig`](crate::graph::share_shifted_trig)): exact in
+//!   ([`share_shifted_trig`]): exact in
 //!   real arithmetic; in `f64` it drops the rounding of `x ± c` and adds
 //!   those of the rounded `sin c`, `cos c` and the products.
 //! - Commutative operations (`+`, `·`, min, max) order their operands

@@ -1,7 +1,7 @@
 //! hydrac-runtime: everything around a controller that runs on a computer
 //! with `std` — trajectories and experiments, run metrics, CSV logs and SVG
 //! figures, and the plant simulator that runs a controller against them.
-//! The rig driver will build on the same pieces.
+//! The rig (hydrac-rig) builds on the same pieces.
 //!
 //! - [`trajectory`]: spec trajectories with analytic derivatives up to jerk,
 //!   and [`Experiment`]s producing the controller's
@@ -18,8 +18,6 @@
 //! - [`controllers`]: the controllers available by name (`pid`).
 //! - [`noise`]: the seeded, portable Gaussian stream.
 //! - [`report`]: a run's summary table, JSON and figures.
-//! - [`rig`]: the rig: CAN bus (SocketCAN, in-memory), CAN map codec,
-//!   real-time control loop with safety and logs, and the rig emulator.
 //! - [`compare`]: every controller on every experiment (the paper's Table 1,
 //!   offside statistics, energies), behind a controller factory.
 //! - [`sweep`]: Monte-Carlo over plants drawn inside the uncertainty bounds.
@@ -35,7 +33,6 @@ pub mod metrics;
 pub mod noise;
 pub mod plant;
 pub mod report;
-pub mod rig;
 pub mod sim;
 pub mod sim_log;
 pub mod sweep;

@@ -86,7 +86,7 @@ fn clip_text(text: String) -> String {
 pub const MAX_RENDERED: usize = 50;
 
 /// Longest source line (bytes) shown whole in an excerpt. Longer lines near
-/// a finding are cut to [`WINDOW_BEFORE`] + [`WINDOW_AFTER`] characters
+/// a finding are cut to `WINDOW_BEFORE` + `WINDOW_AFTER` characters
 /// around it: miette pads to the caret's column with a `format!` width,
 /// which panics past 65,535, and a megabyte of excerpt helps nobody.
 pub const MAX_EXCERPT_LINE: usize = 400;

@@ -10,6 +10,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod can_map;
 pub mod controller_params;
 pub mod diag;
 pub mod files;

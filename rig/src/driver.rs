@@ -42,7 +42,7 @@ use super::codec::{CanMap, Quantity, RejectCounts};
 use super::logs::{EventLog, PeriodCsv, RowJoint};
 use super::rt::{Clock, RealtimeStatus, Tick, TimingStats, TimingSummary, run_periodic};
 use super::safety::{Fault, Safety, SafetyConfig, Trigger};
-use crate::trajectory::{Experiment, TrajectoryError};
+use hydrac_runtime::trajectory::{Experiment, TrajectoryError};
 
 /// Seconds the driver waits for every sensor frame before it reports them
 /// missing, by default.

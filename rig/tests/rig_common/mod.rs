@@ -7,16 +7,16 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use hydrac_core::{Command, Controller, Measurement, Reference, Telemetry};
-use hydrac_runtime::controllers;
-use hydrac_runtime::rig::bus::{End, MemBus, MemBusControl, MemTime, WireRecord, mem_bus};
-use hydrac_runtime::rig::candump::CandumpLog;
-use hydrac_runtime::rig::cosim::{CoSimResult, cosimulate};
-use hydrac_runtime::rig::logs::{EventLog, MemorySink, PeriodCsv};
-use hydrac_runtime::rig::rt::SimClock;
-use hydrac_runtime::rig::safety::Fault;
-use hydrac_runtime::rig::{
+use hydrac_rig::bus::{End, MemBus, MemBusControl, MemTime, WireRecord, mem_bus};
+use hydrac_rig::candump::CandumpLog;
+use hydrac_rig::cosim::{CoSimResult, cosimulate};
+use hydrac_rig::logs::{EventLog, MemorySink, PeriodCsv};
+use hydrac_rig::rt::SimClock;
+use hydrac_rig::safety::Fault;
+use hydrac_rig::{
     CanMap, Driver, DriverConfig, DriverLogs, Emulator, EmulatorConfig, ReferencePlan, SafetyConfig,
 };
+use hydrac_runtime::controllers;
 use hydrac_runtime::sim::SimSetup;
 use hydrac_spec::{Checked, FileReader};
 
@@ -286,7 +286,7 @@ pub fn driver_period(time: f64) -> u64 {
 
 /// The safe state was commanded in the fault's period and held after it;
 /// before it the controller commanded open valves. Returns the fault.
-pub fn assert_safe_state(b: &Bench, expect: hydrac_runtime::rig::Trigger) -> Fault {
+pub fn assert_safe_state(b: &Bench, expect: hydrac_rig::Trigger) -> Fault {
     let f = b
         .driver
         .fault()
@@ -327,7 +327,7 @@ pub fn assert_safe_state(b: &Bench, expect: hydrac_runtime::rig::Trigger) -> Fau
     );
     assert_eq!(
         later.len(),
-        2 * (hydrac_runtime::rig::driver::DEFAULT_SAFE_HOLD as usize),
+        2 * (hydrac_rig::driver::DEFAULT_SAFE_HOLD as usize),
         "the closed command is held for the safe hold"
     );
     // Logged: the event log has the report, the CSV the trigger in its row.
@@ -346,7 +346,7 @@ pub fn assert_safe_state(b: &Bench, expect: hydrac_runtime::rig::Trigger) -> Fau
         .find(|l| l.ends_with(&format!(",{code}")))
         .unwrap_or_else(|| panic!("no CSV row with the fault"));
     assert_eq!(row.split(',').nth(1), Some(f.period.to_string().as_str()));
-    assert_eq!(b.driver.state(), hydrac_runtime::rig::driver::State::Done);
+    assert_eq!(b.driver.state(), hydrac_rig::driver::State::Done);
     f
 }
 

@@ -75,7 +75,7 @@ impl Clock for MonotonicClock {
 
 /// Simulated time: a shared nanosecond counter; sleeping jumps to the
 /// deadline. Share the counter with an in-memory bus
-/// ([`MemTime::Simulated`](crate::rig::bus::MemTime)) so frame times agree.
+/// ([`MemTime::Simulated`](crate::bus::MemTime)) so frame times agree.
 #[derive(Clone, Debug, Default)]
 pub struct SimClock {
     now: Arc<AtomicU64>,

@@ -20,7 +20,7 @@
 //! delay, as on a rig where the sensors sample, the controller computes and
 //! the valves act in successive periods. This is the simulator's default
 //! timing (`control.latency` defaults to one control period, see
-//! [`crate::sim`]'s latency section): `hydrac sim` with a spec that gives no
+//! [`hydrac_runtime::sim`]'s latency section): `hydrac sim` with a spec that gives no
 //! latency and this emulator run the same loop. [`CommandTiming::SamePeriod`]
 //! integrates `[t_{k−1}, t_k]` at tick `k` before publishing, with the command
 //! the driver computed from `x_{k−1}`: no delay, the simulator at
@@ -46,8 +46,8 @@ use super::bus::{Bus, CanFrame};
 use super::codec::{CanMap, Quantity, RejectCounts};
 use super::logs::EventLog;
 use super::rt::{Clock, Tick, TimingStats, TimingSummary, run_periodic};
-use crate::noise::Gaussian;
-use crate::sim::{Integrator, Method, SimSetup};
+use hydrac_runtime::noise::Gaussian;
+use hydrac_runtime::sim::{Integrator, Method, SimSetup};
 
 /// When a received command acts on the plant (see the [module docs](self)).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
@@ -90,7 +90,7 @@ impl Default for EmulatorConfig {
     fn default() -> Self {
         EmulatorConfig {
             timing: CommandTiming::default(),
-            substeps: crate::sim::DEFAULT_SUBSTEPS,
+            substeps: hydrac_runtime::sim::DEFAULT_SUBSTEPS,
             noise: true,
             seed: None,
             stop_at: None,
@@ -266,7 +266,7 @@ impl<const N: usize, B: Bus> Emulator<N, B> {
     }
 
     fn measure(&mut self, time: f64) -> Measurement<N> {
-        crate::sim::measure(
+        hydrac_runtime::sim::measure(
             &self.setup,
             &self.x,
             time,

@@ -15,7 +15,7 @@ use super::bus::MemBus;
 use super::driver::{Driver, RigReport};
 use super::emulator::{Emulator, EmulatorReport};
 use super::rt::{SimClock, Tick};
-use crate::metrics::{Metrics, MetricsRecorder, Sample};
+use hydrac_runtime::metrics::{Metrics, MetricsRecorder, Sample};
 
 /// The result of a co-simulation.
 #[derive(Clone, Debug)]

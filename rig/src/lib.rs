@@ -1,5 +1,8 @@
-//! The rig (DESIGN §8): the controller on a real manipulator over CAN, and
-//! an emulator of the rig so the whole loop runs with no hardware.
+//! hydrac-rig (DESIGN §8): the controller on a real manipulator over CAN,
+//! and an emulator of the rig so the whole loop runs with no hardware. It
+//! builds on hydrac-runtime's simulator, metrics and trajectories; the
+//! dependencies only the rig needs (SocketCAN, DBC, real-time scheduling,
+//! signals) live here.
 //!
 //! - [`bus`]: the CAN bus trait, SocketCAN and in-memory (fault-injecting)
 //!   implementations.
@@ -13,6 +16,9 @@
 //! - [`driver`]: the control loop on the bus.
 //! - [`emulator`]: the simulated rig behind the same CAN map.
 //! - [`cosim`]: driver and emulator together in simulated time.
+
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
 
 pub mod bus;
 pub mod candump;

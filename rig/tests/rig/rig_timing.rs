@@ -11,19 +11,19 @@ use std::ops::ControlFlow;
 use std::sync::atomic::Ordering;
 
 use crate::rig_common::{rig4, spec_dir};
-use hydrac_runtime::controllers;
-use hydrac_runtime::rig::bus::{MemTime, mem_bus};
-use hydrac_runtime::rig::rt::{Clock, MonotonicClock, TimingStats, run_periodic};
-use hydrac_runtime::rig::{
+use hydrac_rig::bus::{MemTime, mem_bus};
+use hydrac_rig::rt::{Clock, MonotonicClock, TimingStats, run_periodic};
+use hydrac_rig::{
     Driver, DriverConfig, DriverLogs, Emulator, EmulatorConfig, ReferencePlan, SafetyConfig,
 };
+use hydrac_runtime::controllers;
 use hydrac_runtime::sim::SimSetup;
 
 #[test]
 fn histogram_percentiles_are_exact_to_the_bin() {
     // Percentiles are the upper edge of their 50 ns bin (never above the
     // exact maximum).
-    let bin = hydrac_runtime::rig::rt::HISTOGRAM_BIN_NS as f64 * 1e-3;
+    let bin = hydrac_rig::rt::HISTOGRAM_BIN_NS as f64 * 1e-3;
     let mut s = TimingStats::new(3_333_333);
     for us in 1..=100u64 {
         s.record(us * 1000, 10_000, us == 100, u64::from(us == 100));

@@ -6,13 +6,13 @@ use crate::rig_common;
 
 use crate::rig_common::{rig4, rig4_dbc};
 use hydrac_core::{Command, Measurement};
-use hydrac_runtime::rig::bus::{CanFrame, ErrorFrame, err_class};
-use hydrac_runtime::rig::candump::{Logged, frame_line, parse_line, push_error};
-use hydrac_runtime::rig::codec::{
+use hydrac_rig::bus::{CanFrame, ErrorFrame, err_class};
+use hydrac_rig::candump::{Logged, frame_line, parse_line, push_error};
+use hydrac_rig::codec::{
     CanMap, Encoded, Layout, MapError, Quantity, Reject, RejectCounts, ValueKind,
 };
+use hydrac_spec::can_map::signal_bits;
 use hydrac_spec::schema::{ByteOrder, Direction};
-use hydrac_spec::validate::signal_bits;
 use proptest::prelude::*;
 
 fn int(signed: bool) -> ValueKind {
@@ -277,9 +277,8 @@ fn signed_scaled_and_offset_values() {
 
 #[test]
 fn bad_layouts_are_refused() {
-    let e = |r: Result<Layout, hydrac_runtime::rig::codec::LayoutError>| {
-        r.map(|_| ()).unwrap_err().to_string()
-    };
+    let e =
+        |r: Result<Layout, hydrac_rig::codec::LayoutError>| r.map(|_| ()).unwrap_err().to_string();
     assert!(e(Layout::plain(0, 0, 8)).contains("outside 1..=64"));
     assert!(e(Layout::plain(0, 65, 8)).contains("outside 1..=64"));
     assert!(e(Layout::plain(60, 8, 8)).contains("exceed"));

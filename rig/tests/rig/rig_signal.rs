@@ -6,8 +6,8 @@
 use crate::rig_common;
 
 use crate::rig_common::{BenchOptions, T, assert_safe_state, assert_valves_were_open, bench};
-use hydrac_runtime::rig::Trigger;
-use hydrac_runtime::rig::rt::stop_on_signals;
+use hydrac_rig::Trigger;
+use hydrac_rig::rt::stop_on_signals;
 use nix::sys::signal::{Signal, raise};
 
 #[test]

@@ -458,7 +458,7 @@ mod socket {
 #[derive(Clone, Debug)]
 pub enum MemTime {
     /// Simulated: nanoseconds in a shared counter that the test (or a
-    /// [`SimClock`](crate::rig::rt::SimClock)) advances. Timestamps are this
+    /// [`SimClock`](crate::rt::SimClock)) advances. Timestamps are this
     /// time since the Unix epoch (so logs start at 0.000000).
     Simulated(Arc<AtomicU64>),
     /// The monotonic clock from an origin; timestamps are the wall clock.

@@ -35,8 +35,8 @@
 use std::collections::HashMap;
 
 use hydrac_core::{Command, Measurement};
+use hydrac_spec::can_map::parse_binding;
 use hydrac_spec::schema::{ByteOrder, DbcMap, Direction, Frame};
-use hydrac_spec::validate::parse_binding;
 use hydrac_spec::{Checked, FileReader};
 
 use super::bus::{CanFrame, EFF_MASK, SFF_MASK};

@@ -11,12 +11,12 @@
 use crate::rig_common;
 
 use crate::rig_common::{BenchOptions, Logs, bench, rig4, spec_dir};
+use hydrac_rig::CommandTiming;
+use hydrac_rig::bus::End;
+use hydrac_rig::candump::{Logged, parse_line};
+use hydrac_rig::emulator::EmulatorConfig;
 use hydrac_runtime::controllers;
 use hydrac_runtime::metrics::Metrics;
-use hydrac_runtime::rig::CommandTiming;
-use hydrac_runtime::rig::bus::End;
-use hydrac_runtime::rig::candump::{Logged, parse_line};
-use hydrac_runtime::rig::emulator::EmulatorConfig;
 use hydrac_runtime::sim::{Observer, PeriodRecord, SimOptions, SimSetup, simulate};
 
 const JOINTS: [&str; 4] = ["swing", "boom", "arm", "bucket"];

@@ -11,10 +11,10 @@ use crate::rig_common::{
     BenchOptions, Faulty, PHASE, T, assert_safe_state, assert_valves_were_open, bench,
     driver_period, rig4, spec_dir,
 };
+use hydrac_rig::Trigger;
+use hydrac_rig::bus::{BusEvent, End, ErrorFrame, FaultAction, FaultRule, err_class};
+use hydrac_rig::emulator::EmulatorConfig;
 use hydrac_runtime::controllers;
-use hydrac_runtime::rig::Trigger;
-use hydrac_runtime::rig::bus::{BusEvent, End, ErrorFrame, FaultAction, FaultRule, err_class};
-use hydrac_runtime::rig::emulator::EmulatorConfig;
 use hydrac_runtime::sim::SimSetup;
 
 /// The fault injection time, s (the controller is tracking by then).
@@ -392,15 +392,15 @@ fn malformed_frames_are_counted_and_logged_without_a_fault() {
     let c = &b.control;
     c.schedule(
         0.2,
-        BusEvent::Foreign(hydrac_runtime::rig::CanFrame::new(0x7FF, false, &[1, 2]).unwrap()),
+        BusEvent::Foreign(hydrac_rig::CanFrame::new(0x7FF, false, &[1, 2]).unwrap()),
     );
     c.schedule(
         0.3,
-        BusEvent::Foreign(hydrac_runtime::rig::CanFrame::remote(0x181, false, 8).unwrap()),
+        BusEvent::Foreign(hydrac_rig::CanFrame::remote(0x181, false, 8).unwrap()),
     );
     c.schedule(
         0.4,
-        BusEvent::Foreign(hydrac_runtime::rig::CanFrame::new(0x201, false, &[0; 8]).unwrap()),
+        BusEvent::Foreign(hydrac_rig::CanFrame::new(0x201, false, &[0; 8]).unwrap()),
     );
     c.add_rule(FaultRule::once(0x183, 0.5, FaultAction::Length(6)));
     // Arm head pressure 30 MPa: outside the DBC range [0, 20 MPa].

@@ -1,0 +1,272 @@
+//! Cylinders: geometry, mounts, stroke reach, J_h sign and range.
+
+use super::*;
+
+impl Validator {
+    pub(super) fn cylinders(&mut self, spec: &Spec, joints: &[Joint]) {
+        let cyls = &spec.cylinders.value;
+        let mut per_joint: HashMap<usize, Vec<usize>> = HashMap::new();
+        let mut names: HashMap<String, usize> = HashMap::new();
+        for (ci, c) in cyls.iter().enumerate() {
+            let p = format!("cylinders[{ci}]");
+            let name = c
+                .name
+                .as_ref()
+                .map_or(c.joint.value.clone(), |n| n.value.clone());
+            let name_loc = c.name.as_ref().map_or(c.joint.loc, |n| n.loc);
+            if let Some(first) = names.insert(name.clone(), ci) {
+                self.err(
+                    format!("{p}.name"),
+                    name_loc,
+                    format!("duplicate cylinder name `{name}`"),
+                    format!("cylinder {first} already uses it; give each cylinder its own name"),
+                );
+            }
+            let Some((ji, kind)) = self.joint_ref(&c.joint, &format!("{p}.joint")) else {
+                continue;
+            };
+            per_joint.entry(ji).or_default().push(ci);
+            self.cylinder(spec, &p, c, &joints[ji], kind);
+        }
+        for (ji, j) in joints.iter().enumerate() {
+            let count = per_joint.get(&ji).map_or(0, Vec::len);
+            if j.actuated && count == 0 {
+                self.err(
+                    "cylinders",
+                    j.name.loc,
+                    format!("actuated joint `{}` has no cylinder", j.name.value),
+                    format!(
+                        "add a cylinder with `joint: {}`, or set `actuated: false` on the joint",
+                        j.name.value
+                    ),
+                );
+            }
+            if count > 1 {
+                let ci = per_joint[&ji][1];
+                self.err(format!("cylinders[{ci}].joint"), cyls[ci].joint.loc, format!("joint `{}` has {count} cylinders", j.name.value), "hydrac models exactly one cylinder per actuated joint; lump parallel cylinders into one with the summed areas");
+            }
+            if !j.actuated && count > 0 {
+                let ci = per_joint[&ji][0];
+                self.err(
+                    format!("cylinders[{ci}].joint"),
+                    cyls[ci].joint.loc,
+                    format!(
+                        "joint `{}` is marked `actuated: false` but has a cylinder",
+                        j.name.value
+                    ),
+                    "remove the cylinder or the `actuated: false`",
+                );
+            }
+        }
+    }
+
+    pub(super) fn cylinder(
+        &mut self,
+        spec: &Spec,
+        p: &str,
+        c: &Cylinder,
+        j: &Joint,
+        kind: JointKind,
+    ) {
+        let mut ok = self.positive(&c.bore, &format!("{p}.bore"), "bore", false);
+        ok &= self.positive(&c.rod, &format!("{p}.rod"), "rod diameter", false);
+        ok &= self.positive(&c.stroke, &format!("{p}.stroke"), "stroke", false);
+        ok &= self.positive(
+            &c.dead_volume.head,
+            &format!("{p}.dead_volume.head"),
+            "head dead volume",
+            false,
+        );
+        ok &= self.positive(
+            &c.dead_volume.rod,
+            &format!("{p}.dead_volume.rod"),
+            "rod dead volume",
+            false,
+        );
+        self.opt_positive(
+            &c.leakage,
+            &format!("{p}.leakage"),
+            "leakage coefficient",
+            true,
+        );
+        if c.rod.si >= c.bore.si && c.bore.si > 0.0 {
+            self.err(
+                format!("{p}.rod"),
+                c.rod.loc,
+                format!(
+                    "rod diameter {:.1} mm is not smaller than the bore {:.1} mm",
+                    c.rod.si * 1e3,
+                    c.bore.si * 1e3
+                ),
+                "the rod-side annulus would have no area; swap the values or check the units",
+            );
+            ok = false;
+        } else if c.bore.si > 0.0 && c.rod.si > 0.85 * c.bore.si {
+            self.warn(
+                format!("{p}.rod"),
+                c.rod.loc,
+                "rod is more than 85 % of the bore",
+                "a very thin annulus makes the rod side weak and its pressure hard to control",
+            );
+        }
+        if let Some(v) = &c.valves {
+            self.valve(v, &format!("{p}.valves"));
+        }
+        let m = &c.mounting.value;
+        let mp = format!("{p}.mounting");
+        let needs_retracted = matches!(
+            m,
+            crate::schema::Mounting::Triangle(_) | crate::schema::Mounting::FourBar(_)
+        );
+        match (&c.retracted_length, needs_retracted) {
+            (None, true) => {
+                self.err(
+                    p,
+                    c.mounting.loc,
+                    "`retracted_length` is required for this mounting",
+                    "give the pin-to-pin length at full retraction from the cylinder datasheet",
+                );
+                ok = false;
+            }
+            (Some(r), _) => {
+                ok &= self.positive(
+                    r,
+                    &format!("{p}.retracted_length"),
+                    "retracted length",
+                    !needs_retracted,
+                )
+            }
+            _ => {}
+        }
+        match (m, kind) {
+            (crate::schema::Mounting::Direct(_), JointKind::Revolute) => {
+                self.err(&mp, c.mounting.loc, format!("`direct` mounting on revolute joint `{}`", j.name.value), "`direct` drives a prismatic joint; use `triangle`, `linear`, `rack_pinion` or `four_bar` for a revolute joint");
+                ok = false;
+            }
+            (
+                crate::schema::Mounting::Triangle(_)
+                | crate::schema::Mounting::FourBar(_)
+                | crate::schema::Mounting::RackPinion(_),
+                JointKind::Prismatic,
+            ) => {
+                self.err(
+                    &mp,
+                    c.mounting.loc,
+                    format!("rotary mounting on prismatic joint `{}`", j.name.value),
+                    "use `direct` (or `linear`) for a prismatic joint",
+                );
+                ok = false;
+            }
+            _ => {}
+        }
+        match m {
+            crate::schema::Mounting::Triangle(t) => {
+                ok &= self.positive(&t.a, &format!("{mp}.triangle.a"), "pivot distance a", false);
+                ok &= self.positive(&t.b, &format!("{mp}.triangle.b"), "pivot distance b", false);
+            }
+            crate::schema::Mounting::Linear(l) | crate::schema::Mounting::RackPinion(l) => {
+                if l.radius.si == 0.0 {
+                    self.err(
+                        format!("{mp}.radius"),
+                        l.radius.loc,
+                        "transmission radius is zero",
+                        "the cylinder would not move the joint; give the lever or pitch radius",
+                    );
+                    ok = false;
+                }
+            }
+            crate::schema::Mounting::FourBar(f) => {
+                let fp = format!("{mp}.four_bar");
+                ok &= self.positive(&f.rocker, &format!("{fp}.rocker"), "rocker length", false);
+                ok &= self.positive(
+                    &f.coupler,
+                    &format!("{fp}.coupler"),
+                    "coupler length",
+                    false,
+                );
+                ok &= self.positive(&f.crank, &format!("{fp}.crank"), "crank radius", false);
+                if let Some(b) = &f.branch
+                    && b.value != 1
+                    && b.value != -1
+                {
+                    self.err(
+                        format!("{fp}.branch"),
+                        b.loc,
+                        format!("branch is {}", b.value),
+                        "write 1 or -1",
+                    );
+                    ok = false;
+                }
+            }
+            crate::schema::Mounting::Direct(_) => {}
+        }
+        let [lo, hi] = [j.limits.value[0].si, j.limits.value[1].si];
+        if !ok || lo >= hi || self.bad_limits.contains(&j.name.value) {
+            return;
+        }
+        let mounting = resolve::mounting(m);
+        if let Mounting::FourBar { .. } = mounting {
+            let n = RANGE_SAMPLES;
+            if let Some(q) = (0..n)
+                .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)
+                .find(|q| !mounting.four_bar_assembles(*q))
+            {
+                self.err(&mp, c.mounting.loc, format!("the four-bar linkage cannot be assembled at q = {:.1}° (rocker and coupler do not meet)", deg(q)), "check the link lengths and pivots, or narrow the joint limits");
+                return;
+            }
+        }
+        let geometry = resolve::geometry(c);
+        let s = sweep(&mounting, lo, hi, RANGE_SAMPLES);
+        let unit = |q: f64| {
+            if kind == JointKind::Revolute {
+                format!("{:.1}°", deg(q))
+            } else {
+                format!("{:.1} mm", q * 1e3)
+            }
+        };
+        let retracted = geometry.retracted_length;
+        let extended = retracted + geometry.stroke;
+        let limit_loc = j.limits.loc;
+        if s.min_length < retracted - STROKE_TOLERANCE {
+            self.err(&mp, c.mounting.loc, format!("at q = {} the cylinder must be {:.1} mm long, shorter than its retracted length {:.1} mm", unit(s.q_at_min_length), s.min_length * 1e3, retracted * 1e3), match x0_of(m) {
+                Some(x0) => format!("x = x0 + r·q: set `x0` (the cylinder length at q = 0, now {:.1} mm) to at least {:.1} mm, or narrow the limits of `{}` ({}{})", x0 * 1e3, (x0 + retracted - s.min_length) * 1e3, j.name.value, self.at_line(limit_loc), narrow_with(j)),
+                None => format!("the joint range ({} {}) is not reachable: move a pivot, shorten `retracted_length`, or narrow the limits", j.name.value, self.at_line(limit_loc)),
+            });
+        }
+        if s.max_length > extended + STROKE_TOLERANCE {
+            self.err(&mp, c.mounting.loc, format!("at q = {} the cylinder must be {:.1} mm long, beyond full extension {:.1} mm (retracted {:.1} + stroke {:.1})", unit(s.q_at_max_length), s.max_length * 1e3, extended * 1e3, retracted * 1e3, geometry.stroke * 1e3), match x0_of(m) {
+                Some(x0) => format!("x = x0 + r·q: lower `x0` (now {:.1} mm) to at most {:.1} mm, use a longer stroke, or narrow the limits of `{}` ({}{})", x0 * 1e3, (x0 - (s.max_length - extended)) * 1e3, j.name.value, self.at_line(limit_loc), narrow_with(j)),
+                None => format!("the joint range ({} {}) needs a longer stroke or a different mounting", j.name.value, self.at_line(limit_loc)),
+            });
+        }
+        if s.jacobian_sign_changes {
+            self.err(&mp, c.mounting.loc, format!("J_h = dx/dq changes sign or vanishes inside the joint range ({:.4} … {:.4} m/rad)", s.jacobian_min, s.jacobian_max), "the cylinder passes a dead point where it cannot move the joint; change phi or the pivots so q + φ stays inside (0°, 180°)");
+        } else {
+            let used = (s.max_length - s.min_length) / geometry.stroke.max(1e-12);
+            let margin_lo = s.min_length - retracted;
+            let margin_hi = extended - s.max_length;
+            if (margin_lo.min(margin_hi) < 0.002)
+                && s.min_length >= retracted - STROKE_TOLERANCE
+                && s.max_length <= extended + STROKE_TOLERANCE
+            {
+                self.warn(
+                    &mp,
+                    c.mounting.loc,
+                    format!(
+                        "the joint limits bring the piston within {:.1} mm of an end stop",
+                        margin_lo.min(margin_hi) * 1e3
+                    ),
+                    "leave a few millimetres so the end cushions are not hit at the joint limits",
+                );
+            }
+            let jmin = s.jacobian_min.abs().min(s.jacobian_max.abs());
+            let jmax = s.jacobian_min.abs().max(s.jacobian_max.abs());
+            if jmin < 0.2 * jmax {
+                self.warn(&mp, c.mounting.loc, format!("leverage |J_h| varies from {:.4} to {:.4} m/rad over the range", jmin, jmax), "near a dead point the joint is weak and the control gain large; consider a different mounting angle");
+            }
+            let _ = used;
+        }
+        let supply = resolve::supply_pressure(&spec.hydraulics);
+        let _ = supply;
+    }
+}

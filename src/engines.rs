@@ -16,8 +16,8 @@ use hydrac_codegen::controller_fns::exact_fingerprint;
 use hydrac_core::arc::ArcVariant;
 use hydrac_core::arc::adaptation::AdaptationSettings;
 use hydrac_core::{Command, Controller, MAX_DOF, Measurement, Model, Reference, Telemetry};
-use hydrac_runtime::compare::{Contender, ControllerFactory, DirectEngine};
 use hydrac_runtime::controllers::UnknownController;
+use hydrac_runtime::controllers::{Contender, ControllerFactory, DirectControllers};
 use hydrac_spec::Checked;
 use hydrac_spec::controller_params::arc_params;
 
@@ -276,7 +276,7 @@ pub struct Engines<'a, const N: usize> {
     /// The choice on the command line.
     pub choice: EngineChoice,
     /// The direct engine (fallback, and everything under `direct`).
-    pub direct: DirectEngine<'a, N>,
+    pub direct: DirectControllers<'a, N>,
 }
 
 impl<'a, const N: usize> Engines<'a, N> {
@@ -284,7 +284,7 @@ impl<'a, const N: usize> Engines<'a, N> {
     pub fn new(choice: EngineChoice, checked: &'a Checked, nominal: &'a Model<N>) -> Self {
         Engines {
             choice,
-            direct: DirectEngine::new(checked, nominal),
+            direct: DirectControllers::new(checked, nominal),
         }
     }
 

@@ -6,7 +6,7 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use hydrac_runtime::compare::{CONTENDERS, contender};
+use hydrac_runtime::controllers::{CONTENDERS, contender};
 use hydrac_runtime::sim::SimOptions;
 use hydrac_runtime::sweep::{self, SweepOptions, render_text, simulations, to_json};
 

@@ -10,13 +10,10 @@ use crate::controller_fns::TracedController;
 use crate::emit::{body_into, body_with, float_literal, wrap};
 use crate::graph::OpCounts;
 
-/// The type names of a variant's generated items: module, engine, controller.
-pub fn variant_names(v: ArcVariant) -> (&'static str, &'static str, &'static str) {
-    match v {
-        ArcVariant::C1Lugre => ("c1", "C1Engine", "C1"),
-        ArcVariant::C2CoulombViscous => ("c2", "C2Engine", "C2"),
-        ArcVariant::CoupledValve => ("coupled", "CoupledEngine", "Coupled"),
-    }
+/// The names of a variant's generated items: module, engine, controller
+/// (from [`ArcVariant::name`] and [`ArcVariant::type_name`]).
+pub fn variant_names(v: ArcVariant) -> (&'static str, String, &'static str) {
+    (v.name(), format!("{}Engine", v.type_name()), v.type_name())
 }
 
 fn describe(v: ArcVariant) -> &'static str {

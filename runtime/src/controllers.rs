@@ -25,6 +25,7 @@
 //!   sizing: `controller.offside_pressure`; `Δp_min`:
 //!   `controller.min_pressure_drop` (default [`DEFAULT_MIN_PRESSURE_DROP`]).
 
+use hydrac_core::arc::adaptation::AdaptationSettings;
 use hydrac_core::arc::design::integral_gain;
 use hydrac_core::arc::{ArcController, ArcVariant};
 use hydrac_core::pid::{Pid, PidConfig, PidGains};
@@ -35,8 +36,14 @@ use hydrac_spec::summary::hydraulic_frequency;
 
 /// The controllers available, by name: the PID baseline and the adaptive
 /// robust law of DESIGN §6 as C1 (LuGre), C2 (Coulomb–viscous) and the
-/// coupled-valve baseline (one 4-way valve per cylinder).
-pub const CONTROLLERS: [&str; 4] = ["pid", "c1", "c2", "coupled"];
+/// coupled-valve baseline (one 4-way valve per cylinder): `pid`, then the
+/// names of [`ArcVariant::ALL`].
+pub const CONTROLLERS: [&str; 4] = [
+    "pid",
+    ArcVariant::ALL[0].name(),
+    ArcVariant::ALL[1].name(),
+    ArcVariant::ALL[2].name(),
+];
 
 /// `k_p ≤ fraction·ω_h` (a hydraulic damping ratio of 2.5 % in `k_p < 2·ζ_h·ω_h`).
 pub const PID_HYDRAULIC_FRACTION: f64 = 0.05;
@@ -117,9 +124,111 @@ pub fn build<const N: usize>(
             nominal.clone(),
             pid_config(checked, nominal),
         ))),
-        "c1" => Ok(arc(checked, nominal, ArcVariant::C1Lugre)),
-        "c2" => Ok(arc(checked, nominal, ArcVariant::C2CoulombViscous)),
-        "coupled" => Ok(arc(checked, nominal, ArcVariant::CoupledValve)),
-        other => Err(UnknownController(other.to_string())),
+        other => ArcVariant::from_name(other)
+            .map(|v| arc(checked, nominal, v))
+            .ok_or_else(|| UnknownController(other.to_string())),
+    }
+}
+
+// ------------------------------------------------------------- contenders
+
+/// One controller of a comparison: a registry name ([`CONTROLLERS`])
+/// and whether the spec's parameter adaptation runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Contender {
+    /// Label in tables, JSON keys and file names.
+    pub label: &'static str,
+    /// The controller's registry name.
+    pub controller: &'static str,
+    /// Parameter adaptation as the spec says (`true`) or off (`false`: every
+    /// estimate stays at its nominal value; always `false` for a controller
+    /// without adaptation, the PID).
+    pub adaptation: bool,
+}
+
+/// The PID baseline (no parameter adaptation).
+pub const PID: Contender = Contender {
+    label: "pid",
+    controller: "pid",
+    adaptation: false,
+};
+/// The paper's C1: adaptive robust control with LuGre compensation.
+pub const C1: Contender = Contender {
+    label: "c1",
+    controller: "c1",
+    adaptation: true,
+};
+/// The paper's C2: the same law with Coulomb + viscous friction.
+pub const C2: Contender = Contender {
+    label: "c2",
+    controller: "c2",
+    adaptation: true,
+};
+/// The same force design with one coupled 4-way valve per cylinder.
+pub const COUPLED: Contender = Contender {
+    label: "coupled",
+    controller: "coupled",
+    adaptation: true,
+};
+/// C1 with adaptation off.
+pub const C1_NO_ADAPTATION: Contender = Contender {
+    label: "c1_noadapt",
+    controller: "c1",
+    adaptation: false,
+};
+
+/// Every controller `hydrac compare` runs, in table order.
+pub const CONTENDERS: [Contender; 5] = [PID, C1, C2, COUPLED, C1_NO_ADAPTATION];
+
+/// The contender called `label`, if any.
+pub fn contender(label: &str) -> Option<Contender> {
+    CONTENDERS.iter().copied().find(|c| c.label == label)
+}
+
+/// Builds the controller of a contender. Implemented by [`DirectControllers`] and
+/// by any `Fn(&Contender) -> Result<Box<dyn Controller<N>>, UnknownController>`
+/// closure that may be shared between threads.
+pub trait ControllerFactory<const N: usize>: Sync {
+    /// A fresh controller for `c`.
+    fn build(&self, c: &Contender) -> Result<Box<dyn Controller<N>>, UnknownController>;
+}
+
+impl<const N: usize, F> ControllerFactory<N> for F
+where
+    F: Fn(&Contender) -> Result<Box<dyn Controller<N>>, UnknownController> + Sync,
+{
+    fn build(&self, c: &Contender) -> Result<Box<dyn Controller<N>>, UnknownController> {
+        self(c)
+    }
+}
+
+/// The controllers of hydrac-core's direct engine (the law on `f64`),
+/// built from the spec ([`build`]); with `adaptation: false` the ARC
+/// variants get [`AdaptationSettings::OFF`].
+#[derive(Debug, Clone, Copy)]
+pub struct DirectControllers<'a, const N: usize> {
+    /// The checked spec.
+    pub checked: &'a Checked,
+    /// Its nominal model.
+    pub nominal: &'a Model<N>,
+}
+
+impl<'a, const N: usize> DirectControllers<'a, N> {
+    /// The direct controllers of a spec and its nominal model.
+    pub fn new(checked: &'a Checked, nominal: &'a Model<N>) -> Self {
+        DirectControllers { checked, nominal }
+    }
+}
+
+impl<const N: usize> ControllerFactory<N> for DirectControllers<'_, N> {
+    fn build(&self, c: &Contender) -> Result<Box<dyn Controller<N>>, UnknownController> {
+        match (c.adaptation, ArcVariant::from_name(c.controller)) {
+            (false, Some(variant)) => {
+                let mut p = arc_params(self.checked, self.nominal, variant);
+                p.adaptation = AdaptationSettings::OFF;
+                Ok(Box::new(ArcController::new(self.nominal.clone(), p)))
+            }
+            _ => build::<N>(c.controller, self.checked, self.nominal),
+        }
     }
 }

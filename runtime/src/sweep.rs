@@ -43,8 +43,9 @@ use hydrac_core::friction::Friction;
 use hydrac_spec::Checked;
 use hydrac_spec::schema::{Bound, JointBounds};
 
-use crate::compare::{C1, C2, CONTENDERS, CompareError, Contender, ControllerFactory, run_one};
+use crate::compare::{CompareError, run_one};
 use crate::compare::{RunResult, focus_joint};
+use crate::controllers::{C1, C2, CONTENDERS, Contender, ControllerFactory};
 use crate::metrics::JointMetrics;
 use crate::plant::true_model;
 use crate::sim::{SimOptions, SimSetup};

@@ -41,7 +41,8 @@ use hydrac_spec::Checked;
 use hydrac_spec::controller_params::{arc_params, softest_oil};
 use rayon::prelude::*;
 
-use crate::compare::{C1, CompareError, experiment_setups, run_one};
+use crate::compare::{CompareError, experiment_setups, run_one};
+use crate::controllers::C1;
 use crate::metrics::JointMetrics;
 use crate::sim::{SimOptions, SimSetup};
 use crate::sweep::{draw_plants, drawn_setup};
@@ -186,7 +187,7 @@ struct Problem<'a, const N: usize> {
 impl<const N: usize> Problem<'_, N> {
     /// Per case the joint metrics, `None` for a failed run.
     fn runs(&self, params: &ArcParams<N>) -> Vec<Option<Vec<JointMetrics>>> {
-        let factory = |_: &crate::compare::Contender| {
+        let factory = |_: &crate::controllers::Contender| {
             Ok(
                 Box::new(ArcController::new(self.nominal.clone(), params.clone()))
                     as Box<dyn hydrac_core::Controller<N>>,

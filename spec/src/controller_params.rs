@@ -353,12 +353,8 @@ pub fn arc_params_for_spec<const N: usize>(c: &Checked, model: &Model<N>) -> Opt
 }
 
 /// The variants a generated crate carries, in emission order: C1, C2 and
-/// the coupled-valve baseline.
-pub const GENERATED_VARIANTS: [ArcVariant; 3] = [
-    ArcVariant::C1Lugre,
-    ArcVariant::C2CoulombViscous,
-    ArcVariant::CoupledValve,
-];
+/// the coupled-valve baseline ([`ArcVariant::ALL`]).
+pub const GENERATED_VARIANTS: [ArcVariant; 3] = ArcVariant::ALL;
 
 /// The law's parameters for every variant of [`GENERATED_VARIANTS`]: what
 /// the code generator traces for a spec.

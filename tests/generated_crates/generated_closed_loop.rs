@@ -9,11 +9,10 @@ use std::path::Path;
 
 use hydrac_core::arc::ArcVariant;
 use hydrac_core::{Command, Controller, Measurement, Model, Reference, Telemetry};
-use hydrac_runtime::compare::{
-    C1, C2, COUPLED, CompareOptions, Comparison, Contender, ControllerFactory, DirectEngine,
-    compare,
+use hydrac_runtime::compare::{CompareOptions, Comparison, compare};
+use hydrac_runtime::controllers::{
+    C1, C2, COUPLED, Contender, ControllerFactory, DirectControllers, UnknownController,
 };
-use hydrac_runtime::controllers::UnknownController;
 use hydrac_runtime::metrics::Metrics;
 
 const TOLERANCE: f64 = 1e-9;
@@ -56,7 +55,7 @@ fn run<const N: usize>(
         contenders: vec![C1, C2, COUPLED],
         ..CompareOptions::default()
     };
-    let direct = DirectEngine::new(&checked, &nominal);
+    let direct = DirectControllers::new(&checked, &nominal);
     let factory = |c: &Contender| -> Result<Box<dyn Controller<N>>, UnknownController> {
         let v = match c.controller {
             "c1" => ArcVariant::C1Lugre,

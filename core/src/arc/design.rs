@@ -69,7 +69,7 @@ use crate::friction::Friction;
 use crate::hydraulics::chamber_stiffness;
 use crate::model::Model;
 
-use super::JointGains;
+use super::params::JointGains;
 
 /// Phase (rad) the force loop's dead time may take at its crossover.
 pub const FORCE_PHASE: f64 = 0.15;

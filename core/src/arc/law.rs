@@ -17,19 +17,7 @@ use crate::dynamics::passivity_rnea;
 use crate::model::Model;
 use crate::scalar::{Dual, Scalar};
 
-use super::{ArcParams, FrictionKind, JointFriction};
-
-/// Length of the mechanical parameter vector θ_mech.
-pub const MECH_PARAMS: usize = 5;
-
-/// Index of the nominal joint disturbance `D_Fn` (θ4) in the mechanical
-/// parameter vector (both variants).
-pub const THETA_DISTURBANCE: usize = 3;
-
-/// Index of the inertia-error nuisance parameter `ΔM` in θ_mech: the
-/// mechanical regression fits `ΔM·q̈` too, so an unmodelled payload does not
-/// bias the friction estimates; the law does not use it.
-pub const THETA_INERTIA: usize = 4;
+use super::params::{ArcParams, FrictionKind, JointFriction, MECH_PARAMS, THETA_DISTURBANCE};
 
 /// Everything [`desired_force`] depends on (one value per joint).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -15,10 +15,8 @@ use std::path::Path;
 use std::sync::OnceLock;
 
 use hydrac_core::Model;
-use hydrac_runtime::compare::{
-    C1, C1_NO_ADAPTATION, C2, COUPLED, CompareOptions, Comparison, DirectEngine,
-    compare_with_progress, runs,
-};
+use hydrac_runtime::compare::{CompareOptions, Comparison, compare_with_progress, runs};
+use hydrac_runtime::controllers::{C1, C1_NO_ADAPTATION, C2, COUPLED, DirectControllers};
 use hydrac_runtime::sweep::{SweepOptions, sweep};
 use hydrac_spec::Checked;
 
@@ -39,7 +37,7 @@ fn compared() -> &'static (Comparison, u64, u64) {
         let (checked, dir) = rig4();
         let nominal: Model<4> =
             hydrac_spec::model::model_with_capacity(&checked).expect("rig4 model");
-        let engine = DirectEngine::new(&checked, &nominal);
+        let engine = DirectControllers::new(&checked, &nominal);
         let options = CompareOptions::default();
         let done = std::sync::atomic::AtomicU64::new(0);
         let tick = |n: u64| {
@@ -266,7 +264,7 @@ fn every_run_is_healthy() {
 fn sweep_of_four_plants_has_no_divergence() {
     let (checked, dir) = rig4();
     let nominal: Model<4> = hydrac_spec::model::model_with_capacity(&checked).expect("model");
-    let engine = DirectEngine::new(&checked, &nominal);
+    let engine = DirectControllers::new(&checked, &nominal);
     let options = SweepOptions {
         runs: 4,
         seed: 1,

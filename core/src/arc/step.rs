@@ -1,0 +1,639 @@
+//! One period of the law, traced or run directly: [`arc_init`] and [`arc_step`] (DESIGN §6).
+
+use super::{law, mode};
+use crate::dynamics::{gravity, ldlt_solve, mass_matrix, rnea};
+use crate::hydraulics::{cylinder_force, inlet_demand, leakage_flow};
+use crate::model::Model;
+use crate::scalar::{Dual, Scalar};
+
+use super::adaptation::{initial_covariance, nominal, rls_update};
+use super::filter::{FilterState, SecondOrderFilter};
+use super::law::{ForceInputs, desired_force_rate, errors, friction_estimate};
+use super::params::THETA_DISTURBANCE;
+use super::params::*;
+use super::state::*;
+
+/// Opening (share of the spool's saturation) a metering-out working valve
+/// is sized for when the offside set-point rises for an overrunning load.
+pub const METER_OUT_OPENING: f64 = 0.7;
+/// The offside set-point rises to at most this share of the supply.
+pub const OFFSIDE_CEILING: f64 = 0.6;
+
+fn zeros<S: Scalar, const N: usize>() -> [S; N] {
+    [S::zero(); N]
+}
+
+/// Raw (unfiltered) regression channels of every joint.
+struct Channels<S, const N: usize> {
+    mech: [[S; MECH_CHANNELS]; N],
+    head: [[S; CHAMBER_CHANNELS]; N],
+    rod: [[S; CHAMBER_CHANNELS]; N],
+}
+
+/// Per-cylinder signals that several stages use.
+#[derive(Clone, Copy)]
+struct Cylinder<S> {
+    jh: S,
+    vi: S,
+    vo: S,
+    y_rate: S,
+    force: S,
+    leak: S,
+}
+
+fn cylinders<S: Scalar, const N: usize>(
+    model: &Model<N>,
+    q: &[S; N],
+    qd: &[S; N],
+    m: &ArcMeasurement<S, N>,
+) -> [Option<Cylinder<S>>; N] {
+    let mut out = [None; N];
+    for (i, j) in model.joints().iter().enumerate() {
+        if let Some(a) = &j.actuator {
+            let jh = a.jacobian(q[i]);
+            let (vi, vo) = a.chamber_volumes(q[i]);
+            out[i] = Some(Cylinder {
+                jh,
+                vi,
+                vo,
+                y_rate: jh * qd[i],
+                force: cylinder_force(&a.geometry, m.p_head[i], m.p_rod[i]),
+                leak: leakage_flow(a.leakage, m.p_head[i], m.p_rod[i]),
+            });
+        }
+    }
+    out
+}
+
+/// The velocity-dependent mechanical regressors `[φ0, φ1, φ2]` (the fourth is
+/// −1): C1 `[z, h(q̇)·ż, q̇]` from the open-loop bristle model, C2
+/// `[tanh(q̇/ε), q̇, 0]`.
+fn mech_regressor<S: Scalar>(kind: FrictionKind, f: &JointFriction, qd: S, z: S) -> [S; 3] {
+    match kind {
+        FrictionKind::Lugre => {
+            let l = &f.lugre;
+            [z, l.h(qd) * l.z_rate(qd, z), qd]
+        }
+        FrictionKind::CoulombViscous => [(qd / S::from_f64(f.smoothing)).tanh(), qd, S::zero()],
+    }
+}
+
+/// The signals of [`LAG_CHANNELS`] at one sample, not yet delayed.
+fn measured_signals<S: Scalar, const N: usize>(
+    model: &Model<N>,
+    cyl: &[Option<Cylinder<S>>; N],
+    m: &ArcMeasurement<S, N>,
+    grav: &[S; N],
+    flow_head: &[S; N],
+    flow_rod: &[S; N],
+) -> [[S; LAG_CHANNELS]; N] {
+    let mut out = [[S::zero(); LAG_CHANNELS]; N];
+    for (i, o) in out.iter_mut().enumerate().take(model.dof()) {
+        o[0] = -grav[i];
+        if let Some(y) = &cyl[i] {
+            o[0] += y.jh * y.force;
+            o[1] = flow_head[i] - y.leak;
+            o[2] = flow_rod[i] - y.leak;
+            o[3] = y.vi * m.p_head[i];
+            o[4] = y.vo * m.p_rod[i];
+            o[5] = m.p_head[i];
+            o[6] = m.p_rod[i];
+        }
+    }
+    out
+}
+
+/// The raw regression channels from the delayed measured signals `lag` and
+/// the (equally delayed) velocity-derived ones.
+#[allow(clippy::too_many_arguments)]
+fn channels<S: Scalar, const N: usize>(
+    model: &Model<N>,
+    params: &ArcParams<N>,
+    cyl: &[Option<Cylinder<S>>; N],
+    lag: &[[S; LAG_CHANNELS]; N],
+    qd: &[S; N],
+    z_model: &[S; N],
+    ct_qd: &[S; N],
+    momentum: &[S; N],
+) -> Channels<S, N> {
+    let mut c = Channels {
+        mech: [[S::zero(); MECH_CHANNELS]; N],
+        head: [[S::zero(); CHAMBER_CHANNELS]; N],
+        rod: [[S::zero(); CHAMBER_CHANNELS]; N],
+    };
+    let kind = params.variant.friction_kind();
+    for (i, j) in model.joints().iter().enumerate() {
+        let phi = mech_regressor(kind, &params.joints[i].friction, qd[i], z_model[i]);
+        let l = &lag[i];
+        if let (Some(a), Some(y)) = (&j.actuator, &cyl[i]) {
+            let g = &a.geometry;
+            let ai = S::from_f64(g.head_area());
+            let ao = S::from_f64(g.rod_side_area());
+            c.head[i] = [l[1] - ai * y.y_rate, l[3], ai * y.y_rate * l[5]];
+            c.rod[i] = [ao * y.y_rate - l[2], l[4], ao * y.y_rate * l[6]];
+        }
+        c.mech[i] = [l[0] + ct_qd[i], momentum[i], phi[0], phi[1], phi[2], qd[i]];
+    }
+    c
+}
+
+/// The state at rest: from a measurement taken with the manipulator at rest
+/// and the valves closed. Filters start in steady state on the current
+/// signals (so the regressions hold from the first sample), estimates at
+/// their nominal values, each cylinder's mode from its current force
+/// (head working if `F_L ≥ (A_i − A_o)·p_c`), ready to switch.
+pub fn arc_init<S: Scalar, const N: usize>(
+    model: &Model<N>,
+    params: &ArcParams<N>,
+    m: &ArcMeasurement<S, N>,
+) -> ArcState<S, N> {
+    let z = zeros::<S, N>();
+    let qd = z;
+    let cyl = cylinders(model, &m.q, &qd, m);
+    let lag = measured_signals(model, &cyl, m, &gravity(model, &m.q), &z, &z);
+    let ch = channels(model, params, &cyl, &lag, &qd, &z, &z, &z);
+    let mut s = ArcState::zero();
+    for (i, j) in model.joints().iter().enumerate() {
+        let p = &params.joints[i];
+        s.velocity[i] = FilterState::at_rest(m.q[i]);
+        s.measured_lag[i] = lag[i].map(FilterState::at_rest);
+        s.theta_mech[i] = nominal(&p.mech);
+        s.theta_head[i] = nominal(&p.head);
+        s.theta_rod[i] = nominal(&p.rod);
+        s.cov_mech[i] = initial_covariance(&p.mech, &params.adaptation);
+        s.cov_head[i] = initial_covariance(&p.head, &params.adaptation);
+        s.cov_rod[i] = initial_covariance(&p.rod, &params.adaptation);
+        s.filter_mech[i] = ch.mech[i].map(FilterState::at_rest);
+        s.filter_head[i] = ch.head[i].map(FilterState::at_rest);
+        s.filter_rod[i] = ch.rod[i].map(FilterState::at_rest);
+        if let (Some(a), Some(y)) = (&j.actuator, &cyl[i]) {
+            s.mode_timer[i] = S::from_f64(params.mode_dwell);
+            if params.variant.independent_metering() {
+                let f0 = offside_force(a, params.offside_pressure);
+                s.mode[i] = S::select_ge(y.force, S::from_f64(f0), S::one(), -S::one());
+            }
+        }
+    }
+    s
+}
+
+/// A spool model over the period that just ended, with the commands that
+/// acted on the valve in it: with latency `(m + f)·T` the command sent
+/// `m + 1` periods ago (`queue[m]`), preceded over the first `f·T` by the
+/// one before it (`queue[m + 1]`). `input` ends as the acting command.
+fn spool_over_period<S: Scalar>(
+    whole: &SecondOrderFilter,
+    split: Option<&[SecondOrderFilter; 2]>,
+    spool: &FilterState<S>,
+    queue: &[S; COMMAND_QUEUE],
+    periods: usize,
+) -> FilterState<S> {
+    let m = periods.min(COMMAND_QUEUE - 1);
+    let held = |s: &FilterState<S>, u: S| FilterState { input: u, ..*s };
+    match split {
+        Some([early, late]) => {
+            let before = queue[(m + 1).min(COMMAND_QUEUE - 1)];
+            let mid = early.step_held(&held(spool, before));
+            late.step_held(&held(&mid, queue[m]))
+        }
+        None => whole.step_held(&held(spool, queue[m])),
+    }
+}
+
+/// `F0 = (A_i − A_o)·p_c`: the force with both chambers at the offside
+/// pressure, the centre of the mode hysteresis band.
+pub fn offside_force(a: &crate::model::Actuator, offside_pressure: f64) -> f64 {
+    (a.geometry.head_area() - a.geometry.rod_side_area()) * offside_pressure
+}
+
+/// One control period of the law (see the module documentation): returns
+/// the next state, the spool commands and the telemetry. Pure: the same
+/// inputs give the same outputs; nothing is allocated.
+pub fn arc_step<S: Scalar, const N: usize>(
+    model: &Model<N>,
+    params: &ArcParams<N>,
+    state: &ArcState<S, N>,
+    m: &ArcMeasurement<S, N>,
+    r: &ArcReference<S, N>,
+) -> (ArcState<S, N>, ArcCommand<S, N>, ArcTelemetry<S, N>) {
+    let dof = model.dof();
+    let period = params.period;
+    let t = S::from_f64(period);
+    let hyd = &model.hydraulics;
+    let tank = S::from_f64(hyd.tank);
+    let kind = params.variant.friction_kind();
+    let mut next = *state;
+
+    // 1. Velocity estimator.
+    let mut qd = zeros::<S, N>();
+    for (i, v) in qd.iter_mut().enumerate().take(dof) {
+        next.velocity[i] = params.velocity_estimator.step(&state.velocity[i], m.q[i]);
+        *v = next.velocity[i].rate;
+    }
+    let q = m.q;
+    let cyl = cylinders(model, &q, &qd, m);
+
+    // 2. Spool models → supply pressure and the flows of the last period.
+    let mut demand = S::zero();
+    for (i, j) in model.joints().iter().enumerate() {
+        if j.actuator.is_some() {
+            let p = &params.joints[i];
+            next.spool_head[i] = spool_over_period(
+                &p.head_spool,
+                p.head_spool_split.as_ref(),
+                &state.spool_head[i],
+                &state.queue_head[i],
+                params.latency_periods,
+            );
+            next.spool_rod[i] = spool_over_period(
+                &p.rod_spool,
+                p.rod_spool_split.as_ref(),
+                &state.spool_rod[i],
+                &state.queue_rod[i],
+                params.latency_periods,
+            );
+            let d = inlet_demand(
+                next.spool_head[i].value,
+                m.p_head[i],
+                next.spool_rod[i].value,
+                m.p_rod[i],
+            );
+            demand = demand.max(d);
+        }
+    }
+    let ps = hyd.supply.pressure(demand);
+    let mut flow_head_act = zeros::<S, N>();
+    let mut flow_rod_act = zeros::<S, N>();
+    for (i, j) in model.joints().iter().enumerate() {
+        if let Some(a) = &j.actuator {
+            let one = S::one();
+            let xh = next.spool_head[i].value.clamp(-one, one);
+            let xr = next.spool_rod[i].value.clamp(-one, one);
+            flow_head_act[i] = a.head_valve.head_flow(xh, ps, m.p_head[i], tank);
+            flow_rod_act[i] = a.rod_valve.rod_flow(xr, ps, m.p_rod[i], tank);
+        }
+    }
+
+    // 3. Rigid-body terms: M and Ṁ (one CRBA on duals seeded with q̇), G,
+    //    C q̇ + G; momentum M q̇ and Cᵀq̇ = Ṁ q̇ − C q̇.
+    let mut q_dual = [Dual::constant(S::zero()); N];
+    for ((d, q), v) in q_dual.iter_mut().zip(&q).zip(&qd) {
+        *d = Dual { re: *q, eps: *v };
+    }
+    let mm_dual = mass_matrix(model, &q_dual);
+    let mut mass = [[S::zero(); N]; N];
+    let grav = gravity(model, &q);
+    let bias = rnea(model, &q, &qd, &zeros::<S, N>());
+    let mut momentum = zeros::<S, N>();
+    let mut ct_qd = zeros::<S, N>();
+    for i in 0..dof {
+        let mut p = S::zero();
+        let mut mdq = S::zero();
+        for k in 0..dof {
+            mass[i][k] = mm_dual[i][k].re;
+            p += mm_dual[i][k].re * qd[k];
+            mdq += mm_dual[i][k].eps * qd[k];
+        }
+        momentum[i] = p;
+        ct_qd[i] = mdq - (bias[i] - grav[i]);
+    }
+
+    // 4. Indirect adaptation on filtered regressors.
+    // Measured signals pass through the velocity estimator's dynamics, so
+    // they are as late as the velocity-derived signals they are compared with.
+    let raw = measured_signals(model, &cyl, m, &grav, &flow_head_act, &flow_rod_act);
+    let mut lag = [[S::zero(); LAG_CHANNELS]; N];
+    for i in 0..dof {
+        for c in 0..LAG_CHANNELS {
+            next.measured_lag[i][c] = params
+                .velocity_estimator
+                .step(&state.measured_lag[i][c], raw[i][c]);
+            lag[i][c] = next.measured_lag[i][c].value;
+        }
+    }
+    let ch = channels(
+        model,
+        params,
+        &cyl,
+        &lag,
+        &qd,
+        &state.z_model,
+        &ct_qd,
+        &momentum,
+    );
+    let rf = &params.regressor_filter;
+    for (i, j) in model.joints().iter().enumerate() {
+        let p = &params.joints[i];
+        for c in 0..MECH_CHANNELS {
+            next.filter_mech[i][c] = rf.step(&state.filter_mech[i][c], ch.mech[i][c]);
+        }
+        let f = &next.filter_mech[i];
+        let y = f[0].value - f[1].rate;
+        let phi = [f[2].value, f[3].value, f[4].value, -S::one(), f[5].rate];
+        (next.theta_mech[i], next.cov_mech[i]) = rls_update(
+            &state.theta_mech[i],
+            &state.cov_mech[i],
+            &phi,
+            y,
+            &p.mech,
+            p.torque_residual,
+            &params.adaptation,
+        );
+        if j.actuator.is_some() {
+            for c in 0..CHAMBER_CHANNELS {
+                next.filter_head[i][c] = rf.step(&state.filter_head[i][c], ch.head[i][c]);
+                next.filter_rod[i][c] = rf.step(&state.filter_rod[i][c], ch.rod[i][c]);
+            }
+            let fh = &next.filter_head[i];
+            let phi_h = [fh[1].rate - fh[2].value, -S::one()];
+            (next.theta_head[i], next.cov_head[i]) = rls_update(
+                &state.theta_head[i],
+                &state.cov_head[i],
+                &phi_h,
+                fh[0].value,
+                &p.head,
+                p.flow_residual,
+                &params.adaptation,
+            );
+            let fr = &next.filter_rod[i];
+            let phi_r = [fr[1].rate + fr[2].value, S::one()];
+            (next.theta_rod[i], next.cov_rod[i]) = rls_update(
+                &state.theta_rod[i],
+                &state.cov_rod[i],
+                &phi_r,
+                fr[0].value,
+                &p.rod,
+                p.flow_residual,
+                &params.adaptation,
+            );
+        }
+    }
+    let theta = next.theta_mech;
+
+    // 5. Observer and compensation rates; predicted acceleration.
+    let mut rates = ForceInputs::<S, N>::zero();
+    let mut tau_pred = zeros::<S, N>();
+    let mut e2 = zeros::<S, N>();
+    for (i, p) in params.joints.iter().enumerate().take(dof) {
+        let g = &p.gains;
+        let (e1, _, e) = errors(
+            g.k1,
+            g.k_integral,
+            q[i],
+            qd[i],
+            r.q[i],
+            r.qd[i],
+            state.e1_integral[i],
+        );
+        e2[i] = e;
+        rates.e_int[i] = e1;
+        if kind == FrictionKind::Lugre {
+            // The observers run along the reference velocity (desired
+            // compensation, DESIGN deviation): driven by the lagged, noisy
+            // estimate, σ0·ẑ is a stiff spring fed back through the delay.
+            (rates.z1[i], rates.z2[i]) = law::observer_rates(
+                &p.friction,
+                g.gamma1,
+                g.gamma2,
+                r.qd[i],
+                state.z1[i],
+                state.z2[i],
+                e,
+            );
+        }
+        let bound = S::from_f64(p.disturbance_bound);
+        rates.d1[i] = law::project_rate(state.d1[i], S::from_f64(g.gamma_force) * e, -bound, bound);
+        let friction = friction_estimate(
+            kind,
+            &p.friction,
+            &theta[i],
+            qd[i],
+            state.z1[i],
+            state.z2[i],
+        );
+        tau_pred[i] = theta[i][THETA_DISTURBANCE] - friction - bias[i];
+        if let Some(y) = &cyl[i] {
+            tau_pred[i] += y.jh * y.force;
+        }
+    }
+    let qdd_pred = ldlt_solve(&mass, &tau_pred, dof);
+
+    // 6. Desired force and its exact rate along the model.
+    let x = ForceInputs {
+        q,
+        qd,
+        q_ref: r.q,
+        qd_ref: r.qd,
+        qdd_ref: r.qdd,
+        z1: state.z1,
+        z2: state.z2,
+        d1: state.d1,
+        e_int: state.e1_integral,
+        theta_mech: theta,
+    };
+    rates.q = qd;
+    rates.qd = match params.force_rate {
+        ForceRateAcceleration::ModelPrediction => qdd_pred,
+        ForceRateAcceleration::Reference => {
+            let mut a = zeros::<S, N>();
+            for (i, p) in params.joints.iter().enumerate().take(dof) {
+                a[i] = r.qdd[i]
+                    - S::from_f64(p.gains.k1) * (qd[i] - r.qd[i])
+                    - S::from_f64(p.gains.k_integral) * rates.e_int[i];
+            }
+            a
+        }
+    };
+    rates.q_ref = r.qd;
+    rates.qd_ref = r.qdd;
+    rates.qdd_ref = r.qddd;
+    let (fo, force_rate) = desired_force_rate(model, params, &x, &rates);
+
+    // 7. Per cylinder: mode, hydraulic law, spool commands.
+    let mut cmd = ArcCommand::zero();
+    let mut tel = ArcTelemetry {
+        e1: fo.e1,
+        e2: fo.e2,
+        qd_est: qd,
+        qdd_pred,
+        friction_est: fo.friction,
+        tau_d: fo.tau_d,
+        force_desired: fo.force,
+        force_desired_rate: force_rate,
+        force: zeros::<S, N>(),
+        mode: zeros::<S, N>(),
+        flow_head: zeros::<S, N>(),
+        flow_rod: zeros::<S, N>(),
+        offside_error: zeros::<S, N>(),
+        supply_pressure: ps,
+    };
+    let pc = S::from_f64(params.offside_pressure);
+    let dp_min = params.min_pressure_drop;
+    for (i, j) in model.joints().iter().enumerate() {
+        let (Some(a), Some(y)) = (&j.actuator, &cyl[i]) else {
+            continue;
+        };
+        let p = &params.joints[i];
+        let g = &p.gains;
+        let geo = &a.geometry;
+        let ai = S::from_f64(geo.head_area());
+        let ao = S::from_f64(geo.rod_side_area());
+        let (pi, po) = (m.p_head[i], m.p_rod[i]);
+        let beta_i = S::one() / next.theta_head[i][0];
+        let beta_o = S::one() / next.theta_rod[i][0];
+        let dqi = next.theta_head[i][1];
+        let dqo = next.theta_rod[i][1];
+        // The coupling weight is a stiffness at the nominal β: it follows
+        // β̂ so that its flow −(w/c_i)·J_h·e2 keeps cancelling A_i·ẏ̂ when β̂
+        // adapts (at β̂ = β/2 a fixed weight doubled it: velocity feedback
+        // of the wrong sign).
+        let inv_beta_nominal = S::from_f64(1.0 / hyd.bulk_modulus);
+        let ci = ai * beta_i / y.vi;
+        let co = ao * beta_o / y.vo;
+        // Working-side force tracking: desired force rate Ḟ*.
+        let e_f = y.force - fo.force[i];
+        let f_star = force_rate[i]
+            - S::from_f64(g.k_force) * e_f
+            - state.dm[i]
+            - S::from_f64(g.coupling_weight) * beta_i * inv_beta_nominal * y.jh * e2[i];
+        let bound_m = S::from_f64(p.force_rate_bound);
+        let dm_rate = law::project_rate(
+            state.dm[i],
+            S::from_f64(g.gamma_mismatch) * e_f,
+            -bound_m,
+            bound_m,
+        );
+        next.dm[i] = (state.dm[i] + t * dm_rate).clamp(-bound_m, bound_m);
+        tel.force[i] = y.force;
+        // Chamber flow balances without the commanded flow:
+        // head: Q_i − (A_i ẏ + Q_l − D̂_Qi), rod: (A_o ẏ + Q_l − D̂_Qo) − Q_o.
+        let head_base = ai * y.y_rate + y.leak - dqi;
+        let rod_base = ao * y.y_rate + y.leak - dqo;
+        let (qi, qo) = if params.variant.independent_metering() {
+            let (mode, timer) = mode::select_mode(
+                state.mode[i],
+                state.mode_timer[i],
+                fo.force[i],
+                offside_force(a, params.offside_pressure),
+                params.mode_hysteresis,
+                params.mode_dwell,
+                period,
+            );
+            next.mode[i] = mode;
+            next.mode_timer[i] = timer;
+            tel.mode[i] = mode;
+            // Offside pressure regulation of either chamber. The set-point
+            // rises above p_c where a metering-out valve needs more drop for
+            // the reference flow at METER_OUT_OPENING: the offside's own
+            // (a fast move out of a large chamber; at p_c its valve nears
+            // saturation and the regulation loses authority) or the working
+            // one's (an overrunning load: at F_Ld the working pressure
+            // follows the offside one; else the working valve saturates and
+            // the joint falls behind).
+            let yd = y.jh * r.qd[i];
+            let zero = S::zero();
+            let need = |flow: S, v: &crate::hydraulics::Valve| {
+                let q =
+                    flow.max(zero) / S::from_f64(v.coefficient * v.saturation * METER_OUT_OPENING);
+                q * q
+            };
+            let p_head_min = tank + need(-(ai * yd), &a.head_valve);
+            let p_rod_min = tank + need(ao * yd, &a.rod_valve);
+            let ceiling = ps * S::from_f64(OFFSIDE_CEILING);
+            let pc_rod = ((ai * p_head_min - fo.force[i]) / ao)
+                .max(p_rod_min)
+                .max(pc)
+                .min(ceiling);
+            let pc_head = ((fo.force[i] + ao * p_rod_min) / ai)
+                .max(p_head_min)
+                .max(pc)
+                .min(ceiling);
+            let kp = S::from_f64(g.k_pressure);
+            let e_ph = pi - pc_head;
+            let e_pr = po - pc_rod;
+            let qi_reg = head_base - y.vi / beta_i * (kp * e_ph + state.dp_head[i]);
+            let qo_reg = rod_base + y.vo / beta_o * (kp * e_pr + state.dp_rod[i]);
+            // Working side: solve Ḟ_L = Ḟ* using the offside's flow.
+            let qi_work = (f_star + co * (rod_base - qo_reg)) / ci + head_base;
+            let qo_work = rod_base - (ci * (qi_reg - head_base) - f_star) / co;
+            let qi = S::select_ge(mode, zero, qi_work, qi_reg);
+            let qo = S::select_ge(mode, zero, qo_reg, qo_work);
+            tel.offside_error[i] = S::select_ge(mode, zero, e_pr, e_ph);
+            // d̂_p of the offside chamber adapts; the working side's is frozen.
+            let gp = S::from_f64(g.gamma_pressure);
+            let bound_p = S::from_f64(p.pressure_rate_bound);
+            let rate_h = S::select_ge(mode, zero, zero, gp * e_ph);
+            let rate_r = S::select_ge(mode, zero, gp * e_pr, zero);
+            let rate_h = law::project_rate(state.dp_head[i], rate_h, -bound_p, bound_p);
+            let rate_r = law::project_rate(state.dp_rod[i], rate_r, -bound_p, bound_p);
+            next.dp_head[i] = (state.dp_head[i] + t * rate_h).clamp(-bound_p, bound_p);
+            next.dp_rod[i] = (state.dp_rod[i] + t * rate_r).clamp(-bound_p, bound_p);
+            let one = S::one();
+            cmd.u_head[i] = a
+                .head_valve
+                .head_command(qi, ps, pi, tank, dp_min)
+                .clamp(-one, one);
+            cmd.u_rod[i] = a
+                .rod_valve
+                .rod_command(qo, ps, po, tank, dp_min)
+                .clamp(-one, one);
+            (qi, qo)
+        } else {
+            // One 4-way spool u: Q_i = k_i·u·√Δp_i, Q_o = k_o·u·√Δp_o with
+            // the drops of u's sign; Ḟ_L = c_i Q_i + c_o Q_o + rest = Ḟ*.
+            let dmin = S::from_f64(dp_min);
+            let root = |dp: S| dp.max(dmin).sqrt();
+            let ki = S::from_f64(a.head_valve.coefficient);
+            let ko = S::from_f64(a.rod_valve.coefficient);
+            let (ri_pos, ro_pos) = (root(ps - pi), root(po - tank));
+            let (ri_neg, ro_neg) = (root(pi - tank), root(ps - po));
+            let gain_pos = ci * ki * ri_pos + co * ko * ro_pos;
+            let gain_neg = ci * ki * ri_neg + co * ko * ro_neg;
+            let rest = -(ci * head_base) - co * rod_base;
+            let num = f_star - rest;
+            let zero = S::zero();
+            let u = num / S::select_ge(num, zero, gain_pos, gain_neg);
+            let one = S::one();
+            let u = a.head_valve.saturate(u).clamp(-one, one);
+            cmd.u_head[i] = u;
+            cmd.u_rod[i] = u;
+            let pos = S::select_ge(u, zero, one, zero);
+            let neg = one - pos;
+            let qi = ki * u * (pos * ri_pos + neg * ri_neg);
+            let qo = ko * u * (pos * ro_pos + neg * ro_neg);
+            (qi, qo)
+        };
+        tel.flow_head[i] = qi;
+        tel.flow_rod[i] = qo;
+        for k in (1..COMMAND_QUEUE).rev() {
+            next.queue_head[i][k] = state.queue_head[i][k - 1];
+            next.queue_rod[i][k] = state.queue_rod[i][k - 1];
+        }
+        next.queue_head[i][0] = cmd.u_head[i];
+        next.queue_rod[i][0] = cmd.u_rod[i];
+    }
+
+    // 8. Integrate observers and compensations to the next period.
+    for i in 0..dof {
+        let p = &params.joints[i];
+        let g = &p.gains;
+        let bound = S::from_f64(p.disturbance_bound);
+        next.d1[i] = (state.d1[i] + t * rates.d1[i]).clamp(-bound, bound);
+        let ib = S::from_f64(p.integral_bound);
+        next.e1_integral[i] = (state.e1_integral[i] + t * rates.e_int[i]).clamp(-ib, ib);
+        if kind == FrictionKind::Lugre {
+            let l = &p.friction.lugre;
+            let zmax = S::from_f64(p.friction.z_max());
+            let vf = r.qd[i];
+            let af = vf.abs() / l.g(vf);
+            let b1 = vf - S::from_f64(g.gamma1) * e2[i];
+            let b2 = vf + S::from_f64(g.gamma2) * l.h(vf) * af * e2[i];
+            next.z1[i] = law::lugre_advance(state.z1[i], af, b1, period).clamp(-zmax, zmax);
+            next.z2[i] = law::lugre_advance(state.z2[i], af, b2, period).clamp(-zmax, zmax);
+            let a = qd[i].abs() / l.g(qd[i]);
+            next.z_model[i] =
+                law::lugre_advance(state.z_model[i], a, qd[i], period).clamp(-zmax, zmax);
+        }
+    }
+    (next, cmd, tel)
+}

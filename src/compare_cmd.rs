@@ -6,7 +6,7 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use crate::load_checked;
+use crate::load::load_checked;
 
 use hydrac_runtime::compare::{
     self, CompareError, CompareOptions, render_text, to_json, write_outputs,
@@ -39,7 +39,7 @@ pub struct CompareArgs {
     /// Sensor-to-valve latency of the simulated plant (`0`, `5 ms`,
     /// `1/300 s`). Default: the spec's `control.latency` (one control period
     /// when it gives none); `0` is the ideal timing.
-    #[arg(long, value_parser = crate::parse_latency)]
+    #[arg(long, value_parser = crate::load::parse_latency)]
     pub latency: Option<f64>,
 }
 
@@ -128,14 +128,14 @@ fn compare_with<const N: usize>(checked: &hydrac_spec::Checked, args: &CompareAr
         if let Some(o) = v.as_object_mut() {
             o.insert("engines".into(), engine.engines_json(&options.contenders));
         }
-        super::emit(&format!(
+        crate::load::emit(&format!(
             "{}\n",
             serde_json::to_string_pretty(&v).unwrap_or_default()
         ));
     } else {
-        super::emit(&render_text(&result));
+        crate::load::emit(&render_text(&result));
         for f in &files {
-            super::emit(&format!("wrote {}\n", f.display()));
+            crate::load::emit(&format!("wrote {}\n", f.display()));
         }
     }
     let bad = result.unhealthy();

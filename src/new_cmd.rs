@@ -151,7 +151,7 @@ pub fn new(args: &NewArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     }
-    super::emit(&format!(
+    crate::load::emit(&format!(
         "created {dir}: {name}.yaml (edit it), Cargo.toml, src/main.rs, README.md\n\
          next: cd {dir} && cargo run --release -- sim {name}.yaml --experiment set1 --controller c1\n",
         dir = args.dir.display()

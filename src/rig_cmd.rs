@@ -28,7 +28,7 @@ use hydrac_rig::{
 use hydrac_runtime::sim::SimSetup;
 use hydrac_spec::{Checked, DirReader};
 
-use crate::{load_checked, unknown_controller};
+use crate::load::{load_checked, unknown_controller};
 
 /// Exit code: a fault put the rig into the safe state.
 const EXIT_FAULT: u8 = 4;

@@ -11,7 +11,7 @@ use hydrac_runtime::sim::SimOptions;
 use hydrac_runtime::sweep::{self, SweepOptions, render_text, simulations, to_json};
 
 use crate::compare_cmd::error_code;
-use crate::load_checked;
+use crate::load::load_checked;
 
 /// The arguments of `hydrac sweep`.
 #[derive(clap::Args, Debug)]
@@ -42,7 +42,7 @@ pub struct SweepArgs {
     /// Sensor-to-valve latency of the simulated plants (`0`, `5 ms`,
     /// `1/300 s`). Default: the spec's `control.latency` (one control period
     /// when it gives none); `0` is the ideal timing.
-    #[arg(long, value_parser = crate::parse_latency)]
+    #[arg(long, value_parser = crate::load::parse_latency)]
     pub latency: Option<f64>,
 }
 
@@ -119,7 +119,7 @@ fn sweep_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SweepArgs) 
         Err(e) => return error_code(&e),
     };
     if args.json {
-        super::emit(&format!(
+        crate::load::emit(&format!(
             "{}\n",
             serde_json::to_string_pretty(&{
                 let mut v = to_json(&result);
@@ -131,7 +131,7 @@ fn sweep_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SweepArgs) 
             .unwrap_or_default()
         ));
     } else {
-        super::emit(&render_text(&result));
+        crate::load::emit(&render_text(&result));
     }
     let flags = result.flags();
     if flags.is_empty() {

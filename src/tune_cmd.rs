@@ -12,7 +12,7 @@ use hydrac_runtime::sim::SimOptions;
 use hydrac_runtime::tune::{self, TuneOptions, TuneResult, joint_gains_yaml, replace_joint_gains};
 
 use crate::compare_cmd::error_code;
-use crate::load_checked;
+use crate::load::load_checked;
 
 /// The arguments of `hydrac tune`.
 #[derive(clap::Args, Debug)]
@@ -32,7 +32,7 @@ pub struct TuneArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Sensor-to-valve latency (`0`, `5 ms`). Default: the spec's.
-    #[arg(long, value_parser = crate::parse_latency)]
+    #[arg(long, value_parser = crate::load::parse_latency)]
     pub latency: Option<f64>,
     /// Write the tuned spec here (the spec with its `controller.joint_gains`
     /// replaced).
@@ -101,7 +101,7 @@ fn tune_with<const N: usize>(checked: &hydrac_spec::Checked, args: &TuneArgs) ->
         .map(|j| j.kind.value == hydrac_spec::schema::JointKind::Prismatic)
         .collect();
     let block = joint_gains_yaml(&result, &prismatic);
-    super::emit(&report(&result, &block));
+    crate::load::emit(&report(&result, &block));
     let target = if args.in_place {
         Some(args.spec.clone())
     } else {

@@ -1,0 +1,79 @@
+//! What every command shares: loading and checking a spec (with or without
+//! its nominal model), the model capacity a spec runs at, the `--latency`
+//! value, the unknown-controller message and writing to stdout.
+
+use std::io::IsTerminal;
+use std::process::ExitCode;
+
+/// The model capacity the commands run a spec of `joints` joints at: the
+/// smallest of 2, 4, 6, 12 that holds them (12 beyond, where loading the
+/// model reports the excess).
+pub fn capacity(joints: usize) -> usize {
+    match joints {
+        0..=2 => 2,
+        3..=4 => 4,
+        5..=6 => 6,
+        _ => hydrac_core::MAX_DOF,
+    }
+}
+
+/// Loads and checks a spec; prints the diagnostics and returns the exit code
+/// on failure (2 for I/O, 1 for an invalid spec).
+pub(crate) fn load_checked(path: &std::path::Path) -> Result<hydrac_spec::Checked, ExitCode> {
+    let outcome = hydrac_spec::load(path).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(2)
+    })?;
+    match outcome.result {
+        Ok(c) => Ok(c),
+        Err(diags) => {
+            let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+            eprint!("{}", diags.render_with(&outcome.sources, color));
+            Err(ExitCode::from(1))
+        }
+    }
+}
+
+/// Loads and checks a spec and builds its nominal model. On failure the
+/// diagnostics are printed and the exit code returned: 2 for I/O errors, 1
+/// for an invalid spec.
+pub(crate) fn load_model(
+    path: &std::path::Path,
+) -> Result<(hydrac_spec::Checked, hydrac_core::model::Model), ExitCode> {
+    let checked = load_checked(path)?;
+    let model = hydrac_spec::model::model_from_checked(&checked).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(1)
+    })?;
+    Ok((checked, model))
+}
+
+/// A `--latency` value: a time with its unit (`5 ms`, `1/300 s`) or a bare
+/// number in seconds, at least 0.
+pub fn parse_latency(text: &str) -> Result<f64, String> {
+    let q = hydrac_spec::units::parse_quantity(text).map_err(|e| e.to_string())?;
+    if let Some(d) = q.dim
+        && d != hydrac_spec::units::Dimension::TIME
+    {
+        return Err(format!("`{text}` is not a time (write e.g. `5 ms` or `0`)"));
+    }
+    if !(q.si.is_finite() && q.si >= 0.0) {
+        return Err(format!("latency `{text}` must be a time ≥ 0"));
+    }
+    Ok(q.si)
+}
+
+/// Says that `name` is no controller and lists those there are; exit 2.
+pub(crate) fn unknown_controller(name: &str) -> ExitCode {
+    eprintln!(
+        "error: no controller `{name}`; available: {}",
+        hydrac_runtime::controllers::CONTROLLERS.join(", ")
+    );
+    ExitCode::from(2)
+}
+
+/// Writes to stdout; a closed pipe (`hydrac schema | head`) is not an error.
+pub(crate) fn emit(text: &str) {
+    use std::io::Write;
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
+}

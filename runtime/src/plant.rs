@@ -27,7 +27,16 @@ use hydrac_spec::model::{FromSpecError, model_with_capacity};
 
 /// The true plant model of a checked spec, with capacity `N`.
 pub fn true_model<const N: usize>(checked: &Checked) -> Result<Model<N>, FromSpecError> {
-    let mut m = model_with_capacity::<N>(checked)?;
+    Ok(true_model_from(
+        &model_with_capacity::<N>(checked)?,
+        checked,
+    ))
+}
+
+/// The true plant: the spec's nominal model with `uncertainty.plant`'s
+/// deviations applied.
+pub fn true_model_from<const N: usize>(nominal: &Model<N>, checked: &Checked) -> Model<N> {
+    let mut m = nominal.clone();
     let dev = &checked.spec.uncertainty.plant;
     let mass_scale = dev.mass_scale.map_or(1.0, |s| s.si);
     let beta_scale = dev.bulk_modulus_scale.map_or(1.0, |s| s.si);
@@ -51,7 +60,7 @@ pub fn true_model<const N: usize>(checked: &Checked) -> Result<Model<N>, FromSpe
             a.leakage += extra_leakage;
         }
     }
-    Ok(m)
+    m
 }
 
 /// The constant external joint disturbance of the true plant, per model

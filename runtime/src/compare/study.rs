@@ -7,6 +7,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use hydrac_spec::Checked;
+use hydrac_spec::model::model_with_capacity;
 
 use crate::controllers::{C1, C2, CONTENDERS, Contender, ControllerFactory, UnknownController};
 use crate::metrics::{JointMetrics, Metrics};
@@ -486,12 +487,19 @@ pub fn experiment_setups<const N: usize>(
     } else {
         requested.to_vec()
     };
+    // One nominal model for every experiment of the study.
+    let nominal = model_with_capacity::<N>(checked).map_err(|e| CompareError::Setup {
+        experiment: names.first().cloned().unwrap_or_default(),
+        error: SetupError::Model(e),
+    })?;
     let setups = names
         .iter()
         .map(|n| {
-            SimSetup::<N>::from_checked(checked, n, spec_dir).map_err(|error| CompareError::Setup {
-                experiment: n.clone(),
-                error,
+            SimSetup::<N>::with_nominal(checked, &nominal, n, spec_dir).map_err(|error| {
+                CompareError::Setup {
+                    experiment: n.clone(),
+                    error,
+                }
             })
         })
         .collect::<Result<Vec<_>, _>>()?;

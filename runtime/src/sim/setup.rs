@@ -10,7 +10,7 @@ use hydrac_spec::Checked;
 use hydrac_spec::model::{FromSpecError, model_with_capacity};
 
 use crate::metrics::MetricsConfig;
-use crate::plant::{true_disturbance, true_model};
+use crate::plant::{true_disturbance, true_model_from};
 use crate::trajectory::{Experiment, TrajectoryError};
 
 /// Integration steps per control period by default (600 Hz at a 300 Hz
@@ -154,7 +154,19 @@ impl<const N: usize> SimSetup<N> {
         spec_dir: &Path,
     ) -> Result<Self, SetupError> {
         let nominal = model_with_capacity::<N>(checked).map_err(SetupError::Model)?;
-        let plant = true_model::<N>(checked).map_err(SetupError::Model)?;
+        Self::with_nominal(checked, &nominal, name, spec_dir)
+    }
+
+    /// [`from_checked`](Self::from_checked) with the spec's nominal model
+    /// already built (a study builds it once for all its experiments).
+    pub fn with_nominal(
+        checked: &Checked,
+        nominal: &Model<N>,
+        name: &str,
+        spec_dir: &Path,
+    ) -> Result<Self, SetupError> {
+        let nominal = nominal.clone();
+        let plant = true_model_from(&nominal, checked);
         let experiment =
             Experiment::from_checked(checked, name, spec_dir).map_err(SetupError::Experiment)?;
         let tracked = experiment.joint_slots(checked);

@@ -206,34 +206,33 @@ pub fn offside_force(a: &crate::model::Actuator, offside_pressure: f64) -> f64 {
     (a.geometry.head_area() - a.geometry.rod_side_area()) * offside_pressure
 }
 
-/// One control period of the law (see the module documentation): returns
-/// the next state, the spool commands and the telemetry. Pure: the same
-/// inputs give the same outputs; nothing is allocated.
-pub fn arc_step<S: Scalar, const N: usize>(
-    model: &Model<N>,
+/// Stage 1: the velocity estimator (its state advances in `next`).
+fn estimate_velocity<S: Scalar, const N: usize>(
     params: &ArcParams<N>,
     state: &ArcState<S, N>,
+    next: &mut ArcState<S, N>,
     m: &ArcMeasurement<S, N>,
-    r: &ArcReference<S, N>,
-) -> (ArcState<S, N>, ArcCommand<S, N>, ArcTelemetry<S, N>) {
-    let dof = model.dof();
-    let period = params.period;
-    let t = S::from_f64(period);
-    let hyd = &model.hydraulics;
-    let tank = S::from_f64(hyd.tank);
-    let kind = params.variant.friction_kind();
-    let mut next = *state;
-
-    // 1. Velocity estimator.
+    dof: usize,
+) -> [S; N] {
     let mut qd = zeros::<S, N>();
     for (i, v) in qd.iter_mut().enumerate().take(dof) {
         next.velocity[i] = params.velocity_estimator.step(&state.velocity[i], m.q[i]);
         *v = next.velocity[i].rate;
     }
-    let q = m.q;
-    let cyl = cylinders(model, &q, &qd, m);
+    qd
+}
 
-    // 2. Spool models → supply pressure and the flows of the last period.
+/// Stage 2: the spool models (advanced in `next`) → the supply pressure and
+/// the flows of the last period, `(P_s, Q_head, Q_rod)`.
+fn supply_and_flows<S: Scalar, const N: usize>(
+    model: &Model<N>,
+    params: &ArcParams<N>,
+    state: &ArcState<S, N>,
+    next: &mut ArcState<S, N>,
+    m: &ArcMeasurement<S, N>,
+    tank: S,
+) -> (S, [S; N], [S; N]) {
+    let hyd = &model.hydraulics;
     let mut demand = S::zero();
     for (i, j) in model.joints().iter().enumerate() {
         if j.actuator.is_some() {
@@ -273,17 +272,34 @@ pub fn arc_step<S: Scalar, const N: usize>(
             flow_rod_act[i] = a.rod_valve.rod_flow(xr, ps, m.p_rod[i], tank);
         }
     }
+    (ps, flow_head_act, flow_rod_act)
+}
 
-    // 3. Rigid-body terms: M and Ṁ (one CRBA on duals seeded with q̇), G,
-    //    C q̇ + G; momentum M q̇ and Cᵀq̇ = Ṁ q̇ − C q̇.
+/// Stage 3's rigid-body terms: M, G, C q̇ + G, the momentum M·q̇ and Cᵀq̇.
+struct RigidBody<S, const N: usize> {
+    mass: [[S; N]; N],
+    grav: [S; N],
+    bias: [S; N],
+    momentum: [S; N],
+    ct_qd: [S; N],
+}
+
+/// Stage 3: M and Ṁ (one CRBA on duals seeded with q̇), G, C q̇ + G; the
+/// momentum M q̇ and Cᵀq̇ = Ṁ q̇ − C q̇.
+fn rigid_body<S: Scalar, const N: usize>(
+    model: &Model<N>,
+    q: &[S; N],
+    qd: &[S; N],
+    dof: usize,
+) -> RigidBody<S, N> {
     let mut q_dual = [Dual::constant(S::zero()); N];
-    for ((d, q), v) in q_dual.iter_mut().zip(&q).zip(&qd) {
+    for ((d, q), v) in q_dual.iter_mut().zip(q).zip(qd) {
         *d = Dual { re: *q, eps: *v };
     }
     let mm_dual = mass_matrix(model, &q_dual);
     let mut mass = [[S::zero(); N]; N];
-    let grav = gravity(model, &q);
-    let bias = rnea(model, &q, &qd, &zeros::<S, N>());
+    let grav = gravity(model, q);
+    let bias = rnea(model, q, qd, &zeros::<S, N>());
     let mut momentum = zeros::<S, N>();
     let mut ct_qd = zeros::<S, N>();
     for i in 0..dof {
@@ -297,6 +313,47 @@ pub fn arc_step<S: Scalar, const N: usize>(
         momentum[i] = p;
         ct_qd[i] = mdq - (bias[i] - grav[i]);
     }
+    RigidBody {
+        mass,
+        grav,
+        bias,
+        momentum,
+        ct_qd,
+    }
+}
+
+/// One control period of the law (see the module documentation): returns
+/// the next state, the spool commands and the telemetry. Pure: the same
+/// inputs give the same outputs; nothing is allocated.
+pub fn arc_step<S: Scalar, const N: usize>(
+    model: &Model<N>,
+    params: &ArcParams<N>,
+    state: &ArcState<S, N>,
+    m: &ArcMeasurement<S, N>,
+    r: &ArcReference<S, N>,
+) -> (ArcState<S, N>, ArcCommand<S, N>, ArcTelemetry<S, N>) {
+    let dof = model.dof();
+    let period = params.period;
+    let t = S::from_f64(period);
+    let hyd = &model.hydraulics;
+    let tank = S::from_f64(hyd.tank);
+    let kind = params.variant.friction_kind();
+    let mut next = *state;
+
+    let qd = estimate_velocity(params, state, &mut next, m, dof);
+    let q = m.q;
+    let cyl = cylinders(model, &q, &qd, m);
+
+    let (ps, flow_head_act, flow_rod_act) =
+        supply_and_flows(model, params, state, &mut next, m, tank);
+
+    let RigidBody {
+        mass,
+        grav,
+        bias,
+        momentum,
+        ct_qd,
+    } = rigid_body(model, &q, &qd, dof);
 
     // 4. Indirect adaptation on filtered regressors.
     // Measured signals pass through the velocity estimator's dynamics, so

@@ -322,43 +322,82 @@ fn rigid_body<S: Scalar, const N: usize>(
     }
 }
 
-/// One control period of the law (see the module documentation): returns
-/// the next state, the spool commands and the telemetry. Pure: the same
-/// inputs give the same outputs; nothing is allocated.
-pub fn arc_step<S: Scalar, const N: usize>(
-    model: &Model<N>,
-    params: &ArcParams<N>,
-    state: &ArcState<S, N>,
-    m: &ArcMeasurement<S, N>,
-    r: &ArcReference<S, N>,
-) -> (ArcState<S, N>, ArcCommand<S, N>, ArcTelemetry<S, N>) {
-    let dof = model.dof();
-    let period = params.period;
-    let t = S::from_f64(period);
-    let hyd = &model.hydraulics;
-    let tank = S::from_f64(hyd.tank);
-    let kind = params.variant.friction_kind();
-    let mut next = *state;
+/// What the stages of one period read besides their own inputs.
+struct Period<'a, S, const N: usize> {
+    model: &'a Model<N>,
+    m: &'a ArcMeasurement<S, N>,
+    params: &'a ArcParams<N>,
+    state: &'a ArcState<S, N>,
+    r: &'a ArcReference<S, N>,
+    dof: usize,
+    period: f64,
+    t: S,
+    kind: FrictionKind,
+}
 
-    let qd = estimate_velocity(params, state, &mut next, m, dof);
-    let q = m.q;
-    let cyl = cylinders(model, &q, &qd, m);
+/// Stage 8: the observers and compensations integrated to the next period.
+fn integrate<S: Scalar, const N: usize>(
+    cx: &Period<'_, S, N>,
+    next: &mut ArcState<S, N>,
+    rates: &ForceInputs<S, N>,
+    e2: &[S; N],
+    qd: &[S; N],
+) {
+    let Period {
+        params,
+        state,
+        r,
+        dof,
+        period,
+        t,
+        kind,
+        ..
+    } = *cx;
+    for i in 0..dof {
+        let p = &params.joints[i];
+        let g = &p.gains;
+        let bound = S::from_f64(p.disturbance_bound);
+        next.d1[i] = (state.d1[i] + t * rates.d1[i]).clamp(-bound, bound);
+        let ib = S::from_f64(p.integral_bound);
+        next.e1_integral[i] = (state.e1_integral[i] + t * rates.e_int[i]).clamp(-ib, ib);
+        if kind == FrictionKind::Lugre {
+            let l = &p.friction.lugre;
+            let zmax = S::from_f64(p.friction.z_max());
+            let vf = r.qd[i];
+            let af = vf.abs() / l.g(vf);
+            let b1 = vf - S::from_f64(g.gamma1) * e2[i];
+            let b2 = vf + S::from_f64(g.gamma2) * l.h(vf) * af * e2[i];
+            next.z1[i] = law::lugre_advance(state.z1[i], af, b1, period).clamp(-zmax, zmax);
+            next.z2[i] = law::lugre_advance(state.z2[i], af, b2, period).clamp(-zmax, zmax);
+            let a = qd[i].abs() / l.g(qd[i]);
+            next.z_model[i] =
+                law::lugre_advance(state.z_model[i], a, qd[i], period).clamp(-zmax, zmax);
+        }
+    }
+}
 
-    let (ps, flow_head_act, flow_rod_act) =
-        supply_and_flows(model, params, state, &mut next, m, tank);
-
-    let RigidBody {
-        mass,
-        grav,
-        bias,
-        momentum,
-        ct_qd,
-    } = rigid_body(model, &q, &qd, dof);
-
-    // 4. Indirect adaptation on filtered regressors.
-    // Measured signals pass through the velocity estimator's dynamics, so
-    // they are as late as the velocity-derived signals they are compared with.
-    let raw = measured_signals(model, &cyl, m, &grav, &flow_head_act, &flow_rod_act);
+/// Stage 4: the indirect adaptation (DESIGN §6.6) on filtered regressors;
+/// the measured signals pass through the velocity estimator's dynamics, so
+/// they are as late as the velocity-derived signals they are compared with.
+fn adapt<S: Scalar, const N: usize>(
+    cx: &Period<'_, S, N>,
+    next: &mut ArcState<S, N>,
+    cyl: &[Option<Cylinder<S>>; N],
+    rb: &RigidBody<S, N>,
+    flow_head_act: &[S; N],
+    flow_rod_act: &[S; N],
+    qd: &[S; N],
+) {
+    let Period {
+        model,
+        m,
+        params,
+        state,
+        dof,
+        ..
+    } = *cx;
+    let (grav, momentum, ct_qd) = (&rb.grav, &rb.momentum, &rb.ct_qd);
+    let raw = measured_signals(model, cyl, m, grav, flow_head_act, flow_rod_act);
     let mut lag = [[S::zero(); LAG_CHANNELS]; N];
     for i in 0..dof {
         for c in 0..LAG_CHANNELS {
@@ -371,12 +410,12 @@ pub fn arc_step<S: Scalar, const N: usize>(
     let ch = channels(
         model,
         params,
-        &cyl,
+        cyl,
         &lag,
-        &qd,
+        qd,
         &state.z_model,
-        &ct_qd,
-        &momentum,
+        ct_qd,
+        momentum,
     );
     let rf = &params.regressor_filter;
     for (i, j) in model.joints().iter().enumerate() {
@@ -425,6 +464,56 @@ pub fn arc_step<S: Scalar, const N: usize>(
             );
         }
     }
+}
+
+/// One control period of the law (see the module documentation): returns
+/// the next state, the spool commands and the telemetry. Pure: the same
+/// inputs give the same outputs; nothing is allocated.
+pub fn arc_step<S: Scalar, const N: usize>(
+    model: &Model<N>,
+    params: &ArcParams<N>,
+    state: &ArcState<S, N>,
+    m: &ArcMeasurement<S, N>,
+    r: &ArcReference<S, N>,
+) -> (ArcState<S, N>, ArcCommand<S, N>, ArcTelemetry<S, N>) {
+    let dof = model.dof();
+    let period = params.period;
+    let t = S::from_f64(period);
+    let hyd = &model.hydraulics;
+    let tank = S::from_f64(hyd.tank);
+    let kind = params.variant.friction_kind();
+    let mut next = *state;
+    let cx = Period {
+        model,
+        m,
+        params,
+        state,
+        r,
+        dof,
+        period,
+        t,
+        kind,
+    };
+
+    let qd = estimate_velocity(params, state, &mut next, m, dof);
+    let q = m.q;
+    let cyl = cylinders(model, &q, &qd, m);
+
+    let (ps, flow_head_act, flow_rod_act) =
+        supply_and_flows(model, params, state, &mut next, m, tank);
+
+    let rb = rigid_body(model, &q, &qd, dof);
+
+    adapt(
+        &cx,
+        &mut next,
+        &cyl,
+        &rb,
+        &flow_head_act,
+        &flow_rod_act,
+        &qd,
+    );
+    let RigidBody { mass, bias, .. } = rb;
     let theta = next.theta_mech;
 
     // 5. Observer and compensation rates; predicted acceleration.
@@ -670,27 +759,6 @@ pub fn arc_step<S: Scalar, const N: usize>(
         next.queue_rod[i][0] = cmd.u_rod[i];
     }
 
-    // 8. Integrate observers and compensations to the next period.
-    for i in 0..dof {
-        let p = &params.joints[i];
-        let g = &p.gains;
-        let bound = S::from_f64(p.disturbance_bound);
-        next.d1[i] = (state.d1[i] + t * rates.d1[i]).clamp(-bound, bound);
-        let ib = S::from_f64(p.integral_bound);
-        next.e1_integral[i] = (state.e1_integral[i] + t * rates.e_int[i]).clamp(-ib, ib);
-        if kind == FrictionKind::Lugre {
-            let l = &p.friction.lugre;
-            let zmax = S::from_f64(p.friction.z_max());
-            let vf = r.qd[i];
-            let af = vf.abs() / l.g(vf);
-            let b1 = vf - S::from_f64(g.gamma1) * e2[i];
-            let b2 = vf + S::from_f64(g.gamma2) * l.h(vf) * af * e2[i];
-            next.z1[i] = law::lugre_advance(state.z1[i], af, b1, period).clamp(-zmax, zmax);
-            next.z2[i] = law::lugre_advance(state.z2[i], af, b2, period).clamp(-zmax, zmax);
-            let a = qd[i].abs() / l.g(qd[i]);
-            next.z_model[i] =
-                law::lugre_advance(state.z_model[i], a, qd[i], period).clamp(-zmax, zmax);
-        }
-    }
+    integrate(&cx, &mut next, &rates, &e2, &qd);
     (next, cmd, tel)
 }

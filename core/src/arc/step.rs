@@ -466,6 +466,75 @@ fn adapt<S: Scalar, const N: usize>(
     }
 }
 
+/// Stage 5: the observer and compensation rates, the sliding variable e2
+/// and the model's predicted acceleration, `(rates, e2, q̈_pred)`.
+fn observer_rates<S: Scalar, const N: usize>(
+    cx: &Period<'_, S, N>,
+    cyl: &[Option<Cylinder<S>>; N],
+    rb: &RigidBody<S, N>,
+    theta: &[[S; MECH_PARAMS]; N],
+    qd: &[S; N],
+) -> (ForceInputs<S, N>, [S; N], [S; N]) {
+    let Period {
+        m,
+        params,
+        state,
+        r,
+        dof,
+        kind,
+        ..
+    } = *cx;
+    let q = m.q;
+    let (mass, bias) = (&rb.mass, &rb.bias);
+    let mut rates = ForceInputs::<S, N>::zero();
+    let mut tau_pred = zeros::<S, N>();
+    let mut e2 = zeros::<S, N>();
+    for (i, p) in params.joints.iter().enumerate().take(dof) {
+        let g = &p.gains;
+        let (e1, _, e) = errors(
+            g.k1,
+            g.k_integral,
+            q[i],
+            qd[i],
+            r.q[i],
+            r.qd[i],
+            state.e1_integral[i],
+        );
+        e2[i] = e;
+        rates.e_int[i] = e1;
+        if kind == FrictionKind::Lugre {
+            // The observers run along the reference velocity (desired
+            // compensation, DESIGN deviation): driven by the lagged, noisy
+            // estimate, σ0·ẑ is a stiff spring fed back through the delay.
+            (rates.z1[i], rates.z2[i]) = law::observer_rates(
+                &p.friction,
+                g.gamma1,
+                g.gamma2,
+                r.qd[i],
+                state.z1[i],
+                state.z2[i],
+                e,
+            );
+        }
+        let bound = S::from_f64(p.disturbance_bound);
+        rates.d1[i] = law::project_rate(state.d1[i], S::from_f64(g.gamma_force) * e, -bound, bound);
+        let friction = friction_estimate(
+            kind,
+            &p.friction,
+            &theta[i],
+            qd[i],
+            state.z1[i],
+            state.z2[i],
+        );
+        tau_pred[i] = theta[i][THETA_DISTURBANCE] - friction - bias[i];
+        if let Some(y) = &cyl[i] {
+            tau_pred[i] += y.jh * y.force;
+        }
+    }
+    let qdd_pred = ldlt_solve(mass, &tau_pred, dof);
+    (rates, e2, qdd_pred)
+}
+
 /// One control period of the law (see the module documentation): returns
 /// the next state, the spool commands and the telemetry. Pure: the same
 /// inputs give the same outputs; nothing is allocated.
@@ -513,56 +582,9 @@ pub fn arc_step<S: Scalar, const N: usize>(
         &flow_rod_act,
         &qd,
     );
-    let RigidBody { mass, bias, .. } = rb;
     let theta = next.theta_mech;
 
-    // 5. Observer and compensation rates; predicted acceleration.
-    let mut rates = ForceInputs::<S, N>::zero();
-    let mut tau_pred = zeros::<S, N>();
-    let mut e2 = zeros::<S, N>();
-    for (i, p) in params.joints.iter().enumerate().take(dof) {
-        let g = &p.gains;
-        let (e1, _, e) = errors(
-            g.k1,
-            g.k_integral,
-            q[i],
-            qd[i],
-            r.q[i],
-            r.qd[i],
-            state.e1_integral[i],
-        );
-        e2[i] = e;
-        rates.e_int[i] = e1;
-        if kind == FrictionKind::Lugre {
-            // The observers run along the reference velocity (desired
-            // compensation, DESIGN deviation): driven by the lagged, noisy
-            // estimate, σ0·ẑ is a stiff spring fed back through the delay.
-            (rates.z1[i], rates.z2[i]) = law::observer_rates(
-                &p.friction,
-                g.gamma1,
-                g.gamma2,
-                r.qd[i],
-                state.z1[i],
-                state.z2[i],
-                e,
-            );
-        }
-        let bound = S::from_f64(p.disturbance_bound);
-        rates.d1[i] = law::project_rate(state.d1[i], S::from_f64(g.gamma_force) * e, -bound, bound);
-        let friction = friction_estimate(
-            kind,
-            &p.friction,
-            &theta[i],
-            qd[i],
-            state.z1[i],
-            state.z2[i],
-        );
-        tau_pred[i] = theta[i][THETA_DISTURBANCE] - friction - bias[i];
-        if let Some(y) = &cyl[i] {
-            tau_pred[i] += y.jh * y.force;
-        }
-    }
-    let qdd_pred = ldlt_solve(&mass, &tau_pred, dof);
+    let (mut rates, e2, qdd_pred) = observer_rates(&cx, &cyl, &rb, &theta, &qd);
 
     // 6. Desired force and its exact rate along the model.
     let x = ForceInputs {

@@ -206,14 +206,32 @@ pub fn offside_force(a: &crate::model::Actuator, offside_pressure: f64) -> f64 {
     (a.geometry.head_area() - a.geometry.rod_side_area()) * offside_pressure
 }
 
+/// What the stages of one period read besides their own inputs.
+struct Period<'a, S, const N: usize> {
+    model: &'a Model<N>,
+    m: &'a ArcMeasurement<S, N>,
+    params: &'a ArcParams<N>,
+    state: &'a ArcState<S, N>,
+    r: &'a ArcReference<S, N>,
+    dof: usize,
+    period: f64,
+    t: S,
+    tank: S,
+    kind: FrictionKind,
+}
+
 /// Stage 1: the velocity estimator (its state advances in `next`).
 fn estimate_velocity<S: Scalar, const N: usize>(
-    params: &ArcParams<N>,
-    state: &ArcState<S, N>,
+    cx: &Period<'_, S, N>,
     next: &mut ArcState<S, N>,
-    m: &ArcMeasurement<S, N>,
-    dof: usize,
 ) -> [S; N] {
+    let Period {
+        m,
+        params,
+        state,
+        dof,
+        ..
+    } = *cx;
     let mut qd = zeros::<S, N>();
     for (i, v) in qd.iter_mut().enumerate().take(dof) {
         next.velocity[i] = params.velocity_estimator.step(&state.velocity[i], m.q[i]);
@@ -225,13 +243,17 @@ fn estimate_velocity<S: Scalar, const N: usize>(
 /// Stage 2: the spool models (advanced in `next`) → the supply pressure and
 /// the flows of the last period, `(P_s, Q_head, Q_rod)`.
 fn supply_and_flows<S: Scalar, const N: usize>(
-    model: &Model<N>,
-    params: &ArcParams<N>,
-    state: &ArcState<S, N>,
+    cx: &Period<'_, S, N>,
     next: &mut ArcState<S, N>,
-    m: &ArcMeasurement<S, N>,
-    tank: S,
 ) -> (S, [S; N], [S; N]) {
+    let Period {
+        model,
+        m,
+        params,
+        state,
+        tank,
+        ..
+    } = *cx;
     let hyd = &model.hydraulics;
     let mut demand = S::zero();
     for (i, j) in model.joints().iter().enumerate() {
@@ -286,12 +308,9 @@ struct RigidBody<S, const N: usize> {
 
 /// Stage 3: M and Ṁ (one CRBA on duals seeded with q̇), G, C q̇ + G; the
 /// momentum M q̇ and Cᵀq̇ = Ṁ q̇ − C q̇.
-fn rigid_body<S: Scalar, const N: usize>(
-    model: &Model<N>,
-    q: &[S; N],
-    qd: &[S; N],
-    dof: usize,
-) -> RigidBody<S, N> {
+fn rigid_body<S: Scalar, const N: usize>(cx: &Period<'_, S, N>, qd: &[S; N]) -> RigidBody<S, N> {
+    let Period { model, m, dof, .. } = *cx;
+    let q = &m.q;
     let mut q_dual = [Dual::constant(S::zero()); N];
     for ((d, q), v) in q_dual.iter_mut().zip(q).zip(qd) {
         *d = Dual { re: *q, eps: *v };
@@ -320,19 +339,6 @@ fn rigid_body<S: Scalar, const N: usize>(
         momentum,
         ct_qd,
     }
-}
-
-/// What the stages of one period read besides their own inputs.
-struct Period<'a, S, const N: usize> {
-    model: &'a Model<N>,
-    m: &'a ArcMeasurement<S, N>,
-    params: &'a ArcParams<N>,
-    state: &'a ArcState<S, N>,
-    r: &'a ArcReference<S, N>,
-    dof: usize,
-    period: f64,
-    t: S,
-    kind: FrictionKind,
 }
 
 /// Stage 8: the observers and compensations integrated to the next period.
@@ -561,17 +567,17 @@ pub fn arc_step<S: Scalar, const N: usize>(
         dof,
         period,
         t,
+        tank,
         kind,
     };
 
-    let qd = estimate_velocity(params, state, &mut next, m, dof);
+    let qd = estimate_velocity(&cx, &mut next);
     let q = m.q;
     let cyl = cylinders(model, &q, &qd, m);
 
-    let (ps, flow_head_act, flow_rod_act) =
-        supply_and_flows(model, params, state, &mut next, m, tank);
+    let (ps, flow_head_act, flow_rod_act) = supply_and_flows(&cx, &mut next);
 
-    let rb = rigid_body(model, &q, &qd, dof);
+    let rb = rigid_body(&cx, &qd);
 
     adapt(
         &cx,

@@ -44,6 +44,7 @@
 //!    period (LuGre observers exactly for a held velocity, projections as
 //!    clamps).
 pub mod adaptation;
+mod cylinder_law;
 pub mod design;
 mod engine;
 pub mod filter;

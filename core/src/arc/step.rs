@@ -1,6 +1,7 @@
 //! One period of the law, traced or run directly: [`arc_init`] and [`arc_step`] (DESIGN §6).
 
-use super::{law, mode};
+use super::cylinder_law::{ForceDemand, cylinder_command};
+use super::law;
 use crate::dynamics::{gravity, ldlt_solve, mass_matrix, rnea};
 use crate::hydraulics::{cylinder_force, inlet_demand, leakage_flow};
 use crate::model::Model;
@@ -32,13 +33,13 @@ struct Channels<S, const N: usize> {
 
 /// Per-cylinder signals that several stages use.
 #[derive(Clone, Copy)]
-struct Cylinder<S> {
-    jh: S,
-    vi: S,
-    vo: S,
-    y_rate: S,
-    force: S,
-    leak: S,
+pub(super) struct Cylinder<S> {
+    pub(super) jh: S,
+    pub(super) vi: S,
+    pub(super) vo: S,
+    pub(super) y_rate: S,
+    pub(super) force: S,
+    pub(super) leak: S,
 }
 
 fn cylinders<S: Scalar, const N: usize>(
@@ -207,17 +208,17 @@ pub fn offside_force(a: &crate::model::Actuator, offside_pressure: f64) -> f64 {
 }
 
 /// What the stages of one period read besides their own inputs.
-struct Period<'a, S, const N: usize> {
-    model: &'a Model<N>,
-    m: &'a ArcMeasurement<S, N>,
-    params: &'a ArcParams<N>,
-    state: &'a ArcState<S, N>,
-    r: &'a ArcReference<S, N>,
-    dof: usize,
-    period: f64,
-    t: S,
-    tank: S,
-    kind: FrictionKind,
+pub(super) struct Period<'a, S, const N: usize> {
+    pub(super) model: &'a Model<N>,
+    pub(super) m: &'a ArcMeasurement<S, N>,
+    pub(super) params: &'a ArcParams<N>,
+    pub(super) state: &'a ArcState<S, N>,
+    pub(super) r: &'a ArcReference<S, N>,
+    pub(super) dof: usize,
+    pub(super) period: f64,
+    pub(super) t: S,
+    pub(super) tank: S,
+    pub(super) kind: FrictionKind,
 }
 
 /// Stage 1: the velocity estimator (its state advances in `next`).
@@ -541,6 +542,55 @@ fn observer_rates<S: Scalar, const N: usize>(
     (rates, e2, qdd_pred)
 }
 
+/// Stage 6: the desired force F_Ld and its exact rate Ḟ_Ldc along the
+/// model, with the joint accelerations `params.force_rate` names.
+fn desired_force_stage<S: Scalar, const N: usize>(
+    cx: &Period<'_, S, N>,
+    rates: &mut ForceInputs<S, N>,
+    theta: &[[S; MECH_PARAMS]; N],
+    qd: &[S; N],
+    qdd_pred: &[S; N],
+) -> (law::ForceOutputs<S, N>, [S; N]) {
+    let Period {
+        model,
+        m,
+        params,
+        state,
+        r,
+        dof,
+        ..
+    } = *cx;
+    let x = ForceInputs {
+        q: m.q,
+        qd: *qd,
+        q_ref: r.q,
+        qd_ref: r.qd,
+        qdd_ref: r.qdd,
+        z1: state.z1,
+        z2: state.z2,
+        d1: state.d1,
+        e_int: state.e1_integral,
+        theta_mech: *theta,
+    };
+    rates.q = *qd;
+    rates.qd = match params.force_rate {
+        ForceRateAcceleration::ModelPrediction => *qdd_pred,
+        ForceRateAcceleration::Reference => {
+            let mut a = zeros::<S, N>();
+            for (i, p) in params.joints.iter().enumerate().take(dof) {
+                a[i] = r.qdd[i]
+                    - S::from_f64(p.gains.k1) * (qd[i] - r.qd[i])
+                    - S::from_f64(p.gains.k_integral) * rates.e_int[i];
+            }
+            a
+        }
+    };
+    rates.q_ref = r.qd;
+    rates.qd_ref = r.qdd;
+    rates.qdd_ref = r.qddd;
+    desired_force_rate(model, params, &x, rates)
+}
+
 /// One control period of the law (see the module documentation): returns
 /// the next state, the spool commands and the telemetry. Pure: the same
 /// inputs give the same outputs; nothing is allocated.
@@ -592,38 +642,8 @@ pub fn arc_step<S: Scalar, const N: usize>(
 
     let (mut rates, e2, qdd_pred) = observer_rates(&cx, &cyl, &rb, &theta, &qd);
 
-    // 6. Desired force and its exact rate along the model.
-    let x = ForceInputs {
-        q,
-        qd,
-        q_ref: r.q,
-        qd_ref: r.qd,
-        qdd_ref: r.qdd,
-        z1: state.z1,
-        z2: state.z2,
-        d1: state.d1,
-        e_int: state.e1_integral,
-        theta_mech: theta,
-    };
-    rates.q = qd;
-    rates.qd = match params.force_rate {
-        ForceRateAcceleration::ModelPrediction => qdd_pred,
-        ForceRateAcceleration::Reference => {
-            let mut a = zeros::<S, N>();
-            for (i, p) in params.joints.iter().enumerate().take(dof) {
-                a[i] = r.qdd[i]
-                    - S::from_f64(p.gains.k1) * (qd[i] - r.qd[i])
-                    - S::from_f64(p.gains.k_integral) * rates.e_int[i];
-            }
-            a
-        }
-    };
-    rates.q_ref = r.qd;
-    rates.qd_ref = r.qdd;
-    rates.qdd_ref = r.qddd;
-    let (fo, force_rate) = desired_force_rate(model, params, &x, &rates);
+    let (fo, force_rate) = desired_force_stage(&cx, &mut rates, &theta, &qd, &qdd_pred);
 
-    // 7. Per cylinder: mode, hydraulic law, spool commands.
     let mut cmd = ArcCommand::zero();
     let mut tel = ArcTelemetry {
         e1: fo.e1,
@@ -641,150 +661,16 @@ pub fn arc_step<S: Scalar, const N: usize>(
         offside_error: zeros::<S, N>(),
         supply_pressure: ps,
     };
-    let pc = S::from_f64(params.offside_pressure);
-    let dp_min = params.min_pressure_drop;
     for (i, j) in model.joints().iter().enumerate() {
         let (Some(a), Some(y)) = (&j.actuator, &cyl[i]) else {
             continue;
         };
-        let p = &params.joints[i];
-        let g = &p.gains;
-        let geo = &a.geometry;
-        let ai = S::from_f64(geo.head_area());
-        let ao = S::from_f64(geo.rod_side_area());
-        let (pi, po) = (m.p_head[i], m.p_rod[i]);
-        let beta_i = S::one() / next.theta_head[i][0];
-        let beta_o = S::one() / next.theta_rod[i][0];
-        let dqi = next.theta_head[i][1];
-        let dqo = next.theta_rod[i][1];
-        // The coupling weight is a stiffness at the nominal β: it follows
-        // β̂ so that its flow −(w/c_i)·J_h·e2 keeps cancelling A_i·ẏ̂ when β̂
-        // adapts (at β̂ = β/2 a fixed weight doubled it: velocity feedback
-        // of the wrong sign).
-        let inv_beta_nominal = S::from_f64(1.0 / hyd.bulk_modulus);
-        let ci = ai * beta_i / y.vi;
-        let co = ao * beta_o / y.vo;
-        // Working-side force tracking: desired force rate Ḟ*.
-        let e_f = y.force - fo.force[i];
-        let f_star = force_rate[i]
-            - S::from_f64(g.k_force) * e_f
-            - state.dm[i]
-            - S::from_f64(g.coupling_weight) * beta_i * inv_beta_nominal * y.jh * e2[i];
-        let bound_m = S::from_f64(p.force_rate_bound);
-        let dm_rate = law::project_rate(
-            state.dm[i],
-            S::from_f64(g.gamma_mismatch) * e_f,
-            -bound_m,
-            bound_m,
-        );
-        next.dm[i] = (state.dm[i] + t * dm_rate).clamp(-bound_m, bound_m);
-        tel.force[i] = y.force;
-        // Chamber flow balances without the commanded flow:
-        // head: Q_i − (A_i ẏ + Q_l − D̂_Qi), rod: (A_o ẏ + Q_l − D̂_Qo) − Q_o.
-        let head_base = ai * y.y_rate + y.leak - dqi;
-        let rod_base = ao * y.y_rate + y.leak - dqo;
-        let (qi, qo) = if params.variant.independent_metering() {
-            let (mode, timer) = mode::select_mode(
-                state.mode[i],
-                state.mode_timer[i],
-                fo.force[i],
-                offside_force(a, params.offside_pressure),
-                params.mode_hysteresis,
-                params.mode_dwell,
-                period,
-            );
-            next.mode[i] = mode;
-            next.mode_timer[i] = timer;
-            tel.mode[i] = mode;
-            // Offside pressure regulation of either chamber. The set-point
-            // rises above p_c where a metering-out valve needs more drop for
-            // the reference flow at METER_OUT_OPENING: the offside's own
-            // (a fast move out of a large chamber; at p_c its valve nears
-            // saturation and the regulation loses authority) or the working
-            // one's (an overrunning load: at F_Ld the working pressure
-            // follows the offside one; else the working valve saturates and
-            // the joint falls behind).
-            let yd = y.jh * r.qd[i];
-            let zero = S::zero();
-            let need = |flow: S, v: &crate::hydraulics::Valve| {
-                let q =
-                    flow.max(zero) / S::from_f64(v.coefficient * v.saturation * METER_OUT_OPENING);
-                q * q
-            };
-            let p_head_min = tank + need(-(ai * yd), &a.head_valve);
-            let p_rod_min = tank + need(ao * yd, &a.rod_valve);
-            let ceiling = ps * S::from_f64(OFFSIDE_CEILING);
-            let pc_rod = ((ai * p_head_min - fo.force[i]) / ao)
-                .max(p_rod_min)
-                .max(pc)
-                .min(ceiling);
-            let pc_head = ((fo.force[i] + ao * p_rod_min) / ai)
-                .max(p_head_min)
-                .max(pc)
-                .min(ceiling);
-            let kp = S::from_f64(g.k_pressure);
-            let e_ph = pi - pc_head;
-            let e_pr = po - pc_rod;
-            let qi_reg = head_base - y.vi / beta_i * (kp * e_ph + state.dp_head[i]);
-            let qo_reg = rod_base + y.vo / beta_o * (kp * e_pr + state.dp_rod[i]);
-            // Working side: solve Ḟ_L = Ḟ* using the offside's flow.
-            let qi_work = (f_star + co * (rod_base - qo_reg)) / ci + head_base;
-            let qo_work = rod_base - (ci * (qi_reg - head_base) - f_star) / co;
-            let qi = S::select_ge(mode, zero, qi_work, qi_reg);
-            let qo = S::select_ge(mode, zero, qo_reg, qo_work);
-            tel.offside_error[i] = S::select_ge(mode, zero, e_pr, e_ph);
-            // d̂_p of the offside chamber adapts; the working side's is frozen.
-            let gp = S::from_f64(g.gamma_pressure);
-            let bound_p = S::from_f64(p.pressure_rate_bound);
-            let rate_h = S::select_ge(mode, zero, zero, gp * e_ph);
-            let rate_r = S::select_ge(mode, zero, gp * e_pr, zero);
-            let rate_h = law::project_rate(state.dp_head[i], rate_h, -bound_p, bound_p);
-            let rate_r = law::project_rate(state.dp_rod[i], rate_r, -bound_p, bound_p);
-            next.dp_head[i] = (state.dp_head[i] + t * rate_h).clamp(-bound_p, bound_p);
-            next.dp_rod[i] = (state.dp_rod[i] + t * rate_r).clamp(-bound_p, bound_p);
-            let one = S::one();
-            cmd.u_head[i] = a
-                .head_valve
-                .head_command(qi, ps, pi, tank, dp_min)
-                .clamp(-one, one);
-            cmd.u_rod[i] = a
-                .rod_valve
-                .rod_command(qo, ps, po, tank, dp_min)
-                .clamp(-one, one);
-            (qi, qo)
-        } else {
-            // One 4-way spool u: Q_i = k_i·u·√Δp_i, Q_o = k_o·u·√Δp_o with
-            // the drops of u's sign; Ḟ_L = c_i Q_i + c_o Q_o + rest = Ḟ*.
-            let dmin = S::from_f64(dp_min);
-            let root = |dp: S| dp.max(dmin).sqrt();
-            let ki = S::from_f64(a.head_valve.coefficient);
-            let ko = S::from_f64(a.rod_valve.coefficient);
-            let (ri_pos, ro_pos) = (root(ps - pi), root(po - tank));
-            let (ri_neg, ro_neg) = (root(pi - tank), root(ps - po));
-            let gain_pos = ci * ki * ri_pos + co * ko * ro_pos;
-            let gain_neg = ci * ki * ri_neg + co * ko * ro_neg;
-            let rest = -(ci * head_base) - co * rod_base;
-            let num = f_star - rest;
-            let zero = S::zero();
-            let u = num / S::select_ge(num, zero, gain_pos, gain_neg);
-            let one = S::one();
-            let u = a.head_valve.saturate(u).clamp(-one, one);
-            cmd.u_head[i] = u;
-            cmd.u_rod[i] = u;
-            let pos = S::select_ge(u, zero, one, zero);
-            let neg = one - pos;
-            let qi = ki * u * (pos * ri_pos + neg * ri_neg);
-            let qo = ko * u * (pos * ro_pos + neg * ro_neg);
-            (qi, qo)
+        let demand = ForceDemand {
+            force: fo.force[i],
+            rate: force_rate[i],
+            e2: e2[i],
         };
-        tel.flow_head[i] = qi;
-        tel.flow_rod[i] = qo;
-        for k in (1..COMMAND_QUEUE).rev() {
-            next.queue_head[i][k] = state.queue_head[i][k - 1];
-            next.queue_rod[i][k] = state.queue_rod[i][k - 1];
-        }
-        next.queue_head[i][0] = cmd.u_head[i];
-        next.queue_rod[i][0] = cmd.u_rod[i];
+        cylinder_command(&cx, i, a, y, demand, ps, &mut next, &mut cmd, &mut tel);
     }
 
     integrate(&cx, &mut next, &rates, &e2, &qd);

@@ -325,7 +325,7 @@ pub fn trace_controller<const N: usize>(
     assert_eq!(
         model.dof(),
         N,
-        "trace a Model<N> with exactly N joints (see exact_model)"
+        "trace a Model<N> with exactly N joints (see Model::to_capacity)"
     );
     let functions = ControllerFunction::ALL
         .iter()
@@ -411,8 +411,8 @@ pub fn fingerprint<const N: usize>(model: &Model<N>, params: &ArcParams<N>) -> u
 /// (`None` for a joint count outside 1..=12).
 pub fn exact_fingerprint<const M: usize>(model: &Model<M>, params: &ArcParams<M>) -> Option<u64> {
     fn at<const N: usize, const M: usize>(model: &Model<M>, params: &ArcParams<M>) -> Option<u64> {
-        let m = crate::model_fns::exact_model::<N, M>(model)?;
-        Some(fingerprint(&m, &exact_params::<N, M>(params)?))
+        let m = model.to_capacity::<N>()?;
+        Some(fingerprint(&m, &params.to_capacity::<N>()?))
     }
     match model.dof() {
         1 => at::<1, M>(model, params),
@@ -429,26 +429,4 @@ pub fn exact_fingerprint<const M: usize>(model: &Model<M>, params: &ArcParams<M>
         12 => at::<12, M>(model, params),
         _ => None,
     }
-}
-
-/// The same parameters for a model of capacity exactly `N` (the first `N`
-/// joints' entries; `None` when `M < N`).
-pub fn exact_params<const N: usize, const M: usize>(p: &ArcParams<M>) -> Option<ArcParams<N>> {
-    if N > M {
-        return None;
-    }
-    Some(ArcParams {
-        variant: p.variant,
-        period: p.period,
-        joints: core::array::from_fn(|i| p.joints[i]),
-        offside_pressure: p.offside_pressure,
-        mode_hysteresis: p.mode_hysteresis,
-        mode_dwell: p.mode_dwell,
-        min_pressure_drop: p.min_pressure_drop,
-        velocity_estimator: p.velocity_estimator,
-        regressor_filter: p.regressor_filter,
-        adaptation: p.adaptation,
-        force_rate: p.force_rate,
-        latency_periods: p.latency_periods,
-    })
 }

@@ -10,10 +10,10 @@ use hydrac_core::arc::ArcParams;
 
 use crate::controller_emit::{controller_module, variant_names};
 use crate::controller_fns::{
-    ControllerStats, TracedController, controller_stats, exact_params, trace_controller,
+    ControllerStats, TracedController, controller_stats, trace_controller,
 };
 use crate::emit::{format_file, function_item, wrap};
-use crate::model_fns::{self, FunctionStats, ModelFunction, TracedFunction, exact_model};
+use crate::model_fns::{self, FunctionStats, ModelFunction, TracedFunction};
 
 /// What the generator needs to know besides the model.
 #[derive(Clone, Debug, PartialEq)]
@@ -135,7 +135,7 @@ macro_rules! with_exact_dof {
     ($model:expr, $f:ident, $arg:expr, $($n:literal)*) => {{
         let m = $model;
         match m.dof() {
-            $($n => match exact_model::<$n, M>(m) {
+            $($n => match m.to_capacity::<$n>() {
                 Some(exact) => Ok($f::<$n, M>(&exact, $arg)),
                 None => Err(GenerateError::UnsupportedDof(m.dof())),
             },)*
@@ -179,7 +179,7 @@ pub fn trace_controllers<const M: usize>(
     ) -> Vec<TracedController> {
         controllers
             .iter()
-            .filter_map(exact_params::<N, M>)
+            .filter_map(|p| p.to_capacity::<N>())
             .map(|p| trace_controller(m, &p))
             .collect()
     }
@@ -198,7 +198,7 @@ pub fn controller_stats_all<const M: usize>(
     ) -> Vec<ControllerStats> {
         controllers
             .iter()
-            .filter_map(exact_params::<N, M>)
+            .filter_map(|p| p.to_capacity::<N>())
             .flat_map(|p| controller_stats(m, &p))
             .collect()
     }

@@ -172,7 +172,7 @@ pub struct FunctionStats {
 }
 
 /// Traces `function` of `model` (whose `dof()` must be `N`, see
-/// [`exact_model`]) into a graph.
+/// [`Model::to_capacity`](hydrac_core::model::Model::to_capacity)) into a graph.
 pub fn trace_graph<const N: usize>(
     model: &Model<N>,
     function: ModelFunction,
@@ -225,7 +225,7 @@ pub fn trace<const N: usize>(model: &Model<N>, function: ModelFunction) -> Trace
     assert_eq!(
         model.dof(),
         N,
-        "trace a Model<N> with exactly N joints (see exact_model)"
+        "trace a Model<N> with exactly N joints (see Model::to_capacity)"
     );
     TracedFunction {
         function,
@@ -246,17 +246,4 @@ pub fn stats<const N: usize>(model: &Model<N>, function: ModelFunction) -> Funct
         emitted: full.counts(),
         snapped: full.snapped,
     }
-}
-
-/// The same joints, gravity and hydraulics in a model of capacity exactly
-/// `N` (`None` unless `m.dof() == N`).
-pub fn exact_model<const N: usize, const M: usize>(m: &Model<M>) -> Option<Model<N>> {
-    if m.dof() != N {
-        return None;
-    }
-    let mut out = Model::<N>::new(m.gravity, m.hydraulics);
-    for j in m.joints() {
-        out.push(*j).ok()?;
-    }
-    Some(out)
 }

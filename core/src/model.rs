@@ -230,6 +230,21 @@ pub struct Model<const N: usize = MAX_DOF> {
     pub hydraulics: HydraulicSupply,
 }
 
+impl<const M: usize> Model<M> {
+    /// The same model at capacity exactly its joint count `N` (`None` when
+    /// `dof() != N`): the shape code generated for this manipulator takes.
+    pub fn to_capacity<const N: usize>(&self) -> Option<Model<N>> {
+        if self.dof() != N {
+            return None;
+        }
+        let mut out = Model::<N>::new(self.gravity, self.hydraulics);
+        for j in self.joints() {
+            out.push(*j).ok()?;
+        }
+        Some(out)
+    }
+}
+
 impl<const N: usize> Model<N> {
     /// An empty model (no joints).
     pub const fn new(gravity: [f64; 3], hydraulics: HydraulicSupply) -> Self {

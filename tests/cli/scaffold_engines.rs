@@ -13,8 +13,7 @@
 use std::sync::OnceLock;
 
 use hydrac::engines::{Compiled, EngineChoice};
-use hydrac_codegen::controller_fns::{exact_params, fingerprint};
-use hydrac_codegen::model_fns::exact_model;
+use hydrac_codegen::controller_fns::fingerprint;
 use hydrac_core::arc::ArcVariant;
 use hydrac_core::{Command, Controller, Measurement, Reference, Telemetry};
 use hydrac_spec::Checked;
@@ -104,11 +103,11 @@ fn label(n: usize) -> &'static str {
 /// of `c` records.
 fn compiled<const N: usize>(c: &Checked) -> Vec<Compiled> {
     let model = model_from_checked(c).expect("model");
-    let exact = exact_model::<N, { hydrac_core::MAX_DOF }>(&model).expect("N joints");
+    let exact = model.to_capacity::<N>().expect("N joints");
     generated_params(c, &model)
         .iter()
         .map(|p| {
-            let p = exact_params::<N, { hydrac_core::MAX_DOF }>(p).expect("params");
+            let p = p.to_capacity::<N>().expect("params");
             let v: ArcVariant = p.variant;
             Compiled::new::<N>(v, fingerprint(&exact, &p), label(N), || {
                 Box::new(Stub) as Box<dyn Controller<N>>

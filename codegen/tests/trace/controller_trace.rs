@@ -3,8 +3,7 @@
 //! optimizer on their own, without the emitter), and the traced step's
 //! arguments are exactly the places of the state, measurement and reference.
 
-use hydrac_codegen::controller_fns::{Numbers, exact_params, trace_controller};
-use hydrac_codegen::model_fns::exact_model;
+use hydrac_codegen::controller_fns::{Numbers, trace_controller};
 use hydrac_core::Model;
 use hydrac_core::arc::{ArcMeasurement, ArcReference, ArcVariant, arc_init, arc_step};
 
@@ -21,14 +20,14 @@ fn checked(name: &str) -> hydrac_spec::Checked {
 fn interpreted_step_matches_direct_engine() {
     let c = checked("rig4");
     let model: Model = hydrac_spec::model::model_from_checked(&c).expect("model");
-    let exact: Model<4> = exact_model(&model).expect("4 joints");
+    let exact: Model<4> = model.to_capacity().expect("4 joints");
     for v in [
         ArcVariant::C1Lugre,
         ArcVariant::C2CoulombViscous,
         ArcVariant::CoupledValve,
     ] {
         let p = hydrac_spec::controller_params::arc_params(&c, &model, v);
-        let p4 = exact_params::<4, 12>(&p).expect("params");
+        let p4 = p.to_capacity::<4>().expect("params");
         let traced = trace_controller(&exact, &p4);
         let step = traced.step();
         let supply = exact.hydraulics.supply.max_pressure();

@@ -311,6 +311,31 @@ pub const DEFAULT_FLOW_FRACTION: f64 = 0.01;
 /// Default smoothing velocity ε of C2's tanh when the model has none, rad/s.
 pub const DEFAULT_SMOOTHING: f64 = 0.01;
 
+impl<const M: usize> ArcParams<M> {
+    /// The same parameters at capacity `N` (the first `N` joints' entries;
+    /// `None` when `N > M`): how a spec checked at `MAX_DOF` reaches code
+    /// generated for exactly its joint count.
+    pub fn to_capacity<const N: usize>(&self) -> Option<ArcParams<N>> {
+        if N > M {
+            return None;
+        }
+        Some(ArcParams {
+            variant: self.variant,
+            period: self.period,
+            joints: core::array::from_fn(|i| self.joints[i]),
+            offside_pressure: self.offside_pressure,
+            mode_hysteresis: self.mode_hysteresis,
+            mode_dwell: self.mode_dwell,
+            min_pressure_drop: self.min_pressure_drop,
+            velocity_estimator: self.velocity_estimator,
+            regressor_filter: self.regressor_filter,
+            adaptation: self.adaptation,
+            force_rate: self.force_rate,
+            latency_periods: self.latency_periods,
+        })
+    }
+}
+
 impl<const N: usize> ArcParams<N> {
     /// Parameters for `model`: the settings' gains on every joint, nominal
     /// (fixed) parameters from the model, and default bounds scaled by each

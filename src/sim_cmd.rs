@@ -33,8 +33,8 @@ pub(crate) fn sim(args: &SimArgs) -> ExitCode {
 
 fn sim_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SimArgs) -> ExitCode {
     use hydrac_runtime::report::{RunInfo, figures, metrics_json, summary_table};
+    use hydrac_runtime::sim::observers::{CsvLog, SeriesRecorder};
     use hydrac_runtime::sim::{Progress, SetupError, SimError, SimOptions, SimSetup, simulate};
-    use hydrac_runtime::sim_log::{CsvLog, Traces};
 
     let names: Vec<&str> = checked
         .spec
@@ -120,7 +120,7 @@ fn sim_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SimArgs) -> E
             bar.set_position(pos);
         }
     });
-    let mut observers = (Traces::default(), (progress, log));
+    let mut observers = (SeriesRecorder::default(), (progress, log));
     let options = SimOptions {
         substeps: args.substeps.max(1),
         seed: args.seed,

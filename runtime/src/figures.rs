@@ -34,7 +34,7 @@ const PANEL_HEIGHT: u32 = 230;
 
 /// One time series to draw.
 #[derive(Debug, Clone, Copy)]
-pub struct Trace<'a> {
+pub struct Series<'a> {
     /// Legend label (e.g. the controller's name).
     pub label: &'a str,
     /// Sample times, s.
@@ -51,7 +51,7 @@ pub struct ErrorPanel<'a> {
     /// True for a prismatic joint (error in m or mm), false for revolute (rad).
     pub prismatic: bool,
     /// The error traces `e1 = q − q_d`, SI; several to compare controllers.
-    pub traces: Vec<Trace<'a>>,
+    pub traces: Vec<Series<'a>>,
 }
 
 /// One subplot of the pressure figure: one cylinder.
@@ -236,7 +236,7 @@ fn panel(
         filled: false,
         stroke_width: if s.reference { 2 } else { 1 },
     };
-    // Traces first, reference lines over them.
+    // SeriesRecorder first, reference lines over them.
     for s in series.iter().filter(|s| !s.reference) {
         chart
             .draw_series(LineSeries::new(s.points.iter().copied(), style(s)))

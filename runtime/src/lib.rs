@@ -8,13 +8,13 @@
 //!   [`Reference`](hydrac_core::Reference).
 //! - [`metrics`]: e_max, ITAE, RMS, offside pressure statistics and energies,
 //!   accumulated by a [`MetricsRecorder`].
-//! - [`log`]: the per-run CSV log ([`RunLog`]).
+//! - [`log`]: the per-run CSV format, its writer ([`RunLog`]) and reader.
 //! - [`figures`]: tracking-error and pressure figures as SVG.
-//! - [`plant`]: the simulated plant's true parameters (nominal +
+//! - [`true_plant`]: the simulated plant's true parameters (nominal +
 //!   `uncertainty.plant`).
 //! - [`sim`]: the plant simulator and the closed loop (integrator, sensors,
-//!   zero-order hold, end stops).
-//! - [`sim_log`]: the run's CSV log and the traces for figures.
+//!   zero-order hold, end stops), and its observers (the run's CSV log, the
+//!   series kept for figures).
 //! - [`controllers`]: the controllers available by name (`pid`).
 //! - [`noise`]: the seeded, portable Gaussian stream.
 //! - [`report`]: a run's summary table, JSON and figures.
@@ -31,12 +31,11 @@ pub mod figures;
 pub mod log;
 pub mod metrics;
 pub mod noise;
-pub mod plant;
 pub mod report;
 pub mod sim;
-pub mod sim_log;
 pub mod sweep;
 pub mod trajectory;
+pub mod true_plant;
 pub mod tune;
 
 pub use log::{FloatFormat, LogTable, RunLog};

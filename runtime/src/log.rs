@@ -197,9 +197,27 @@ impl<W: Write> RunLog<W> {
         t: &Telemetry<N>,
         extra: &[f64],
     ) -> io::Result<()> {
-        if N != self.joints || extra.len() != self.extra {
+        let all: [usize; N] = core::array::from_fn(|k| k);
+        self.write_slots(m, r, c, t, &all, extra)
+    }
+
+    /// Appends one row for the joint slots `slots` only (in that order; the
+    /// simulator logs its tracked joints). `slots.len()` and `extra.len()`
+    /// must match the header.
+    pub fn write_slots<const N: usize>(
+        &mut self,
+        m: &Measurement<N>,
+        r: &Reference<N>,
+        c: &Command<N>,
+        t: &Telemetry<N>,
+        slots: &[usize],
+        extra: &[f64],
+    ) -> io::Result<()> {
+        if slots.len() != self.joints || extra.len() != self.extra || slots.iter().any(|&i| i >= N)
+        {
             return Err(invalid(format!(
-                "log row with {N} joints and {} extra values, header has {} and {}",
+                "log row with {} of {N} joint slots and {} extra values, header has {} and {}",
+                slots.len(),
                 extra.len(),
                 self.joints,
                 self.extra
@@ -212,12 +230,12 @@ impl<W: Write> RunLog<W> {
             &m.q, &r.q, &r.qd, &e, &m.p_head, &m.p_rod, &c.u_head, &c.u_rod,
         ];
         for g in before_mode {
-            for &x in g {
-                self.num(x);
+            for &i in slots {
+                self.num(g[i]);
             }
         }
-        for k in 0..N {
-            let _ = write!(self.line, ",{}", t.mode[k]);
+        for &i in slots {
+            let _ = write!(self.line, ",{}", t.mode[i]);
         }
         let after_mode: [&[f64; N]; 4] = [
             &t.qd_est,
@@ -226,17 +244,17 @@ impl<W: Write> RunLog<W> {
             &t.disturbance_est,
         ];
         for g in after_mode {
-            for &x in g {
-                self.num(x);
+            for &i in slots {
+                self.num(g[i]);
             }
         }
         for p in 0..4 {
-            for k in 0..N {
-                self.num(t.theta[k][p]);
+            for &i in slots {
+                self.num(t.theta[i][p]);
             }
         }
-        for &x in &t.offside_setpoint {
-            self.num(x);
+        for &i in slots {
+            self.num(t.offside_setpoint[i]);
         }
         for &x in extra {
             self.num(x);
@@ -249,6 +267,14 @@ impl<W: Write> RunLog<W> {
         out.write_all(self.line.as_bytes())?;
         self.rows += 1;
         Ok(())
+    }
+
+    /// Flushes what is buffered (the log stays open).
+    pub fn flush(&mut self) -> io::Result<()> {
+        match self.out.as_mut() {
+            Some(out) => out.flush(),
+            None => Ok(()),
+        }
     }
 
     /// Flushes and returns the underlying writer.

@@ -4,10 +4,10 @@
 use serde_json::{Value, json};
 
 use crate::figures::{
-    ErrorPanel, ErrorScale, FigureError, PressurePanel, Trace, pressures_svg, tracking_error_svg,
+    ErrorPanel, ErrorScale, FigureError, PressurePanel, Series, pressures_svg, tracking_error_svg,
 };
 use crate::metrics::{JointMetrics, Metrics};
-use crate::sim_log::Traces;
+use crate::sim::observers::SeriesRecorder;
 
 /// Everything about a run that the table and the JSON state besides the
 /// metrics.
@@ -220,7 +220,7 @@ pub fn summary_table(info: &RunInfo<'_>, m: &Metrics) -> String {
 /// Fig. 4) and the chamber pressures against `p_c` per cylinder (Fig. 5).
 pub fn figures(
     info: &RunInfo<'_>,
-    traces: &Traces,
+    traces: &SeriesRecorder,
     p_c: f64,
 ) -> Result<(String, String), FigureError> {
     let title = format!("{} {} — {}", info.spec, info.experiment, info.controller);
@@ -231,7 +231,7 @@ pub fn figures(
         .map(|(k, j)| ErrorPanel {
             joint: j,
             prismatic: info.prismatic.get(k).copied().unwrap_or(false),
-            traces: vec![Trace {
+            traces: vec![Series {
                 label: info.controller,
                 time: &traces.time,
                 values: traces.error.get(k).map_or(&[][..], |v| v.as_slice()),

@@ -47,8 +47,8 @@ use crate::compare::{CompareError, run_one};
 use crate::compare::{RunResult, focus_joint};
 use crate::controllers::{C1, C2, CONTENDERS, Contender, ControllerFactory};
 use crate::metrics::JointMetrics;
-use crate::plant::true_model;
 use crate::sim::{SimOptions, SimSetup};
+use crate::true_plant::true_model;
 
 /// The seed of run `k` of a sweep with base seed `base`.
 pub fn run_seed(base: u64, k: usize) -> u64 {
@@ -232,7 +232,7 @@ pub fn draw_plants<const N: usize>(
         experiment: names.first().cloned().unwrap_or_default(),
         error: crate::sim::SetupError::Model(e),
     })?;
-    let true_dist = crate::plant::true_disturbance::<N>(checked);
+    let true_dist = crate::true_plant::true_disturbance::<N>(checked);
     Ok(runs
         .map(|k| draw_plant(checked, &truth, &true_dist, k, run_seed(seed, k)))
         .collect())

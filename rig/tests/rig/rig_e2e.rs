@@ -17,7 +17,7 @@ use hydrac_rig::candump::{Logged, parse_line};
 use hydrac_rig::emulator::EmulatorConfig;
 use hydrac_runtime::controllers;
 use hydrac_runtime::metrics::Metrics;
-use hydrac_runtime::sim::{Observer, PeriodRecord, SimOptions, SimSetup, simulate};
+use hydrac_runtime::sim::{Observer, SimInstant, SimOptions, SimSetup, simulate};
 
 const JOINTS: [&str; 4] = ["swing", "boom", "arm", "bucket"];
 
@@ -223,7 +223,7 @@ fn early_positions(
 ) -> (Vec<[f64; 4]>, Vec<[f64; 4]>) {
     struct Positions(Vec<[f64; 4]>);
     impl Observer<4> for Positions {
-        fn period(&mut self, r: &PeriodRecord<'_, 4>) -> std::io::Result<()> {
+        fn period(&mut self, r: &SimInstant<'_, 4>) -> std::io::Result<()> {
             self.0.push(r.state.q);
             Ok(())
         }

@@ -7,7 +7,7 @@ use hydrac_core::arc::ArcVariant;
 use super::json::*;
 use super::study::*;
 use crate::controllers::{C1, C2};
-use crate::figures::{ErrorPanel, ErrorScale, PressurePanel, Trace};
+use crate::figures::{ErrorPanel, ErrorScale, PressurePanel, Series};
 
 /// The figures of one experiment as (file name, SVG): the tracking error of
 /// C1 against C2 per joint (paper Fig. 4) and, for each independent-metering
@@ -36,7 +36,7 @@ pub fn figures(spec: &str, e: &ExperimentResult) -> Result<Vec<(String, String)>
                     .iter()
                     .filter_map(|r| {
                         let t = r.traces.as_ref()?;
-                        Some(Trace {
+                        Some(Series {
                             label: r.contender.label,
                             time: &t.time,
                             values: t.error.get(k).map_or(&[][..], |v| v.as_slice()),

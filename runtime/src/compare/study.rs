@@ -11,8 +11,8 @@ use hydrac_spec::model::model_with_capacity;
 
 use crate::controllers::{C1, C2, CONTENDERS, Contender, ControllerFactory, UnknownController};
 use crate::metrics::{JointMetrics, Metrics};
+use crate::sim::observers::{CsvLog, SeriesRecorder};
 use crate::sim::{Progress, SetupError, SimError, SimOptions, SimSetup, simulate};
-use crate::sim_log::{CsvLog, Traces};
 
 /// The paper's Table 1 (swing joint, their rig): C1 e_max, C1 ITAE, and the
 /// improvement of C1 over C2 in e_max and ITAE (%), for Set 1 and Set 2.
@@ -162,7 +162,7 @@ pub struct RunResult {
     /// Wall-clock time of the run, s.
     pub wall_time: f64,
     /// The traces, with [`CompareOptions::keep_traces`].
-    pub traces: Option<Traces>,
+    pub traces: Option<SeriesRecorder>,
     /// The CSV log written, with [`CompareOptions::log_dir`].
     pub log: Option<PathBuf>,
 }
@@ -429,7 +429,7 @@ fn run_observed<const N: usize, F: ControllerFactory<N> + ?Sized>(
             done.set(now);
         }
     });
-    let mut observers = ((keep_traces.then(Traces::default), log), ticks);
+    let mut observers = ((keep_traces.then(SeriesRecorder::default), log), ticks);
     let started = Instant::now();
     let result = simulate(setup, &mut *controller, options, &mut observers);
     // The rest of a run that ended early (diverged).

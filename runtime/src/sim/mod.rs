@@ -88,6 +88,7 @@
 //! integrated with the state, not sampled at the control rate.
 
 mod integrator;
+pub mod observers;
 mod run;
 mod setup;
 

@@ -13,7 +13,7 @@ use crate::noise::Gaussian;
 
 /// What an observer sees at every control instant.
 #[derive(Debug, Clone, Copy)]
-pub struct PeriodRecord<'a, const N: usize> {
+pub struct SimInstant<'a, const N: usize> {
     /// The run's setup (tracked joints, names, rates).
     pub setup: &'a SimSetup<N>,
     /// The controller's input (with noise).
@@ -37,7 +37,7 @@ pub struct PeriodRecord<'a, const N: usize> {
 /// Receives every control instant of a run (logs, figures, progress).
 pub trait Observer<const N: usize> {
     /// One control instant.
-    fn period(&mut self, r: &PeriodRecord<'_, N>) -> io::Result<()>;
+    fn period(&mut self, r: &SimInstant<'_, N>) -> io::Result<()>;
     /// The run ended (normally or not); flush here.
     fn finish(&mut self) -> io::Result<()> {
         Ok(())
@@ -45,13 +45,13 @@ pub trait Observer<const N: usize> {
 }
 
 impl<const N: usize> Observer<N> for () {
-    fn period(&mut self, _: &PeriodRecord<'_, N>) -> io::Result<()> {
+    fn period(&mut self, _: &SimInstant<'_, N>) -> io::Result<()> {
         Ok(())
     }
 }
 
 impl<const N: usize, A: Observer<N>, B: Observer<N>> Observer<N> for (A, B) {
-    fn period(&mut self, r: &PeriodRecord<'_, N>) -> io::Result<()> {
+    fn period(&mut self, r: &SimInstant<'_, N>) -> io::Result<()> {
         self.0.period(r)?;
         self.1.period(r)
     }
@@ -63,7 +63,7 @@ impl<const N: usize, A: Observer<N>, B: Observer<N>> Observer<N> for (A, B) {
 }
 
 impl<const N: usize, T: Observer<N> + ?Sized> Observer<N> for &mut T {
-    fn period(&mut self, r: &PeriodRecord<'_, N>) -> io::Result<()> {
+    fn period(&mut self, r: &SimInstant<'_, N>) -> io::Result<()> {
         (**self).period(r)
     }
     fn finish(&mut self) -> io::Result<()> {
@@ -72,7 +72,7 @@ impl<const N: usize, T: Observer<N> + ?Sized> Observer<N> for &mut T {
 }
 
 impl<const N: usize, T: Observer<N>> Observer<N> for Option<T> {
-    fn period(&mut self, r: &PeriodRecord<'_, N>) -> io::Result<()> {
+    fn period(&mut self, r: &SimInstant<'_, N>) -> io::Result<()> {
         match self {
             Some(o) => o.period(r),
             None => Ok(()),
@@ -90,7 +90,7 @@ impl<const N: usize, T: Observer<N>> Observer<N> for Option<T> {
 pub struct Progress<F: FnMut(f64)>(pub F);
 
 impl<const N: usize, F: FnMut(f64)> Observer<N> for Progress<F> {
-    fn period(&mut self, r: &PeriodRecord<'_, N>) -> io::Result<()> {
+    fn period(&mut self, r: &SimInstant<'_, N>) -> io::Result<()> {
         (self.0)(r.progress);
         Ok(())
     }
@@ -401,7 +401,7 @@ fn run_loop<const N: usize, C: Controller<N> + ?Sized, O: Observer<N> + ?Sized>(
         let d = SampleData::new(setup, &xk, &sig_k, Some(&r.q), Some(&tel));
         coarse.record(&d.sample(n, t, &sig_k));
         observer
-            .period(&PeriodRecord {
+            .period(&SimInstant {
                 setup,
                 measurement: &meas,
                 reference: &r,

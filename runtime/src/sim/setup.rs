@@ -10,8 +10,8 @@ use hydrac_spec::Checked;
 use hydrac_spec::model::{FromSpecError, model_with_capacity};
 
 use crate::metrics::MetricsConfig;
-use crate::plant::{true_disturbance, true_model_from};
 use crate::trajectory::{Experiment, TrajectoryError};
+use crate::true_plant::{true_disturbance, true_model_from};
 
 /// Integration steps per control period by default (600 Hz at a 300 Hz
 /// control rate).

@@ -1,7 +1,7 @@
 //! SVG figures: valid XML, one polyline per series, labels, thinning.
 
 use hydrac_runtime::figures::{
-    ErrorPanel, ErrorScale, MAX_POINTS, PALETTE, PC_COLOR, PressurePanel, Trace, pressures_svg,
+    ErrorPanel, ErrorScale, MAX_POINTS, PALETTE, PC_COLOR, PressurePanel, Series, pressures_svg,
     thin, tracking_error_svg,
 };
 
@@ -55,12 +55,12 @@ fn tracking_error_figure_has_one_line_per_trace_and_labels() {
             joint: "swing",
             prismatic: false,
             traces: vec![
-                Trace {
+                Series {
                     label: "C1",
                     time: &t,
                     values: &a,
                 },
-                Trace {
+                Series {
                     label: "C2",
                     time: &t,
                     values: &b,
@@ -70,7 +70,7 @@ fn tracking_error_figure_has_one_line_per_trace_and_labels() {
         ErrorPanel {
             joint: "boom",
             prismatic: false,
-            traces: vec![Trace {
+            traces: vec![Series {
                 label: "pid <k=2> & ff",
                 time: &t,
                 values: &b,
@@ -79,7 +79,7 @@ fn tracking_error_figure_has_one_line_per_trace_and_labels() {
         ErrorPanel {
             joint: "slide",
             prismatic: true,
-            traces: vec![Trace {
+            traces: vec![Series {
                 label: "",
                 time: &t,
                 values: &a,
@@ -213,12 +213,12 @@ fn degenerate_inputs_still_draw_or_fail_cleanly() {
         joint: "j",
         prismatic: false,
         traces: vec![
-            Trace {
+            Series {
                 label: "nan",
                 time: &t,
                 values: &nan,
             },
-            Trace {
+            Series {
                 label: "zero",
                 time: &t,
                 values: &flat,
@@ -263,7 +263,7 @@ fn text_span(n: &roxmltree::Node) -> Option<(f64, f64)> {
 #[test]
 fn labels_stay_on_the_canvas_the_legend_off_the_data_and_p_c_on_top() {
     let t: Vec<f64> = (0..6001).map(|i| i as f64 / 300.0).collect();
-    // Traces that fill the plot up to its right edge (where the legend was).
+    // SeriesRecorder that fill the plot up to its right edge (where the legend was).
     let head: Vec<f64> = t.iter().map(|t| 1.5e6 + 1e6 * (2.0 * t).sin()).collect();
     let rod: Vec<f64> = t.iter().map(|t| 1.5e6 + 1e5 * (9.0 * t).sin()).collect();
     let pressure = pressures_svg(
@@ -283,12 +283,12 @@ fn labels_stay_on_the_canvas_the_legend_off_the_data_and_p_c_on_top() {
             joint: "swing",
             prismatic: false,
             traces: vec![
-                Trace {
+                Series {
                     label: "c1",
                     time: &t,
                     values: &head,
                 },
-                Trace {
+                Series {
                     label: "c2",
                     time: &t,
                     values: &rod,

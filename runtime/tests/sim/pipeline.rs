@@ -5,7 +5,7 @@ use std::path::Path;
 
 use hydrac_core::controller::MODE_HEAD_WORKING;
 use hydrac_core::{Command, Measurement, Telemetry};
-use hydrac_runtime::figures::{ErrorPanel, ErrorScale, Trace, tracking_error_svg};
+use hydrac_runtime::figures::{ErrorPanel, ErrorScale, Series, tracking_error_svg};
 use hydrac_runtime::log::{FloatFormat, LogTable, RunLog};
 use hydrac_runtime::metrics::{MetricsConfig, MetricsRecorder, Sample};
 use hydrac_runtime::trajectory::Experiment;
@@ -95,7 +95,7 @@ fn a_delayed_follower_scores_as_expected() {
         .map(|(j, e)| ErrorPanel {
             joint: j,
             prismatic: false,
-            traces: vec![Trace {
+            traces: vec![Series {
                 label: "delay",
                 time: &time,
                 values: e,

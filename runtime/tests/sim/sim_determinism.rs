@@ -6,8 +6,8 @@ use std::path::{Path, PathBuf};
 
 use hydrac_runtime::controllers;
 use hydrac_runtime::log::{FloatFormat, LogTable, RunLog};
-use hydrac_runtime::sim::{Observer, PeriodRecord, SimOptions, SimSetup, simulate};
-use hydrac_runtime::sim_log::{CsvLog, extra_columns, extra_values};
+use hydrac_runtime::sim::observers::{CsvLog, extra_columns, extra_values};
+use hydrac_runtime::sim::{Observer, SimInstant, SimOptions, SimSetup, simulate};
 use hydrac_spec::Checked;
 
 fn manipulators() -> PathBuf {
@@ -67,7 +67,7 @@ fn same_seed_same_bytes() {
 struct Both(RunLog<Vec<u8>>, CsvLog<Vec<u8>>, Vec<f64>);
 
 impl Observer<4> for Both {
-    fn period(&mut self, r: &PeriodRecord<'_, 4>) -> io::Result<()> {
+    fn period(&mut self, r: &SimInstant<'_, 4>) -> io::Result<()> {
         extra_values(r, &mut self.2);
         self.0
             .write_row(r.measurement, r.reference, r.command, r.telemetry, &self.2)?;

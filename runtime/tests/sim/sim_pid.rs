@@ -9,10 +9,10 @@ use std::path::{Path, PathBuf};
 use hydrac_runtime::controllers;
 use hydrac_runtime::log::{FloatFormat, LogTable};
 use hydrac_runtime::metrics::Metrics;
+use hydrac_runtime::sim::observers::CsvLog;
 use hydrac_runtime::sim::{
-    Method, Observer, PeriodRecord, RunReport, SimError, SimOptions, SimSetup, simulate,
+    Method, Observer, RunReport, SimError, SimInstant, SimOptions, SimSetup, simulate,
 };
-use hydrac_runtime::sim_log::CsvLog;
 use hydrac_spec::{Checked, DirReader};
 
 fn manipulators() -> PathBuf {
@@ -30,7 +30,7 @@ fn load(name: &str) -> Checked {
 struct PeakPressure(f64);
 
 impl<const N: usize> Observer<N> for PeakPressure {
-    fn period(&mut self, r: &PeriodRecord<'_, N>) -> io::Result<()> {
+    fn period(&mut self, r: &SimInstant<'_, N>) -> io::Result<()> {
         for &i in &r.setup.tracked {
             self.0 = self.0.max(r.state.p_head[i]).max(r.state.p_rod[i]);
         }
@@ -164,7 +164,7 @@ fn passive_joints_get_no_command_and_are_not_tracked() {
     assert_eq!(setup.tracked, [0, 1]);
     struct Closed(bool);
     impl Observer<4> for Closed {
-        fn period(&mut self, r: &PeriodRecord<'_, 4>) -> io::Result<()> {
+        fn period(&mut self, r: &SimInstant<'_, 4>) -> io::Result<()> {
             self.0 &= r.command.u_head[2] == 0.0 && r.command.u_rod[2] == 0.0;
             self.0 &= r.state.q[2].abs() <= 30f64.to_radians() + 1e-12;
             Ok(())

@@ -1,10 +1,9 @@
 //! Observers of a simulation run: the CSV log ([`CsvLog`]) and the traces
-//! kept in memory for the figures ([`Traces`]).
+//! kept in memory for the figures ([`SeriesRecorder`]).
 //!
-//! The CSV has exactly the layout of [`RunLog`](crate::log::RunLog) — same
-//! header rules, same number format, same column order — for the *tracked*
-//! joints only (a model of capacity `N` may have unused or passive slots;
-//! `RunLog` always writes all `N`). After the standard columns come the true
+//! The CSV is a [`RunLog`](crate::log::RunLog) — same header rules, same
+//! number format, same column order — for the *tracked* joints only (a
+//! model of capacity `N` may have unused or passive slots). After the standard columns come the true
 //! plant's, per tracked joint `<j>` in this order:
 //!
 //! | column | unit | what |
@@ -23,10 +22,10 @@
 //!
 //! and last `supply_pressure` (Pa) and `supply_flow` (m³/s).
 
-use std::io::{self, BufWriter, Write};
+use std::io::{self, Write};
 
-use crate::log::{FloatFormat, column_names, push_number};
-use crate::sim::{Observer, PeriodRecord};
+use crate::log::{FloatFormat, RunLog};
+use crate::sim::{Observer, SimInstant};
 
 /// The per-joint true-plant column groups, in order.
 pub const TRUE_SIGNALS: [&str; 11] = [
@@ -57,7 +56,7 @@ pub fn extra_columns<J: AsRef<str>>(joints: &[J]) -> Vec<String> {
 }
 
 /// The extra values of one record, in [`extra_columns`] order.
-pub fn extra_values<const N: usize>(r: &PeriodRecord<'_, N>, out: &mut Vec<f64>) {
+pub fn extra_values<const N: usize>(r: &SimInstant<'_, N>, out: &mut Vec<f64>) {
     out.clear();
     let x = r.state;
     let s = r.signals;
@@ -82,116 +81,56 @@ pub fn extra_values<const N: usize>(r: &PeriodRecord<'_, N>, out: &mut Vec<f64>)
     out.push(s.supply_flow);
 }
 
-/// Writes the run's CSV (see the [module docs](self)).
+/// Writes the run's CSV (see the [module docs](self)): a [`RunLog`] over
+/// the tracked joint slots with the true plant's columns as its extra ones.
 pub struct CsvLog<W: Write> {
-    out: BufWriter<W>,
-    format: FloatFormat,
-    line: String,
+    log: RunLog<W>,
     extra: Vec<f64>,
-    rows: usize,
 }
 
 impl<W: Write> CsvLog<W> {
     /// Starts a log for the tracked `joints` and writes the header. Fails,
-    /// like `RunLog`, if two columns would get the same name.
+    /// like [`RunLog::new`], if two columns would get the same name.
     pub fn new<J: AsRef<str>>(out: W, joints: &[J], format: FloatFormat) -> io::Result<Self> {
-        let cols = column_names(joints, &extra_columns(joints));
-        let mut seen = std::collections::HashSet::new();
-        if let Some(dup) = cols.iter().find(|c| !seen.insert(c.as_str())) {
-            return Err(io::Error::new(
-                io::ErrorKind::InvalidInput,
-                format!(
-                    "two log columns would be named `{dup}` (names are sanitized to [A-Za-z0-9_])"
-                ),
-            ));
-        }
-        let mut out = BufWriter::with_capacity(1 << 16, out);
-        out.write_all(cols.join(",").as_bytes())?;
-        out.write_all(b"\n")?;
         Ok(CsvLog {
-            out,
-            format,
-            line: String::with_capacity(8192),
+            log: RunLog::new(out, joints, &extra_columns(joints), format)?,
             extra: Vec::new(),
-            rows: 0,
         })
     }
 
     /// Rows written (header excluded).
     pub fn rows(&self) -> usize {
-        self.rows
+        self.log.rows()
     }
 
     /// Flushes and returns the writer.
     pub fn into_inner(self) -> io::Result<W> {
-        self.out.into_inner().map_err(|e| e.into_error())
-    }
-
-    fn num(&mut self, x: f64) {
-        self.line.push(',');
-        push_number(&mut self.line, self.format, x);
+        self.log.finish()
     }
 }
 
 impl<const N: usize, W: Write> Observer<N> for CsvLog<W> {
-    fn period(&mut self, r: &PeriodRecord<'_, N>) -> io::Result<()> {
-        use std::fmt::Write as _;
-        let (m, re, c, t) = (r.measurement, r.reference, r.command, r.telemetry);
-        self.line.clear();
-        push_number(&mut self.line, self.format, m.time);
-        let idx = &r.setup.tracked;
-        let e: [f64; N] = core::array::from_fn(|k| m.q[k] - re.q[k]);
-        let before_mode: [&[f64; N]; 8] = [
-            &m.q, &re.q, &re.qd, &e, &m.p_head, &m.p_rod, &c.u_head, &c.u_rod,
-        ];
-        for g in before_mode {
-            for &i in idx {
-                self.num(g[i]);
-            }
-        }
-        for &i in idx {
-            let _ = write!(self.line, ",{}", t.mode[i]);
-        }
-        let after_mode: [&[f64; N]; 4] = [
-            &t.qd_est,
-            &t.force_desired,
-            &t.friction_est,
-            &t.disturbance_est,
-        ];
-        for g in after_mode {
-            for &i in idx {
-                self.num(g[i]);
-            }
-        }
-        for p in 0..4 {
-            for &i in idx {
-                self.num(t.theta[i][p]);
-            }
-        }
-        for &i in idx {
-            self.num(t.offside_setpoint[i]);
-        }
-        let mut extra = std::mem::take(&mut self.extra);
-        extra_values(r, &mut extra);
-        for &x in &extra {
-            self.num(x);
-        }
-        self.extra = extra;
-        self.line.push('\n');
-        self.out.write_all(self.line.as_bytes())?;
-        self.rows += 1;
-        Ok(())
+    fn period(&mut self, r: &SimInstant<'_, N>) -> io::Result<()> {
+        extra_values(r, &mut self.extra);
+        self.log.write_slots(
+            r.measurement,
+            r.reference,
+            r.command,
+            r.telemetry,
+            &r.setup.tracked,
+            &self.extra,
+        )
     }
 
     fn finish(&mut self) -> io::Result<()> {
-        self.out.flush()
+        self.log.flush()
     }
 }
 
 /// Time series of the tracked joints kept for the figures: the true
 /// tracking error and chamber pressures at every control instant.
 #[derive(Debug, Clone, Default)]
-pub struct Traces {
+pub struct SeriesRecorder {
     /// Sample times, s.
     pub time: Vec<f64>,
     /// True `q − q_d` per tracked joint.
@@ -202,8 +141,8 @@ pub struct Traces {
     pub p_rod: Vec<Vec<f64>>,
 }
 
-impl<const N: usize> Observer<N> for Traces {
-    fn period(&mut self, r: &PeriodRecord<'_, N>) -> io::Result<()> {
+impl<const N: usize> Observer<N> for SeriesRecorder {
+    fn period(&mut self, r: &SimInstant<'_, N>) -> io::Result<()> {
         let idx = &r.setup.tracked;
         if self.error.len() != idx.len() {
             self.error = vec![Vec::new(); idx.len()];

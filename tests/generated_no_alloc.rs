@@ -9,18 +9,11 @@ mod counting_alloc;
 
 use std::hint::black_box;
 
-use hydrac_core::arc::{ArcMeasurement, ArcReference, ArcState};
+use hydrac_core::arc::{ArcMeasurement, ArcOutput, ArcReference, ArcState};
 use hydrac_core::{Command, Controller, Measurement, Reference, Telemetry};
 
-type StepFn<const N: usize> = fn(
-    &ArcState<f64, N>,
-    &ArcMeasurement<f64, N>,
-    &ArcReference<f64, N>,
-) -> (
-    ArcState<f64, N>,
-    hydrac_core::arc::ArcCommand<f64, N>,
-    hydrac_core::arc::ArcTelemetry<f64, N>,
-);
+type StepFn<const N: usize> =
+    fn(&ArcState<f64, N>, &ArcMeasurement<f64, N>, &ArcReference<f64, N>) -> ArcOutput<f64, N>;
 
 /// Allocations of `init` + 1,000 steps of one engine, and of 1,000 steps of
 /// its controller type.
@@ -45,9 +38,9 @@ fn count<const N: usize, C: Controller<N>>(
                 qdd: [0.0; N],
                 qddd: [0.0; N],
             };
-            let (next, cmd, _tel) = step(black_box(&s), black_box(&m), black_box(&r));
-            black_box(cmd);
-            s = next;
+            let out = step(black_box(&s), black_box(&m), black_box(&r));
+            black_box(out.command);
+            s = out.state;
         }
         black_box(s);
     });

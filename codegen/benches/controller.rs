@@ -68,7 +68,7 @@ fn inputs<const N: usize>(
             m.q[i] = r.q[i] + 1e-4 * (13.0 * t + i as f64).sin();
             m.p_head[i] = supply * (0.35 + 0.05 * (3.0 * t + i as f64).sin());
         }
-        s = arc_step(model, params, &s, &m, &r).0;
+        s = arc_step(model, params, &s, &m, &r).state;
     }
     (s, m, r)
 }

@@ -7,7 +7,7 @@ use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::controller_fns::TracedController;
-use crate::emit::{body_into, body_with, float_literal, wrap};
+use crate::emit::{StageMarkers, body_into, body_with, float_literal, wrap};
 use crate::graph::OpCounts;
 
 /// The names of a variant's generated items: module, engine, controller
@@ -64,7 +64,7 @@ fn counts_text(c: OpCounts, traced: OpCounts) -> String {
 /// The module file of one traced controller (`src/c1.rs`, ...) for spec
 /// `spec`: `init`, `step`, `step_into`, the engine type implementing
 /// `hydrac_core::arc::ArcEngine`, and the controller type.
-pub fn controller_module(c: &TracedController, spec: &str) -> TokenStream {
+pub fn controller_module(c: &TracedController, spec: &str, markers: StageMarkers) -> TokenStream {
     let (module, engine, ty) = variant_names(c.variant);
     let engine = format_ident!("{engine}");
     let ty = format_ident!("{ty}");
@@ -113,7 +113,7 @@ pub fn controller_module(c: &TracedController, spec: &str) -> TokenStream {
     let init_body = body_with(&init.graph, |outs| init.output.tokens(&mut outs.iter()));
     let mut out_places = Vec::new();
     step.output.places(&quote!(out), &mut out_places);
-    let step_body = body_into(&step.graph, &out_places);
+    let step_body = body_into(&step.graph, &out_places, markers);
     let rest = c.rest_position.iter().map(|&v| float_literal(v));
     let variant = match c.variant {
         ArcVariant::C1Lugre => quote!(ArcVariant::C1Lugre),
@@ -140,8 +140,8 @@ pub fn controller_module(c: &TracedController, spec: &str) -> TokenStream {
 
         use hydrac_core::arc::filter::FilterState;
         use hydrac_core::arc::{
-            ArcCommand, ArcController, ArcEngine, ArcMeasurement, ArcOutput, ArcReference,
-            ArcState, ArcTelemetry, ArcVariant,
+            ArcController, ArcEngine, ArcMeasurement, ArcOutput, ArcReference, ArcState,
+            ArcVariant,
         };
 
         #(#fp_doc)*
@@ -163,7 +163,7 @@ pub fn controller_module(c: &TracedController, spec: &str) -> TokenStream {
             m: &ArcMeasurement<f64, #n>,
             r: &ArcReference<f64, #n>,
         ) -> ArcOutput<f64, #n> {
-            let mut out = (ArcState::zero(), ArcCommand::zero(), ArcTelemetry::zero());
+            let mut out = ArcOutput::zero();
             step_into(state, m, r, &mut out);
             out
         }

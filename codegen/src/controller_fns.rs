@@ -13,8 +13,8 @@
 use hydrac_core::Model;
 use hydrac_core::arc::filter::FilterState;
 use hydrac_core::arc::{
-    ArcCommand, ArcMeasurement, ArcParams, ArcReference, ArcState, ArcTelemetry, ArcVariant,
-    arc_init, arc_step,
+    ArcCommand, ArcMeasurement, ArcOutput, ArcParams, ArcReference, ArcState, ArcTelemetry,
+    ArcVariant, arc_init, arc_step,
 };
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -38,8 +38,6 @@ pub enum Tree {
         /// Fields in declaration order.
         fields: Vec<(&'static str, Tree)>,
     },
-    /// A tuple.
-    Tuple(Vec<Tree>),
 }
 
 impl Tree {
@@ -47,7 +45,7 @@ impl Tree {
     pub fn len(&self) -> usize {
         match self {
             Tree::Leaf => 1,
-            Tree::Array(v) | Tree::Tuple(v) => v.iter().map(Tree::len).sum(),
+            Tree::Array(v) => v.iter().map(Tree::len).sum(),
             Tree::Struct { fields, .. } => fields.iter().map(|(_, t)| t.len()).sum(),
         }
     }
@@ -57,7 +55,7 @@ impl Tree {
         self.len() == 0
     }
 
-    /// The place of every leaf below `prefix` (`out.0.z1[0]`, ...), in leaf order.
+    /// The place of every leaf below `prefix` (`out.state.z1[0]`, ...), in leaf order.
     pub(crate) fn places(&self, prefix: &TokenStream, out: &mut Vec<TokenStream>) {
         match self {
             Tree::Leaf => out.push(prefix.clone()),
@@ -65,12 +63,6 @@ impl Tree {
                 for (i, t) in v.iter().enumerate() {
                     let i = Literal::usize_unsuffixed(i);
                     t.places(&quote!(#prefix[#i]), out);
-                }
-            }
-            Tree::Tuple(v) => {
-                for (i, t) in v.iter().enumerate() {
-                    let i = syn::Index::from(i);
-                    t.places(&quote!(#prefix.#i), out);
                 }
             }
             Tree::Struct { fields, .. } => {
@@ -89,10 +81,6 @@ impl Tree {
             Tree::Array(v) => {
                 let items = v.iter().map(|t| t.tokens(leaves));
                 quote!([#(#items),*])
-            }
-            Tree::Tuple(v) => {
-                let items = v.iter().map(|t| t.tokens(leaves));
-                quote!((#(#items),*))
             }
             Tree::Struct { name, fields } => {
                 let ty = format_ident!("{name}");
@@ -216,6 +204,7 @@ shape_struct!(ArcState [N] {
 shape_struct!(ArcMeasurement [N] { q, p_head, p_rod });
 shape_struct!(ArcReference [N] { q, qd, qdd, qddd });
 shape_struct!(ArcCommand [N] { u_head, u_rod });
+shape_struct!(ArcOutput [N] { state, command, telemetry });
 shape_struct!(ArcTelemetry [N] {
     e1, e2, qd_est, qdd_pred, friction_est, tau_d, force_desired, force_desired_rate, force,
     mode, flow_head, flow_rod, offside_error, supply_pressure,
@@ -226,7 +215,7 @@ shape_struct!(ArcTelemetry [N] {
 pub enum ControllerFunction {
     /// `init(m) → state`: [`arc_init`].
     Init,
-    /// `step(state, m, r) → (state, command, telemetry)`: [`arc_step`].
+    /// `step(state, m, r) → ArcOutput { state, command, telemetry }`: [`arc_step`].
     Step,
 }
 
@@ -303,12 +292,7 @@ pub fn trace_controller_graph<const N: usize>(
             let state = ArcState::<Expr, N>::declare(&t, "state");
             let m = ArcMeasurement::<Expr, N>::declare(&t, "m");
             let r = ArcReference::<Expr, N>::declare(&t, "r");
-            let (next, cmd, tel) = arc_step(model, params, &state, &m, &r);
-            Tree::Tuple(vec![
-                next.flatten(&mut leaves),
-                cmd.flatten(&mut leaves),
-                tel.flatten(&mut leaves),
-            ])
+            arc_step(model, params, &state, &m, &r).flatten(&mut leaves)
         }
     };
     (t.finish(&leaves), tree)

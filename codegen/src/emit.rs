@@ -5,7 +5,7 @@
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 
-use crate::graph::{Graph, Node, NodeId, Op};
+use crate::graph::{Graph, Node, NodeId, Op, Stage};
 use crate::model_fns::{OutputShape, TracedFunction};
 
 /// The tokens of a constant: a float literal that reads back to exactly the
@@ -184,7 +184,13 @@ fn destructure(graph: &Graph, names: &Names<'_>) -> TokenStream {
 /// its value listed in `stores` (by node). `sin a` and `cos a` of the same
 /// `a` are one `libm::sincos` call (bit-identical to the two calls, which
 /// share its argument reduction), at the first of the two.
-fn lets(graph: &Graph, names: &Names<'_>, stores: &[Vec<&TokenStream>]) -> Vec<TokenStream> {
+fn lets(
+    graph: &Graph,
+    names: &Names<'_>,
+    stores: &[Vec<&TokenStream>],
+    markers: StageMarkers,
+) -> Vec<TokenStream> {
+    let marker_at = stage_marker_nodes(graph, markers);
     let mut cos_of = std::collections::HashMap::new();
     for (i, n) in graph.nodes.iter().enumerate() {
         if let Node::Op(Op::Cos, [a, ..]) = *n {
@@ -205,6 +211,11 @@ fn lets(graph: &Graph, names: &Names<'_>, stores: &[Vec<&TokenStream>]) -> Vec<T
     let mut out = Vec::new();
     for (i, n) in graph.nodes.iter().enumerate() {
         let Node::Op(op, _) = n else { continue };
+        if let Some(k) = marker_at[i] {
+            let k = Literal::usize_unsuffixed(k);
+            let marker = format_ident!("{STAGE_MACRO}");
+            out.push(quote!(#marker!(#k);));
+        }
         let t = names.atom(NodeId(i as u32));
         match pair[i] {
             Some(other) if !done[i] => {
@@ -235,12 +246,92 @@ fn lets(graph: &Graph, names: &Names<'_>, stores: &[Vec<&TokenStream>]) -> Vec<T
     out
 }
 
+/// Whether emitted code marks where each traced stage begins.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StageMarkers {
+    /// A `// Stage …` comment at the first statement of each stage: for a
+    /// file (tokens carry no comments, so the emitter writes a placeholder
+    /// statement, `hydrac_stage_marker!(k);` for stage `k`, that
+    /// [`stage_comments`] turns into the comment after formatting).
+    Comments,
+    /// None: for tokens handed to the compiler directly (the macro).
+    Omit,
+}
+
+/// The placeholder macro of a stage marker (never compiled: replaced by
+/// [`stage_comments`]).
+const STAGE_MACRO: &str = "hydrac_stage_marker";
+
+/// The comment of each of `graph`'s stages, in order (what
+/// [`stage_comments`] writes for marker `k`).
+pub fn stage_texts(graph: &Graph) -> Vec<String> {
+    graph.stages.iter().map(stage_comment).collect()
+}
+
+/// `Stage 7 [joint 2]: …` for the label `7: …` of joint 2's stage.
+fn stage_comment(s: &Stage) -> String {
+    match (s.joint, s.label.split_once(": ")) {
+        (Some(j), Some((number, what))) => format!("Stage {number} [joint {j}]: {what}"),
+        (Some(j), None) => format!("Stage {} [joint {j}]", s.label),
+        (None, _) => format!("Stage {}", s.label),
+    }
+}
+
+/// For each node, the stage whose marker goes before its statement: the
+/// first operation at or after the stage's start and before the next
+/// stage's (a stage whose operations all folded away or were shared with
+/// earlier ones gets none).
+fn stage_marker_nodes(graph: &Graph, markers: StageMarkers) -> Vec<Option<usize>> {
+    let mut at = vec![None; graph.nodes.len()];
+    if markers == StageMarkers::Omit {
+        return at;
+    }
+    let stages = &graph.stages;
+    for (k, s) in stages.iter().enumerate() {
+        let end = stages
+            .get(k + 1)
+            .map_or(graph.nodes.len(), |n| n.first as usize);
+        let first_op = (s.first as usize..end.min(graph.nodes.len()))
+            .find(|&i| matches!(graph.nodes[i], Node::Op(..)));
+        if let Some(i) = first_op {
+            at[i] = Some(k);
+        }
+    }
+    at
+}
+
+/// Formatted code with every stage-marker placeholder line
+/// (`hydrac_stage_marker!(k);`) replaced by the comment `// texts[k]` at
+/// the same indentation (see [`stage_texts`]).
+pub fn stage_comments(code: &str, texts: &[String]) -> String {
+    let open = format!("{STAGE_MACRO}!(");
+    let mut out = String::with_capacity(code.len());
+    for line in code.lines() {
+        let body = line.trim_start();
+        let text = body
+            .strip_prefix(open.as_str())
+            .and_then(|rest| rest.strip_suffix(");"))
+            .and_then(|k| k.parse::<usize>().ok())
+            .and_then(|k| texts.get(k));
+        match text {
+            Some(text) => {
+                out.push_str(&line[..line.len() - body.len()]);
+                out.push_str("// ");
+                out.push_str(text);
+            }
+            None => out.push_str(line),
+        }
+        out.push('\n');
+    }
+    out
+}
+
 /// The body statements of `graph` with the result expression built by
 /// `result` from the outputs' tokens (in `graph.outputs` order).
 pub fn body_with(graph: &Graph, result: impl FnOnce(&[TokenStream]) -> TokenStream) -> TokenStream {
     let names = Names::new(graph);
     let destructure = destructure(graph, &names);
-    let lets = lets(graph, &names, &[]);
+    let lets = lets(graph, &names, &[], StageMarkers::Omit);
     let outs: Vec<TokenStream> = graph.outputs.iter().map(|&o| names.atom(o)).collect();
     let result = result(&outs);
     quote! {
@@ -256,7 +347,7 @@ pub fn body_with(graph: &Graph, result: impl FnOnce(&[TokenStream]) -> TokenStre
 /// store, not to the end of a function thousands of statements long, which
 /// spares the register allocator hundreds of spills. Panics unless there is
 /// one place per output (a bug of the caller, not of user input).
-pub fn body_into(graph: &Graph, places: &[TokenStream]) -> TokenStream {
+pub fn body_into(graph: &Graph, places: &[TokenStream], markers: StageMarkers) -> TokenStream {
     let names = Names::new(graph);
     let destructure = destructure(graph, &names);
     assert_eq!(graph.outputs.len(), places.len(), "one place per output");
@@ -276,7 +367,7 @@ pub fn body_into(graph: &Graph, places: &[TokenStream]) -> TokenStream {
             stores[i].iter().map(move |p| quote!(#p = #v;))
         })
         .collect();
-    let lets = lets(graph, &names, &stores);
+    let lets = lets(graph, &names, &stores, markers);
     quote! {
         #destructure
         #(#leaf_stores)*

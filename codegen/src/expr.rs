@@ -47,7 +47,9 @@ use std::collections::HashMap;
 
 use hydrac_core::Scalar;
 
-use crate::graph::{Arg, Graph, Node, NodeId, Op, OpCounts, live_subgraph, share_shifted_trig};
+use crate::graph::{
+    Arg, Graph, Node, NodeId, Op, OpCounts, Stage, live_subgraph, share_shifted_trig,
+};
 
 /// Constants closer than this to 0 or ±1 are snapped to it.
 pub const SNAP: f64 = 1e-15;
@@ -93,6 +95,7 @@ struct Arena {
     args: Vec<Arg>,
     traced: OpCounts,
     snapped: usize,
+    stages: Vec<Stage>,
 }
 
 thread_local! {
@@ -509,6 +512,7 @@ impl Trace {
                 args: Vec::new(),
                 traced: OpCounts::default(),
                 snapped: 0,
+                stages: Vec::new(),
             });
         });
         Trace { session }
@@ -586,13 +590,14 @@ impl Trace {
             assert_eq!(o.session, arena.session, "output Expr from another Trace");
         }
         let ids: Vec<NodeId> = outputs.iter().map(|o| NodeId(o.id)).collect();
-        let (nodes, outputs) = live_subgraph(&arena.nodes, &ids);
+        let (nodes, outputs, stages) = live_subgraph(&arena.nodes, &ids, &arena.stages);
         let graph = Graph {
             args: arena.args,
             nodes,
             outputs,
             traced: arena.traced,
             snapped: arena.snapped,
+            stages,
         };
         // A trace without CSE shows what sharing saves; the pass shares.
         if arena.options.cse {
@@ -703,6 +708,16 @@ impl Neg for Expr {
 impl Scalar for Expr {
     fn from_f64(v: f64) -> Self {
         Expr::constant(v)
+    }
+    fn begin_stage(label: &'static str, joint: Option<usize>) {
+        with_arena(None, |a| {
+            let first = a.nodes.len() as u32;
+            a.stages.push(Stage {
+                first,
+                label,
+                joint,
+            });
+        });
     }
     fn sqrt(self) -> Self {
         self.op1(Op::Sqrt)

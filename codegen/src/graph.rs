@@ -250,6 +250,21 @@ pub struct Graph {
     /// How many constants were snapped (a nonzero value within 1e-15 of 0,
     /// or a value within 1e-15 of ±1 but not equal to it).
     pub snapped: usize,
+    /// The stages the traced code marked ([`Scalar::begin_stage`](hydrac_core::Scalar::begin_stage)),
+    /// in order: each starts at its `first` node (the nodes before the next
+    /// stage's `first` were created in it, or are shared with a later one).
+    pub stages: Vec<Stage>,
+}
+
+/// Where a marked stage of the traced code begins in a graph.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Stage {
+    /// Index of the first node created at or after the mark.
+    pub first: u32,
+    /// The stage's label.
+    pub label: &'static str,
+    /// The joint, for a stage of one joint.
+    pub joint: Option<usize>,
 }
 
 impl Graph {
@@ -346,7 +361,13 @@ pub fn share_shifted_trig(g: Graph) -> Graph {
     }
     let mut b = Builder::default();
     let mut map = vec![NodeId(0); g.nodes.len()];
+    let mut stages = g.stages.clone();
+    let mut next_stage = 0;
     for (i, node) in g.nodes.iter().enumerate() {
+        while next_stage < stages.len() && stages[next_stage].first as usize <= i {
+            stages[next_stage].first = b.nodes.len() as u32;
+            next_stage += 1;
+        }
         map[i] = match (rewrite.get(&i), *node) {
             (Some(&(x, c)), Node::Op(op, _)) => {
                 let x = map[x.index()];
@@ -372,8 +393,11 @@ pub fn share_shifted_trig(g: Graph) -> Graph {
         };
     }
     let outputs: Vec<NodeId> = g.outputs.iter().map(|o| map[o.index()]).collect();
+    for s in &mut stages[next_stage..] {
+        s.first = b.nodes.len() as u32;
+    }
     // The rewritten calls (and `x ± c`, if nothing else uses it) are dead now.
-    b.finish(&g, outputs)
+    b.finish(&g, outputs, stages)
 }
 
 /// Builds a graph node by node, sharing identical nodes.
@@ -404,22 +428,27 @@ impl Builder {
 
     /// The live part of the built nodes as a graph with `from`'s arguments
     /// and statistics.
-    fn finish(self, from: &Graph, outputs: Vec<NodeId>) -> Graph {
-        let (nodes, outputs) = live_subgraph(&self.nodes, &outputs);
+    fn finish(self, from: &Graph, outputs: Vec<NodeId>, stages: Vec<Stage>) -> Graph {
+        let (nodes, outputs, stages) = live_subgraph(&self.nodes, &outputs, &stages);
         Graph {
             args: from.args.clone(),
             nodes,
             outputs,
             traced: from.traced,
             snapped: from.snapped,
+            stages,
         }
     }
 }
 
 /// Dead-code elimination: the nodes reachable from `outputs`, in their
-/// order (so still topological), densely renumbered, and the outputs' new
-/// ids.
-pub(crate) fn live_subgraph(nodes: &[Node], outputs: &[NodeId]) -> (Vec<Node>, Vec<NodeId>) {
+/// order (so still topological), densely renumbered, the outputs' new ids
+/// and the stages' new first nodes.
+pub(crate) fn live_subgraph(
+    nodes: &[Node],
+    outputs: &[NodeId],
+    stages: &[Stage],
+) -> (Vec<Node>, Vec<NodeId>, Vec<Stage>) {
     let mut live = vec![false; nodes.len()];
     for o in outputs {
         live[o.index()] = true;
@@ -432,8 +461,11 @@ pub(crate) fn live_subgraph(nodes: &[Node], outputs: &[NodeId]) -> (Vec<Node>, V
         }
     }
     let mut map = vec![NodeId(u32::MAX); nodes.len()];
+    // kept_before[i]: how many nodes before raw node i are kept.
+    let mut kept_before = Vec::with_capacity(nodes.len() + 1);
     let mut kept = Vec::new();
     for (i, node) in nodes.iter().enumerate() {
+        kept_before.push(kept.len() as u32);
         if !live[i] {
             continue;
         }
@@ -447,6 +479,14 @@ pub(crate) fn live_subgraph(nodes: &[Node], outputs: &[NodeId]) -> (Vec<Node>, V
         map[i] = NodeId(kept.len() as u32);
         kept.push(node);
     }
+    kept_before.push(kept.len() as u32);
     let outputs = outputs.iter().map(|o| map[o.index()]).collect();
-    (kept, outputs)
+    let stages = stages
+        .iter()
+        .map(|s| Stage {
+            first: kept_before[(s.first as usize).min(nodes.len())],
+            ..*s
+        })
+        .collect();
+    (kept, outputs, stages)
 }

@@ -12,7 +12,7 @@ use crate::controller_emit::{controller_module, variant_names};
 use crate::controller_fns::{
     ControllerStats, TracedController, controller_stats, trace_controller,
 };
-use crate::emit::{format_file, function_item, wrap};
+use crate::emit::{StageMarkers, format_file, function_item, stage_comments, stage_texts, wrap};
 use crate::model_fns::{self, FunctionStats, ModelFunction, TracedFunction};
 
 /// What the generator needs to know besides the model.
@@ -275,7 +275,11 @@ pub fn generate_crate<const M: usize>(
 fn controller_rs<const M: usize>(input: &CrateInput<'_, M>, c: &TracedController) -> String {
     let mut s = header(input.command, "//");
     s.push('\n');
-    s.push_str(&spaced(&format_file(controller_module(c, input.name))));
+    let module = format_file(controller_module(c, input.name, StageMarkers::Comments));
+    s.push_str(&spaced(&stage_comments(
+        &module,
+        &stage_texts(&c.step().graph),
+    )));
     s
 }
 
@@ -474,7 +478,7 @@ pub fn crate_tokens<const M: usize>(
             quote::format_ident!("{engine}"),
             quote::format_ident!("{ty}"),
         );
-        let body = controller_module(c, input.name);
+        let body = controller_module(c, input.name, StageMarkers::Omit);
         quote! {
             #[allow(clippy::approx_constant, clippy::too_many_lines, clippy::excessive_precision)]
             pub mod #module { #body }

@@ -35,6 +35,6 @@ pub mod krate;
 pub mod model_fns;
 
 pub use expr::{Expr, Trace, TraceOptions};
-pub use graph::{Graph, Node, NodeId, Op, OpCounts};
+pub use graph::{Graph, Node, NodeId, Op, OpCounts, Stage};
 pub use krate::{CrateInput, GenerateError, GeneratedCrate, GeneratedFile, generate_crate};
 pub use model_fns::{FunctionStats, ModelFunction, OutputShape, TracedFunction};

@@ -86,6 +86,12 @@ pub trait Scalar:
     fn square(self) -> Self {
         self * self
     }
+
+    /// Marks where a stage of an algorithm begins (`joint`: the stage of one
+    /// joint). Numbers do nothing with it; a symbolic type records it so that
+    /// generated code can say which stage each statement belongs to.
+    #[inline]
+    fn begin_stage(_label: &'static str, _joint: Option<usize>) {}
 }
 
 impl Scalar for f64 {
@@ -268,6 +274,11 @@ impl<S: Scalar> Scalar for Dual<S> {
     #[inline]
     fn from_f64(v: f64) -> Self {
         Dual::constant(S::from_f64(v))
+    }
+
+    #[inline]
+    fn begin_stage(label: &'static str, joint: Option<usize>) {
+        S::begin_stage(label, joint);
     }
 
     #[inline]

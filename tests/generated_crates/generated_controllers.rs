@@ -23,8 +23,7 @@
 use hydrac_codegen::controller_fns::{Numbers, fingerprint};
 use hydrac_core::Model;
 use hydrac_core::arc::{
-    ArcCommand, ArcMeasurement, ArcParams, ArcReference, ArcState, ArcTelemetry, ArcVariant,
-    arc_init, arc_step,
+    ArcMeasurement, ArcOutput, ArcParams, ArcReference, ArcState, ArcVariant, arc_init, arc_step,
 };
 
 const STEPS: usize = 10_000;
@@ -57,7 +56,7 @@ impl Rng {
     }
 }
 
-type StepOut<const N: usize> = (ArcState<f64, N>, ArcCommand<f64, N>, ArcTelemetry<f64, N>);
+type StepOut<const N: usize> = ArcOutput<f64, N>;
 
 /// The worst normwise error per output field over a run.
 struct Errors {
@@ -129,17 +128,13 @@ impl Errors {
 
 fn places<const N: usize>(out: &StepOut<N>) -> Vec<(String, f64)> {
     let mut v = Vec::new();
-    out.0.numbers("state", &mut v);
-    out.1.numbers("command", &mut v);
-    out.2.numbers("telemetry", &mut v);
+    out.numbers("out", &mut v);
     v
 }
 
 fn values<const N: usize>(out: &StepOut<N>, v: &mut Vec<f64>) {
     v.clear();
-    out.0.values(v);
-    out.1.values(v);
-    out.2.values(v);
+    out.values(v);
 }
 
 /// How often the law's edge cases were reached.
@@ -249,18 +244,18 @@ fn run<const N: usize>(
         }
         // Filled with NaN: a number `step_into` does not write fails the
         // comparison (what `ArcController`'s reused buffers rely on).
-        let mut gen_out: StepOut<N> = (
-            ArcState::splat(f64::NAN),
-            ArcCommand::splat(f64::NAN),
-            ArcTelemetry::splat(f64::NAN),
-        );
+        let mut gen_out: StepOut<N> = ArcOutput::splat(f64::NAN);
         step_into(&state, &m, &r, &mut gen_out);
         let direct_out = arc_step(&model, &params, &state, &m, &r);
         let errors = errors.get_or_insert_with(|| Errors::new(places(&direct_out)));
         values(&gen_out, &mut g);
         values(&direct_out, &mut d);
         errors.compare(&g, &d);
-        let (next, cmd, tel) = direct_out;
+        let ArcOutput {
+            state: next,
+            command: cmd,
+            telemetry: tel,
+        } = direct_out;
         for i in 0..N {
             if model.joints()[i].actuator.is_none() {
                 continue;

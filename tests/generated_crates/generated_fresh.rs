@@ -184,3 +184,39 @@ fn stats_print_counts_before_and_after() {
         "{rnea}"
     );
 }
+
+/// Every committed step marks the law's stages (DESIGN §9) in stage order:
+/// 1–6 once, 7 once per actuated joint in joint order, then 8.
+#[test]
+fn committed_steps_mark_every_stage_in_order() {
+    for dir in ["planar2", "rig4", "subsea6"] {
+        for module in ["c1", "c2", "coupled"] {
+            let path = root().join(format!("generated/{dir}/src/{module}.rs"));
+            let code = std::fs::read_to_string(&path).expect("generated module");
+            let marks: Vec<&str> = code
+                .lines()
+                .filter_map(|l| l.trim().strip_prefix("// Stage "))
+                .collect();
+            let numbers: Vec<u32> = marks
+                .iter()
+                .map(|m| {
+                    let n = m.split([' ', ':']).next().unwrap_or("");
+                    n.parse()
+                        .unwrap_or_else(|_| panic!("{}: mark `{m}`", path.display()))
+                })
+                .collect();
+            let joints = marks.iter().filter(|m| m.starts_with("7 [joint ")).count();
+            let mut want: Vec<u32> = (1..=6).collect();
+            want.extend(std::iter::repeat_n(7, joints));
+            want.push(8);
+            assert!(joints >= 2, "{}: {marks:?}", path.display());
+            assert_eq!(numbers, want, "{}: {marks:?}", path.display());
+            let order: Vec<usize> = marks
+                .iter()
+                .filter_map(|m| m.strip_prefix("7 [joint "))
+                .filter_map(|m| m.split(']').next()?.parse().ok())
+                .collect();
+            assert!(order.is_sorted(), "{}: {marks:?}", path.display());
+        }
+    }
+}

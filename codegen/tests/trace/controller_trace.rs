@@ -62,18 +62,16 @@ fn interpreted_step_matches_direct_engine() {
             );
             let args: Vec<&[f64]> = inputs.iter().map(core::slice::from_ref).collect();
             let interpreted = step.graph.eval(&args);
-            let (next, cmd, tel) = arc_step(&exact, &p4, &s, &m, &r);
+            let out = arc_step(&exact, &p4, &s, &m, &r);
             let mut direct = Vec::new();
-            next.values(&mut direct);
-            cmd.values(&mut direct);
-            tel.values(&mut direct);
+            out.values(&mut direct);
             assert_eq!(interpreted.len(), direct.len());
             assert_eq!(step.output.len(), direct.len());
             let scale = direct.iter().fold(0.0_f64, |a, d| a.max(d.abs()));
             for (g, d) in interpreted.iter().zip(&direct) {
                 worst = worst.max((g - d).abs() / d.abs().max(1e-9 * scale));
             }
-            s = next;
+            s = out.state;
         }
         eprintln!("rig4 {v:?}: interpreter vs direct, worst relative error {worst:.2e}");
         assert!(worst <= 1e-9, "rig4 {v:?}: {worst:e}");

@@ -1,10 +1,11 @@
 //! The optimizer's rules one at a time: constant folding and snapping,
 //! identities, negation absorption, canonical operand order (CSE), DCE,
-//! operation counts, the angle-addition pass, the emitter's `sincos` and
-//! in-place stores, and misuse of the tracing session.
+//! operation counts, the angle-addition pass, the emitter's `sincos`,
+//! in-place stores and stage markers, and misuse of the tracing session.
 
 use core::f64::consts::{FRAC_PI_2, PI};
 
+use hydrac_codegen::emit::{StageMarkers, format_file, stage_comments, stage_texts};
 use hydrac_codegen::{Expr, Node, Op, Trace, TraceOptions};
 use hydrac_core::spatial::Mat3;
 use hydrac_core::{Scalar, derivative};
@@ -327,7 +328,7 @@ fn outputs_are_stored_into_their_places_right_after_their_let() {
         quote::quote!(out.b),
         quote::quote!(out.c[0]),
     ];
-    let text = hydrac_codegen::emit::body_into(&g, &places).to_string();
+    let text = hydrac_codegen::emit::body_into(&g, &places, StageMarkers::Omit).to_string();
     let text: String = text.split_whitespace().collect();
     // Inputs first; each computed value stored right after its definition.
     assert!(
@@ -360,4 +361,42 @@ fn an_angle_subtracted_from_a_constant_is_not_shifted() {
     assert_eq!(g.counts().trig, 4);
     let out = g.eval(&[&[0.3]]);
     assert_eq!(out[0], libm::sin(0.8 - 0.3));
+}
+
+#[test]
+fn stage_markers_land_at_each_stages_first_statement_in_order() {
+    let t = Trace::new();
+    let [x, y] = t.input::<2>("x");
+    Expr::begin_stage("1: products", None);
+    let p = x * y;
+    // A stage whose only value is shared with an earlier one gets no marker.
+    Expr::begin_stage("2: nothing new", None);
+    let shared = y * x;
+    Expr::begin_stage("3: per joint", Some(4));
+    let q = p + x;
+    Expr::begin_stage("4: constants only", None);
+    let k = c(2.0) * c(3.0);
+    Expr::begin_stage("5: scaled", None);
+    let g = t.finish(&[q * k, shared]);
+    let places = [quote::quote!(out.a), quote::quote!(out.b)];
+    let body = hydrac_codegen::emit::body_into(&g, &places, StageMarkers::Comments);
+    let file = quote::quote!(fn f(x: &[f64; 2], out: &mut O) { #body });
+    let code = stage_comments(&format_file(file), &stage_texts(&g));
+    let lines: Vec<&str> = code.lines().map(str::trim).collect();
+    let at = |needle: &str| lines.iter().position(|l| l.starts_with(needle));
+    let first = at("// Stage 1: products").expect("stage 1 marked");
+    let third = at("// Stage 3 [joint 4]: per joint").expect("stage 3 marked");
+    assert!(lines[first + 1].starts_with("let t0 = x0 * x1;"), "{code}");
+    assert!(lines[third + 1].starts_with("let t1 = x0 + t0;"), "{code}");
+    let fifth = at("// Stage 5: scaled").expect("stage 5 marked");
+    assert!(lines[fifth + 1].starts_with("let t2 = 6.0 * t1;"), "{code}");
+    assert!(first < third && third < fifth, "{code}");
+    assert!(
+        at("// Stage 2").is_none() && at("// Stage 4").is_none(),
+        "{code}"
+    );
+    assert!(!code.contains("hydrac_stage_marker"), "{code}");
+    // Without markers the tokens are the same statements.
+    let plain = hydrac_codegen::emit::body_into(&g, &places, StageMarkers::Omit).to_string();
+    assert!(!plain.contains("hydrac_stage_marker"), "{plain}");
 }

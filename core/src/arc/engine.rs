@@ -43,10 +43,6 @@ pub trait ArcEngine<const N: usize> {
     }
 }
 
-/// What one period of the law produces: the next state, the spool commands
-/// and the telemetry.
-pub type ArcOutput<S, const N: usize> = (ArcState<S, N>, ArcCommand<S, N>, ArcTelemetry<S, N>);
-
 /// The direct engine: [`arc_step`] over `f64` for any model and parameters.
 #[derive(Clone, Debug)]
 pub struct DirectEngine<const N: usize> {
@@ -90,7 +86,7 @@ impl<const N: usize> ArcEngine<N> for DirectEngine<N> {
 #[derive(Clone, Debug)]
 pub struct ArcController<const N: usize, E = DirectEngine<N>> {
     engine: E,
-    /// Two period outputs: `buffers[current].0` is the state. A step reads
+    /// Two period outputs: `buffers[current].state` is the state. A step reads
     /// it and writes the other buffer in place, so no state is copied.
     buffers: [ArcOutput<f64, N>; 2],
     current: usize,
@@ -126,7 +122,11 @@ impl<const N: usize, E: ArcEngine<N>> ArcController<N, E> {
             p_rod: [0.0; N],
         };
         let state = engine.init(&m);
-        let empty = (state, ArcCommand::zero(), ArcTelemetry::zero());
+        let empty = ArcOutput {
+            state,
+            command: ArcCommand::zero(),
+            telemetry: ArcTelemetry::zero(),
+        };
         ArcController {
             engine,
             buffers: [empty, empty],
@@ -136,7 +136,7 @@ impl<const N: usize, E: ArcEngine<N>> ArcController<N, E> {
 
     /// The current state.
     pub fn state(&self) -> &ArcState<f64, N> {
-        &self.buffers[self.current].0
+        &self.buffers[self.current].state
     }
 
     /// The engine.
@@ -154,24 +154,24 @@ impl<const N: usize, E: ArcEngine<N>> ArcController<N, E> {
         let [a, b] = &mut self.buffers;
         let (from, to) = if self.current == 0 { (a, b) } else { (b, a) };
         self.engine.step_into(
-            &from.0,
+            &from.state,
             &ArcMeasurement::from_measurement(m),
             &ArcReference::from_reference(r),
             to,
         );
         self.current = 1 - self.current;
-        let (_, cmd, tel) = &self.buffers[self.current];
+        let out = &self.buffers[self.current];
         let c = Command {
-            u_head: cmd.u_head,
-            u_rod: cmd.u_rod,
+            u_head: out.command.u_head,
+            u_rod: out.command.u_rod,
         };
-        (c.saturated(), *tel)
+        (c.saturated(), out.telemetry)
     }
 }
 
 impl<const N: usize, E: ArcEngine<N>> Controller<N> for ArcController<N, E> {
     fn reset(&mut self, m: &Measurement<N>) {
-        self.buffers[self.current].0 = self.engine.init(&ArcMeasurement::from_measurement(m));
+        self.buffers[self.current].state = self.engine.init(&ArcMeasurement::from_measurement(m));
     }
 
     fn step(&mut self, m: &Measurement<N>, r: &Reference<N>) -> (Command<N>, Telemetry<N>) {

@@ -262,3 +262,31 @@ impl<S: Scalar, const N: usize> ArcTelemetry<S, N> {
         }
     }
 }
+
+/// What one period of the law produces: the next state, the spool commands
+/// and the telemetry.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArcOutput<S, const N: usize> {
+    /// The state of the next period.
+    pub state: ArcState<S, N>,
+    /// The spool commands.
+    pub command: ArcCommand<S, N>,
+    /// The period's internals.
+    pub telemetry: ArcTelemetry<S, N>,
+}
+
+impl<S: Scalar, const N: usize> ArcOutput<S, N> {
+    /// Every number zero.
+    pub fn zero() -> Self {
+        Self::splat(S::zero())
+    }
+
+    /// Every number `v`.
+    pub fn splat(v: S) -> Self {
+        ArcOutput {
+            state: ArcState::splat(v),
+            command: ArcCommand::splat(v),
+            telemetry: ArcTelemetry::splat(v),
+        }
+    }
+}

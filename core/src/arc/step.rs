@@ -600,7 +600,7 @@ pub fn arc_step<S: Scalar, const N: usize>(
     state: &ArcState<S, N>,
     m: &ArcMeasurement<S, N>,
     r: &ArcReference<S, N>,
-) -> (ArcState<S, N>, ArcCommand<S, N>, ArcTelemetry<S, N>) {
+) -> ArcOutput<S, N> {
     let dof = model.dof();
     let period = params.period;
     let t = S::from_f64(period);
@@ -621,14 +621,24 @@ pub fn arc_step<S: Scalar, const N: usize>(
         kind,
     };
 
+    S::begin_stage(
+        "1: velocity estimator, cylinder kinematics and measured forces",
+        None,
+    );
     let qd = estimate_velocity(&cx, &mut next);
     let q = m.q;
     let cyl = cylinders(model, &q, &qd, m);
 
+    S::begin_stage(
+        "2: spool models over the last period, supply pressure and flows",
+        None,
+    );
     let (ps, flow_head_act, flow_rod_act) = supply_and_flows(&cx, &mut next);
 
+    S::begin_stage("3: rigid-body terms M, Ṁ, G and the bias C + G", None);
     let rb = rigid_body(&cx, &qd);
 
+    S::begin_stage("4: adaptation on filtered regressors (§6.6)", None);
     adapt(
         &cx,
         &mut next,
@@ -640,8 +650,13 @@ pub fn arc_step<S: Scalar, const N: usize>(
     );
     let theta = next.theta_mech;
 
+    S::begin_stage(
+        "5: errors, observer and compensation rates, predicted acceleration (§6.1, §6.3)",
+        None,
+    );
     let (mut rates, e2, qdd_pred) = observer_rates(&cx, &cyl, &rb, &theta, &qd);
 
+    S::begin_stage("6: desired load force F_Ld and its rate (§6.2)", None);
     let (fo, force_rate) = desired_force_stage(&cx, &mut rates, &theta, &qd, &qdd_pred);
 
     let mut cmd = ArcCommand::zero();
@@ -670,9 +685,21 @@ pub fn arc_step<S: Scalar, const N: usize>(
             rate: force_rate[i],
             e2: e2[i],
         };
+        S::begin_stage(
+            "7: force tracking, mode, offside regulation, flow to spool (§6.4, §6.5)",
+            Some(i),
+        );
         cylinder_command(&cx, i, a, y, demand, ps, &mut next, &mut cmd, &mut tel);
     }
 
+    S::begin_stage(
+        "8: observers and compensations integrated to the next period",
+        None,
+    );
     integrate(&cx, &mut next, &rates, &e2, &qd);
-    (next, cmd, tel)
+    ArcOutput {
+        state: next,
+        command: cmd,
+        telemetry: tel,
+    }
 }

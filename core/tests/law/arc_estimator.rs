@@ -103,7 +103,8 @@ fn arc_step_estimates_velocity_from_the_encoder() {
     let mut qd = [0.0; N];
     for _ in 0..150 {
         m.q[0] += 0.25 * T;
-        let (next, _, tel) = arc_step(&model, &params, &state, &m, &r);
+        let out = arc_step(&model, &params, &state, &m, &r);
+        let (next, tel) = (out.state, out.telemetry);
         state = next;
         qd = tel.qd_est;
     }

@@ -171,7 +171,8 @@ proptest! {
             qdd: x.qdd_ref,
             qddd: [jerk[0], jerk[1], jerk[2], 0.0],
         };
-        let (next, _, tel) = arc_step(&model, &params, &state, &m, &r);
+        let out = arc_step(&model, &params, &state, &m, &r);
+        let (next, tel) = (out.state, out.telemetry);
 
         // Rebuild the seeds independently.
         let qd = tel.qd_est;

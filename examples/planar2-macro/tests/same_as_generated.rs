@@ -29,12 +29,11 @@ macro_rules! same {
             };
             m.q = [r.q[0] + 1e-3 * (7.0 * t).sin(), r.q[1]];
             m.p_head = [4e6 + 1e6 * (3.0 * t).sin(), 5e6];
-            let (na, ca, ta) = hydrac_example_planar2::$module::step(&a, &m, &r);
-            let (nb, cb, tb) = hydrac_planar2::$module::step(&b, &m, &r);
-            assert_eq!((ca, ta), (cb, tb), "{} period {k}", stringify!($module));
-            assert_eq!(na, nb);
-            a = na;
-            b = nb;
+            let oa = hydrac_example_planar2::$module::step(&a, &m, &r);
+            let ob = hydrac_planar2::$module::step(&b, &m, &r);
+            assert_eq!(oa, ob, "{} period {k}", stringify!($module));
+            a = oa.state;
+            b = ob.state;
         }
     }};
 }

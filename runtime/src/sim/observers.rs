@@ -1,7 +1,7 @@
 //! Observers of a simulation run: the CSV log ([`CsvLog`]) and the traces
 //! kept in memory for the figures ([`SeriesRecorder`]).
 //!
-//! The CSV is a [`RunLog`](crate::log::RunLog) — same header rules, same
+//! The CSV is a [`RunLog`] — same header rules, same
 //! number format, same column order — for the *tracked* joints only (a
 //! model of capacity `N` may have unused or passive slots). After the standard columns come the true
 //! plant's, per tracked joint `<j>` in this order:

@@ -41,16 +41,16 @@ pub(crate) fn inspect(
         };
         values.push(v);
     }
-    let r = summary::inspect(checked, &model, &values[0], &values[1], &values[2]);
+    let r = inspection::inspect(checked, &model, &values[0], &values[1], &values[2]);
     let name = &checked.spec.name.value;
     if as_json {
-        let out = summary::inspection_json(name, &r);
+        let out = inspection::inspection_json(name, &r);
         emit(&format!(
             "{}\n",
             serde_json::to_string_pretty(&out).unwrap_or_default()
         ));
     } else {
-        emit(&summary::render_inspection(name, &r));
+        emit(&inspection::render_inspection(name, &r));
     }
     ExitCode::SUCCESS
 }

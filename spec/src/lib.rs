@@ -14,6 +14,7 @@ pub mod can_map;
 pub mod controller_params;
 pub mod diag;
 pub mod files;
+pub mod inspection;
 pub mod located;
 pub mod model;
 pub mod node;

@@ -2,7 +2,7 @@
 
 use std::process::ExitCode;
 
-use hydrac_spec::summary;
+use hydrac_spec::inspection;
 
 use crate::load::{emit, load_model};
 

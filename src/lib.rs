@@ -57,6 +57,7 @@ pub mod engines;
 mod generate_cmd;
 mod inspect_cmd;
 mod load;
+mod mount_cmd;
 mod new_cmd;
 mod rig_cmd;
 mod sim_cmd;
@@ -103,6 +104,21 @@ enum Command {
         #[arg(long, allow_hyphen_values = true)]
         qdd: Option<String>,
         /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Propose triangle mounts (pivots a, b, φ) for the spec's cylinders on
+    /// revolute joints from their stroke, retracted length and joint range,
+    /// and show J_h and the joint torque at supply over the range for the
+    /// spec's mount and the proposal.
+    Mount {
+        /// The spec file (YAML).
+        spec: PathBuf,
+        /// Piston clearance to either end stop at the joint limits (`5 mm`).
+        /// Default: 5 mm.
+        #[arg(long)]
+        margin: Option<String>,
+        /// Print JSON (SI units).
         #[arg(long)]
         json: bool,
     },
@@ -216,6 +232,7 @@ pub fn main_with(compiled: Vec<engines::Compiled>) -> ExitCode {
             qdd,
             json,
         } => inspect_cmd::inspect(&spec, [q, qd, qdd], json),
+        Command::Mount { spec, margin, json } => mount_cmd::mount(&spec, margin.as_deref(), json),
         Command::Generate {
             spec,
             out,

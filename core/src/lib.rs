@@ -10,7 +10,7 @@
 //!   valves, friction, supply).
 //! - [`dynamics`]: RNEA, Slotine–Li RNEA, CRBA, Coriolis matrix, forward
 //!   dynamics, energies.
-//! - [`cylinder`], [`mounting`]: cylinder geometry and x(q), J_h.
+//! - [`cylinder`], [`mounting`]: cylinder geometry and x(q), J_h; [`mount_design`]: triangle pivots for a stroke and a joint range.
 //! - [`hydraulics`]: chamber pressures, orifice flows, valves, supplies.
 //! - [`friction`]: LuGre and Coulomb + viscous.
 //! - [`plant`]: the whole plant derivative (DESIGN §5).
@@ -26,6 +26,7 @@ pub mod dynamics;
 pub mod friction;
 pub mod hydraulics;
 pub mod model;
+pub mod mount_design;
 pub mod mounting;
 pub mod pid;
 pub mod plant;

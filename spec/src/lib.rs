@@ -17,6 +17,7 @@ pub mod files;
 pub mod inspection;
 pub mod located;
 pub mod model;
+pub mod mount;
 pub mod node;
 pub mod reference;
 pub mod resolve;

@@ -101,3 +101,34 @@ fn wrong_count_or_unit_exits_2() {
     let out = hydrac(&["inspect", "no/such/file.yaml"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// `hydrac mount --json`: rig4's triangle and four-bar cylinders each get a
+/// proposal that fits with the asked margin, in SI units; a bad margin is
+/// an error naming the flag.
+#[test]
+fn mount_json_proposes_fitting_triangles() {
+    let out = hydrac(&["mount", RIG4, "--margin", "8 mm", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["margin"].as_f64(), Some(0.008));
+    let cylinders = v["cylinders"].as_array().unwrap();
+    let names: Vec<&str> = cylinders
+        .iter()
+        .map(|c| c["joint"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["boom", "arm", "bucket"]);
+    for c in cylinders {
+        let p = &c["proposal"];
+        assert_eq!(p["mounting"]["kind"], "triangle", "{c}");
+        assert_eq!(p["fits"], true, "{c}");
+        assert!(p["clearance"].as_f64().unwrap() >= 0.008 - 1e-9, "{c}");
+        assert_eq!(c["current"]["fits"], true, "{c}");
+    }
+    let bad = hydrac(&["mount", RIG4, "--margin", "5 bar"]);
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--margin"));
+}

@@ -230,13 +230,19 @@ impl Validator {
         if s.min_length < retracted - STROKE_TOLERANCE {
             self.err(&mp, c.mounting.loc, format!("at q = {} the cylinder must be {:.1} mm long, shorter than its retracted length {:.1} mm", unit(s.q_at_min_length), s.min_length * 1e3, retracted * 1e3), match x0_of(m) {
                 Some(x0) => format!("x = x0 + r·q: set `x0` (the cylinder length at q = 0, now {:.1} mm) to at least {:.1} mm, or narrow the limits of `{}` ({}{})", x0 * 1e3, (x0 + retracted - s.min_length) * 1e3, j.name.value, self.at_line(limit_loc), narrow_with(j)),
-                None => format!("the joint range ({} {}) is not reachable: move a pivot, shorten `retracted_length`, or narrow the limits", j.name.value, self.at_line(limit_loc)),
+                None => match pivot_fix(&mounting, &geometry, [lo, hi]) {
+                    Some(fix) => format!("{fix}, or narrow the limits of `{}` ({})", j.name.value, self.at_line(limit_loc)),
+                    None => format!("the joint range ({} {}) is not reachable: move a pivot, shorten `retracted_length`, or narrow the limits", j.name.value, self.at_line(limit_loc)),
+                },
             });
         }
         if s.max_length > extended + STROKE_TOLERANCE {
             self.err(&mp, c.mounting.loc, format!("at q = {} the cylinder must be {:.1} mm long, beyond full extension {:.1} mm (retracted {:.1} + stroke {:.1})", unit(s.q_at_max_length), s.max_length * 1e3, extended * 1e3, retracted * 1e3, geometry.stroke * 1e3), match x0_of(m) {
                 Some(x0) => format!("x = x0 + r·q: lower `x0` (now {:.1} mm) to at most {:.1} mm, use a longer stroke, or narrow the limits of `{}` ({}{})", x0 * 1e3, (x0 - (s.max_length - extended)) * 1e3, j.name.value, self.at_line(limit_loc), narrow_with(j)),
-                None => format!("the joint range ({} {}) needs a longer stroke or a different mounting", j.name.value, self.at_line(limit_loc)),
+                None => match pivot_fix(&mounting, &geometry, [lo, hi]) {
+                    Some(fix) => format!("{fix}, use a longer stroke, or narrow the limits of `{}` ({})", j.name.value, self.at_line(limit_loc)),
+                    None => format!("the joint range ({} {}) needs a longer stroke or a different mounting", j.name.value, self.at_line(limit_loc)),
+                },
             });
         }
         if s.jacobian_sign_changes {
@@ -269,4 +275,24 @@ impl Validator {
         let supply = resolve::supply_pressure(&spec.hydraulics);
         let _ = supply;
     }
+}
+
+/// For a triangle mount that misses the stroke: the one pivot change that
+/// makes the range fit it (`hydrac mount` proposes whole mounts).
+fn pivot_fix(
+    mounting: &hydrac_core::mounting::Mounting,
+    geometry: &hydrac_core::CylinderGeometry,
+    range: [f64; 2],
+) -> Option<String> {
+    use hydrac_core::mount_design::{MountRequirement, triangle_fix};
+    let mid = 0.5 * (range[0] + range[1]);
+    let req = MountRequirement {
+        retracted_length: geometry.retracted_length,
+        stroke: geometry.stroke,
+        range,
+        margin: 0.0,
+        extend_raises: mounting.jacobian(mid) >= 0.0,
+    };
+    let fix = triangle_fix(mounting, &req)?;
+    Some(crate::mount::describe_fix(mounting, fix))
 }

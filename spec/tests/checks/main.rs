@@ -8,6 +8,7 @@ mod dynamics;
 mod gains_summary;
 mod hostile;
 mod messages;
+mod mount;
 mod mutations;
 mod render_long_lines;
 mod shipped;

@@ -51,10 +51,12 @@ pub mod filter;
 pub mod law;
 pub mod mode;
 mod params;
+mod period;
 mod state;
 mod step;
 
 pub use engine::*;
 pub use params::*;
+pub use period::{METER_OUT_OPENING, OFFSIDE_CEILING, offside_force};
 pub use state::*;
 pub use step::*;

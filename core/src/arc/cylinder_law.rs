@@ -5,8 +5,8 @@
 use super::law;
 use super::mode;
 use super::params::COMMAND_QUEUE;
+use super::period::{Cylinder, METER_OUT_OPENING, OFFSIDE_CEILING, Period, offside_force};
 use super::state::{ArcCommand, ArcState, ArcTelemetry};
-use super::step::{Cylinder, METER_OUT_OPENING, OFFSIDE_CEILING, Period, offside_force};
 use crate::model::Actuator;
 use crate::scalar::Scalar;
 

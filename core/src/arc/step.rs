@@ -2,6 +2,7 @@
 
 use super::cylinder_law::{ForceDemand, cylinder_command};
 use super::law;
+use super::period::{Cylinder, Period, offside_force};
 use crate::dynamics::{gravity, ldlt_solve, mass_matrix, rnea};
 use crate::hydraulics::{cylinder_force, inlet_demand, leakage_flow};
 use crate::model::Model;
@@ -14,12 +15,6 @@ use super::params::THETA_DISTURBANCE;
 use super::params::*;
 use super::state::*;
 
-/// Opening (share of the spool's saturation) a metering-out working valve
-/// is sized for when the offside set-point rises for an overrunning load.
-pub const METER_OUT_OPENING: f64 = 0.7;
-/// The offside set-point rises to at most this share of the supply.
-pub const OFFSIDE_CEILING: f64 = 0.6;
-
 fn zeros<S: Scalar, const N: usize>() -> [S; N] {
     [S::zero(); N]
 }
@@ -29,17 +24,6 @@ struct Channels<S, const N: usize> {
     mech: [[S; MECH_CHANNELS]; N],
     head: [[S; CHAMBER_CHANNELS]; N],
     rod: [[S; CHAMBER_CHANNELS]; N],
-}
-
-/// Per-cylinder signals that several stages use.
-#[derive(Clone, Copy)]
-pub(super) struct Cylinder<S> {
-    pub(super) jh: S,
-    pub(super) vi: S,
-    pub(super) vo: S,
-    pub(super) y_rate: S,
-    pub(super) force: S,
-    pub(super) leak: S,
 }
 
 fn cylinders<S: Scalar, const N: usize>(
@@ -199,26 +183,6 @@ fn spool_over_period<S: Scalar>(
         }
         None => whole.step_held(&held(spool, queue[m])),
     }
-}
-
-/// `F0 = (A_i − A_o)·p_c`: the force with both chambers at the offside
-/// pressure, the centre of the mode hysteresis band.
-pub fn offside_force(a: &crate::model::Actuator, offside_pressure: f64) -> f64 {
-    (a.geometry.head_area() - a.geometry.rod_side_area()) * offside_pressure
-}
-
-/// What the stages of one period read besides their own inputs.
-pub(super) struct Period<'a, S, const N: usize> {
-    pub(super) model: &'a Model<N>,
-    pub(super) m: &'a ArcMeasurement<S, N>,
-    pub(super) params: &'a ArcParams<N>,
-    pub(super) state: &'a ArcState<S, N>,
-    pub(super) r: &'a ArcReference<S, N>,
-    pub(super) dof: usize,
-    pub(super) period: f64,
-    pub(super) t: S,
-    pub(super) tank: S,
-    pub(super) kind: FrictionKind,
 }
 
 /// Stage 1: the velocity estimator (its state advances in `next`).

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use crate::load::{emit, load_checked};
+use crate::load::{emit, load_checked, load_dynamics};
 
 /// Where a crate written to `dir` finds hydrac-core (which is not
 /// published), so it builds where it is written: inside this checkout of
@@ -62,18 +62,26 @@ pub(crate) fn generate(
     out: Option<PathBuf>,
     check: bool,
     stats: bool,
+    model_only: bool,
 ) -> ExitCode {
     use hydrac_codegen::krate::{Home, stats_all};
     use hydrac_codegen::{CrateInput, generate_crate};
-    let checked = match load_checked(path) {
-        Ok(c) => c,
-        Err(code) => return code,
-    };
-    let g = match hydrac_spec::controller_params::generator_input(&checked) {
-        Ok(g) => g,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(1);
+    let g = if model_only {
+        match load_dynamics(path) {
+            Ok(d) => d.generator_input(),
+            Err(code) => return code,
+        }
+    } else {
+        let checked = match load_checked(path) {
+            Ok(c) => c,
+            Err(code) => return code,
+        };
+        match hydrac_spec::controller_params::generator_input(&checked) {
+            Ok(g) => g,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(1);
+            }
         }
     };
     let model = &g.model;

@@ -78,6 +78,13 @@ struct Cli {
     command: Command,
 }
 
+/// What `hydrac generate --only` writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum OnlyPart {
+    /// The model functions (RNEA, Slotine–Li, M, G, x, J_h), no controllers.
+    Model,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Validate a manipulator spec and print an engineering summary.
@@ -142,6 +149,11 @@ enum Command {
         /// engine), after folding, after folding + CSE + DCE (emitted).
         #[arg(long)]
         stats: bool,
+        /// `model`: only the dynamics (RNEA, Slotine–Li, M, G, x, J_h), no
+        /// controllers. The spec may then give only `name`, `description`,
+        /// `gravity` and `joints` or `urdf`.
+        #[arg(long, value_name = "PART")]
+        only: Option<OnlyPart>,
     },
     /// Simulate an experiment of the spec with a controller against the true
     /// plant and print the metrics (per joint e_max, ITAE, RMS; energies).
@@ -238,7 +250,8 @@ pub fn main_with(compiled: Vec<engines::Compiled>) -> ExitCode {
             out,
             check,
             stats,
-        } => generate_cmd::generate(&spec, out, check, stats),
+            only,
+        } => generate_cmd::generate(&spec, out, check, stats, only == Some(OnlyPart::Model)),
         Command::Sim {
             spec,
             experiment,

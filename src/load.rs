@@ -34,6 +34,26 @@ pub(crate) fn load_checked(path: &std::path::Path) -> Result<hydrac_spec::Checke
     }
 }
 
+/// Loads and checks a spec for its dynamics alone (`generate --only
+/// model`: a full spec or one with only the kinematic tree); prints the
+/// diagnostics and returns the exit code on failure, like [`load_checked`].
+pub(crate) fn load_dynamics(
+    path: &std::path::Path,
+) -> Result<hydrac_spec::dynamics::CheckedDynamics, ExitCode> {
+    let outcome = hydrac_spec::dynamics::load_dynamics(path).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(2)
+    })?;
+    match outcome.result {
+        Ok(c) => Ok(c),
+        Err(diags) => {
+            let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+            eprint!("{}", diags.render_with(&outcome.sources, color));
+            Err(ExitCode::from(1))
+        }
+    }
+}
+
 /// Loads and checks a spec and builds its nominal model. On failure the
 /// diagnostics are printed and the exit code returned: 2 for I/O errors, 1
 /// for an invalid spec.

@@ -13,6 +13,7 @@
 pub mod can_map;
 pub mod controller_params;
 pub mod diag;
+pub mod dynamics;
 pub mod files;
 pub mod inspection;
 pub mod located;
@@ -37,22 +38,27 @@ pub use schema::Spec;
 /// Parses spec text into a typed [`Spec`]; on failure every structural
 /// problem found is returned.
 pub fn parse(file: &str, text: &str) -> Result<Spec, Diagnostics> {
+    let tree = node::parse_tree(text, file).map_err(|d| Diagnostics { items: vec![d] })?;
+    parse_tree_as(&tree, file, text, schema::json_schema())
+}
+
+/// The typed value of a parsed YAML tree whose structure `schema` checks
+/// first (every unknown key, missing key and wrong type at once).
+pub fn parse_tree_as<T: serde::de::DeserializeOwned>(
+    tree: &node::Node,
+    file: &str,
+    text: &str,
+    schema: &serde_json::Value,
+) -> Result<T, Diagnostics> {
     let mut diags = Diagnostics::default();
-    let tree = match node::parse_tree(text, file) {
-        Ok(tree) => tree,
-        Err(d) => {
-            diags.push(d);
-            return Err(diags);
-        }
-    };
     let mut found = Vec::new();
-    structure::check(&tree, schema::json_schema(), &mut found);
+    structure::check(tree, schema, &mut found);
     if !found.is_empty() {
         diags.items = found;
         diags.sort();
         return Err(diags);
     }
-    match node::parse_typed::<Spec>(text, file) {
+    match node::parse_typed::<T>(text, file) {
         Ok(spec) => Ok(spec),
         Err(d) => {
             diags.push(d);
@@ -80,11 +86,11 @@ pub struct Checked {
 /// The result of checking: the sources read (for rendering) and either the
 /// checked spec or the diagnostics.
 #[derive(Debug)]
-pub struct Outcome {
+pub struct Outcome<T = Checked> {
     /// Every file read: the spec and any URDF.
     pub sources: Sources,
     /// The checked spec, or all findings.
-    pub result: Result<Checked, Diagnostics>,
+    pub result: Result<T, Diagnostics>,
 }
 
 /// Reads extra files a spec names (URDF); the CLI reads from disk, tests may
@@ -116,6 +122,16 @@ pub fn check(file: &str, text: &str, files: &dyn FileReader) -> Outcome {
 /// be read (missing, unreadable); an oversized or non-UTF-8 file is an
 /// [`Outcome`] with a located diagnostic like any other bad spec.
 pub fn load(path: &Path) -> Result<Outcome, String> {
+    load_with(path, check, |c, dir| c.dir = dir)
+}
+
+/// Reads a spec file (bounded, UTF-8) and checks it with `check`; `set_dir`
+/// gives the checked result the spec's directory. See [`load`].
+pub fn load_with<T>(
+    path: &Path,
+    check: impl FnOnce(&str, &str, &dyn FileReader) -> Outcome<T>,
+    set_dir: impl FnOnce(&mut T, std::path::PathBuf),
+) -> Result<Outcome<T>, String> {
     let name = path.display().to_string();
     // Refusals that are about the file, not a position in it, have no
     // location; the renderer then names the file alone.
@@ -165,7 +181,7 @@ pub fn load(path: &Path) -> Result<Outcome, String> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut outcome = check(&name, &text, &DirReader(dir));
     if let Ok(c) = &mut outcome.result {
-        c.dir = dir.to_path_buf();
+        set_dir(c, dir.to_path_buf());
     }
     Ok(outcome)
 }

@@ -70,18 +70,7 @@ pub fn model_with_capacity<const N: usize>(c: &Checked) -> Result<Model<N>, From
         .map_or(DEFAULT_GRAVITY, |g| g.value.map(|a| a.si));
     let mut model = Model::<N>::new(gravity, hydraulics(&spec.hydraulics));
     for (i, j) in c.joints.iter().enumerate() {
-        let parent = match j.parent.as_ref().map(|p| p.value.as_str()) {
-            None | Some("base") => None,
-            Some(name) => Some(
-                c.joints[..i]
-                    .iter()
-                    .position(|p| p.name.value == name)
-                    .ok_or_else(|| FromSpecError::UnknownParent {
-                        joint: j.name.value.clone(),
-                        parent: name.to_string(),
-                    })?,
-            ),
-        };
+        let parent = parent_index(&c.joints, i)?;
         let cylinder = spec
             .cylinders
             .value
@@ -92,7 +81,12 @@ pub fn model_with_capacity<const N: usize>(c: &Checked) -> Result<Model<N>, From
             .get(&j.name.value)
             .map_or(Friction::None, friction);
         model
-            .push(joint(j, parent, cylinder, &spec.hydraulics, friction))
+            .push(joint(
+                j,
+                parent,
+                cylinder.map(|c| (c, &spec.hydraulics)),
+                friction,
+            ))
             .map_err(FromSpecError::Model)?;
     }
     Ok(model)
@@ -164,11 +158,32 @@ pub fn actuator(c: &Cylinder, h: &Hydraulics) -> Actuator {
     }
 }
 
+/// The model index of joint `i`'s parent (`None` on the base): joints are
+/// in topological order, so the parent is an earlier entry.
+pub fn parent_index(joints: &[Joint], i: usize) -> Result<Option<usize>, FromSpecError> {
+    let j = &joints[i];
+    match j.parent.as_ref().map(|p| p.value.as_str()) {
+        None | Some("base") => Ok(None),
+        Some(name) => joints[..i]
+            .iter()
+            .position(|p| p.name.value == name)
+            .map(Some)
+            .ok_or_else(|| FromSpecError::UnknownParent {
+                joint: j.name.value.clone(),
+                parent: name.to_string(),
+            }),
+    }
+}
+
+/// A joint of a model without actuators or friction (the dynamics alone).
+pub fn dynamics_joint(j: &Joint, parent: Option<usize>) -> JointModel {
+    joint(j, parent, None, Friction::None)
+}
+
 fn joint(
     j: &Joint,
     parent: Option<usize>,
-    cylinder: Option<&Cylinder>,
-    h: &Hydraulics,
+    cylinder: Option<(&Cylinder, &Hydraulics)>,
     friction: Friction,
 ) -> JointModel {
     let a = j.axis.value;
@@ -202,7 +217,7 @@ fn joint(
             ],
         },
         actuator: if j.actuated {
-            cylinder.map(|c| actuator(c, h))
+            cylinder.map(|(c, h)| actuator(c, h))
         } else {
             None
         },

@@ -62,6 +62,31 @@ pub struct Spec {
     pub rig: Option<Rig>,
 }
 
+/// A spec of the dynamics alone (`hydrac generate --only model`): the
+/// kinematic tree with its link inertias and gravity; no cylinders,
+/// hydraulics, controller or experiments. The keys mean what they mean in a
+/// full [`Spec`].
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DynamicsSpec {
+    /// Manipulator name; names the generated crate. Letters, digits, `_` and `-`.
+    pub name: Located<String>,
+    /// Free text describing the machine.
+    #[serde(default)]
+    pub description: Option<String>,
+    /// Gravity vector in the base frame. Default: `[0, 0, -9.81]` m/s².
+    #[serde(default)]
+    pub gravity: Option<Located<[Q<Acceleration>; 3]>>,
+    /// The kinematic tree, one entry per joint with the link it moves. Give
+    /// either `joints` or `urdf`.
+    #[serde(default)]
+    pub joints: Option<Located<Vec<Joint>>>,
+    /// Read the kinematic tree and link inertias from a URDF file instead of
+    /// `joints`.
+    #[serde(default)]
+    pub urdf: Option<UrdfSource>,
+}
+
 /// Control loop settings.
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -1019,4 +1044,12 @@ impl<T: JsonSchema> JsonSchema for NamedMap<T> {
 pub fn json_schema() -> &'static serde_json::Value {
     static SCHEMA: std::sync::OnceLock<serde_json::Value> = std::sync::OnceLock::new();
     SCHEMA.get_or_init(|| serde_json::to_value(schemars::schema_for!(Spec)).unwrap_or_default())
+}
+
+/// The JSON Schema of a [`DynamicsSpec`], built once per process.
+pub fn dynamics_json_schema() -> &'static serde_json::Value {
+    static SCHEMA: std::sync::OnceLock<serde_json::Value> = std::sync::OnceLock::new();
+    SCHEMA.get_or_init(|| {
+        serde_json::to_value(schemars::schema_for!(DynamicsSpec)).unwrap_or_default()
+    })
 }

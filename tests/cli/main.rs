@@ -10,6 +10,7 @@ mod common;
 mod compare_cli;
 mod engine_cli;
 mod inspect;
+mod model_only;
 mod new_cli;
 mod scaffold_engines;
 mod sim_cli;

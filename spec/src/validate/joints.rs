@@ -5,11 +5,11 @@ use super::*;
 impl Validator {
     pub(super) fn resolve_joints(
         &mut self,
-        spec: &Spec,
+        tree: TreeSource<'_>,
         sources: &mut Sources,
         files: &dyn FileReader,
     ) -> Option<Vec<Joint>> {
-        let joints: Vec<Joint> = match (&spec.joints, &spec.urdf) {
+        let joints: Vec<Joint> = match (tree.joints, tree.urdf) {
             (Some(j), None) => j.value.clone(),
             (None, Some(u)) => match crate::urdf::load(u, sources, files) {
                 Ok(j) => j,
@@ -33,7 +33,7 @@ impl Validator {
             (None, None) => {
                 self.err(
                     "",
-                    spec.name.loc,
+                    tree.name_loc,
                     "the spec has neither `joints` nor `urdf`",
                     "describe the kinematic tree with `joints:` or name a URDF file with `urdf: { file: ... }`",
                 );
@@ -41,7 +41,7 @@ impl Validator {
             }
         };
         if joints.is_empty() {
-            let loc = spec.joints.as_ref().map(|j| j.loc).unwrap_or_default();
+            let loc = tree.joints.map(|j| j.loc).unwrap_or_default();
             self.err(
                 "joints",
                 loc,

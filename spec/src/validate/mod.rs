@@ -11,7 +11,7 @@ use hydrac_core::{Mounting, sweep};
 
 use crate::can_map::{Binding, parse_binding, signal_bits};
 use crate::diag::{Diagnostic, Diagnostics, Sources};
-use crate::located::{JointVelocity, Loc, Q, QuantityKind};
+use crate::located::{JointVelocity, Loc, Located, Q, QuantityKind};
 use crate::resolve;
 use crate::schema::*;
 use crate::structure::did_you_mean;
@@ -41,7 +41,12 @@ pub fn validate(
     files: &dyn FileReader,
 ) -> Result<Checked, Diagnostics> {
     let mut v = Validator::default();
-    let joints = v.resolve_joints(&spec, sources, files);
+    let tree = TreeSource {
+        joints: spec.joints.as_ref(),
+        urdf: spec.urdf.as_ref(),
+        name_loc: spec.name.loc,
+    };
+    let joints = v.resolve_joints(tree, sources, files);
     if let Some(joints) = &joints {
         v.index = joints
             .iter()
@@ -65,6 +70,50 @@ pub fn validate(
             checked.warnings.sort();
             Ok(checked)
         }
+        _ => Err(diags),
+    }
+}
+
+/// Where a spec's kinematic tree comes from: `joints` or `urdf` (one of
+/// them), and where to report that neither is given.
+#[derive(Clone, Copy)]
+pub(crate) struct TreeSource<'a> {
+    pub(crate) joints: Option<&'a Located<Vec<Joint>>>,
+    pub(crate) urdf: Option<&'a UrdfSource>,
+    pub(crate) name_loc: Loc,
+}
+
+/// Validates a spec of the dynamics alone: its name, the kinematic tree
+/// (`joints` or a URDF, in topological order) and every joint and link
+/// rule of a full spec; returns the resolved joints and the warnings.
+pub fn validate_dynamics(
+    spec: &DynamicsSpec,
+    sources: &mut Sources,
+    files: &dyn FileReader,
+) -> Result<(Vec<Joint>, Diagnostics), Diagnostics> {
+    let mut v = Validator::default();
+    let tree = TreeSource {
+        joints: spec.joints.as_ref(),
+        urdf: spec.urdf.as_ref(),
+        name_loc: spec.name.loc,
+    };
+    let joints = v.resolve_joints(tree, sources, files);
+    if let Some(joints) = &joints {
+        v.index = joints
+            .iter()
+            .enumerate()
+            .map(|(i, j)| (j.name.value.clone(), (i, j.kind.value)))
+            .collect();
+        v.name(&spec.name);
+        v.source_names = sources.files.iter().map(|f| f.0.clone()).collect();
+        for (i, j) in joints.iter().enumerate() {
+            v.joint(i, j);
+        }
+    }
+    let mut diags = Diagnostics { items: v.out };
+    diags.sort();
+    match joints {
+        Some(joints) if !diags.has_errors() => Ok((joints, diags)),
         _ => Err(diags),
     }
 }

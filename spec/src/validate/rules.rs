@@ -10,14 +10,7 @@ impl Validator {
         sources: &mut Sources,
         files: &dyn FileReader,
     ) {
-        if !valid_name(&spec.name.value) {
-            self.err(
-                "name",
-                spec.name.loc,
-                format!("`{}` cannot name a crate", spec.name.value),
-                "use letters, digits, `_` and `-`, starting with a letter",
-            );
-        }
+        self.name(&spec.name);
         self.source_names = sources.files.iter().map(|f| f.0.clone()).collect();
         self.control(spec);
         for (i, j) in joints.iter().enumerate() {
@@ -33,6 +26,18 @@ impl Validator {
         self.experiments(spec, joints, files);
         if let Some(rig) = &spec.rig {
             self.rig(spec, rig, joints, sources, files);
+        }
+    }
+
+    /// `name`: it names a crate.
+    pub(super) fn name(&mut self, name: &Located<String>) {
+        if !valid_name(&name.value) {
+            self.err(
+                "name",
+                name.loc,
+                format!("`{}` cannot name a crate", name.value),
+                "use letters, digits, `_` and `-`, starting with a letter",
+            );
         }
     }
 

@@ -6,7 +6,8 @@
 
 use std::path::Path;
 
-use hydrac_core::model::{HydraulicSupply, Supply};
+use hydrac_core::hydraulics::Supply;
+use hydrac_core::model::HydraulicSupply;
 use hydrac_core::{MAX_DOF, Model};
 
 use crate::controller_params::{GeneratorInput, generator_input};
@@ -126,8 +127,8 @@ pub fn check_dynamics(file: &str, text: &str, files: &dyn FileReader) -> Outcome
         });
         return to_outcome(outcome.sources, result);
     }
-    let result = parse_tree_as::<DynamicsSpec>(&tree, file, text, dynamics_json_schema())
-        .and_then(|spec| {
+    let result =
+        parse_tree_as::<DynamicsSpec>(&tree, file, text, dynamics_json_schema()).and_then(|spec| {
             let (joints, warnings) = validate::validate_dynamics(&spec, &mut sources, files)?;
             let model = dynamics_model(&spec, &joints).map_err(|e| model_error(&spec.name, e))?;
             Ok(CheckedDynamics {
@@ -146,7 +147,11 @@ pub fn check_dynamics(file: &str, text: &str, files: &dyn FileReader) -> Outcome
 /// reported at the spec's name rather than panicking).
 fn model_error(name: &crate::Located<String>, e: FromSpecError) -> crate::Diagnostics {
     crate::Diagnostics {
-        items: vec![crate::Diagnostic::error("name", name.loc, format!("the model cannot be built: {e}"))],
+        items: vec![crate::Diagnostic::error(
+            "name",
+            name.loc,
+            format!("the model cannot be built: {e}"),
+        )],
     }
 }
 

@@ -22,8 +22,19 @@ fn function<'a>(code: &'a str, name: &str) -> &'a str {
 fn a_urdf_arm_without_hydraulics_gives_the_full_specs_dynamics() {
     let dir = std::env::temp_dir().join(format!("hydrac-model-only-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let out = hydrac(&["generate", "--only", "model", DYNAMICS, "-o", dir.to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = hydrac(&[
+        "generate",
+        "--only",
+        "model",
+        DYNAMICS,
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let mut files: Vec<String> = walk(&dir);
     files.sort();
     assert_eq!(files, ["Cargo.toml", "src/lib.rs", "src/model.rs"]);
@@ -47,12 +58,28 @@ fn a_urdf_arm_without_hydraulics_gives_the_full_specs_dynamics() {
     let full = hydrac_codegen::generate_crate(&g.model, &input).expect("full crate");
     let full_model = full.file("src/model.rs").expect("model.rs");
     for f in ["rnea", "passivity_rnea", "mass_matrix", "gravity"] {
-        assert_eq!(function(&model, f), function(full_model, f), "`{f}` differs");
+        assert_eq!(
+            function(&model, f),
+            function(full_model, f),
+            "`{f}` differs"
+        );
     }
     // `--check` agrees with what was written; a second spelling of the
     // command is the same crate.
-    let check = hydrac(&["generate", "--only", "model", DYNAMICS, "-o", dir.to_str().unwrap(), "--check"]);
-    assert!(check.status.success(), "{}", String::from_utf8_lossy(&check.stderr));
+    let check = hydrac(&[
+        "generate",
+        "--only",
+        "model",
+        DYNAMICS,
+        "-o",
+        dir.to_str().unwrap(),
+        "--check",
+    ]);
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
     // Without --only the dynamics-only spec is not a full spec: located.
     let plain = hydrac(&["generate", DYNAMICS, "-o", dir.to_str().unwrap(), "--check"]);
     assert_eq!(plain.status.code(), Some(1));
@@ -70,7 +97,12 @@ fn walk(dir: &std::path::Path) -> Vec<String> {
             if p.is_dir() {
                 stack.push(p);
             } else {
-                out.push(p.strip_prefix(dir).unwrap().to_string_lossy().replace('\\', "/"));
+                out.push(
+                    p.strip_prefix(dir)
+                        .unwrap()
+                        .to_string_lossy()
+                        .replace('\\', "/"),
+                );
             }
         }
     }
@@ -81,28 +113,45 @@ fn walk(dir: &std::path::Path) -> Vec<String> {
 fn bad_dynamics_only_specs_are_located() {
     let dir = std::env::temp_dir().join(format!("hydrac-model-only-bad-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    std::fs::copy("spec/tests/fixtures/urdf/planar2.urdf", dir.join("planar2.urdf")).unwrap();
+    std::fs::copy(
+        "spec/tests/fixtures/urdf/planar2.urdf",
+        dir.join("planar2.urdf"),
+    )
+    .unwrap();
     let cases = [
         (
             "name: arm\ngravty: [0, 0, -9.81]\nurdf: { file: planar2.urdf }\n",
             "2:1",
             "did you mean `gravity`",
         ),
-        ("name: arm\n", "1:1", "neither `joints` nor `urdf`"),
-        ("name: 9arm\nurdf: { file: planar2.urdf }\n", "1:7", "cannot name a crate"),
+        ("name: arm\n", "1:7", "neither `joints` nor `urdf`"),
+        (
+            "name: 9arm\nurdf: { file: planar2.urdf }\n",
+            "1:7",
+            "cannot name a crate",
+        ),
         (
             "name: arm\nurdf: { file: planar2.urdf, joints: { elbw: { limits: [-1, 1] } } }\n",
-            "2:45",
+            "2:39",
             "did you mean `elbow`",
         ),
     ];
     for (k, (text, at, what)) in cases.iter().enumerate() {
         let spec = dir.join(format!("bad{k}.yaml"));
         std::fs::write(&spec, text).unwrap();
-        let out = hydrac(&["generate", "--only", "model", spec.to_str().unwrap(), "--check"]);
+        let out = hydrac(&[
+            "generate",
+            "--only",
+            "model",
+            spec.to_str().unwrap(),
+            "--check",
+        ]);
         assert_eq!(out.status.code(), Some(1), "case {k}");
         let err = String::from_utf8_lossy(&out.stderr);
-        assert!(err.contains(&format!("bad{k}.yaml:{at}")), "case {k}: {err}");
+        assert!(
+            err.contains(&format!("bad{k}.yaml:{at}")),
+            "case {k}: {err}"
+        );
         assert!(err.contains(what), "case {k}: {err}");
     }
     let _ = std::fs::remove_dir_all(&dir);

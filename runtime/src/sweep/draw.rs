@@ -78,7 +78,7 @@ pub fn common_bulk_modulus_box(checked: &Checked) -> Option<(f64, f64)> {
     (any && lo <= hi).then_some((lo, hi))
 }
 
-/// Draws the plant of run seed `seed` (see the [module docs](self)): the
+/// Draws the plant of run seed `seed` (see the [module docs](super)): the
 /// true model with the drawn parameters, the joint disturbance per model
 /// joint, and what was drawn.
 pub fn draw_plant<const N: usize>(

@@ -15,7 +15,7 @@
 //!    viscous coefficient (the plant's friction kind uses its own), and the
 //!    constant joint disturbance D_F, each in its box `[min, max]`.
 //!
-//! The drawn values replace those of the *true* plant ([`true_model`]: the
+//! The drawn values replace those of the *true* plant ([`true_model`](crate::true_plant::true_model): the
 //! payload, mass scale and extra leakage of `uncertainty.plant` stay, they
 //! have no bounds); a joint without a box keeps its true value. LuGre σ0 is
 //! drawn with the bristle deflections α_s, α_c kept, so breakaway and

@@ -2,7 +2,7 @@
 //!
 //! A spec may name a URDF (`urdf: { file: arm.urdf, passive: [...] }`) instead
 //! of listing `joints`; this module turns the URDF into the same
-//! [`schema::Joint`] list the YAML would give, with every value located in the
+//! [`schema::Joint`](crate::schema::Joint) list the YAML would give, with every value located in the
 //! URDF (its own entry in [`Sources`]) so diagnostics point at the XML.
 //! The XML is read with `roxmltree` rather than `urdf-rs`, because `urdf-rs`
 //! discards source positions and every problem here must be located.
@@ -20,7 +20,7 @@
 //!
 //! How it is converted:
 //!
-//! - Every non-fixed joint becomes one [`schema::Joint`], in depth-first order
+//! - Every non-fixed joint becomes one [`schema::Joint`](crate::schema::Joint), in depth-first order
 //!   from the root link (parents before children). Its `parent` is the nearest
 //!   non-fixed ancestor joint, or `None` when the chain reaches the root link.
 //! - `continuous` joints become `revolute` joints with limits −π..π (located at
@@ -37,7 +37,7 @@
 //!   part of the base and contribute nothing.
 //! - Rotations follow URDF: `rpy` is fixed-axis roll–pitch–yaw,
 //!   R = Rz(yaw)·Ry(pitch)·Rx(roll). Values are bare SI numbers, so every
-//!   [`Q`] built here has `written_dim: None`.
+//!   [`Q`](crate::located::Q) built here has `written_dim: None`.
 //! - `velocity_limit` comes from `<limit velocity>` when it is positive;
 //!   `actuated` is false exactly for the joints named in `passive`.
 //!

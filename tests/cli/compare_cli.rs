@@ -193,3 +193,69 @@ fn compare_shows_progress_on_a_terminal() {
         "{tty}"
     );
 }
+
+/// rig4 with a load-sensing supply (the pump at the highest pressure any
+/// valve needs plus 2 MPa, at most 10 MPa) in closed loop beside rig4 at
+/// its 10 MPa constant supply, same gains: every run stays healthy, C1
+/// still tracks better than the PID on every joint, and the supply energy
+/// of C1 falls by more than 40 % on both experiments.
+#[test]
+fn load_sensing_supply_runs_closed_loop_and_saves_supply_energy() {
+    let rig4 = std::fs::read_to_string(common::RIG4).expect("rig4.yaml");
+    let constant = "  supply: { constant_pressure: 10 MPa }";
+    assert!(
+        rig4.contains(constant),
+        "rig4's supply line moved: update this test"
+    );
+    let text = rig4.replacen(
+        constant,
+        "  supply: { load_sensing: { margin: 2 MPa, max_pressure: 10 MPa } }",
+        1,
+    );
+    let dir = std::env::temp_dir().join(format!("hydrac-load-sensing-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let spec = dir.join("rig4_load_sensing.yaml");
+    std::fs::write(&spec, text).unwrap();
+    let run = |path: &str| {
+        let out = hydrac(&["compare", path, "--json"]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+        assert_eq!(v["status"], "ok", "{path}");
+        v
+    };
+    let ls = run(spec.to_str().unwrap());
+    let cp = run(common::RIG4);
+    for set in ["set1", "set2"] {
+        let runs = &ls["experiments"][set]["runs"];
+        for c in ["pid", "c1", "c2", "coupled"] {
+            assert!(
+                runs[c]["failure"].is_null(),
+                "{set} {c}: {}",
+                runs[c]["failure"]
+            );
+            assert_eq!(runs[c]["end_stop_contacts"], 0, "{set} {c}");
+        }
+        let joints = runs["c1"]["joints"].as_object().unwrap();
+        for (j, m) in joints {
+            let c1 = m["e_max"].as_f64().unwrap();
+            let pid = runs["pid"]["joints"][j]["e_max"].as_f64().unwrap();
+            assert!(
+                c1 < pid,
+                "{set} {j}: C1 {c1} vs PID {pid} under load sensing"
+            );
+        }
+        let e_ls = runs["c1"]["energy"]["supply"].as_f64().unwrap();
+        let e_cp = cp["experiments"][set]["runs"]["c1"]["energy"]["supply"]
+            .as_f64()
+            .unwrap();
+        assert!(
+            e_ls < 0.6 * e_cp,
+            "{set}: supply energy {e_ls} J vs {e_cp} J at constant pressure"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -10,6 +10,9 @@ use crate::scalar::{Dual, Scalar, derivative};
 
 /// Kinematic relation between a joint coordinate `q` (rad or m) and the
 /// pin-to-pin length `x` (m) of the cylinder that drives it.
+// No allocation in core, so a table is held inline (about 1.3 KB); a
+// model holds at most 12 mountings.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Mounting {
     /// Cylinder between two pivots at distances a and b from the joint axis;
@@ -35,6 +38,9 @@ pub enum Mounting {
         /// Length at `q = 0`, m.
         x0: f64,
     },
+    /// x(q) given as points (from CAD or a measurement): the natural cubic
+    /// spline through them (C², so J_h and dJ_h/dq are continuous).
+    Table(LengthTable),
     /// Excavator bucket linkage (planar, in the plane normal to the joint axis,
     /// origin on the joint axis, coordinates in the parent link frame).
     ///
@@ -106,6 +112,7 @@ impl Mounting {
             }
             Mounting::Linear { radius, x0 } => S::from_f64(radius).mul_add(q, S::from_f64(x0)),
             Mounting::Direct { x0 } => q + S::from_f64(x0),
+            Mounting::Table(t) => t.length(q),
             Mounting::FourBar {
                 cylinder_base,
                 rocker_pivot,
@@ -228,4 +235,93 @@ pub fn sweep(mounting: &Mounting, q_min: f64, q_max: f64, samples: usize) -> Ran
     }
     s.jacobian_sign_changes = zero || (pos && neg);
     s
+}
+
+/// Most points of a [`LengthTable`].
+pub const TABLE_POINTS: usize = 32;
+
+/// A natural cubic spline `x(q)` through up to [`TABLE_POINTS`] points:
+/// on segment `k` (`q[k] ≤ q < q[k+1]`) `x = c0 + c1·d + c2·d² + c3·d³`
+/// with `d = q − q[k]`; the end segments extend beyond the first and last
+/// point. Evaluated branch-free: one cubic per segment and a
+/// [`Scalar::select_ge`] chain, so traced code has no branch.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LengthTable {
+    /// Number of points (at least 2).
+    pub len: usize,
+    /// The points' joint positions, strictly increasing.
+    pub q: [f64; TABLE_POINTS],
+    /// Per segment `k < len − 1`: `[c0, c1, c2, c3]`.
+    pub coef: [[f64; 4]; TABLE_POINTS],
+}
+
+impl LengthTable {
+    /// The natural spline (second derivative 0 at both ends) through
+    /// `(q[k], x[k])`. `None` unless `2 ≤ len ≤ TABLE_POINTS`, the lengths
+    /// match and `q` strictly increases.
+    pub fn natural_spline(q: &[f64], x: &[f64]) -> Option<Self> {
+        let n = q.len();
+        if !(2..=TABLE_POINTS).contains(&n)
+            || x.len() != n
+            || q.windows(2)
+                .any(|w| w[1].partial_cmp(&w[0]) != Some(core::cmp::Ordering::Greater))
+        {
+            return None;
+        }
+        // Second derivatives m: tridiagonal system, Thomas algorithm.
+        let mut m = [0.0; TABLE_POINTS];
+        if n > 2 {
+            let mut c_prime = [0.0; TABLE_POINTS];
+            let mut d_prime = [0.0; TABLE_POINTS];
+            for i in 1..n - 1 {
+                let h0 = q[i] - q[i - 1];
+                let h1 = q[i + 1] - q[i];
+                let a = h0;
+                let b = 2.0 * (h0 + h1);
+                let c = h1;
+                let d = 6.0 * ((x[i + 1] - x[i]) / h1 - (x[i] - x[i - 1]) / h0);
+                let denom = b - a * c_prime[i - 1];
+                c_prime[i] = c / denom;
+                d_prime[i] = (d - a * d_prime[i - 1]) / denom;
+            }
+            for i in (1..n - 1).rev() {
+                m[i] = d_prime[i] - c_prime[i] * m[i + 1];
+            }
+        }
+        let mut t = LengthTable {
+            len: n,
+            q: [0.0; TABLE_POINTS],
+            coef: [[0.0; 4]; TABLE_POINTS],
+        };
+        t.q[..n].copy_from_slice(q);
+        for k in 0..n - 1 {
+            let h = q[k + 1] - q[k];
+            t.coef[k] = [
+                x[k],
+                (x[k + 1] - x[k]) / h - h * (2.0 * m[k] + m[k + 1]) / 6.0,
+                m[k] / 2.0,
+                (m[k + 1] - m[k]) / (6.0 * h),
+            ];
+        }
+        Some(t)
+    }
+
+    /// The points' positions.
+    pub fn positions(&self) -> &[f64] {
+        &self.q[..self.len]
+    }
+
+    /// `x(q)`.
+    pub fn length<S: Scalar>(&self, q: S) -> S {
+        let segment = |k: usize| {
+            let [c0, c1, c2, c3] = self.coef[k];
+            let d = q - S::from_f64(self.q[k]);
+            S::from_f64(c0) + d * (S::from_f64(c1) + d * (S::from_f64(c2) + d * S::from_f64(c3)))
+        };
+        let mut x = segment(0);
+        for k in 1..self.len.saturating_sub(1) {
+            x = S::select_ge(q, S::from_f64(self.q[k]), segment(k), x);
+        }
+        x
+    }
 }

@@ -248,6 +248,7 @@ fn mount_text(m: &Mounting) -> String {
         }
         Mounting::Direct { x0 } => format!("direct {{ x0: {x0:.4} m }}"),
         Mounting::FourBar { .. } => "four_bar".to_string(),
+        Mounting::Table(t) => format!("table of {} points", t.len),
     }
 }
 
@@ -348,6 +349,7 @@ fn table_json(t: &MountTable) -> Value {
         Mounting::Linear { radius, x0 } => json!({"kind": "linear", "radius": radius, "x0": x0}),
         Mounting::Direct { x0 } => json!({"kind": "direct", "x0": x0}),
         Mounting::FourBar { .. } => json!({"kind": "four_bar"}),
+        Mounting::Table(t) => json!({"kind": "table", "points": t.len}),
     };
     json!({
         "mounting": mount,

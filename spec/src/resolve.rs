@@ -33,6 +33,18 @@ pub fn mounting(m: &schema::Mounting) -> Mounting {
             crank_phi: f.crank_phi.si,
             branch: f.branch.as_ref().map_or(1.0, |b| f64::from(b.value)),
         },
+        schema::Mounting::Table(t) => {
+            let q: Vec<f64> = t.q.value.iter().map(|v| v.si).collect();
+            let x: Vec<f64> = t.x.value.iter().map(|v| v.si).collect();
+            // A table the validator refused never reaches a model; a
+            // constant length keeps this total.
+            match hydrac_core::mounting::LengthTable::natural_spline(&q, &x) {
+                Some(table) => Mounting::Table(table),
+                None => Mounting::Direct {
+                    x0: x.first().copied().unwrap_or(0.0),
+                },
+            }
+        }
     }
 }
 

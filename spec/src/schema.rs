@@ -285,6 +285,9 @@ pub enum Mounting {
     Direct(DirectMount),
     /// Excavator bucket linkage (planar four-bar) between the cylinder and the joint.
     FourBar(FourBar),
+    /// x(q) given as points (CAD or measurement), interpolated by a natural
+    /// cubic spline (C²): `table: { q: [-20 deg, ...], x: [530 mm, ...] }`.
+    Table(TableMount),
 }
 
 /// Triangle mounting parameters.
@@ -308,6 +311,18 @@ pub struct LinearMount {
     /// Cylinder length at q = 0. Default 0.
     #[serde(default)]
     pub x0: Option<Q<Length>>,
+}
+
+/// A mounting given as cylinder lengths at joint positions: at least 4
+/// and at most 32 points, `q` strictly increasing and covering the joint
+/// limits, `x` strictly monotone (J_h keeps one sign).
+#[derive(Debug, Clone, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TableMount {
+    /// Joint positions of the points, increasing.
+    pub q: Located<Vec<Q<JointPosition>>>,
+    /// Pin-to-pin cylinder length at each `q`.
+    pub x: Located<Vec<Q<Length>>>,
 }
 
 /// Direct drive of a prismatic joint.

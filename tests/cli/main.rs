@@ -14,3 +14,4 @@ mod model_only;
 mod new_cli;
 mod scaffold_engines;
 mod sim_cli;
+mod table_mount;

@@ -116,7 +116,9 @@ impl Validator {
         let mp = format!("{p}.mounting");
         let needs_retracted = matches!(
             m,
-            crate::schema::Mounting::Triangle(_) | crate::schema::Mounting::FourBar(_)
+            crate::schema::Mounting::Triangle(_)
+                | crate::schema::Mounting::FourBar(_)
+                | crate::schema::Mounting::Table(_)
         );
         match (&c.retracted_length, needs_retracted) {
             (None, true) => {
@@ -174,6 +176,15 @@ impl Validator {
                     );
                     ok = false;
                 }
+            }
+            crate::schema::Mounting::Table(t) => {
+                ok &= self.length_table(
+                    t,
+                    &format!("{mp}.table"),
+                    kind,
+                    [j.limits.value[0].si, j.limits.value[1].si],
+                    &j.name.value,
+                );
             }
             crate::schema::Mounting::FourBar(f) => {
                 let fp = format!("{mp}.four_bar");
@@ -274,6 +285,89 @@ impl Validator {
         }
         let supply = resolve::supply_pressure(&spec.hydraulics);
         let _ = supply;
+    }
+    /// A `table` mounting: 4–32 points, as many `x` as `q`, `q` strictly
+    /// increasing and covering the joint limits, `x` strictly monotone,
+    /// every length positive. True when it is usable.
+    fn length_table(
+        &mut self,
+        t: &crate::schema::TableMount,
+        path: &str,
+        kind: JointKind,
+        limits: [f64; 2],
+        joint: &str,
+    ) -> bool {
+        let (q, x) = (&t.q.value, &t.x.value);
+        let max = hydrac_core::mounting::TABLE_POINTS;
+        if q.len() < 4 || q.len() > max {
+            self.err(
+                format!("{path}.q"),
+                t.q.loc,
+                format!("{} points; a table needs 4 to {max}", q.len()),
+                "give x at enough joint positions to follow the curvature of x(q) (a point every 5–10° is plenty)",
+            );
+            return false;
+        }
+        if x.len() != q.len() {
+            self.err(
+                format!("{path}.x"),
+                t.x.loc,
+                format!("{} lengths for {} positions", x.len(), q.len()),
+                "give one cylinder length per joint position in `q`",
+            );
+            return false;
+        }
+        let mut ok = true;
+        for (k, v) in q.iter().enumerate() {
+            self.joint_unit(v, kind, &format!("{path}.q[{k}]"));
+        }
+        for (k, v) in x.iter().enumerate() {
+            ok &= self.positive(v, &format!("{path}.x[{k}]"), "cylinder length", false);
+        }
+        if let Some(k) = (1..q.len())
+            .find(|&k| q[k].si.partial_cmp(&q[k - 1].si) != Some(std::cmp::Ordering::Greater))
+        {
+            self.err(
+                format!("{path}.q[{k}]"),
+                q[k].loc,
+                format!(
+                    "q does not increase here ({} after {})",
+                    joint_position(q[k].si, kind),
+                    joint_position(q[k - 1].si, kind)
+                ),
+                "list the points in increasing joint position, each once",
+            );
+            return false;
+        }
+        let rising = x[1].si > x[0].si;
+        if let Some(k) =
+            (1..x.len()).find(|&k| (x[k].si > x[k - 1].si) != rising || x[k].si == x[k - 1].si)
+        {
+            self.err(
+                format!("{path}.x[{k}]"),
+                x[k].loc,
+                format!("x turns back here ({:.1} mm after {:.1} mm): J_h = dx/dq changes sign", x[k].si * 1e3, x[k - 1].si * 1e3),
+                "the cylinder would pass a dead point; the lengths must grow (or shrink) steadily with q",
+            );
+            return false;
+        }
+        let (first, last) = (q[0].si, q[q.len() - 1].si);
+        if first > limits[0] + 1e-12 || last < limits[1] - 1e-12 {
+            self.err(
+                format!("{path}.q"),
+                t.q.loc,
+                format!(
+                    "the table spans {} … {}, the limits of `{joint}` {} … {}",
+                    joint_position(first, kind),
+                    joint_position(last, kind),
+                    joint_position(limits[0], kind),
+                    joint_position(limits[1], kind)
+                ),
+                "extend the table to both joint limits (beyond them x(q) would be extrapolated)",
+            );
+            return false;
+        }
+        ok
     }
 }
 

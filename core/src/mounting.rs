@@ -240,68 +240,105 @@ pub fn sweep(mounting: &Mounting, q_min: f64, q_max: f64, samples: usize) -> Ran
 /// Most points of a [`LengthTable`].
 pub const TABLE_POINTS: usize = 32;
 
-/// A natural cubic spline `x(q)` through up to [`TABLE_POINTS`] points:
-/// on segment `k` (`q[k] ≤ q < q[k+1]`) `x = c0 + c1·d + c2·d² + c3·d³`
-/// with `d = q − q[k]`; the end segments extend beyond the first and last
-/// point. Evaluated branch-free: one cubic per segment and a
-/// [`Scalar::select_ge`] chain, so traced code has no branch.
+/// `x(q)` tabulated as up to [`TABLE_POINTS`] points: on segment `k`
+/// (`q[k] ≤ q < q[k+1]`) `x = c0 + c1·d + c2·d² + c3·d³ + c4·d⁴` with
+/// `d = q − q[k]`; the end segments extend beyond the first and last point.
+/// From (q, x) points the natural cubic spline through them (`c4 = 0`);
+/// from (q, J_h) points and the length at the first one, the integral of
+/// the natural cubic spline through J_h (quartic). Evaluated branch-free:
+/// one polynomial per segment and a [`Scalar::select_ge`] chain, so traced
+/// code has no branch.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LengthTable {
     /// Number of points (at least 2).
     pub len: usize,
     /// The points' joint positions, strictly increasing.
     pub q: [f64; TABLE_POINTS],
-    /// Per segment `k < len − 1`: `[c0, c1, c2, c3]`.
-    pub coef: [[f64; 4]; TABLE_POINTS],
+    /// Per segment `k < len − 1`: `[c0, c1, c2, c3, c4]`.
+    pub coef: [[f64; 5]; TABLE_POINTS],
+    /// Whether any `c4` is used (a table of J_h).
+    pub quartic: bool,
+}
+
+/// The natural cubic spline through `(q[k], y[k])`: per segment `[a, b, c,
+/// d]` of `a + b·d + c·d² + d·d³`. `None` unless `2 ≤ len ≤ TABLE_POINTS`,
+/// the lengths match and `q` strictly increases.
+fn natural_cubic(q: &[f64], y: &[f64]) -> Option<[[f64; 4]; TABLE_POINTS]> {
+    let n = q.len();
+    if !(2..=TABLE_POINTS).contains(&n)
+        || y.len() != n
+        || q.windows(2)
+            .any(|w| w[1].partial_cmp(&w[0]) != Some(core::cmp::Ordering::Greater))
+    {
+        return None;
+    }
+    // Second derivatives m: tridiagonal system, Thomas algorithm.
+    let mut m = [0.0; TABLE_POINTS];
+    if n > 2 {
+        let mut c_prime = [0.0; TABLE_POINTS];
+        let mut d_prime = [0.0; TABLE_POINTS];
+        for i in 1..n - 1 {
+            let h0 = q[i] - q[i - 1];
+            let h1 = q[i + 1] - q[i];
+            let d = 6.0 * ((y[i + 1] - y[i]) / h1 - (y[i] - y[i - 1]) / h0);
+            let denom = 2.0 * (h0 + h1) - h0 * c_prime[i - 1];
+            c_prime[i] = h1 / denom;
+            d_prime[i] = (d - h0 * d_prime[i - 1]) / denom;
+        }
+        for i in (1..n - 1).rev() {
+            m[i] = d_prime[i] - c_prime[i] * m[i + 1];
+        }
+    }
+    let mut coef = [[0.0; 4]; TABLE_POINTS];
+    for k in 0..n - 1 {
+        let h = q[k + 1] - q[k];
+        coef[k] = [
+            y[k],
+            (y[k + 1] - y[k]) / h - h * (2.0 * m[k] + m[k + 1]) / 6.0,
+            m[k] / 2.0,
+            (m[k + 1] - m[k]) / (6.0 * h),
+        ];
+    }
+    Some(coef)
 }
 
 impl LengthTable {
+    fn with(q: &[f64]) -> Self {
+        let mut t = LengthTable {
+            len: q.len(),
+            q: [0.0; TABLE_POINTS],
+            coef: [[0.0; 5]; TABLE_POINTS],
+            quartic: false,
+        };
+        t.q[..q.len()].copy_from_slice(q);
+        t
+    }
+
     /// The natural spline (second derivative 0 at both ends) through
     /// `(q[k], x[k])`. `None` unless `2 ≤ len ≤ TABLE_POINTS`, the lengths
     /// match and `q` strictly increases.
     pub fn natural_spline(q: &[f64], x: &[f64]) -> Option<Self> {
-        let n = q.len();
-        if !(2..=TABLE_POINTS).contains(&n)
-            || x.len() != n
-            || q.windows(2)
-                .any(|w| w[1].partial_cmp(&w[0]) != Some(core::cmp::Ordering::Greater))
-        {
-            return None;
+        let c = natural_cubic(q, x)?;
+        let mut t = Self::with(q);
+        for (out, &[a, b, cc, d]) in t.coef.iter_mut().zip(&c).take(q.len() - 1) {
+            *out = [a, b, cc, d, 0.0];
         }
-        // Second derivatives m: tridiagonal system, Thomas algorithm.
-        let mut m = [0.0; TABLE_POINTS];
-        if n > 2 {
-            let mut c_prime = [0.0; TABLE_POINTS];
-            let mut d_prime = [0.0; TABLE_POINTS];
-            for i in 1..n - 1 {
-                let h0 = q[i] - q[i - 1];
-                let h1 = q[i + 1] - q[i];
-                let a = h0;
-                let b = 2.0 * (h0 + h1);
-                let c = h1;
-                let d = 6.0 * ((x[i + 1] - x[i]) / h1 - (x[i] - x[i - 1]) / h0);
-                let denom = b - a * c_prime[i - 1];
-                c_prime[i] = c / denom;
-                d_prime[i] = (d - a * d_prime[i - 1]) / denom;
-            }
-            for i in (1..n - 1).rev() {
-                m[i] = d_prime[i] - c_prime[i] * m[i + 1];
-            }
-        }
-        let mut t = LengthTable {
-            len: n,
-            q: [0.0; TABLE_POINTS],
-            coef: [[0.0; 4]; TABLE_POINTS],
-        };
-        t.q[..n].copy_from_slice(q);
-        for k in 0..n - 1 {
+        Some(t)
+    }
+
+    /// `x(q) = x0 + ∫ J_h dq` from `q[0]`, J_h the natural cubic spline
+    /// through `(q[k], jacobian[k])` (so `dx/dq` is that spline exactly, C²).
+    /// `None` as for [`LengthTable::natural_spline`].
+    pub fn from_jacobian(q: &[f64], jacobian: &[f64], x0: f64) -> Option<Self> {
+        let c = natural_cubic(q, jacobian)?;
+        let mut t = Self::with(q);
+        t.quartic = true;
+        let mut x = x0;
+        for k in 0..q.len() - 1 {
+            let [a, b, cc, d] = c[k];
+            t.coef[k] = [x, a, b / 2.0, cc / 3.0, d / 4.0];
             let h = q[k + 1] - q[k];
-            t.coef[k] = [
-                x[k],
-                (x[k + 1] - x[k]) / h - h * (2.0 * m[k] + m[k + 1]) / 6.0,
-                m[k] / 2.0,
-                (m[k + 1] - m[k]) / (6.0 * h),
-            ];
+            x += h * (a + h * (b / 2.0 + h * (cc / 3.0 + h * d / 4.0)));
         }
         Some(t)
     }
@@ -314,9 +351,14 @@ impl LengthTable {
     /// `x(q)`.
     pub fn length<S: Scalar>(&self, q: S) -> S {
         let segment = |k: usize| {
-            let [c0, c1, c2, c3] = self.coef[k];
+            let [c0, c1, c2, c3, c4] = self.coef[k];
             let d = q - S::from_f64(self.q[k]);
-            S::from_f64(c0) + d * (S::from_f64(c1) + d * (S::from_f64(c2) + d * S::from_f64(c3)))
+            let top = if self.quartic {
+                S::from_f64(c3) + d * S::from_f64(c4)
+            } else {
+                S::from_f64(c3)
+            };
+            S::from_f64(c0) + d * (S::from_f64(c1) + d * (S::from_f64(c2) + d * top))
         };
         let mut x = segment(0);
         for k in 1..self.len.saturating_sub(1) {

@@ -34,15 +34,23 @@ pub fn mounting(m: &schema::Mounting) -> Mounting {
             branch: f.branch.as_ref().map_or(1.0, |b| f64::from(b.value)),
         },
         schema::Mounting::Table(t) => {
+            use hydrac_core::mounting::LengthTable;
+            let si = |v: &crate::Located<Vec<crate::Q<crate::located::Length>>>| -> Vec<f64> {
+                v.value.iter().map(|v| v.si).collect()
+            };
             let q: Vec<f64> = t.q.value.iter().map(|v| v.si).collect();
-            let x: Vec<f64> = t.x.value.iter().map(|v| v.si).collect();
+            let table = match (&t.x, &t.jacobian) {
+                (Some(x), _) => LengthTable::natural_spline(&q, &si(x)),
+                (None, Some(j)) => {
+                    LengthTable::from_jacobian(&q, &si(j), t.x0.map_or(0.0, |x| x.si))
+                }
+                (None, None) => None,
+            };
             // A table the validator refused never reaches a model; a
             // constant length keeps this total.
-            match hydrac_core::mounting::LengthTable::natural_spline(&q, &x) {
+            match table {
                 Some(table) => Mounting::Table(table),
-                None => Mounting::Direct {
-                    x0: x.first().copied().unwrap_or(0.0),
-                },
+                None => Mounting::Direct { x0: 0.0 },
             }
         }
     }

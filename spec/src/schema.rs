@@ -285,8 +285,9 @@ pub enum Mounting {
     Direct(DirectMount),
     /// Excavator bucket linkage (planar four-bar) between the cylinder and the joint.
     FourBar(FourBar),
-    /// x(q) given as points (CAD or measurement), interpolated by a natural
-    /// cubic spline (C²): `table: { q: [-20 deg, ...], x: [530 mm, ...] }`.
+    /// x(q) or J_h(q) given as points (CAD or measurement), interpolated by a
+    /// natural cubic spline (C²): `table: { q: [-20 deg, ...], x: [530 mm, ...] }`
+    /// or `table: { q: [...], jacobian: [250 mm, ...], x0: 530 mm }`.
     Table(TableMount),
 }
 
@@ -313,16 +314,28 @@ pub struct LinearMount {
     pub x0: Option<Q<Length>>,
 }
 
-/// A mounting given as cylinder lengths at joint positions: at least 4
-/// and at most 32 points, `q` strictly increasing and covering the joint
-/// limits, `x` strictly monotone (J_h keeps one sign).
+/// A mounting given at joint positions, either as cylinder lengths `x` or
+/// as the Jacobian `jacobian` (J_h = dx/dq) with the length `x0` at the
+/// first point: at least 4 and at most 32 points, `q` strictly increasing
+/// and covering the joint limits, J_h of one sign (`x` strictly monotone).
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TableMount {
     /// Joint positions of the points, increasing.
     pub q: Located<Vec<Q<JointPosition>>>,
-    /// Pin-to-pin cylinder length at each `q`.
-    pub x: Located<Vec<Q<Length>>>,
+    /// Pin-to-pin cylinder length at each `q` (natural cubic spline through
+    /// them). Give `x` or `jacobian`.
+    #[serde(default)]
+    pub x: Option<Located<Vec<Q<Length>>>>,
+    /// J_h = dx/dq at each `q`, in length per radian for a revolute joint
+    /// (`250 mm` is 0.25 m/rad, as a linear mount's `radius`), dimensionless
+    /// length per length for a prismatic one; x(q) is `x0` plus the integral
+    /// of the natural cubic spline through them.
+    #[serde(default)]
+    pub jacobian: Option<Located<Vec<Q<Length>>>>,
+    /// With `jacobian`: the cylinder length at the first point `q[0]`.
+    #[serde(default)]
+    pub x0: Option<Q<Length>>,
 }
 
 /// Direct drive of a prismatic joint.

@@ -1,7 +1,7 @@
-//! A mounting given as a table of (q, x) points: sampled from planar2's
-//! triangle mounts, its closed loop is within 1 % of the geometric mounts'
-//! (C1's e_max and ITAE per joint, every experiment); bad tables are
-//! located at the offending point.
+//! A mounting given as a table of (q, x) or (q, J_h) points: sampled from
+//! planar2's triangle mounts, its closed loop is within 1 % of the
+//! geometric mounts' (C1's e_max and ITAE per joint, every experiment); bad
+//! tables are located at the offending point.
 
 use hydrac_core::mounting::Mounting;
 
@@ -25,6 +25,25 @@ fn table(m: &Mounting, lo: f64, hi: f64, n: usize) -> String {
         "mounting: {{ table: {{ q: [{}], x: [{}] }} }}",
         qs.join(", "),
         xs.join(", ")
+    )
+}
+
+/// `table: { q: [...], jacobian: [...], x0 }` sampling J_h of `m` at `n`
+/// points over `[lo, hi]` (deg), x0 its length at `lo`.
+fn jacobian_table(m: &Mounting, lo: f64, hi: f64, n: usize) -> String {
+    let q: Vec<f64> = (0..n)
+        .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)
+        .collect();
+    let qs: Vec<String> = q.iter().map(|d| format!("{d} deg")).collect();
+    let js: Vec<String> = q
+        .iter()
+        .map(|d| format!("{} m", m.jacobian(d.to_radians())))
+        .collect();
+    format!(
+        "mounting: {{ table: {{ q: [{}], jacobian: [{}], x0: {} m }} }}",
+        qs.join(", "),
+        js.join(", "),
+        m.length(lo.to_radians())
     )
 }
 
@@ -67,21 +86,28 @@ fn a_table_sampled_from_a_triangle_tracks_within_one_percent() {
         );
         serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
     };
-    let (geo, tab) = (run(PLANAR2), run(&spec));
+    // The same mounts as J_h tables with the length at the first point.
+    let jacobians = text
+        .replacen(SHOULDER, &jacobian_table(&shoulder, -55.0, 55.0, 23), 1)
+        .replacen(ELBOW, &jacobian_table(&elbow, 0.0, 110.0, 23), 1);
+    let jspec = write(&dir, "planar2_jacobian.yaml", &jacobians);
+    let geo = run(PLANAR2);
     let experiments = geo["experiments"].as_object().unwrap();
     assert!(!experiments.is_empty());
-    for (set, e) in experiments {
-        for joint in ["shoulder", "elbow"] {
-            for key in ["e_max", "itae"] {
-                let g = e["runs"]["c1"]["joints"][joint][key].as_f64().unwrap();
-                let t = tab["experiments"][set]["runs"]["c1"]["joints"][joint][key]
-                    .as_f64()
-                    .unwrap();
-                let rel = (t - g).abs() / g;
-                assert!(
-                    rel < 0.01,
-                    "{set} {joint} {key}: table {t} vs triangle {g} ({rel:.2e})"
-                );
+    for (what, tab) in [("x table", run(&spec)), ("J_h table", run(&jspec))] {
+        for (set, e) in experiments {
+            for joint in ["shoulder", "elbow"] {
+                for key in ["e_max", "itae"] {
+                    let g = e["runs"]["c1"]["joints"][joint][key].as_f64().unwrap();
+                    let t = tab["experiments"][set]["runs"]["c1"]["joints"][joint][key]
+                        .as_f64()
+                        .unwrap();
+                    let rel = (t - g).abs() / g;
+                    assert!(
+                        rel < 0.01,
+                        "{what} {set} {joint} {key}: {t} vs triangle {g} ({rel:.2e})"
+                    );
+                }
             }
         }
     }
@@ -109,6 +135,14 @@ fn bad_tables_are_located() {
         (
             "mounting: { table: { q: [-40 deg, 0 deg, 20 deg, 55 deg], x: [0.55 m, 0.6 m, 0.65 m, 0.75 m] } }",
             "the table spans",
+        ),
+        (
+            "mounting: { table: { q: [-55 deg, 0 deg, 20 deg, 55 deg], jacobian: [0.2 m, 0.25 m, -0.1 m, 0.2 m], x0: 0.55 m } }",
+            "J_h changes sign or vanishes here",
+        ),
+        (
+            "mounting: { table: { q: [-55 deg, 0 deg, 20 deg, 55 deg], jacobian: [0.2 m, 0.25 m, 0.25 m, 0.2 m] } }",
+            "needs `x0`",
         ),
     ];
     for (k, (mount, what)) in cases.iter().enumerate() {

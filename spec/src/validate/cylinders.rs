@@ -286,9 +286,10 @@ impl Validator {
         let supply = resolve::supply_pressure(&spec.hydraulics);
         let _ = supply;
     }
-    /// A `table` mounting: 4–32 points, as many `x` as `q`, `q` strictly
-    /// increasing and covering the joint limits, `x` strictly monotone,
-    /// every length positive. True when it is usable.
+    /// A `table` mounting: `x` or `jacobian` (with `x0`), 4–32 points, one
+    /// value per `q`, `q` strictly increasing and covering the joint limits,
+    /// `x` strictly monotone and positive or J_h of one sign. True when it
+    /// is usable.
     fn length_table(
         &mut self,
         t: &crate::schema::TableMount,
@@ -297,7 +298,29 @@ impl Validator {
         limits: [f64; 2],
         joint: &str,
     ) -> bool {
-        let (q, x) = (&t.q.value, &t.x.value);
+        let (values, of_jacobian, values_path) = match (&t.x, &t.jacobian) {
+            (Some(x), None) => (x, false, format!("{path}.x")),
+            (None, Some(j)) => (j, true, format!("{path}.jacobian")),
+            (Some(x), Some(_)) => {
+                self.err(
+                    format!("{path}.jacobian"),
+                    x.loc,
+                    "both `x` and `jacobian` are given",
+                    "give the lengths `x` or the Jacobian `jacobian` (with `x0`), not both",
+                );
+                return false;
+            }
+            (None, None) => {
+                self.err(
+                    path,
+                    t.q.loc,
+                    "the table gives neither `x` nor `jacobian`",
+                    "give the cylinder length `x` at each `q`, or `jacobian` (J_h at each `q`) and `x0`",
+                );
+                return false;
+            }
+        };
+        let (q, x) = (&t.q.value, &values.value);
         let max = hydrac_core::mounting::TABLE_POINTS;
         if q.len() < 4 || q.len() > max {
             self.err(
@@ -310,10 +333,10 @@ impl Validator {
         }
         if x.len() != q.len() {
             self.err(
-                format!("{path}.x"),
-                t.x.loc,
-                format!("{} lengths for {} positions", x.len(), q.len()),
-                "give one cylinder length per joint position in `q`",
+                values_path.clone(),
+                values.loc,
+                format!("{} values for {} positions", x.len(), q.len()),
+                "give one value per joint position in `q`",
             );
             return false;
         }
@@ -321,8 +344,35 @@ impl Validator {
         for (k, v) in q.iter().enumerate() {
             self.joint_unit(v, kind, &format!("{path}.q[{k}]"));
         }
-        for (k, v) in x.iter().enumerate() {
-            ok &= self.positive(v, &format!("{path}.x[{k}]"), "cylinder length", false);
+        if of_jacobian {
+            let Some(x0) = &t.x0 else {
+                self.err(
+                    path,
+                    values.loc,
+                    "a `jacobian` table needs `x0`",
+                    "give `x0`, the cylinder length at the first point q[0] (e.g. from the drawing)",
+                );
+                return false;
+            };
+            ok &= self.positive(x0, &format!("{path}.x0"), "cylinder length x0", false);
+            let positive = x[0].si > 0.0;
+            if let Some(k) = (0..x.len()).find(|&k| x[k].si == 0.0 || (x[k].si > 0.0) != positive) {
+                self.err(
+                    format!("{values_path}[{k}]"),
+                    x[k].loc,
+                    format!(
+                        "J_h changes sign or vanishes here ({:.1} mm/rad after {:.1} mm/rad)",
+                        x[k].si * 1e3,
+                        x[k.saturating_sub(1)].si * 1e3
+                    ),
+                    "the cylinder would pass a dead point; J_h must keep one sign over the table",
+                );
+                return false;
+            }
+        } else {
+            for (k, v) in x.iter().enumerate() {
+                ok &= self.positive(v, &format!("{path}.x[{k}]"), "cylinder length", false);
+            }
         }
         if let Some(k) = (1..q.len())
             .find(|&k| q[k].si.partial_cmp(&q[k - 1].si) != Some(std::cmp::Ordering::Greater))
@@ -340,8 +390,9 @@ impl Validator {
             return false;
         }
         let rising = x[1].si > x[0].si;
-        if let Some(k) =
-            (1..x.len()).find(|&k| (x[k].si > x[k - 1].si) != rising || x[k].si == x[k - 1].si)
+        if let Some(k) = (1..x.len())
+            .filter(|_| !of_jacobian)
+            .find(|&k| (x[k].si > x[k - 1].si) != rising || x[k].si == x[k - 1].si)
         {
             self.err(
                 format!("{path}.x[{k}]"),

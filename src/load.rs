@@ -17,21 +17,25 @@ pub fn capacity(joints: usize) -> usize {
     }
 }
 
-/// Loads and checks a spec; prints the diagnostics and returns the exit code
-/// on failure (2 for I/O, 1 for an invalid spec).
-pub(crate) fn load_checked(path: &std::path::Path) -> Result<hydrac_spec::Checked, ExitCode> {
-    let outcome = hydrac_spec::load(path).map_err(|e| {
+/// The checked result of a load, or the exit code after printing why not:
+/// 2 when the file could not be read, 1 (with the rendered diagnostics) for
+/// an invalid spec.
+fn checked_or_exit<T>(loaded: Result<hydrac_spec::Outcome<T>, String>) -> Result<T, ExitCode> {
+    let outcome = loaded.map_err(|e| {
         eprintln!("error: {e}");
         ExitCode::from(2)
     })?;
-    match outcome.result {
-        Ok(c) => Ok(c),
-        Err(diags) => {
-            let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
-            eprint!("{}", diags.render_with(&outcome.sources, color));
-            Err(ExitCode::from(1))
-        }
-    }
+    outcome.result.map_err(|diags| {
+        let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+        eprint!("{}", diags.render_with(&outcome.sources, color));
+        ExitCode::from(1)
+    })
+}
+
+/// Loads and checks a spec; prints the diagnostics and returns the exit code
+/// on failure (2 for I/O, 1 for an invalid spec).
+pub(crate) fn load_checked(path: &std::path::Path) -> Result<hydrac_spec::Checked, ExitCode> {
+    checked_or_exit(hydrac_spec::load(path))
 }
 
 /// Loads and checks a spec for its dynamics alone (`generate --only
@@ -40,18 +44,7 @@ pub(crate) fn load_checked(path: &std::path::Path) -> Result<hydrac_spec::Checke
 pub(crate) fn load_dynamics(
     path: &std::path::Path,
 ) -> Result<hydrac_spec::dynamics::CheckedDynamics, ExitCode> {
-    let outcome = hydrac_spec::dynamics::load_dynamics(path).map_err(|e| {
-        eprintln!("error: {e}");
-        ExitCode::from(2)
-    })?;
-    match outcome.result {
-        Ok(c) => Ok(c),
-        Err(diags) => {
-            let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
-            eprint!("{}", diags.render_with(&outcome.sources, color));
-            Err(ExitCode::from(1))
-        }
-    }
+    checked_or_exit(hydrac_spec::dynamics::load_dynamics(path))
 }
 
 /// Loads and checks a spec and builds its nominal model. On failure the

@@ -48,11 +48,7 @@ pub fn validate(
     };
     let joints = v.resolve_joints(tree, sources, files);
     if let Some(joints) = &joints {
-        v.index = joints
-            .iter()
-            .enumerate()
-            .map(|(i, j)| (j.name.value.clone(), (i, j.kind.value)))
-            .collect();
+        v.index_joints(joints);
         v.rules(&spec, joints, sources, files);
     }
     let mut diags = Diagnostics { items: v.out };
@@ -99,11 +95,7 @@ pub fn validate_dynamics(
     };
     let joints = v.resolve_joints(tree, sources, files);
     if let Some(joints) = &joints {
-        v.index = joints
-            .iter()
-            .enumerate()
-            .map(|(i, j)| (j.name.value.clone(), (i, j.kind.value)))
-            .collect();
+        v.index_joints(joints);
         v.name(&spec.name);
         v.source_names = sources.files.iter().map(|f| f.0.clone()).collect();
         for (i, j) in joints.iter().enumerate() {
@@ -285,6 +277,15 @@ fn deg(rad: f64) -> f64 {
 }
 
 impl Validator {
+    /// Indexes the resolved joints by name (topological index, kind).
+    fn index_joints(&mut self, joints: &[Joint]) {
+        self.index = joints
+            .iter()
+            .enumerate()
+            .map(|(i, j)| (j.name.value.clone(), (i, j.kind.value)))
+            .collect();
+    }
+
     /// "line 12" in the spec, "planar2.urdf line 4" in another file.
     fn at_line(&self, loc: Loc) -> String {
         match self.source_names.get(loc.source) {

@@ -64,14 +64,33 @@ pub(crate) fn load_model(
 /// A `--latency` value: a time with its unit (`5 ms`, `1/300 s`) or a bare
 /// number in seconds, at least 0.
 pub fn parse_latency(text: &str) -> Result<f64, String> {
+    parse_non_negative(
+        text,
+        "latency",
+        hydrac_spec::units::Dimension::TIME,
+        "time",
+        "`5 ms` or `0`",
+    )
+}
+
+/// A command-line quantity `name` of dimension `dim` (a bare number is
+/// SI), at least 0: `what` names the dimension and `example` shows how to
+/// write it in the messages.
+pub(crate) fn parse_non_negative(
+    text: &str,
+    name: &str,
+    dim: hydrac_spec::units::Dimension,
+    what: &str,
+    example: &str,
+) -> Result<f64, String> {
     let q = hydrac_spec::units::parse_quantity(text).map_err(|e| e.to_string())?;
     if let Some(d) = q.dim
-        && d != hydrac_spec::units::Dimension::TIME
+        && d != dim
     {
-        return Err(format!("`{text}` is not a time (write e.g. `5 ms` or `0`)"));
+        return Err(format!("`{text}` is not a {what} (write e.g. {example})"));
     }
     if !(q.si.is_finite() && q.si >= 0.0) {
-        return Err(format!("latency `{text}` must be a time ≥ 0"));
+        return Err(format!("{name} `{text}` must be a {what} ≥ 0"));
     }
     Ok(q.si)
 }

@@ -35,14 +35,11 @@ pub(crate) fn mount(path: &std::path::Path, margin: Option<&str>, as_json: bool)
 /// A `--margin` value: a length with its unit (`5 mm`) or a bare number in
 /// metres, at least 0.
 fn parse_margin(text: &str) -> Result<f64, String> {
-    let q = hydrac_spec::units::parse_quantity(text).map_err(|e| e.to_string())?;
-    if let Some(d) = q.dim
-        && d != hydrac_spec::units::Dimension::LENGTH
-    {
-        return Err(format!("`{text}` is not a length (write e.g. `5 mm`)"));
-    }
-    if !(q.si.is_finite() && q.si >= 0.0) {
-        return Err(format!("`{text}` must be a length of at least 0"));
-    }
-    Ok(q.si)
+    crate::load::parse_non_negative(
+        text,
+        "margin",
+        hydrac_spec::units::Dimension::LENGTH,
+        "length",
+        "`5 mm`",
+    )
 }

@@ -43,6 +43,15 @@ pub struct MountRequirement {
 }
 
 impl MountRequirement {
+    /// Whether a mount's sweep over the range stays within
+    /// [`usable_lengths`](Self::usable_lengths) with J_h of one sign.
+    pub fn fits(&self, range: &RangeSummary) -> bool {
+        let [x1, x2] = self.usable_lengths();
+        range.min_length >= x1 - 1e-9
+            && range.max_length <= x2 + 1e-9
+            && !range.jacobian_sign_changes
+    }
+
     /// The shortest and longest lengths the range may use: `[retracted +
     /// margin, retracted + stroke − margin]`.
     pub fn usable_lengths(&self) -> [f64; 2] {
@@ -128,10 +137,7 @@ pub fn propose_triangle(req: &MountRequirement) -> Result<TriangleProposal, Moun
         };
         let mounting = Mounting::Triangle { a, b, phi };
         let range = sweep(&mounting, lo, hi, DESIGN_SAMPLES);
-        let fits = range.min_length >= x1 - 1e-9
-            && range.max_length <= x2 + 1e-9
-            && !range.jacobian_sign_changes;
-        if !fits {
+        if !req.fits(&range) {
             continue;
         }
         let score = least_leverage(&range);
@@ -162,42 +168,38 @@ pub fn triangle_fix(mounting: &Mounting, req: &MountRequirement) -> Option<(Pivo
     let Mounting::Triangle { a, b, phi } = *mounting else {
         return None;
     };
-    let [x1, x2] = req.usable_lengths();
-    let fits = |m: &Mounting| {
-        let r = sweep(m, req.range[0], req.range[1], DESIGN_SAMPLES);
-        r.min_length >= x1 - 1e-9 && r.max_length <= x2 + 1e-9 && !r.jacobian_sign_changes
+    let fits = |m: &Mounting| req.fits(&sweep(m, req.range[0], req.range[1], DESIGN_SAMPLES));
+    // The mount with `pivot` moved by `t ∈ [−1, 1]` of its span (distances
+    // ±90 %, the angle ±90°), the new value, and the cost of the move
+    // relative to the pivot's size.
+    let moved = |pivot: Pivot, t: f64| match pivot {
+        Pivot::Base => {
+            let v = a * (1.0 + 0.9 * t);
+            (Mounting::Triangle { a: v, b, phi }, v, libm::fabs(0.9 * t))
+        }
+        Pivot::RodEnd => {
+            let v = b * (1.0 + 0.9 * t);
+            (Mounting::Triangle { a, b: v, phi }, v, libm::fabs(0.9 * t))
+        }
+        Pivot::Angle => {
+            let d = t * core::f64::consts::FRAC_PI_2;
+            let cost = libm::fabs(d) / core::f64::consts::PI;
+            (Mounting::Triangle { a, b, phi: phi + d }, phi + d, cost)
+        }
     };
     let mut best: Option<(f64, Pivot, f64)> = None;
-    let mut consider = |cost: f64, pivot: Pivot, value: f64| {
-        if best.as_ref().is_none_or(|(c, _, _)| cost < *c) {
-            best = Some((cost, pivot, value));
-        }
-    };
     // Scan outwards from the current value so the first fit is the nearest.
     let steps = 2000;
+    // Ties keep the first found, in this order.
     for sign in [1.0, -1.0] {
-        for k in 1..=steps {
-            let f = 1.0 + sign * (k as f64 / steps as f64) * 0.9;
-            let m = Mounting::Triangle { a: a * f, b, phi };
-            if fits(&m) {
-                consider(libm::fabs(f - 1.0), Pivot::Base, a * f);
-                break;
-            }
-        }
-        for k in 1..=steps {
-            let f = 1.0 + sign * (k as f64 / steps as f64) * 0.9;
-            let m = Mounting::Triangle { a, b: b * f, phi };
-            if fits(&m) {
-                consider(libm::fabs(f - 1.0), Pivot::RodEnd, b * f);
-                break;
-            }
-        }
-        for k in 1..=steps {
-            let d = sign * (k as f64 / steps as f64) * core::f64::consts::FRAC_PI_2;
-            let m = Mounting::Triangle { a, b, phi: phi + d };
-            if fits(&m) {
-                consider(libm::fabs(d) / core::f64::consts::PI, Pivot::Angle, phi + d);
-                break;
+        for pivot in [Pivot::Base, Pivot::RodEnd, Pivot::Angle] {
+            let first = (1..=steps)
+                .map(|k| moved(pivot, sign * k as f64 / steps as f64))
+                .find(|(m, _, _)| fits(m));
+            if let Some((_, value, cost)) = first
+                && best.as_ref().is_none_or(|(c, _, _)| cost < *c)
+            {
+                best = Some((cost, pivot, value));
             }
         }
     }

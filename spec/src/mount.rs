@@ -86,10 +86,9 @@ fn table(
 ) -> MountTable {
     let [lo, hi] = req.range;
     let r = sweep(&mounting, lo, hi, hydrac_core::mount_design::DESIGN_SAMPLES);
-    let [x1, x2] = req.usable_lengths();
     let clearance =
         (r.min_length - req.retracted_length).min(req.retracted_length + req.stroke - r.max_length);
-    let fits = r.min_length >= x1 - 1e-9 && r.max_length <= x2 + 1e-9 && !r.jacobian_sign_changes;
+    let fits = req.fits(&r);
     let rows = (0..TABLE_ROWS)
         .map(|k| {
             let q = lo + (hi - lo) * k as f64 / (TABLE_ROWS - 1) as f64;
@@ -127,7 +126,16 @@ pub fn requirement(
     mounting: &Mounting,
     margin: f64,
 ) -> MountRequirement {
-    let geometry = resolve::geometry(c);
+    requirement_of(&resolve::geometry(c), range, mounting, margin)
+}
+
+/// [`requirement`] for a cylinder's resolved geometry.
+pub fn requirement_of(
+    geometry: &hydrac_core::CylinderGeometry,
+    range: [f64; 2],
+    mounting: &Mounting,
+    margin: f64,
+) -> MountRequirement {
     let mid = 0.5 * (range[0] + range[1]);
     MountRequirement {
         retracted_length: geometry.retracted_length,

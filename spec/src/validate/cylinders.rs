@@ -429,15 +429,7 @@ fn pivot_fix(
     geometry: &hydrac_core::CylinderGeometry,
     range: [f64; 2],
 ) -> Option<String> {
-    use hydrac_core::mount_design::{MountRequirement, triangle_fix};
-    let mid = 0.5 * (range[0] + range[1]);
-    let req = MountRequirement {
-        retracted_length: geometry.retracted_length,
-        stroke: geometry.stroke,
-        range,
-        margin: 0.0,
-        extend_raises: mounting.jacobian(mid) >= 0.0,
-    };
-    let fix = triangle_fix(mounting, &req)?;
+    let req = crate::mount::requirement_of(geometry, range, mounting, 0.0);
+    let fix = hydrac_core::mount_design::triangle_fix(mounting, &req)?;
     Some(crate::mount::describe_fix(mounting, fix))
 }

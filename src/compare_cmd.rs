@@ -41,6 +41,12 @@ pub struct CompareArgs {
     /// when it gives none); `0` is the ideal timing.
     #[arg(long, value_parser = crate::load::parse_latency)]
     pub latency: Option<f64>,
+    /// Simulate the true plant of this spec instead of SPEC's own, with
+    /// SPEC's controllers: a model-mismatch study (same joints, same order),
+    /// e.g. joint-space friction in the controller, cylinder friction in
+    /// the plant.
+    #[arg(long, value_name = "PLANT_SPEC")]
+    pub plant: Option<PathBuf>,
 }
 
 /// The exit code of a failed comparison or sweep: 2 for an unknown
@@ -80,7 +86,15 @@ fn compare_with<const N: usize>(checked: &hydrac_spec::Checked, args: &CompareAr
     // The engines that build the controllers: generated code where it
     // matches the spec, the law run directly otherwise.
     let engine = crate::engines::Engines::new(args.engine, checked, &nominal);
+    let plant = match &args.plant {
+        Some(path) => match load_checked(path) {
+            Ok(c) => Some(c),
+            Err(code) => return code,
+        },
+        None => None,
+    };
     let options = CompareOptions {
+        plant,
         sim: SimOptions {
             substeps: args.substeps.max(1),
             seed: args.seed,
@@ -93,6 +107,14 @@ fn compare_with<const N: usize>(checked: &hydrac_spec::Checked, args: &CompareAr
     };
     if !args.json {
         eprintln!("{}", engine.describe(&options.contenders));
+        if let (Some(p), Some(path)) = (&options.plant, &args.plant) {
+            eprintln!(
+                "plant: the true plant of `{}` ({}), not `{}`'s own",
+                p.spec.name.value,
+                path.display(),
+                checked.spec.name.value
+            );
+        }
     }
     let dir = checked.dir.as_path();
     // Progress on stderr, only on a terminal (and not with --json): the
@@ -127,6 +149,9 @@ fn compare_with<const N: usize>(checked: &hydrac_spec::Checked, args: &CompareAr
         let mut v = to_json(&result, &files);
         if let Some(o) = v.as_object_mut() {
             o.insert("engines".into(), engine.engines_json(&options.contenders));
+            if let Some(p) = &options.plant {
+                o.insert("plant_spec".into(), p.spec.name.value.clone().into());
+            }
         }
         crate::load::emit(&format!(
             "{}\n",

@@ -1,5 +1,12 @@
-//! Joint friction (joint space, as in the paper): the LuGre model with Stribeck
-//! effect and micro-damping shaping, and smooth Coulomb + viscous friction.
+//! Friction: the LuGre model with Stribeck effect and micro-damping shaping,
+//! and smooth Coulomb + viscous friction, acting at the joint (joint space, as
+//! in the paper) or at the joint's cylinder ([`FrictionSite`]).
+//!
+//! At the cylinder the element moves with the piston, `ẏ = J_h(q)·q̇`, its
+//! parameters are in cylinder units (N, N/m, N·s/m, m/s, bristle state in m)
+//! and its force reaches the joint as `T_f = J_h(q)·F_f(ẏ, z)`
+//! ([`FrictionLever`]): the one mapping the plant, the controller's model
+//! and its adaptation use.
 //!
 //! LuGre (DESIGN §5): `ż = q̇ − |q̇|·z/g(q̇)`,
 //! `g(v) = α_c + (α_s − α_c)·exp(−(v/v_s)²)`, `h(v) = exp(−(v/v_d)²)` (h ≡ 1
@@ -123,6 +130,56 @@ impl CoulombViscous {
     }
 }
 
+/// Where a joint's friction element sits, which sets its units and the
+/// velocity it sees.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum FrictionSite {
+    /// At the joint: the element moves at `q̇`, its torque is the joint's.
+    #[default]
+    Joint,
+    /// At the joint's cylinder (seals and guides): the element moves at
+    /// `J_h(q)·q̇` and its force `F` gives the joint torque `J_h(q)·F`.
+    Cylinder,
+}
+
+/// The lever from a joint to its friction element at one pose: none at the
+/// joint, `J_h(q)` at the cylinder.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrictionLever<S>(Option<S>);
+
+impl<S: Scalar> FrictionLever<S> {
+    /// Friction at the joint itself.
+    pub const fn joint() -> Self {
+        FrictionLever(None)
+    }
+
+    /// Friction at a cylinder with Jacobian `jh = J_h(q)`.
+    pub const fn cylinder(jh: S) -> Self {
+        FrictionLever(Some(jh))
+    }
+
+    /// The element's velocity (or velocity error) for a joint one: `q̇`
+    /// or `J_h·q̇`.
+    #[inline]
+    pub fn velocity(self, qd: S) -> S {
+        self.0.map_or(qd, |jh| jh * qd)
+    }
+
+    /// The joint torque of the element's force (or a regressor of it): `F`
+    /// or `J_h·F`.
+    #[inline]
+    pub fn torque(self, force: S) -> S {
+        self.0.map_or(force, |jh| jh * force)
+    }
+
+    /// The element's stiffness seen at the joint, `σ0` or `J_h²·σ0`
+    /// (for the gain design).
+    #[inline]
+    pub fn stiffness(self, sigma0: S) -> S {
+        self.0.map_or(sigma0, |jh| jh * jh * sigma0)
+    }
+}
+
 /// The friction model of one joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Friction {
@@ -153,6 +210,14 @@ impl Friction {
             Friction::Lugre(l) => l.z_rate(v, z),
             Friction::None | Friction::CoulombViscous(_) => S::zero(),
         }
+    }
+
+    /// The joint friction torque `T_f = lever·F_f(lever·q̇, z)` and the
+    /// bristle rate `ż = g(lever·q̇, z)` of an element behind `lever`.
+    #[inline]
+    pub fn joint_torque<S: Scalar>(&self, lever: FrictionLever<S>, qd: S, z: S) -> (S, S) {
+        let v = lever.velocity(qd);
+        (lever.torque(self.torque(v, z)), self.z_rate(v, z))
     }
 }
 

@@ -35,7 +35,7 @@ pub mod spatial;
 
 pub use controller::{Command, Controller, Measurement, Reference, Telemetry};
 pub use cylinder::CylinderGeometry;
-pub use friction::{CoulombViscous, Friction, Lugre};
+pub use friction::{CoulombViscous, Friction, FrictionLever, FrictionSite, Lugre};
 pub use hydraulics::{Supply, Valve};
 pub use model::{
     Actuator, HydraulicSupply, JointKind, JointModel, LinkInertia, MAX_DOF, Model, ModelError,

@@ -18,7 +18,7 @@
 use core::fmt;
 
 use crate::cylinder::CylinderGeometry;
-use crate::friction::Friction;
+use crate::friction::{Friction, FrictionLever, FrictionSite};
 use crate::hydraulics::{Supply, Valve, clamped_volumes, cylinder_force};
 use crate::mounting::Mounting;
 use crate::scalar::Scalar;
@@ -124,8 +124,10 @@ pub struct JointModel {
     pub link: LinkInertia,
     /// The cylinder driving the joint; `None` for a passive joint.
     pub actuator: Option<Actuator>,
-    /// Joint friction.
+    /// The joint's friction (in the units of its site).
     pub friction: Friction,
+    /// Where the friction acts: at the joint or at its cylinder.
+    pub friction_site: FrictionSite,
 }
 
 impl JointModel {
@@ -145,6 +147,7 @@ impl JointModel {
         },
         actuator: None,
         friction: Friction::None,
+        friction_site: FrictionSite::Joint,
     };
 
     /// The Plücker transform from the parent link frame to this link's frame
@@ -174,6 +177,34 @@ impl JointModel {
     /// Mid-range position `(min + max)/2`.
     pub fn mid_range(&self) -> f64 {
         0.5 * (self.limits[0] + self.limits[1])
+    }
+
+    /// The lever from the joint to its friction element at `q`: `J_h(q)`
+    /// when the friction sits at the joint's cylinder, none otherwise.
+    #[inline]
+    pub fn friction_lever<S: Scalar>(&self, q: S) -> FrictionLever<S> {
+        match (self.friction_site, &self.actuator) {
+            (FrictionSite::Cylinder, Some(a)) => FrictionLever::cylinder(a.jacobian(q)),
+            _ => FrictionLever::joint(),
+        }
+    }
+
+    /// The smoothing velocity ε of a Coulomb + viscous model that gives
+    /// none: [`DEFAULT_SMOOTHING`](crate::arc::DEFAULT_SMOOTHING) at the
+    /// joint, and at a cylinder the same joint velocity through the
+    /// mid-range `J_h` (so a model moved from the joint to the cylinder
+    /// keeps its smoothing).
+    pub fn default_friction_smoothing(&self) -> f64 {
+        self.friction_lever(self.mid_range())
+            .velocity(crate::arc::DEFAULT_SMOOTHING)
+            .abs()
+    }
+
+    /// The joint friction torque and the bristle rate at `(q, q̇, z)`
+    /// (see [`Friction::joint_torque`]).
+    #[inline]
+    pub fn friction_torque<S: Scalar>(&self, q: S, qd: S, z: S) -> (S, S) {
+        self.friction.joint_torque(self.friction_lever(q), qd, z)
     }
 }
 

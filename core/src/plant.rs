@@ -119,8 +119,7 @@ pub fn plant_derivative<S: Scalar, const N: usize>(
     };
     for (i, j) in m.joints().iter().enumerate() {
         d.q[i] = x.qd[i];
-        d.z[i] = j.friction.z_rate(x.qd[i], x.z[i]);
-        sig.friction[i] = j.friction.torque(x.qd[i], x.z[i]);
+        (sig.friction[i], d.z[i]) = j.friction_torque(x.q[i], x.qd[i], x.z[i]);
         let mut tau = u.disturbance[i] - sig.friction[i];
         if let Some(a) = &j.actuator {
             let g = &a.geometry;

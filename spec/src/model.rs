@@ -4,7 +4,7 @@
 
 use core::fmt;
 
-use hydrac_core::friction::{CoulombViscous, Friction, Lugre};
+use hydrac_core::friction::{CoulombViscous, Friction, FrictionSite, Lugre};
 use hydrac_core::hydraulics::{Supply, Valve};
 use hydrac_core::{
     Actuator, HydraulicSupply, JointKind, JointModel, LinkInertia, MAX_DOF, Model, ModelError,
@@ -12,13 +12,15 @@ use hydrac_core::{
 
 use crate::Checked;
 use crate::resolve::{self, DEFAULT_LAMINAR_DROP};
-use crate::schema::{self, Cylinder, Hydraulics, Joint};
+use crate::schema::{self, Cylinder, Hydraulics, Joint, Spec};
 
 /// Gravity when the spec gives none, m/s².
 pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 
-/// Smoothing velocity ε of `tanh(q̇/ε)` when a Coulomb+viscous model gives none.
-pub const DEFAULT_SMOOTHING_VELOCITY: f64 = 0.01;
+/// Smoothing velocity ε of `tanh(q̇/ε)` when a Coulomb+viscous model gives
+/// none (at a joint; a cylinder's is set from it through J_h, see
+/// [`JointModel::default_friction_smoothing`]).
+pub const DEFAULT_SMOOTHING_VELOCITY: f64 = hydrac_core::arc::DEFAULT_SMOOTHING;
 
 /// The smallest chamber volume used in the pressure dynamics, as a fraction of
 /// that chamber's dead volume (it only matters beyond the stroke ends).
@@ -76,18 +78,20 @@ pub fn model_with_capacity<const N: usize>(c: &Checked) -> Result<Model<N>, From
             .value
             .iter()
             .find(|cy| cy.joint.value == j.name.value);
-        let friction = spec
-            .friction
-            .get(&j.name.value)
-            .map_or(Friction::None, friction);
-        model
-            .push(joint(
-                j,
-                parent,
-                cylinder.map(|c| (c, &spec.hydraulics)),
-                friction,
-            ))
-            .map_err(FromSpecError::Model)?;
+        let (friction, site) = joint_friction(spec, &j.name.value)
+            .map_or((Friction::None, FrictionSite::Joint), |(f, site)| {
+                (friction(f), site)
+            });
+        let mut jm = joint(j, parent, cylinder.map(|c| (c, &spec.hydraulics)), friction);
+        jm.friction_site = site;
+        let smoothing = jm.default_friction_smoothing();
+        if let (Friction::CoulombViscous(c), Some((schema::Friction::CoulombViscous(given), _))) =
+            (&mut jm.friction, joint_friction(spec, &j.name.value))
+            && given.smoothing_velocity.is_none()
+        {
+            c.smoothing = smoothing;
+        }
+        model.push(jm).map_err(FromSpecError::Model)?;
     }
     Ok(model)
 }
@@ -120,7 +124,24 @@ pub fn valve(v: &schema::Valve) -> Valve {
     )
 }
 
-/// The friction model of one joint.
+/// A joint's friction as the spec gives it, and where: under its cylinder
+/// (`cylinders[..].friction`, cylinder units) or under `friction.<joint>`.
+/// The validator rejects a joint with both; the cylinder's wins here.
+pub fn joint_friction<'a>(
+    spec: &'a Spec,
+    joint: &str,
+) -> Option<(&'a schema::Friction, FrictionSite)> {
+    spec.cylinders
+        .value
+        .iter()
+        .filter(|c| c.joint.value == joint)
+        .find_map(|c| c.friction.as_ref())
+        .map(|f| (&f.value, FrictionSite::Cylinder))
+        .or_else(|| spec.friction.get(joint).map(|f| (f, FrictionSite::Joint)))
+}
+
+/// The friction model of one joint (or cylinder: the same parameters in its
+/// units).
 pub fn friction(f: &schema::Friction) -> Friction {
     match f {
         schema::Friction::Lugre(l) => Friction::Lugre(Lugre::from_torques(
@@ -222,6 +243,7 @@ fn joint(
             None
         },
         friction,
+        friction_site: FrictionSite::Joint,
     }
 }
 

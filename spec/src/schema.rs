@@ -42,7 +42,9 @@ pub struct Spec {
     pub cylinders: Located<Vec<Cylinder>>,
     /// Supply, tank, fluid and valves.
     pub hydraulics: Hydraulics,
-    /// Friction model per joint, keyed by joint name. Joints not listed are frictionless.
+    /// Friction model per joint, keyed by joint name, in joint units (N·m,
+    /// rad/s for a revolute joint). Joints not listed here nor under their
+    /// cylinder's `friction` are frictionless.
     #[serde(default)]
     pub friction: NamedMap<Friction>,
     /// Sensor characteristics (used by the simulator and the rig's plausibility checks).
@@ -256,6 +258,16 @@ pub struct Cylinder {
     /// Valves of this cylinder if they differ from `hydraulics.valves`.
     #[serde(default)]
     pub valves: Option<Valve>,
+    /// Friction of the cylinder's seals and guides, as data sheets and
+    /// friction measurements give it: the keys of `friction.<joint>` in
+    /// cylinder units (forces in N, σ0 in N/m, σ1, σ2 and viscous in N·s/m,
+    /// velocities in m/s). The joint sees `J_h(q)·F_f(J_h(q)·q̇)`, so the
+    /// leverage's change over the range is modelled, not approximated; the
+    /// joint's `uncertainty` bounds on σ0, σ1, σ2, coulomb and viscous are
+    /// then in these units too. Give a joint's friction here or under
+    /// `friction`, not both.
+    #[serde(default)]
+    pub friction: Option<Located<Friction>>,
 }
 
 /// Dead volumes of the two chambers.
@@ -436,7 +448,8 @@ pub struct Valve {
     pub laminar_drop: Option<Q<Pressure>>,
 }
 
-/// Friction model of one joint (joint space, as in the paper).
+/// Friction model of one joint (joint space, as in the paper) or of one
+/// cylinder (`cylinders[..].friction`, cylinder units).
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Friction {
@@ -476,7 +489,8 @@ pub struct CoulombViscous {
     pub coulomb: Q<JointForce>,
     /// Viscous coefficient (N·m·s/rad or N·s/m).
     pub viscous: Q<JointDamping>,
-    /// Smoothing velocity ε of tanh(q̇/ε). Default 0.01 (rad/s or m/s).
+    /// Smoothing velocity ε of tanh(q̇/ε). Default 0.01 (rad/s or m/s); at a
+    /// cylinder, 0.01 rad/s of the joint through J_h at mid-range.
     #[serde(default)]
     pub smoothing_velocity: Option<Q<JointVelocity>>,
 }

@@ -8,6 +8,7 @@
 mod common;
 
 mod compare_cli;
+mod cylinder_friction;
 mod engine_cli;
 mod inspect;
 mod model_only;

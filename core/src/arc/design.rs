@@ -130,7 +130,8 @@ pub struct JointPhysics {
     pub head_stiffness: f64,
     /// Lowest hydraulic natural frequency `√(K_h,min/M_max)`, rad/s.
     pub omega_h: f64,
-    /// LuGre σ0 of the joint's friction (0 without LuGre), N·m/rad.
+    /// LuGre σ0 of the joint's friction seen at the joint (`J_h²·σ0` at
+    /// mid-range for friction at the cylinder; 0 without LuGre), N·m/rad.
     pub sigma0: f64,
     /// Smaller of the two valves' natural frequencies, rad/s.
     pub valve_omega: f64,
@@ -209,8 +210,9 @@ impl JointPhysics {
             stiffness_min,
             head_stiffness: beta * ai * ai / vi,
             omega_h: libm::sqrt(stiffness_min / inertia[1].max(1e-12)),
+            // Seen at the joint: J_h²·σ0 (mid-range) for friction at the cylinder.
             sigma0: match j.friction {
-                Friction::Lugre(l) => l.sigma0,
+                Friction::Lugre(l) => j.friction_lever(j.mid_range()).stiffness(l.sigma0),
                 _ => 0.0,
             },
             valve_omega: slow.natural_frequency,

@@ -14,6 +14,7 @@
 //! velocity).
 
 use crate::dynamics::passivity_rnea;
+use crate::friction::FrictionLever;
 use crate::model::Model;
 use crate::scalar::{Dual, Scalar};
 
@@ -100,28 +101,32 @@ pub fn errors<T: Scalar>(
     (e1, qd_r, qd - qd_r)
 }
 
-/// Friction estimate of one joint. C1 (LuGre, dual observer):
-/// `T̂_f = σ̂0·ẑ1 + σ̂1·h(q̇)·(q̇ − |q̇|·ẑ2/g(q̇)) + σ̂2·q̇`; C2:
-/// `T̂_f = θ̂c·tanh(q̇/ε) + θ̂v·q̇`.
+/// Friction estimate of one joint, a torque: with the element's velocity
+/// `v = lever·q̇` (`q̇`, or `J_h·q̇` at a cylinder) and estimates in the
+/// element's units, C1 (LuGre, dual observer):
+/// `T̂_f = lever·(σ̂0·ẑ1 + σ̂1·h(v)·(v − |v|·ẑ2/g(v)) + σ̂2·v)`; C2:
+/// `T̂_f = lever·(θ̂c·tanh(v/ε) + θ̂v·v)`.
 #[inline]
 pub fn friction_estimate<T: Scalar>(
     kind: FrictionKind,
     f: &JointFriction,
+    lever: FrictionLever<T>,
     theta: &[T; MECH_PARAMS],
     qd: T,
     z1: T,
     z2: T,
 ) -> T {
-    match kind {
+    let v = lever.velocity(qd);
+    lever.torque(match kind {
         FrictionKind::Lugre => {
             let l = &f.lugre;
-            let zd2 = qd - qd.abs() * z2 / l.g(qd);
-            theta[0] * z1 + theta[1] * l.h(qd) * zd2 + theta[2] * qd
+            let zd2 = v - v.abs() * z2 / l.g(v);
+            theta[0] * z1 + theta[1] * l.h(v) * zd2 + theta[2] * v
         }
         FrictionKind::CoulombViscous => {
-            theta[0] * (qd / T::from_f64(f.smoothing)).tanh() + theta[1] * qd
+            theta[0] * (v / T::from_f64(f.smoothing)).tanh() + theta[1] * v
         }
-    }
+    })
 }
 
 /// Branch-free projection of a rate onto the interval `[lo, hi]`: the rate
@@ -134,11 +139,15 @@ pub fn project_rate<T: Scalar>(x: T, rate: T, lo: T, hi: T) -> T {
 
 /// The dual observer (DESIGN §6.3) of one joint: returns the projected
 /// rates `(ẑ1', ẑ2')` with
-/// `ẑ1' = q̇ − |q̇|·ẑ1/g − γ1·e2`, `ẑ2' = q̇ − |q̇|·ẑ2/g + γ2·h·|q̇|/g·e2`,
-/// projected onto `|ẑ| ≤ α_s`.
+/// `ẑ1' = v − |v|·ẑ1/g − γ1·ė`, `ẑ2' = v − |v|·ẑ2/g + γ2·h·|v|/g·ė`,
+/// projected onto `|ẑ| ≤ α_s`, where `v = lever·q̇` and `ė = lever·e2` are
+/// the element's velocity and velocity error (the torque error
+/// `lever·σ0·z̃` meets `e2` through the lever).
 #[inline]
+#[allow(clippy::too_many_arguments)]
 pub fn observer_rates<T: Scalar>(
     f: &JointFriction,
+    lever: FrictionLever<T>,
     gamma1: f64,
     gamma2: f64,
     qd: T,
@@ -147,9 +156,10 @@ pub fn observer_rates<T: Scalar>(
     e2: T,
 ) -> (T, T) {
     let l = &f.lugre;
-    let a = qd.abs() / l.g(qd);
-    let r1 = qd - a * z1 - T::from_f64(gamma1) * e2;
-    let r2 = qd - a * z2 + T::from_f64(gamma2) * l.h(qd) * a * e2;
+    let (v, e) = (lever.velocity(qd), lever.velocity(e2));
+    let a = v.abs() / l.g(v);
+    let r1 = v - a * z1 - T::from_f64(gamma1) * e;
+    let r2 = v - a * z2 + T::from_f64(gamma2) * l.h(v) * a * e;
     let zmax = T::from_f64(f.z_max());
     (
         project_rate(z1, r1, -zmax, zmax),
@@ -203,6 +213,7 @@ pub fn desired_force<T: Scalar, const N: usize>(
         out.friction[i] = friction_estimate(
             kind,
             &p.friction,
+            model.joints()[i].friction_lever(x.q[i]),
             &x.theta_mech[i],
             x.qd_ref[i],
             x.z1[i],

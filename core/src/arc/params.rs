@@ -308,7 +308,9 @@ pub const DEFAULT_DISTURBANCE_FRACTION: f64 = 0.1;
 /// pressure used as the flow residual δ_Q.
 pub const DEFAULT_FLOW_FRACTION: f64 = 0.01;
 
-/// Default smoothing velocity ε of C2's tanh when the model has none, rad/s.
+/// Default smoothing velocity ε of C2's tanh when the model has none, rad/s
+/// (m/s at a prismatic joint); friction at a cylinder takes it through the
+/// mid-range lever ([`JointModel::default_friction_smoothing`](crate::model::JointModel::default_friction_smoothing)).
 pub const DEFAULT_SMOOTHING: f64 = 0.01;
 
 impl<const M: usize> ArcParams<M> {
@@ -382,6 +384,7 @@ impl<const N: usize> ArcParams<N> {
                 }
                 (Friction::Lugre(l), FrictionKind::CoulombViscous) => {
                     p.friction.lugre = l;
+                    p.friction.smoothing = j.default_friction_smoothing();
                     p.mech[0] = ParamBox::fixed(l.sigma0 * l.alpha_c);
                     p.mech[1] = ParamBox::fixed(l.sigma2);
                 }
@@ -394,7 +397,7 @@ impl<const N: usize> ArcParams<N> {
                 (Friction::CoulombViscous(_), FrictionKind::Lugre) | (Friction::None, _) => {}
             }
             if p.friction.smoothing <= 0.0 {
-                p.friction.smoothing = DEFAULT_SMOOTHING;
+                p.friction.smoothing = j.default_friction_smoothing();
             }
             let inertia = mid_inertia[i];
             p.mech[THETA_INERTIA] = ParamBox {

@@ -5,7 +5,9 @@
 
 use super::params::{ArcParams, FrictionKind};
 use super::state::{ArcMeasurement, ArcReference, ArcState};
+use crate::friction::FrictionLever;
 use crate::model::Model;
+use crate::scalar::Scalar;
 
 /// Opening (share of the spool's saturation) a metering-out working valve
 /// is sized for when the offside set-point rises for an overrunning load.
@@ -31,6 +33,15 @@ pub(super) struct Period<'a, S, const N: usize> {
     pub(super) t: S,
     pub(super) tank: S,
     pub(super) kind: FrictionKind,
+}
+
+impl<S: Scalar, const N: usize> Period<'_, S, N> {
+    /// Joint `i`'s friction lever at the measured pose (`J_h(q)` for
+    /// friction at the cylinder).
+    #[inline]
+    pub(super) fn friction_lever(&self, i: usize) -> FrictionLever<S> {
+        self.model.joints()[i].friction_lever(self.m.q[i])
+    }
 }
 
 /// Per-cylinder signals that several stages use.

@@ -4,6 +4,7 @@ use super::cylinder_law::{ForceDemand, cylinder_command};
 use super::law;
 use super::period::{Cylinder, Period, offside_force};
 use crate::dynamics::{gravity, ldlt_solve, mass_matrix, rnea};
+use crate::friction::FrictionLever;
 use crate::hydraulics::{cylinder_force, inlet_demand, leakage_flow};
 use crate::model::Model;
 use crate::scalar::{Dual, Scalar};
@@ -51,16 +52,25 @@ fn cylinders<S: Scalar, const N: usize>(
 }
 
 /// The velocity-dependent mechanical regressors `[φ0, φ1, φ2]` (the fourth is
-/// −1): C1 `[z, h(q̇)·ż, q̇]` from the open-loop bristle model, C2
-/// `[tanh(q̇/ε), q̇, 0]`.
-fn mech_regressor<S: Scalar>(kind: FrictionKind, f: &JointFriction, qd: S, z: S) -> [S; 3] {
-    match kind {
+/// −1), joint torques per unit of the element's parameters: with the
+/// element's velocity `v = lever·q̇`, C1 `lever·[z, h(v)·ż, v]` from the
+/// open-loop bristle model, C2 `lever·[tanh(v/ε), v, 0]`.
+fn mech_regressor<S: Scalar>(
+    kind: FrictionKind,
+    f: &JointFriction,
+    lever: FrictionLever<S>,
+    qd: S,
+    z: S,
+) -> [S; 3] {
+    let v = lever.velocity(qd);
+    let phi = match kind {
         FrictionKind::Lugre => {
             let l = &f.lugre;
-            [z, l.h(qd) * l.z_rate(qd, z), qd]
+            [z, l.h(v) * l.z_rate(v, z), v]
         }
-        FrictionKind::CoulombViscous => [(qd / S::from_f64(f.smoothing)).tanh(), qd, S::zero()],
-    }
+        FrictionKind::CoulombViscous => [(v / S::from_f64(f.smoothing)).tanh(), v, S::zero()],
+    };
+    phi.map(|p| lever.torque(p))
 }
 
 /// The signals of [`LAG_CHANNELS`] at one sample, not yet delayed.
@@ -96,6 +106,7 @@ fn channels<S: Scalar, const N: usize>(
     params: &ArcParams<N>,
     cyl: &[Option<Cylinder<S>>; N],
     lag: &[[S; LAG_CHANNELS]; N],
+    q: &[S; N],
     qd: &[S; N],
     z_model: &[S; N],
     ct_qd: &[S; N],
@@ -108,7 +119,13 @@ fn channels<S: Scalar, const N: usize>(
     };
     let kind = params.variant.friction_kind();
     for (i, j) in model.joints().iter().enumerate() {
-        let phi = mech_regressor(kind, &params.joints[i].friction, qd[i], z_model[i]);
+        let phi = mech_regressor(
+            kind,
+            &params.joints[i].friction,
+            j.friction_lever(q[i]),
+            qd[i],
+            z_model[i],
+        );
         let l = &lag[i];
         if let (Some(a), Some(y)) = (&j.actuator, &cyl[i]) {
             let g = &a.geometry;
@@ -136,7 +153,7 @@ pub fn arc_init<S: Scalar, const N: usize>(
     let qd = z;
     let cyl = cylinders(model, &m.q, &qd, m);
     let lag = measured_signals(model, &cyl, m, &gravity(model, &m.q), &z, &z);
-    let ch = channels(model, params, &cyl, &lag, &qd, &z, &z, &z);
+    let ch = channels(model, params, &cyl, &lag, &m.q, &qd, &z, &z, &z);
     let mut s = ArcState::zero();
     for (i, j) in model.joints().iter().enumerate() {
         let p = &params.joints[i];
@@ -332,17 +349,20 @@ fn integrate<S: Scalar, const N: usize>(
         let ib = S::from_f64(p.integral_bound);
         next.e1_integral[i] = (state.e1_integral[i] + t * rates.e_int[i]).clamp(-ib, ib);
         if kind == FrictionKind::Lugre {
+            // In the element's velocities (see `law::observer_rates`).
+            let lever = cx.friction_lever(i);
             let l = &p.friction.lugre;
             let zmax = S::from_f64(p.friction.z_max());
-            let vf = r.qd[i];
+            let vf = lever.velocity(r.qd[i]);
+            let e = lever.velocity(e2[i]);
             let af = vf.abs() / l.g(vf);
-            let b1 = vf - S::from_f64(g.gamma1) * e2[i];
-            let b2 = vf + S::from_f64(g.gamma2) * l.h(vf) * af * e2[i];
+            let b1 = vf - S::from_f64(g.gamma1) * e;
+            let b2 = vf + S::from_f64(g.gamma2) * l.h(vf) * af * e;
             next.z1[i] = law::lugre_advance(state.z1[i], af, b1, period).clamp(-zmax, zmax);
             next.z2[i] = law::lugre_advance(state.z2[i], af, b2, period).clamp(-zmax, zmax);
-            let a = qd[i].abs() / l.g(qd[i]);
-            next.z_model[i] =
-                law::lugre_advance(state.z_model[i], a, qd[i], period).clamp(-zmax, zmax);
+            let v = lever.velocity(qd[i]);
+            let a = v.abs() / l.g(v);
+            next.z_model[i] = law::lugre_advance(state.z_model[i], a, v, period).clamp(-zmax, zmax);
         }
     }
 }
@@ -383,6 +403,7 @@ fn adapt<S: Scalar, const N: usize>(
         params,
         cyl,
         &lag,
+        &m.q,
         qd,
         &state.z_model,
         ct_qd,
@@ -479,6 +500,7 @@ fn observer_rates<S: Scalar, const N: usize>(
             // estimate, σ0·ẑ is a stiff spring fed back through the delay.
             (rates.z1[i], rates.z2[i]) = law::observer_rates(
                 &p.friction,
+                cx.friction_lever(i),
                 g.gamma1,
                 g.gamma2,
                 r.qd[i],
@@ -492,6 +514,7 @@ fn observer_rates<S: Scalar, const N: usize>(
         let friction = friction_estimate(
             kind,
             &p.friction,
+            cx.friction_lever(i),
             &theta[i],
             qd[i],
             state.z1[i],

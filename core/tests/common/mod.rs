@@ -1,6 +1,7 @@
 //! Models shared by the core tests: closed-form textbook cases and random trees.
 #![allow(dead_code)]
 
+use hydrac_core::FrictionSite;
 use hydrac_core::hydraulics::{Supply, Valve};
 use hydrac_core::{
     Actuator, CylinderGeometry, Friction, HydraulicSupply, JointKind, JointModel, LinkInertia,
@@ -296,7 +297,6 @@ pub fn random_model(seed: u64, n: usize) -> Model<8> {
                 ],
                 inertia: random_inertia(&mut rng, mass),
             },
-            actuator,
             friction: Friction::Lugre(Lugre::from_torques(
                 4e4,
                 250.0,
@@ -306,6 +306,13 @@ pub fn random_model(seed: u64, n: usize) -> Model<8> {
                 0.02,
                 Some(0.01),
             )),
+            // Every other cylinder carries the friction (its J_h maps it).
+            friction_site: if i % 2 == 1 && actuator.is_some() {
+                FrictionSite::Cylinder
+            } else {
+                FrictionSite::Joint
+            },
+            actuator,
         })
         .unwrap();
     }

@@ -185,11 +185,11 @@ proptest! {
             // The plant prediction takes friction at the estimated
             // velocity; the compensation (tel.friction_est) runs along q̇_d.
             tau[i] = theta[i][3]
-                - friction_estimate(FrictionKind::Lugre, &p.friction, &theta[i], qd[i], state.z1[i], state.z2[i]);
+                - friction_estimate(FrictionKind::Lugre, &p.friction, j.friction_lever(m.q[i]), &theta[i], qd[i], state.z1[i], state.z2[i]);
             if let Some(a) = &j.actuator {
                 tau[i] += a.jacobian(m.q[i]) * tel.force[i];
             }
-            let (z1, z2) = observer_rates(&p.friction, g.gamma1, g.gamma2, r.qd[i], state.z1[i], state.z2[i], tel.e2[i]);
+            let (z1, z2) = observer_rates(&p.friction, j.friction_lever(m.q[i]), g.gamma1, g.gamma2, r.qd[i], state.z1[i], state.z2[i], tel.e2[i]);
             rate.z1[i] = z1;
             rate.z2[i] = z2;
             let b = p.disturbance_bound;

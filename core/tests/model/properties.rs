@@ -10,7 +10,7 @@ use crate::common::*;
 use hydrac_core::dynamics::*;
 use hydrac_core::hydraulics::chamber_pressure_rates;
 use hydrac_core::plant::{PlantInput, PlantState, plant_derivative};
-use hydrac_core::{Dual, Model, Scalar};
+use hydrac_core::{Dual, FrictionSite, Model, Scalar};
 use proptest::prelude::*;
 
 const N: usize = 8;
@@ -198,9 +198,16 @@ proptest! {
             prop_assert!((back[i] - sig.torque[i]).abs() <= 1e-7 * (1.0 + sig.torque[i].abs()));
             prop_assert_eq!(d.q[i], x.qd[i]);
             if let Some(a) = &model.joints()[i].actuator {
-                let want = a.jacobian(x.q[i]) * (a.geometry.head_area() * x.p_head[i]
+                let j = &model.joints()[i];
+                let jh = a.jacobian(x.q[i]);
+                // Friction at the cylinder moves at J_h·q̇ and acts through J_h.
+                let friction = match j.friction_site {
+                    FrictionSite::Joint => j.friction.torque(x.qd[i], x.z[i]),
+                    FrictionSite::Cylinder => jh * j.friction.torque(jh * x.qd[i], x.z[i]),
+                };
+                let want = jh * (a.geometry.head_area() * x.p_head[i]
                     - a.geometry.rod_side_area() * x.p_rod[i])
-                    - model.joints()[i].friction.torque(x.qd[i], x.z[i]) + 3.0;
+                    - friction + 3.0;
                 prop_assert!((sig.torque[i] - want).abs() <= 1e-9 * want.abs().max(1.0));
             }
         }

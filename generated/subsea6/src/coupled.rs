@@ -14,7 +14,7 @@ use hydrac_core::arc::{
 /// Fingerprint of the model and parameters this code was traced for
 /// (`hydrac_codegen::controller_fns::fingerprint`): the CLI runs [`Coupled`] in place of the direct
 /// engine only for a spec with the same fingerprint.
-pub const FINGERPRINT: u64 = 10427690686011454462;
+pub const FINGERPRINT: u64 = 15015990578554393478;
 
 /// The joints' mid-range positions: the pose the state starts at before the first reset.
 pub const REST_POSITION: [f64; 6] = [

@@ -89,6 +89,9 @@ pub struct CompareOptions {
     pub keep_traces: bool,
     /// Write each run's CSV log into this directory while it runs.
     pub log_dir: Option<PathBuf>,
+    /// Simulate this spec's true plant instead of the compared spec's own
+    /// ([`SimSetup::on_plant_of`]).
+    pub plant: Option<Checked>,
 }
 
 impl Default for CompareOptions {
@@ -99,6 +102,7 @@ impl Default for CompareOptions {
             sim: SimOptions::default(),
             keep_traces: false,
             log_dir: None,
+            plant: None,
         }
     }
 }
@@ -540,7 +544,17 @@ pub fn compare_with_progress<const N: usize, F: ControllerFactory<N> + ?Sized>(
     options: &CompareOptions,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Comparison, CompareError> {
-    let (names, setups) = experiment_setups::<N>(checked, spec_dir, &options.experiments)?;
+    let (names, mut setups) = experiment_setups::<N>(checked, spec_dir, &options.experiments)?;
+    if let Some(plant) = &options.plant {
+        for (setup, name) in setups.iter_mut().zip(&names) {
+            setup
+                .on_plant_of(plant, checked)
+                .map_err(|error| CompareError::Setup {
+                    experiment: name.clone(),
+                    error,
+                })?;
+        }
+    }
     let spec = checked.spec.name.value.clone();
     if let Some(dir) = &options.log_dir {
         std::fs::create_dir_all(dir).map_err(|error| CompareError::Io {

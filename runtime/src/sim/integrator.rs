@@ -297,11 +297,14 @@ impl<const N: usize> Integrator<N> {
         fr.mass = mass_matrix(m, &x.q);
         for (i, j) in m.joints().iter().enumerate() {
             let (v, z) = (x.qd[i], x.z[i]);
-            let f = &j.friction;
-            let zz = derivative(|z| f.z_rate(Dual::constant(v), z), z).1;
-            let zv = derivative(|v| f.z_rate(v, Dual::constant(z)), v).1;
-            let fz = derivative(|z| f.torque(Dual::constant(v), z), z).1;
-            let fv = derivative(|v| f.torque(v, Dual::constant(z)), v).1;
+            // Joint-velocity slopes of the joint torque (the lever, J_h at a
+            // cylinder, frozen at the period's pose like the volumes).
+            let q = Dual::constant(x.q[i]);
+            let tf = |v, z| j.friction_torque(q, v, z);
+            let zz = derivative(|z| tf(Dual::constant(v), z).1, z).1;
+            let zv = derivative(|v| tf(v, Dual::constant(z)).1, v).1;
+            let fz = derivative(|z| tf(Dual::constant(v), z).0, z).1;
+            let fv = derivative(|v| tf(v, Dual::constant(z)).0, v).1;
             fr.friction[i] = [zz, zv, fz, fv];
             if let Some(a) = &j.actuator {
                 let jh = a.jacobian(x.q[i]);

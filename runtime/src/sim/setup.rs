@@ -105,6 +105,13 @@ pub enum SetupError {
     Model(FromSpecError),
     /// The experiment is unknown or its trajectories do not build.
     Experiment(TrajectoryError),
+    /// The spec whose plant was asked for has other joints.
+    PlantMismatch {
+        /// The plant spec's name.
+        plant: String,
+        /// What differs.
+        reason: String,
+    },
 }
 
 impl std::fmt::Display for SetupError {
@@ -112,6 +119,10 @@ impl std::fmt::Display for SetupError {
         match self {
             SetupError::Model(e) => write!(f, "{e}"),
             SetupError::Experiment(e) => write!(f, "{e}"),
+            SetupError::PlantMismatch { plant, reason } => write!(
+                f,
+                "the plant of `{plant}` cannot stand in for this spec's: {reason} (a plant spec must have the same joints, in the same order)"
+            ),
         }
     }
 }
@@ -209,6 +220,35 @@ impl<const N: usize> SimSetup<N> {
             sensors,
             metrics,
         })
+    }
+
+    /// Simulate the true plant of another spec (its model with its
+    /// `uncertainty.plant` deviations and disturbances) under this setup's
+    /// controllers and experiment: a model-mismatch study, e.g. controllers
+    /// designed with joint-space friction on a plant with cylinder friction.
+    /// The two specs must have the same joints in the same order.
+    pub fn on_plant_of(&mut self, plant: &Checked, own: &Checked) -> Result<(), SetupError> {
+        let names = |c: &Checked| {
+            c.joints
+                .iter()
+                .map(|j| j.name.value.clone())
+                .collect::<Vec<_>>()
+        };
+        let (theirs, ours) = (names(plant), names(own));
+        if theirs != ours {
+            return Err(SetupError::PlantMismatch {
+                plant: plant.spec.name.value.clone(),
+                reason: format!(
+                    "its joints are [{}], this spec's [{}]",
+                    theirs.join(", "),
+                    ours.join(", ")
+                ),
+            });
+        }
+        let nominal = model_with_capacity::<N>(plant).map_err(SetupError::Model)?;
+        self.plant = true_model_from(&nominal, plant);
+        self.disturbance = true_disturbance::<N>(plant);
+        Ok(())
     }
 
     /// Names of the tracked joints.

@@ -4,6 +4,7 @@
 //! its own against every dependency).
 
 mod arc_rig4;
+mod cylinder_friction;
 mod experiment;
 mod figures;
 mod log;

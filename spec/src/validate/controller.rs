@@ -137,7 +137,10 @@ impl Validator {
         let variant = c.variant.value;
         if variant == Variant::C1Lugre {
             for j in joints.iter().filter(|j| j.actuated) {
-                if !matches!(spec.friction.get(&j.name.value), Some(Friction::Lugre(_))) {
+                if !matches!(
+                    crate::model::joint_friction(spec, &j.name.value),
+                    Some((Friction::Lugre(_), _))
+                ) {
                     self.warn("controller.variant", c.variant.loc, format!("c1_lugre compensates LuGre friction, but joint `{}` has no LuGre model", j.name.value), format!("add `friction.{}.lugre`, or the controller treats the joint as frictionless", j.name.value));
                 }
             }

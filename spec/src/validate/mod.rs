@@ -7,6 +7,7 @@
 
 use std::collections::HashMap;
 
+use hydrac_core::friction::FrictionSite;
 use hydrac_core::{Mounting, sweep};
 
 use crate::can_map::{Binding, parse_binding, signal_bits};
@@ -397,21 +398,27 @@ impl Validator {
     }
 
     fn joint_unit<K: QuantityKind>(&mut self, q: &Q<K>, kind: JointKind, path: &str) {
+        self.element_unit(q, Element::Joint(kind), path);
+    }
+
+    /// The unit of a quantity that is per joint or per cylinder (friction):
+    /// angular for a revolute joint, linear for a prismatic joint or a
+    /// cylinder.
+    fn element_unit<K: QuantityKind>(&mut self, q: &Q<K>, element: Element, path: &str) {
         let Some(dim) = q.written_dim else { return };
-        let want = match kind {
-            JointKind::Revolute => K::ACCEPTS[0],
-            JointKind::Prismatic => K::ACCEPTS[K::ACCEPTS.len() - 1],
+        let (want, what) = match element {
+            Element::Joint(JointKind::Revolute) => (K::ACCEPTS[0], "a revolute joint"),
+            Element::Joint(JointKind::Prismatic) => {
+                (K::ACCEPTS[K::ACCEPTS.len() - 1], "a prismatic joint")
+            }
+            Element::Cylinder => (K::ACCEPTS[K::ACCEPTS.len() - 1], "friction at a cylinder"),
         };
         if dim != want {
             self.err(
                 path,
                 q.loc,
                 format!(
-                    "a {} joint needs {} here, but the unit is {}",
-                    match kind {
-                        JointKind::Revolute => "revolute",
-                        JointKind::Prismatic => "prismatic",
-                    },
+                    "{what} needs {} here, but the unit is {}",
                     crate::units::with_article(&want.name()),
                     crate::units::with_article(&dim.name())
                 ),
@@ -530,4 +537,19 @@ use pest::error::LineColLocation as pest_position;
 /// and offset 0 every count up to 2⁵³ is exact.
 fn integer_survives_f64(len: u16, scale: f64, offset: f64) -> bool {
     len <= 50 || (scale == 1.0 && offset == 0.0 && len <= 53)
+}
+
+/// What a per-joint quantity belongs to, which sets its accepted units.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Element {
+    /// The joint itself.
+    Joint(JointKind),
+    /// The joint's cylinder (friction given per cylinder).
+    Cylinder,
+}
+
+impl From<JointKind> for Element {
+    fn from(kind: JointKind) -> Self {
+        Element::Joint(kind)
+    }
 }

@@ -9,16 +9,17 @@ impl Validator {
         model: Option<f64>,
         p: &str,
         what: &str,
-        kind: JointKind,
+        element: impl Into<Element>,
         nonneg: bool,
     ) {
         let Some(b) = b else { return };
+        let element = element.into();
         for q in [Some(&b.min), b.nominal.as_ref(), Some(&b.max)]
             .into_iter()
             .flatten()
         {
             if K::ACCEPTS.len() == 2 {
-                self.joint_unit(q, kind, p);
+                self.element_unit(q, element, p);
             }
         }
         if b.min.si > b.max.si {
@@ -63,13 +64,18 @@ impl Validator {
             let Some((_, kind)) = self.joint_ref(name, &p) else {
                 continue;
             };
-            let friction = spec.friction.get(&name.value);
+            // Friction boxes are in the units of where the friction sits.
+            let friction = crate::model::joint_friction(spec, &name.value);
+            let fe = match friction {
+                Some((_, FrictionSite::Cylinder)) => Element::Cylinder,
+                _ => Element::Joint(kind),
+            };
             let lugre = match friction {
-                Some(Friction::Lugre(l)) => Some(l),
+                Some((Friction::Lugre(l), _)) => Some(l),
                 _ => None,
             };
             let cv = match friction {
-                Some(Friction::CoulombViscous(c)) => Some(c),
+                Some((Friction::CoulombViscous(c), _)) => Some(c),
                 _ => None,
             };
             self.bound(
@@ -77,7 +83,7 @@ impl Validator {
                 lugre.map(|l| l.sigma0.si),
                 &format!("{p}.sigma0"),
                 "σ0",
-                kind,
+                fe,
                 true,
             );
             self.bound(
@@ -85,7 +91,7 @@ impl Validator {
                 lugre.map(|l| l.sigma1.si),
                 &format!("{p}.sigma1"),
                 "σ1",
-                kind,
+                fe,
                 true,
             );
             self.bound(
@@ -93,7 +99,7 @@ impl Validator {
                 lugre.map(|l| l.sigma2.si),
                 &format!("{p}.sigma2"),
                 "σ2",
-                kind,
+                fe,
                 true,
             );
             self.bound(
@@ -101,7 +107,7 @@ impl Validator {
                 cv.map(|c| c.coulomb.si).or(lugre.map(|l| l.coulomb.si)),
                 &format!("{p}.coulomb"),
                 "Coulomb coefficient",
-                kind,
+                fe,
                 true,
             );
             self.bound(
@@ -109,7 +115,7 @@ impl Validator {
                 cv.map(|c| c.viscous.si).or(lugre.map(|l| l.sigma2.si)),
                 &format!("{p}.viscous"),
                 "viscous coefficient",
-                kind,
+                fe,
                 true,
             );
             self.bound(

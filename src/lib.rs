@@ -282,7 +282,7 @@ pub fn main_with(compiled: Vec<engines::Compiled>) -> ExitCode {
         Command::Schema { markdown } => {
             let schema = schema::json_schema();
             if markdown {
-                emit(&reference::markdown(schema));
+                emit(&reference::markdown(schema, schema::dynamics_json_schema()));
             } else {
                 emit(&format!(
                     "{}\n",

@@ -20,7 +20,9 @@ pub fn capacity(joints: usize) -> usize {
 /// The checked result of a load, or the exit code after printing why not:
 /// 2 when the file could not be read, 1 (with the rendered diagnostics) for
 /// an invalid spec.
-fn checked_or_exit<T>(loaded: Result<hydrac_spec::Outcome<T>, String>) -> Result<T, ExitCode> {
+pub(crate) fn checked_or_exit<T>(
+    loaded: Result<hydrac_spec::Outcome<T>, String>,
+) -> Result<T, ExitCode> {
     let outcome = loaded.map_err(|e| {
         eprintln!("error: {e}");
         ExitCode::from(2)

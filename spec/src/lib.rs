@@ -118,6 +118,15 @@ pub fn check(file: &str, text: &str, files: &dyn FileReader) -> Outcome {
     Outcome { sources, result }
 }
 
+/// [`check`] for designing mounts: a mount that misses the stroke is a
+/// warning, so `hydrac mount` can propose a mount for the spec it fails.
+pub fn check_for_mount_design(file: &str, text: &str, files: &dyn FileReader) -> Outcome {
+    let mut sources = Sources::new(file, text);
+    let result = parse(file, text)
+        .and_then(|spec| validate::validate_for_mount_design(spec, &mut sources, files));
+    Outcome { sources, result }
+}
+
 /// Reads a spec file and checks it. Returns `Err` only when the file cannot
 /// be read (missing, unreadable); an oversized or non-UTF-8 file is an
 /// [`Outcome`] with a located diagnostic like any other bad spec.

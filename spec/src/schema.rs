@@ -67,7 +67,7 @@ pub struct Spec {
 /// A spec of the dynamics alone (`hydrac generate --only model`): the
 /// kinematic tree with its link inertias and gravity; no cylinders,
 /// hydraulics, controller or experiments. The keys mean what they mean in a
-/// full [`Spec`].
+/// full spec (the `Spec` section).
 #[derive(Debug, Clone, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DynamicsSpec {

@@ -132,3 +132,45 @@ fn mount_json_proposes_fitting_triangles() {
     assert_eq!(bad.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--margin"));
 }
+
+/// `hydrac mount` reads a spec whose mount misses the stroke (the one that
+/// needs a new mount; `hydrac check` refuses it): the miss is a warning
+/// with the pivot to move, and the proposal fits.
+#[test]
+fn mount_proposes_for_a_spec_whose_mount_misses_the_stroke() {
+    let dir = std::env::temp_dir().join(format!("hydrac-mount-miss-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/docs/examples/crane2.yaml"
+    ))
+    .unwrap()
+    .replace(
+        "a: 0.301 m, b: 0.80 m, phi: 35 deg",
+        "a: 0.35 m, b: 0.80 m, phi: 35 deg",
+    );
+    let spec = dir.join("crane2_miss.yaml");
+    std::fs::write(&spec, text).unwrap();
+    let spec = spec.to_str().unwrap();
+    let check = hydrac(&["check", spec]);
+    assert_eq!(check.status.code(), Some(1));
+    let out = hydrac(&["mount", spec, "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("warning")
+            && err.contains("the cylinder must be 486.1 mm long, shorter than its"),
+        "{err}"
+    );
+    assert!(err.contains("move the base pivot: a = "), "{err}");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let lift = &v["cylinders"][0];
+    assert_eq!(lift["joint"], "lift");
+    assert_eq!(lift["current"]["fits"], false, "{lift}");
+    assert_eq!(lift["proposal"]["fits"], true, "{lift}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -239,7 +239,7 @@ impl Validator {
         let extended = retracted + geometry.stroke;
         let limit_loc = j.limits.loc;
         if s.min_length < retracted - STROKE_TOLERANCE {
-            self.err(&mp, c.mounting.loc, format!("at q = {} the cylinder must be {:.1} mm long, shorter than its retracted length {:.1} mm", unit(s.q_at_min_length), s.min_length * 1e3, retracted * 1e3), match x0_of(m) {
+            self.stroke_reach(&mp, c.mounting.loc, format!("at q = {} the cylinder must be {:.1} mm long, shorter than its retracted length {:.1} mm", unit(s.q_at_min_length), s.min_length * 1e3, retracted * 1e3), match x0_of(m) {
                 Some(x0) => format!("x = x0 + r·q: set `x0` (the cylinder length at q = 0, now {:.1} mm) to at least {:.1} mm, or narrow the limits of `{}` ({}{})", x0 * 1e3, (x0 + retracted - s.min_length) * 1e3, j.name.value, self.at_line(limit_loc), narrow_with(j)),
                 None => match pivot_fix(&mounting, &geometry, [lo, hi]) {
                     Some(fix) => format!("{fix}, or narrow the limits of `{}` ({})", j.name.value, self.at_line(limit_loc)),
@@ -248,7 +248,7 @@ impl Validator {
             });
         }
         if s.max_length > extended + STROKE_TOLERANCE {
-            self.err(&mp, c.mounting.loc, format!("at q = {} the cylinder must be {:.1} mm long, beyond full extension {:.1} mm (retracted {:.1} + stroke {:.1})", unit(s.q_at_max_length), s.max_length * 1e3, extended * 1e3, retracted * 1e3, geometry.stroke * 1e3), match x0_of(m) {
+            self.stroke_reach(&mp, c.mounting.loc, format!("at q = {} the cylinder must be {:.1} mm long, beyond full extension {:.1} mm (retracted {:.1} + stroke {:.1})", unit(s.q_at_max_length), s.max_length * 1e3, extended * 1e3, retracted * 1e3, geometry.stroke * 1e3), match x0_of(m) {
                 Some(x0) => format!("x = x0 + r·q: lower `x0` (now {:.1} mm) to at most {:.1} mm, use a longer stroke, or narrow the limits of `{}` ({}{})", x0 * 1e3, (x0 - (s.max_length - extended)) * 1e3, j.name.value, self.at_line(limit_loc), narrow_with(j)),
                 None => match pivot_fix(&mounting, &geometry, [lo, hi]) {
                     Some(fix) => format!("{fix}, use a longer stroke, or narrow the limits of `{}` ({})", j.name.value, self.at_line(limit_loc)),

@@ -41,7 +41,30 @@ pub fn validate(
     sources: &mut Sources,
     files: &dyn FileReader,
 ) -> Result<Checked, Diagnostics> {
-    let mut v = Validator::default();
+    validate_with(spec, sources, files, Validator::default())
+}
+
+/// [`validate`] for designing mounts (`hydrac mount`): a mount that misses
+/// the stroke is a warning, not an error, so the spec whose mount is to be
+/// redesigned can be read.
+pub fn validate_for_mount_design(
+    spec: Spec,
+    sources: &mut Sources,
+    files: &dyn FileReader,
+) -> Result<Checked, Diagnostics> {
+    let v = Validator {
+        stroke_reach_warns: true,
+        ..Validator::default()
+    };
+    validate_with(spec, sources, files, v)
+}
+
+fn validate_with(
+    spec: Spec,
+    sources: &mut Sources,
+    files: &dyn FileReader,
+    mut v: Validator,
+) -> Result<Checked, Diagnostics> {
     let tree = TreeSource {
         joints: spec.joints.as_ref(),
         urdf: spec.urdf.as_ref(),
@@ -251,6 +274,8 @@ struct Validator {
     bad_limits: std::collections::HashSet<String>,
     /// Display names of the sources (index 0 the spec, then URDF, DBC).
     source_names: Vec<String>,
+    /// A mount that misses the stroke warns instead of failing (mount design).
+    stroke_reach_warns: bool,
 }
 
 /// For a joint read from a URDF: where the spec narrows its limits.
@@ -303,6 +328,22 @@ impl Validator {
         hint: impl Into<String>,
     ) {
         self.out.push(Diagnostic::error(path, loc, msg).hint(hint));
+    }
+
+    /// A mount that misses the stroke: an error, or a warning while
+    /// designing mounts.
+    fn stroke_reach(
+        &mut self,
+        path: impl Into<String>,
+        loc: Loc,
+        msg: impl Into<String>,
+        hint: impl Into<String>,
+    ) {
+        if self.stroke_reach_warns {
+            self.warn(path, loc, msg, hint);
+        } else {
+            self.err(path, loc, msg, hint);
+        }
     }
 
     fn warn(

@@ -16,6 +16,7 @@ use crate::load::load_checked;
 
 /// The arguments of `hydrac tune`.
 #[derive(clap::Args, Debug)]
+#[command(after_long_help = NOT_SHARDED)]
 pub struct TuneArgs {
     /// The spec file (YAML).
     #[arg(default_value = "spec/manipulators/rig4.yaml")]
@@ -42,6 +43,17 @@ pub struct TuneArgs {
     #[arg(long)]
     pub in_place: bool,
 }
+
+/// Why `hydrac tune` has no `--shard` (its `--help`).
+const NOT_SHARDED: &str = "\
+Not shardable (unlike `hydrac sweep --shard K/N`): Nelder-Mead is sequential,
+each iteration's candidate gains come from the costs of the previous
+iteration's, and one cost evaluation is only plants x experiments
+simulations (a few to a few dozen), which this command already runs in
+parallel on every core. A batch engine would need one scheduling round trip
+per iteration (up to --budget of them), costing more than it saves. To use
+many machines, run independent tunes (different --seed or --plants) as array
+tasks and compare their tuned specs with `hydrac sweep`.";
 
 /// `hydrac tune`: exit 0, 1 for an invalid spec, 2 for usage or I/O errors.
 pub fn tune(args: &TuneArgs) -> ExitCode {

@@ -14,4 +14,5 @@ mod model_only;
 mod new_cli;
 mod scaffold_engines;
 mod sim_cli;
+mod sweep_shard;
 mod table_mount;

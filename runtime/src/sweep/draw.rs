@@ -4,6 +4,8 @@
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 
+use serde::{Deserialize, Serialize};
+
 use hydrac_core::Model;
 use hydrac_core::friction::Friction;
 use hydrac_spec::Checked;
@@ -16,32 +18,39 @@ use crate::true_plant::true_model;
 use super::run_seed;
 
 /// The drawn parameters of one joint (`None`: no box, the true value kept).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct JointDraw {
     /// Joint name.
     pub joint: String,
     /// LuGre σ0.
+    #[serde(with = "super::exact::opt_f64")]
     pub sigma0: Option<f64>,
     /// LuGre σ1.
+    #[serde(with = "super::exact::opt_f64")]
     pub sigma1: Option<f64>,
     /// LuGre σ2.
+    #[serde(with = "super::exact::opt_f64")]
     pub sigma2: Option<f64>,
     /// Coulomb coefficient.
+    #[serde(with = "super::exact::opt_f64")]
     pub coulomb: Option<f64>,
     /// Viscous coefficient.
+    #[serde(with = "super::exact::opt_f64")]
     pub viscous: Option<f64>,
     /// Constant joint disturbance D_F (N·m or N).
+    #[serde(with = "super::exact::opt_f64")]
     pub disturbance: Option<f64>,
 }
 
 /// The plant of one run.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlantDraw {
     /// Run index.
     pub run: usize,
     /// Run seed.
     pub seed: u64,
     /// Fluid bulk modulus, Pa (`None`: no common box, the true value kept).
+    #[serde(with = "super::exact::opt_f64")]
     pub bulk_modulus: Option<f64>,
     /// Per joint, in spec order.
     pub joints: Vec<JointDraw>,

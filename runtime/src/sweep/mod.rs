@@ -29,24 +29,34 @@
 //! report does not depend on the thread count. A run is *flagged* when it
 //! diverges (non-finite or absurd state), ends a step on an end stop, or has
 //! a non-finite error sample; its seed is reported.
+//!
+//! A sweep is computed as one or more [`SweepPart`]s (the runs of a range of
+//! run indices, [`sweep_part`]) and reported as the [`Sweep`] they make
+//! together ([`Sweep::from_parts`]): the unsharded sweep is one part, a
+//! sharded one ([`shard`]) is one part per shard file, merged. Only the
+//! numbers the report reads are kept per simulation ([`RunOutcome`]), so the
+//! two paths give the same report number for number.
 
 mod draw;
+mod exact;
 mod report;
+pub mod shard;
 
 pub use draw::*;
 pub use report::*;
 
+use std::ops::Range;
 use std::path::Path;
 use std::time::Instant;
 
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 use hydrac_spec::Checked;
 
 use crate::compare::{CompareError, run_one};
 use crate::compare::{RunResult, focus_joint};
 use crate::controllers::{C1, C2, CONTENDERS, Contender, ControllerFactory};
-use crate::metrics::JointMetrics;
 use crate::sim::SimOptions;
 
 /// The seed of run `k` of a sweep with base seed `base`.
@@ -128,8 +138,61 @@ impl Distribution {
     }
 }
 
+/// What a sweep's report reads of one tracked joint's run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct JointOutcome {
+    /// Largest |e1|, rad or m (NaN if the error ever was).
+    #[serde(with = "exact::f64")]
+    pub e_max: f64,
+    /// ITAE, rad·s² or m·s².
+    #[serde(with = "exact::f64")]
+    pub itae: f64,
+    /// Share of the offside pressure's samples within the band (`None`:
+    /// no sample scored, e.g. no cylinder).
+    #[serde(with = "exact::opt_f64")]
+    pub offside_within_band: Option<f64>,
+    /// Samples whose error was not finite.
+    pub non_finite: usize,
+}
+
+/// What a sweep's report reads of one closed-loop run: the controller, why
+/// it diverged, its end-stop contacts and per tracked joint the errors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunOutcome {
+    /// The controller (its label in files).
+    #[serde(with = "exact::contender")]
+    pub contender: Contender,
+    /// `None` for a completed run, else why it diverged.
+    pub failure: Option<String>,
+    /// Integration steps that ended on an end stop.
+    pub end_stop_contacts: u64,
+    /// Per tracked joint, in the experiment's joint order.
+    pub joints: Vec<JointOutcome>,
+}
+
+impl From<&RunResult> for RunOutcome {
+    fn from(r: &RunResult) -> Self {
+        RunOutcome {
+            contender: r.contender,
+            failure: r.failure.clone(),
+            end_stop_contacts: r.end_stop_contacts,
+            joints: r
+                .metrics
+                .joints
+                .iter()
+                .map(|j| JointOutcome {
+                    e_max: j.e_max,
+                    itae: j.itae,
+                    offside_within_band: j.offside.as_ref().map(|o| o.within_band),
+                    non_finite: j.non_finite,
+                })
+                .collect(),
+        }
+    }
+}
+
 /// One simulation of a sweep.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepRun {
     /// Run index.
     pub run: usize,
@@ -137,8 +200,8 @@ pub struct SweepRun {
     pub seed: u64,
     /// Index into [`Sweep::experiments`].
     pub experiment: usize,
-    /// The run.
-    pub result: RunResult,
+    /// What the report reads of the run.
+    pub result: RunOutcome,
 }
 
 /// A run that diverged, hit an end stop or produced a non-finite error.
@@ -157,7 +220,7 @@ pub struct Flag {
 }
 
 /// Per experiment: what it tracked.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepExperiment {
     /// Experiment name.
     pub name: String,
@@ -184,11 +247,72 @@ pub struct Sweep {
     pub contenders: Vec<Contender>,
     /// Every simulation, ordered by run, experiment, controller.
     pub runs: Vec<SweepRun>,
-    /// Wall-clock time, s.
+    /// Wall-clock time, s (of a merged sweep: the sum of its parts').
     pub wall_time: f64,
 }
 
+/// A share of a sweep: the plants and simulations of the runs of a range of
+/// run indices ([`sweep_part`]), what a shard file holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepPart {
+    /// Spec name.
+    pub spec: String,
+    /// Base seed of the whole sweep.
+    pub seed: u64,
+    /// Experiments, in order.
+    pub experiments: Vec<SweepExperiment>,
+    /// Controllers, in order (their labels in files).
+    #[serde(with = "exact::contenders")]
+    pub contenders: Vec<Contender>,
+    /// The plants, one per run of the part, in run order.
+    pub draws: Vec<PlantDraw>,
+    /// Every simulation of the part, ordered by run, experiment, controller.
+    pub runs: Vec<SweepRun>,
+    /// Wall-clock time of the part's simulations, s.
+    #[serde(with = "exact::f64")]
+    pub wall_time: f64,
+}
+
+impl SweepPart {
+    /// The run indices the part holds, in order.
+    pub fn run_indices(&self) -> Vec<usize> {
+        self.draws.iter().map(|d| d.run).collect()
+    }
+}
+
+impl From<SweepPart> for Sweep {
+    /// The sweep of one part (of every run when the part holds them all).
+    fn from(p: SweepPart) -> Self {
+        Sweep {
+            spec: p.spec,
+            seed: p.seed,
+            draws: p.draws,
+            experiments: p.experiments,
+            contenders: p.contenders,
+            runs: p.runs,
+            wall_time: p.wall_time,
+        }
+    }
+}
+
 impl Sweep {
+    /// The sweep the parts make together: their plants and simulations in
+    /// run order (the parts are sorted by their first run), the wall times
+    /// added up; spec, seed, experiments and controllers from the first.
+    /// `None` without a part. The parts are expected to be of one sweep
+    /// with disjoint runs ([`shard::merge`] checks that for shard files).
+    pub fn from_parts(mut parts: Vec<SweepPart>) -> Option<Sweep> {
+        parts.sort_by_key(|p| p.draws.first().map_or(usize::MAX, |d| d.run));
+        let mut parts = parts.into_iter();
+        let mut sweep = Sweep::from(parts.next()?);
+        for p in parts {
+            sweep.draws.extend(p.draws);
+            sweep.runs.extend(p.runs);
+            sweep.wall_time += p.wall_time;
+        }
+        Some(sweep)
+    }
+
     /// The simulations of one experiment and controller, in run order.
     pub fn of(&self, experiment: usize, label: &str) -> impl Iterator<Item = &SweepRun> {
         self.runs
@@ -203,11 +327,11 @@ impl Sweep {
         experiment: usize,
         label: &str,
         k: usize,
-        metric: fn(&JointMetrics) -> f64,
+        metric: fn(&JointOutcome) -> f64,
     ) -> Distribution {
         Distribution::of(
             self.of(experiment, label)
-                .map(|r| r.result.metrics.joints.get(k).map_or(f64::NAN, metric)),
+                .map(|r| r.result.joints.get(k).map_or(f64::NAN, metric)),
         )
     }
 
@@ -226,7 +350,7 @@ impl Sweep {
                     res.end_stop_contacts
                 ));
             }
-            let nf: usize = res.metrics.joints.iter().map(|j| j.non_finite).sum();
+            let nf: usize = res.joints.iter().map(|j| j.non_finite).sum();
             if nf > 0 {
                 what.push(format!("{nf} non-finite error samples"));
             }
@@ -256,15 +380,15 @@ impl Sweep {
         better: &str,
         base: &str,
         k: usize,
-        metric: fn(&JointMetrics) -> f64,
+        metric: fn(&JointOutcome) -> f64,
     ) -> (usize, usize) {
         let a: Vec<f64> = self
             .of(experiment, better)
-            .map(|r| r.result.metrics.joints.get(k).map_or(f64::NAN, metric))
+            .map(|r| r.result.joints.get(k).map_or(f64::NAN, metric))
             .collect();
         let b: Vec<f64> = self
             .of(experiment, base)
-            .map(|r| r.result.metrics.joints.get(k).map_or(f64::NAN, metric))
+            .map(|r| r.result.joints.get(k).map_or(f64::NAN, metric))
             .collect();
         let pairs = a
             .iter()
@@ -281,8 +405,9 @@ impl Sweep {
     }
 }
 
-/// Runs the sweep (see the [module docs](self)). `progress` is called once
-/// after each simulation, from the worker threads.
+/// Runs the sweep (see the [module docs](self)): [`sweep_part`] of every
+/// run, as a [`Sweep`]. `progress` is called once after each simulation,
+/// from the worker threads.
 pub fn sweep<const N: usize, F: ControllerFactory<N> + ?Sized>(
     checked: &Checked,
     spec_dir: &Path,
@@ -290,27 +415,50 @@ pub fn sweep<const N: usize, F: ControllerFactory<N> + ?Sized>(
     options: &SweepOptions,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Sweep, CompareError> {
+    sweep_part::<N, F>(
+        checked,
+        spec_dir,
+        factory,
+        options,
+        0..options.runs,
+        progress,
+    )
+    .map(Sweep::from)
+}
+
+/// Runs the runs `runs` of the sweep `options` describes (indices into
+/// `0..options.runs`; run `k` has the plant and seed it has in the whole
+/// sweep), every experiment and controller on each, in parallel.
+/// `progress` is called once after each simulation, from the worker threads.
+pub fn sweep_part<const N: usize, F: ControllerFactory<N> + ?Sized>(
+    checked: &Checked,
+    spec_dir: &Path,
+    factory: &F,
+    options: &SweepOptions,
+    runs: Range<usize>,
+    progress: &(dyn Fn() + Sync),
+) -> Result<SweepPart, CompareError> {
     let (names, setups) =
         crate::compare::experiment_setups::<N>(checked, spec_dir, &options.experiments)?;
-    let plants = draw_plants::<N>(checked, &names, 0..options.runs, options.seed)?;
-    let jobs: Vec<(usize, usize, Contender)> = (0..options.runs)
-        .flat_map(|k| {
-            (0..setups.len()).flat_map(move |e| options.contenders.iter().map(move |c| (k, e, *c)))
+    let plants = draw_plants::<N>(checked, &names, runs.clone(), options.seed)?;
+    let jobs: Vec<(usize, usize, Contender)> = (0..plants.len())
+        .flat_map(|i| {
+            (0..setups.len()).flat_map(move |e| options.contenders.iter().map(move |c| (i, e, *c)))
         })
         .collect();
     let started = Instant::now();
-    let runs: Vec<SweepRun> = jobs
+    let sims: Vec<SweepRun> = jobs
         .par_iter()
-        .map(|&(k, e, c)| {
-            let (plant, dist, draw) = &plants[k];
+        .map(|&(i, e, c)| {
+            let (plant, dist, draw) = &plants[i];
             let (setup, sim) = drawn_setup(&setups[e], plant, dist, draw.seed, &options.sim);
             let result = run_one(&setup, factory, &c, &sim, false, None);
             progress();
             result.map(|result| SweepRun {
-                run: k,
+                run: draw.run,
                 seed: draw.seed,
                 experiment: e,
-                result,
+                result: RunOutcome::from(&result),
             })
         })
         .collect::<Result<_, CompareError>>()?;
@@ -325,13 +473,13 @@ pub fn sweep<const N: usize, F: ControllerFactory<N> + ?Sized>(
             focus: focus_joint(s),
         })
         .collect();
-    Ok(Sweep {
+    Ok(SweepPart {
         spec: checked.spec.name.value.clone(),
         seed: options.seed,
-        draws: plants.into_iter().map(|(_, _, d)| d).collect(),
         experiments,
         contenders: options.contenders.clone(),
-        runs,
+        draws: plants.into_iter().map(|(_, _, d)| d).collect(),
+        runs: sims,
         wall_time,
     })
 }

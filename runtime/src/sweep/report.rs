@@ -2,22 +2,20 @@
 
 use serde_json::{Value, json};
 
-use crate::metrics::JointMetrics;
-
 use super::*;
 
-fn e_max(j: &JointMetrics) -> f64 {
+fn e_max(j: &JointOutcome) -> f64 {
     j.e_max
 }
 
-fn itae(j: &JointMetrics) -> f64 {
+fn itae(j: &JointOutcome) -> f64 {
     j.itae
 }
 
 /// Share of the offside pressure's samples within the band (NaN without a
 /// cylinder).
-fn offside_within(j: &JointMetrics) -> f64 {
-    j.offside.as_ref().map_or(f64::NAN, |o| o.within_band)
+fn offside_within(j: &JointOutcome) -> f64 {
+    j.offside_within_band.unwrap_or(f64::NAN)
 }
 
 fn cells(d: &Distribution, scale: f64, prec: usize) -> String {
@@ -151,7 +149,7 @@ fn joint_table(
     e: usize,
     cw: usize,
     title: &str,
-    metric: fn(&JointMetrics) -> f64,
+    metric: fn(&JointOutcome) -> f64,
     cell: impl Fn(&Distribution) -> String,
 ) {
     let ex = &s.experiments[e];

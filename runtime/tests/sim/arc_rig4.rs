@@ -303,9 +303,8 @@ fn sweep_of_four_plants_has_no_divergence() {
         .find(|r| r.run == 2)
         .expect("run 2")
         .result
-        .metrics
         .clone();
-    assert_eq!(again.runs[0].result.metrics, a);
+    assert_eq!(again.runs[0].result, a);
     assert_eq!(again.draws[0], {
         let mut d = s.draws[2].clone();
         d.run = 0;

@@ -420,3 +420,75 @@ fn report(result: &Sweep, engines: &Value, json: bool) -> ExitCode {
         ExitCode::from(3)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: SweepArgs,
+    }
+
+    fn shard_of(argv: &[&str], env: &[(&str, &str)]) -> Result<Option<(usize, usize)>, String> {
+        let cli = Cli::try_parse_from([&["sweep"], argv].concat()).map_err(|e| e.to_string())?;
+        resolve_shard(&cli.args, |name| {
+            env.iter()
+                .find(|(k, _)| *k == name)
+                .map(|(_, v)| v.to_string())
+        })
+    }
+
+    #[test]
+    fn shard_from_flag_and_environment() {
+        let out = ["--out", "d"];
+        assert_eq!(shard_of(&[], &[("SLURM_ARRAY_TASK_ID", "3")]), Ok(None));
+        let flag = [&out[..], &["--shard", "2/8"]].concat();
+        assert_eq!(
+            shard_of(&flag, &[("JOB_COMPLETION_INDEX", "5")]),
+            Ok(Some((2, 8)))
+        );
+        let slurm = |id: &str, min: &str, step: &str| {
+            shard_of(
+                &out,
+                &[
+                    ("SLURM_ARRAY_TASK_ID", id),
+                    ("SLURM_ARRAY_TASK_MIN", min),
+                    ("SLURM_ARRAY_TASK_STEP", step),
+                    ("SLURM_ARRAY_TASK_COUNT", "4"),
+                ],
+            )
+        };
+        assert_eq!(slurm("1", "1", "1"), Ok(Some((0, 4))));
+        assert_eq!(slurm("4", "1", ""), Ok(Some((3, 4))));
+        assert_eq!(slurm("16", "10", "2"), Ok(Some((3, 4))));
+        assert!(slurm("11", "10", "2").is_err_and(|e| e.contains("multiple")));
+        assert!(slurm("5", "1", "1").is_err_and(|e| e.contains("below N")));
+        assert!(slurm("x", "1", "1").is_err_and(|e| e.contains("SLURM_ARRAY_TASK_ID=`x`")));
+        let k8s = [&out[..], &["--shard-count", "3"]].concat();
+        assert_eq!(
+            shard_of(&k8s, &[("JOB_COMPLETION_INDEX", "2")]),
+            Ok(Some((2, 3)))
+        );
+        // Slurm is read first.
+        assert_eq!(
+            shard_of(
+                &k8s,
+                &[("JOB_COMPLETION_INDEX", "2"), ("SLURM_ARRAY_TASK_ID", "0")]
+            ),
+            Ok(Some((0, 3)))
+        );
+        assert!(shard_of(&out, &[]).is_err_and(|e| e.contains("--shard K/N")));
+    }
+
+    #[test]
+    fn shard_flag_syntax() {
+        assert_eq!(parse_shard("0/1"), Ok((0, 1)));
+        assert_eq!(parse_shard(" 7 / 8 "), Ok((7, 8)));
+        for bad in ["8/8", "1/0", "-1/2", "1", "a/b", "1/2/3"] {
+            assert!(parse_shard(bad).is_err(), "{bad}");
+        }
+    }
+}

@@ -85,11 +85,14 @@ pub struct SweepArgs {
 /// The subcommands of `hydrac sweep`.
 #[derive(clap::Subcommand, Debug)]
 pub enum SweepCommand {
-    /// Merge the shard files of a sharded sweep (`--shard K/N --out DIR`)
-    /// and print the report the unsharded sweep prints, with its exit code.
-    /// The files must be of one sweep (same spec file bytes, hydrac and
-    /// options; same N and R), every shard 0..N exactly once; else exit 2
-    /// naming the file and what is wrong.
+    /// Merge the shard files of a sharded sweep into its report.
+    ///
+    /// Reads the files `hydrac sweep --shard K/N --out DIR` wrote and prints
+    /// the report the unsharded sweep prints (text or `--json`), with its
+    /// exit code (3 when a run diverged, hit an end stop or had a
+    /// non-finite error). The files must be of one sweep (same spec file
+    /// bytes, hydrac and options; same N and R), every shard 0..N exactly
+    /// once; else exit 2 naming the file and what is wrong.
     Merge(MergeArgs),
 }
 
@@ -216,14 +219,42 @@ pub fn sweep(args: &SweepArgs) -> ExitCode {
     if let Some(SweepCommand::Merge(m)) = &args.command {
         return merge(m);
     }
+    let shard = match resolve_shard(args, |name| std::env::var(name).ok()) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
     let checked = match load_checked(&args.spec) {
         Ok(c) => c,
         Err(code) => return code,
     };
-    dispatch!(checked, sweep_with, &checked, args)
+    // A shard's fingerprint is of the bytes just checked (read again at
+    // once, not after the runs).
+    let spec_bytes = match shard {
+        None => String::new(),
+        Some(_) => {
+            match hydrac_spec::files::read_text(&args.spec, hydrac_spec::files::MAX_FILE_BYTES) {
+                Ok(t) => t,
+                Err(e) => {
+                    eprintln!("error: {}: {e}", args.spec.display());
+                    return ExitCode::from(2);
+                }
+            }
+        }
+    };
+    dispatch!(checked, sweep_with, &checked, args, shard, &spec_bytes)
 }
 
-fn sweep_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SweepArgs) -> ExitCode {
+/// The sweep at capacity N: the whole one reported, or shard `shard`
+/// (of the spec text `spec_bytes`) written.
+fn sweep_with<const N: usize>(
+    checked: &hydrac_spec::Checked,
+    args: &SweepArgs,
+    shard: Option<(usize, usize)>,
+    spec_bytes: &str,
+) -> ExitCode {
     let mut contenders = Vec::new();
     for name in &args.controllers {
         match contender(name.trim()) {
@@ -251,13 +282,6 @@ fn sweep_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SweepArgs) 
     // The engines that build the controllers: generated code where it
     // matches the spec, the law run directly otherwise.
     let engine = crate::engines::Engines::new(args.engine, checked, &nominal);
-    let shard = match resolve_shard(args, |name| std::env::var(name).ok()) {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
-    };
     let options = SweepOptions {
         runs: args.runs,
         seed: args.seed,
@@ -310,14 +334,6 @@ fn sweep_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SweepArgs) 
     let (Some((k, n)), Some(out)) = (shard, &args.out) else {
         return report(&Sweep::from(part), &engines, args.json);
     };
-    let spec_bytes =
-        match hydrac_spec::files::read_text(&args.spec, hydrac_spec::files::MAX_FILE_BYTES) {
-            Ok(t) => t,
-            Err(e) => {
-                eprintln!("error: {}: {e}", args.spec.display());
-                return ExitCode::from(2);
-            }
-        };
     let fingerprinted = fingerprinted_options(args, &options);
     let file = ShardFile {
         kind: shard::SHARD_KIND.into(),

@@ -11,7 +11,10 @@
 //!    safe command; fault if a sensor frame is still missing after the
 //!    start-up time;
 //! 4. *running*: check freshness (every sensor frame younger than
-//!    `rig.sensor_timeout`) and the values ([`Safety`]); at the first running
+//!    `rig.sensor_timeout`; a frame whose `rig.sample_counter` did not
+//!    advance is a repeated sample and does not count as received) and the
+//!    values ([`Safety`]; the plausible position step spans the sensor
+//!    periods the sample counters count, else the driver's); at the first running
 //!    period check the start pose and reset the controller; step it with the
 //!    reference at the experiment time `k·T`; check its command; send the
 //!    valve frames (saturated, passive joints zero; `--dry-run`: the closed
@@ -216,6 +219,9 @@ pub struct RigReport {
     pub bus_warnings: u64,
     /// Signals that saturated when encoded.
     pub saturated_signals: u64,
+    /// Sensor frames whose sample counter did not advance (a repeated or
+    /// out-of-order sample): not used, and not fresh.
+    pub repeated_samples: u64,
     /// Loop timing (real clock runs).
     pub timing: Option<TimingSummary>,
     /// What `--realtime` achieved, if asked.
@@ -251,6 +257,13 @@ pub struct Driver<const N: usize, B: Bus> {
     latest: Measurement<N>,
     last_rx: Vec<Option<u64>>,
     sensor_frames: Vec<usize>,
+    // Per frame: its sample counter (signal index, modulus), the newest
+    // sample index received, and the one at the last safety check.
+    counters: Vec<Option<(usize, u64)>>,
+    sample_last: Vec<Option<u64>>,
+    sample_at_check: Vec<Option<u64>>,
+    // Per joint: the frame carrying its position.
+    position_frame: [Option<usize>; N],
     stop_pressed: bool,
     pending: Option<Fault>,
     state: State,
@@ -299,9 +312,16 @@ impl<const N: usize, B: Bus> Driver<N, B> {
         let joints = map.joints.len();
         let name = controller.name().to_string();
         let dry = config.dry_run;
+        let counters = (0..frames).map(|i| map.sample_counter(i)).collect();
+        let position_frame =
+            std::array::from_fn(|j| map.find(Quantity::Position(j)).map(|(fi, _)| fi));
         Driver {
             last_rx: vec![None; frames],
             sensor_frames,
+            counters,
+            sample_last: vec![None; frames],
+            sample_at_check: vec![None; frames],
+            position_frame,
             heartbeat_only,
             tx_indices,
             map,
@@ -348,6 +368,7 @@ impl<const N: usize, B: Bus> Driver<N, B> {
                 rejected: RejectCounts::default(),
                 bus_warnings: 0,
                 saturated_signals: 0,
+                repeated_samples: 0,
                 timing: None,
                 realtime: None,
                 controller: name,
@@ -471,8 +492,41 @@ impl<const N: usize, B: Bus> Driver<N, B> {
         }
     }
 
+    /// True when frame `d` carries a sample counter that did not advance
+    /// past the newest sample of that frame (repeated or out of order);
+    /// otherwise records its sample index.
+    fn stale_sample(&mut self, d: &super::codec::Decoded) -> bool {
+        let Some((si, modulus)) = self.counters[d.frame] else {
+            return false;
+        };
+        let c = d.values()[si].1 as u64 % modulus;
+        if let Some(prev) = self.sample_last[d.frame] {
+            let ahead = (c + modulus - prev) % modulus;
+            // Half the counter's range ahead is behind (wrapped).
+            if ahead == 0 || ahead > modulus / 2 {
+                self.report.repeated_samples += 1;
+                return true;
+            }
+        }
+        self.sample_last[d.frame] = Some(c);
+        false
+    }
+
+    /// Sample periods between the positions of this check and the last,
+    /// per joint, from the position frames' sample counters (`None` where a
+    /// joint's frame has no counter or no earlier sample).
+    fn sample_spans(&self) -> [Option<u32>; N] {
+        std::array::from_fn(|j| {
+            let fi = self.position_frame[j]?;
+            let (_, modulus) = self.counters[fi]?;
+            let (now, then) = (self.sample_last[fi]?, self.sample_at_check[fi]?);
+            u32::try_from((now + modulus - then) % modulus).ok()
+        })
+    }
+
     fn apply(&mut self, frame: &CanFrame, now: u64) {
         match self.map.decode(frame, Direction::Rx) {
+            Ok(d) if self.stale_sample(&d) => {}
             Ok(d) => {
                 self.last_rx[d.frame] = Some(now);
                 for &(q, v) in d.values() {
@@ -646,8 +700,10 @@ impl<const N: usize, B: Bus> Driver<N, B> {
             }
             if fault.is_none() {
                 let periods = u32::try_from(tick.index - self.last_check).unwrap_or(u32::MAX);
-                fault = self.safety.check_measurement(&m, periods);
+                let samples = self.sample_spans();
+                fault = self.safety.check_measurement_timed(&m, periods, &samples);
                 self.last_check = tick.index;
+                self.sample_at_check.clone_from(&self.sample_last);
             }
             reference = self.plan.at(t, &self.hold);
             if fault.is_none() {

@@ -372,7 +372,7 @@ impl<const N: usize, B: Bus> Emulator<N, B> {
         let m = self.measure(time);
         self.measured = m;
         let stop = self.config.stop_at.is_some_and(|s| time >= s);
-        self.map.encode_sensors(&m, stop, &mut self.tx);
+        self.map.encode_sensors(&m, stop, k, &mut self.tx);
         let status_due = self.stop_sent != Some(stop)
             || k.is_multiple_of(u64::from(self.config.status_every.max(1)));
         for i in 0..self.tx.len() {

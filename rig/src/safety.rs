@@ -285,6 +285,21 @@ impl<const N: usize> Safety<N> {
     /// pressure limit — the first category that fails is reported);
     /// `periods` is the number of periods since the previous call.
     pub fn check_measurement(&mut self, m: &Measurement<N>, periods: u32) -> Option<Fault> {
+        self.check_measurement_timed(m, periods, &[None; N])
+    }
+
+    /// [`check_measurement`](Self::check_measurement) where the sensors say
+    /// how many of their sample periods lie between this position and the
+    /// previous one (`samples[k]`, from the frames' sample counters): the
+    /// plausible step is then that many periods' worth, whatever the host's
+    /// clock did (a starved host that reads several samples in one period
+    /// does not fake a jump; a sensor that sends no new sample moves zero).
+    pub fn check_measurement_timed(
+        &mut self,
+        m: &Measurement<N>,
+        periods: u32,
+        samples: &[Option<u32>; N],
+    ) -> Option<Fault> {
         let joints = &self.config.joints;
         let n = joints.len().min(N);
         let quantities = |k: usize| {
@@ -337,7 +352,10 @@ impl<const N: usize> Safety<N> {
                 let cap = (self.config.sensor_timeout / self.config.period)
                     .ceil()
                     .max(1.0);
-                let span = (f64::from(periods.max(1)) + f64::from(self.held[k])).min(cap + 1.0);
+                let span = match samples[k] {
+                    Some(s) => f64::from(s),
+                    None => (f64::from(periods.max(1)) + f64::from(self.held[k])).min(cap + 1.0),
+                };
                 let allowed = j.max_step * span;
                 if step > allowed {
                     self.previous = Some(m.q);
@@ -345,8 +363,9 @@ impl<const N: usize> Safety<N> {
                         Fault::new(
                             Trigger::Implausible,
                             format!(
-                                "{}.position jumped by {step:.6} in {span:.0} period(s) since its last new sample (plausible ≤ {allowed:.6}): encoder glitch?",
-                                j.name
+                                "{}.position jumped by {step:.6} in {span:.0} period(s) since its last new sample{} (plausible ≤ {allowed:.6}): encoder glitch?",
+                                j.name,
+                                if samples[k].is_some() { " (by its sample counter)" } else { "" }
                             ),
                         )
                         .joint(&j.name)

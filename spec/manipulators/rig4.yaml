@@ -425,7 +425,11 @@ rig:
   # CANopen-style map: sensor nodes 1–4 send TPDO1 (0x181–0x184), the valve
   # amplifiers receive RPDO1 (0x201, 0x202), the operator console sends a
   # high-priority status frame, and the controller sends a heartbeat that the
-  # valve amplifiers' watchdog expects. Little-endian (Intel) signals.
+  # valve amplifiers' watchdog expects. Little-endian (Intel) signals. Each
+  # sensor frame carries an 8-bit rolling sample counter (as a J1939 message
+  # counter): the driver counts the sensor periods between two samples from it,
+  # so a late host that reads several samples at once sees no false jump, and a
+  # sensor node repeating an old sample goes stale.
   frames:
     - name: operator_status
       id: 0x050                   # low id = high bus priority for the stop signal
@@ -443,28 +447,32 @@ rig:
       id: 0x181
       direction: rx
       signals:
-        - { binds: swing.position, start_bit: 0, length: 32, signed: true, scale: 1e-6 }     # rad
+        - { binds: swing.position, start_bit: 0, length: 24, signed: true, scale: 1e-6 }     # rad, ±8.39 rad
+        - { binds: rig.sample_counter, start_bit: 24, length: 8 }                            # sample index, +1 per period, wraps at 256
         - { binds: swing.head_pressure, start_bit: 32, length: 16, scale: 1000 }             # Pa, 0–65.5 MPa
         - { binds: swing.rod_pressure, start_bit: 48, length: 16, scale: 1000 }
     - name: boom_sensors
       id: 0x182
       direction: rx
       signals:
-        - { binds: boom.position, start_bit: 0, length: 32, signed: true, scale: 1e-6 }
+        - { binds: boom.position, start_bit: 0, length: 24, signed: true, scale: 1e-6 }
+        - { binds: rig.sample_counter, start_bit: 24, length: 8 }
         - { binds: boom.head_pressure, start_bit: 32, length: 16, scale: 1000 }
         - { binds: boom.rod_pressure, start_bit: 48, length: 16, scale: 1000 }
     - name: arm_sensors
       id: 0x183
       direction: rx
       signals:
-        - { binds: arm.position, start_bit: 0, length: 32, signed: true, scale: 1e-6 }
+        - { binds: arm.position, start_bit: 0, length: 24, signed: true, scale: 1e-6 }
+        - { binds: rig.sample_counter, start_bit: 24, length: 8 }
         - { binds: arm.head_pressure, start_bit: 32, length: 16, scale: 1000 }
         - { binds: arm.rod_pressure, start_bit: 48, length: 16, scale: 1000 }
     - name: bucket_sensors
       id: 0x184
       direction: rx
       signals:
-        - { binds: bucket.position, start_bit: 0, length: 32, signed: true, scale: 1e-6 }
+        - { binds: bucket.position, start_bit: 0, length: 24, signed: true, scale: 1e-6 }
+        - { binds: rig.sample_counter, start_bit: 24, length: 8 }
         - { binds: bucket.head_pressure, start_bit: 32, length: 16, scale: 1000 }
         - { binds: bucket.rod_pressure, start_bit: 48, length: 16, scale: 1000 }
     - name: valves_swing_boom

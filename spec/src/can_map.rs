@@ -9,7 +9,8 @@ use crate::schema::{ByteOrder, Direction};
 pub struct Binding {
     /// The joint, for per-joint quantities.
     pub joint: Option<String>,
-    /// `position`, `head_pressure`, `rod_pressure`, `head_valve`, `rod_valve`, `stop`, `heartbeat`.
+    /// `position`, `head_pressure`, `rod_pressure`, `head_valve`, `rod_valve`, `stop`,
+    /// `heartbeat`, `sample_counter`.
     pub quantity: &'static str,
 }
 
@@ -28,14 +29,21 @@ impl std::fmt::Display for Binding {
         match &self.joint {
             Some(j) => write!(f, "{j}.{}", self.quantity),
             None if self.quantity == "stop" => f.write_str("operator.stop"),
-            None => f.write_str("rig.heartbeat"),
+            None => write!(f, "rig.{}", self.quantity),
         }
     }
 }
 
-/// Parses `<joint>.<quantity>`, `operator.stop` or `rig.heartbeat`.
+/// Parses `<joint>.<quantity>`, `operator.stop`, `rig.heartbeat` or
+/// `rig.sample_counter`.
 pub fn parse_binding(s: &str) -> Option<Binding> {
     match s {
+        "rig.sample_counter" => {
+            return Some(Binding {
+                joint: None,
+                quantity: "sample_counter",
+            });
+        }
         "operator.stop" => {
             return Some(Binding {
                 joint: None,

@@ -991,7 +991,13 @@ pub enum ByteOrder {
 pub struct Signal {
     /// What it carries: `<joint>.position`, `<joint>.head_pressure`,
     /// `<joint>.rod_pressure`, `<joint>.head_valve`, `<joint>.rod_valve`,
-    /// `operator.stop` or `rig.heartbeat`.
+    /// `operator.stop`, `rig.heartbeat`, or `rig.sample_counter`: in a sensor
+    /// frame, the rolling index of the sample it carries, +1 per control
+    /// period at the sensor and wrapped at the signal's width (as a J1939
+    /// message counter or a CANopen SYNC counter; unsigned, scale 1, offset
+    /// 0, 2–32 bits, one per frame). With it the driver counts the sensor
+    /// periods between two samples from the counter instead of its own
+    /// clock, and a frame whose counter did not advance is not fresh.
     pub binds: Located<String>,
     /// Start bit (DBC convention).
     pub start_bit: Located<u16>,

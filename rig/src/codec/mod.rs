@@ -46,6 +46,9 @@ pub enum Quantity {
     Stop,
     /// The controller's rolling heartbeat counter.
     Heartbeat,
+    /// A sensor frame's rolling sample index (+1 per control period at the
+    /// sensor, wrapped at the signal's width).
+    SampleCounter,
 }
 
 impl Quantity {
@@ -87,6 +90,7 @@ impl Quantity {
             Quantity::RodValve(_) => "rod_valve",
             Quantity::Stop => "stop",
             Quantity::Heartbeat => "heartbeat",
+            Quantity::SampleCounter => "sample_counter",
         }
     }
 }
@@ -310,6 +314,7 @@ fn quantity(binds: &str, joints: &[String]) -> Result<Quantity, MapError> {
     };
     Ok(match (b.joint.as_deref(), b.quantity) {
         (None, "stop") => Quantity::Stop,
+        (None, "sample_counter") => Quantity::SampleCounter,
         (None, _) => Quantity::Heartbeat,
         (Some(j), "position") => Quantity::Position(slot(j)?),
         (Some(j), "head_pressure") => Quantity::HeadPressure(slot(j)?),
@@ -595,20 +600,21 @@ impl CanMap {
     }
 
     /// Encodes frame `index` with the value of every signal from `value`
-    /// and the rolling `heartbeat` counter (wrapped at its signal's width);
+    /// and the rolling `counter` (the heartbeat of a command frame, the
+    /// sample index of a sensor frame; wrapped at its signal's width);
     /// returns the frame and how many signals saturated (or were not finite).
     pub fn encode(
         &self,
         index: usize,
-        heartbeat: u64,
+        counter: u64,
         mut value: impl FnMut(Quantity) -> f64,
     ) -> (CanFrame, u32) {
         let f = &self.frames[index];
         let mut data = [0u8; 8];
         let mut clipped = 0;
         for s in &f.signals {
-            if s.quantity == Quantity::Heartbeat {
-                s.layout.put_raw(&mut data, heartbeat);
+            if matches!(s.quantity, Quantity::Heartbeat | Quantity::SampleCounter) {
+                s.layout.put_raw(&mut data, counter);
                 continue;
             }
             if s.layout.encode(value(s.quantity), &mut data) != Encoded::Exact {
@@ -651,17 +657,19 @@ impl CanMap {
         clipped
     }
 
-    /// The sensor frames (and operator status) for a measurement.
+    /// The sensor frames (and operator status) for a measurement, the
+    /// `sample`-th of the sensors (in the frames' sample counters).
     pub fn encode_sensors<const N: usize>(
         &self,
         m: &Measurement<N>,
         stop: bool,
+        sample: u64,
         out: &mut Vec<CanFrame>,
     ) -> u32 {
         out.clear();
         let mut clipped = 0;
         for i in self.frames_of(Direction::Rx) {
-            let (f, c) = self.encode(i, 0, |q| match q {
+            let (f, c) = self.encode(i, sample, |q| match q {
                 Quantity::Position(j) => m.q.get(j).copied().unwrap_or(0.0),
                 Quantity::HeadPressure(j) => m.p_head.get(j).copied().unwrap_or(0.0),
                 Quantity::RodPressure(j) => m.p_rod.get(j).copied().unwrap_or(0.0),
@@ -672,6 +680,16 @@ impl CanMap {
             out.push(f);
         }
         clipped
+    }
+
+    /// The sample counter of frame `index`: its signal's position in the
+    /// frame and the counter's modulus `2^length`, if the frame has one.
+    pub fn sample_counter(&self, index: usize) -> Option<(usize, u64)> {
+        let f = self.frames.get(index)?;
+        f.signals
+            .iter()
+            .position(|s| s.quantity == Quantity::SampleCounter)
+            .map(|si| (si, 1u64 << f.signals[si].layout.length.min(63)))
     }
 
     /// The joint name of a slot.

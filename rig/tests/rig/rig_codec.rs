@@ -418,7 +418,7 @@ proptest! {
             let hbf = frames.iter().find(|f| f.id() == 0x060).expect("heartbeat");
             prop_assert_eq!(u64::from(hbf.data()[0]), hb % 256);
             let m = Measurement { time: 0.0, q, p_head: [p[0], p[1], p[2], p[3]], p_rod: [p[4], p[5], p[6], p[7]] };
-            prop_assert_eq!(map.encode_sensors(&m, stop, &mut frames), 0);
+            prop_assert_eq!(map.encode_sensors(&m, stop, 0, &mut frames), 0);
             prop_assert_eq!(frames.len(), 5);
             let (mb, sb) = decode_measurement(&map, &frames);
             prop_assert_eq!(sb, stop);

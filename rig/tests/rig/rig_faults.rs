@@ -503,3 +503,80 @@ fn dry_run_sends_only_closed_valves() {
     let q1 = b.emulator.published().q;
     assert!((q1[0] - q0[0]).abs() < 1e-3, "{} {}", q0[0], q1[0]);
 }
+
+/// A late emulator that catches up: at `at` it runs `extra` periods back
+/// to back (its plant moves that many periods; the sensor frames of all of
+/// them are on the bus when the driver next reads it, one driver period
+/// later). Returns the bench after `seconds`.
+fn with_catch_up_burst(dbc: bool, at: f64, extra: u64, seconds: f64) -> rig_common::Bench {
+    let mut b = bench(BenchOptions {
+        dbc,
+        ..BenchOptions::default()
+    });
+    let k_at = (at / T).round() as u64;
+    let clock = hydrac_rig::rt::SimClock::new();
+    b.run(seconds, |k, _, emulator| {
+        if k == k_at {
+            let ns = ((k as f64 + 0.75) * T * 1e9) as u64;
+            for i in 0..extra {
+                let tick = hydrac_rig::rt::Tick {
+                    index: k + 1 + i,
+                    deadline: ns,
+                    woke: ns,
+                    wall: std::time::Duration::from_nanos(ns),
+                };
+                let _ = emulator.period(&clock, tick);
+            }
+        }
+    });
+    b
+}
+
+/// The emulator's plant advances 25 periods between two sensor frames the
+/// driver reads one period apart (a starved host, as under TCG). With the
+/// shipped map's sample counters the driver counts 26 sensor periods and
+/// the jump is plausible: no fault, the run ends normally. The same run on
+/// the DBC map, which has no counters, trips the plausibility check on the
+/// driver's own clock: the false fault the counters remove.
+#[test]
+fn sample_counters_keep_a_late_hosts_burst_plausible() {
+    let (at, extra) = (1.2, 25);
+    let b = with_catch_up_burst(false, at, extra, 2.0);
+    assert!(
+        b.driver.fault().is_none(),
+        "fault with counters: {:?}\n{}",
+        b.driver.fault(),
+        b.logs.events.text()
+    );
+    // The burst's older samples were read and passed over, not used.
+    assert!(b.driver.report().repeated_samples == 0);
+    let without = with_catch_up_burst(true, at, extra, 2.0);
+    let f = without
+        .driver
+        .fault()
+        .cloned()
+        .expect("no counters: the burst looks like a jump");
+    assert_eq!(f.trigger, Trigger::Implausible, "{f}");
+    assert!(f.message.contains("encoder glitch"), "{}", f.message);
+}
+
+/// A sensor node that keeps sending its last sample (same counter, as a
+/// hung node's buffer does) goes stale, although its frames keep arriving.
+#[test]
+fn a_repeated_sample_is_not_fresh() {
+    let mut b = bench(BenchOptions::default());
+    // From AT on every boom frame carries the counter of the first one.
+    b.control.add_rule(FaultRule::from_time(
+        0x182,
+        AT,
+        FaultAction::Overwrite {
+            mask: [0, 0, 0, 0xFF, 0, 0, 0, 0],
+            bits: [0, 0, 0, 0x5A, 0, 0, 0, 0],
+        },
+    ));
+    b.run(2.0, |_, _, _| {});
+    let f = assert_safe_state(&b, Trigger::SensorStale);
+    assert_eq!(f.frame.as_deref(), Some("boom_sensors (0x182)"));
+    assert!(b.driver.report().repeated_samples > 0);
+    assert!(f.time < AT + 0.02 + T, "{}", f.time);
+}

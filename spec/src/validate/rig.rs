@@ -87,7 +87,7 @@ impl Validator {
     ) -> Option<Binding> {
         let parsed = parse_binding(&b.value);
         let Some(binding) = parsed else {
-            self.err(path, b.loc, format!("`{}` is not a rig quantity", b.value), "write `<joint>.position`, `<joint>.head_pressure`, `<joint>.rod_pressure`, `<joint>.head_valve`, `<joint>.rod_valve`, `operator.stop` or `rig.heartbeat`");
+            self.err(path, b.loc, format!("`{}` is not a rig quantity", b.value), "write `<joint>.position`, `<joint>.head_pressure`, `<joint>.rod_pressure`, `<joint>.head_valve`, `<joint>.rod_valve`, `operator.stop`, `rig.heartbeat` or `rig.sample_counter`");
             return None;
         };
         if let Some(joint) = &binding.joint {
@@ -198,7 +198,13 @@ impl Validator {
             for (si, s) in f.signals.iter().enumerate() {
                 let sp = format!("{fp}.signals[{si}]");
                 if let Some(b) = self.binding(&s.binds, &format!("{sp}.binds"), Some(f.direction)) {
-                    let key = b.to_string();
+                    // Each sensor frame carries its own sample counter.
+                    let key = if b.quantity == "sample_counter" {
+                        self.sample_counter(f, s, &sp);
+                        format!("{b} of frame {}", f.name.value)
+                    } else {
+                        b.to_string()
+                    };
                     if let Some(line) = bound_at.insert(key.clone(), s.binds.loc.line) {
                         self.err(
                             format!("{sp}.binds"),
@@ -256,6 +262,42 @@ impl Validator {
         }
         let loc = frames.first().map(|f| f.name.loc).unwrap_or_default();
         self.required_bindings(&bound, joints, loc, "rig.frames");
+    }
+
+    /// A `rig.sample_counter` signal: a raw count (unsigned, scale 1,
+    /// offset 0) of 2–32 bits in a frame that carries sensors.
+    fn sample_counter(&mut self, f: &Frame, s: &Signal, sp: &str) {
+        let raw = !s.signed && s.scale.is_none_or(|v| v == 1.0) && s.offset.is_none_or(|v| v == 0.0);
+        if !raw {
+            self.err(
+                format!("{sp}.binds"),
+                s.binds.loc,
+                "a sample counter is a raw count",
+                "make it unsigned with scale 1 and offset 0 (omit `signed`, `scale` and `offset`)",
+            );
+        }
+        let len = s.length.value;
+        if !(2..=32).contains(&len) {
+            self.err(
+                format!("{sp}.length"),
+                s.length.loc,
+                format!("a {len}-bit sample counter"),
+                "give the counter 2 to 32 bits (8 bits wrap after 256 periods, 0.85 s at 300 Hz)",
+            );
+        }
+        let carries_sensors = f.signals.iter().any(|o| {
+            parse_binding(&o.binds.value).is_some_and(|b| {
+                matches!(b.quantity, "position" | "head_pressure" | "rod_pressure")
+            })
+        });
+        if !carries_sensors {
+            self.err(
+                format!("{sp}.binds"),
+                s.binds.loc,
+                format!("frame `{}` carries no sensor value to count", f.name.value),
+                "put the sample counter into the sensor frames it times",
+            );
+        }
     }
 
     pub(super) fn dbc(
@@ -326,6 +368,16 @@ impl Validator {
         for (q, target) in dbc.bindings.iter() {
             let p = format!("rig.dbc.bindings.{}", q.value);
             if let Some(b) = self.binding(q, &p, None) {
+                if b.quantity == "sample_counter" {
+                    // One binding per quantity cannot give every sensor
+                    // message its own counter.
+                    self.err(
+                        &p,
+                        q.loc,
+                        "a DBC map cannot bind sample counters yet",
+                        "bind `rig.sample_counter` in inline `rig.frames` (one per sensor frame), or leave it out",
+                    );
+                }
                 bound.push(b);
             }
             let found = target.value.split_once('.').and_then(|(m, s)| {

@@ -532,7 +532,7 @@ fn with_catch_up_burst(dbc: bool, at: f64, extra: u64, seconds: f64) -> rig_comm
     b
 }
 
-/// The emulator's plant advances 25 periods between two sensor frames the
+/// The emulator's plant advances 26 periods between two sensor frames the
 /// driver reads one period apart (a starved host, as under TCG). With the
 /// shipped map's sample counters the driver counts 26 sensor periods and
 /// the jump is plausible: no fault, the run ends normally. The same run on
@@ -540,8 +540,10 @@ fn with_catch_up_burst(dbc: bool, at: f64, extra: u64, seconds: f64) -> rig_comm
 /// driver's own clock: the false fault the counters remove.
 #[test]
 fn sample_counters_keep_a_late_hosts_burst_plausible() {
-    let (at, extra) = (1.2, 25);
-    let b = with_catch_up_burst(false, at, extra, 2.0);
+    // Set 1's swing cruises at 0.43 rad/s from about 2.3 s on: 26 periods
+    // move it 37 mrad; one period's plausible step is 13.3 mrad.
+    let (at, extra) = (2.6, 25);
+    let b = with_catch_up_burst(false, at, extra, 3.2);
     assert!(
         b.driver.fault().is_none(),
         "fault with counters: {:?}\n{}",
@@ -550,7 +552,7 @@ fn sample_counters_keep_a_late_hosts_burst_plausible() {
     );
     // The burst's older samples were read and passed over, not used.
     assert!(b.driver.report().repeated_samples == 0);
-    let without = with_catch_up_burst(true, at, extra, 2.0);
+    let without = with_catch_up_burst(true, at, extra, 3.2);
     let f = without
         .driver
         .fault()

@@ -267,7 +267,8 @@ impl Validator {
     /// A `rig.sample_counter` signal: a raw count (unsigned, scale 1,
     /// offset 0) of 2–32 bits in a frame that carries sensors.
     fn sample_counter(&mut self, f: &Frame, s: &Signal, sp: &str) {
-        let raw = !s.signed && s.scale.is_none_or(|v| v == 1.0) && s.offset.is_none_or(|v| v == 0.0);
+        let raw =
+            !s.signed && s.scale.is_none_or(|v| v == 1.0) && s.offset.is_none_or(|v| v == 0.0);
         if !raw {
             self.err(
                 format!("{sp}.binds"),

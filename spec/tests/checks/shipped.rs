@@ -54,7 +54,7 @@ fn urdf_fixture_checks_clean_and_takes_its_joints_from_the_urdf() {
 fn wide_scaled_integer_signals_are_warned_about() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("manipulators/rig4.yaml");
     let text = std::fs::read_to_string(&path).expect("rig4.yaml");
-    let swing = "{ binds: swing.position, start_bit: 0, length: 32, signed: true, scale: 1e-6 }";
+    let swing = "{ binds: swing.position, start_bit: 0, length: 24, signed: true, scale: 1e-6 }";
     assert!(text.contains(swing));
     let warnings = |replacement: &str| {
         let edited = text.replace(swing, replacement);

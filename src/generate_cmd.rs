@@ -63,7 +63,14 @@ pub(crate) fn generate(
     check: bool,
     stats: bool,
     model_only: bool,
+    ffi: bool,
 ) -> ExitCode {
+    if ffi && model_only {
+        eprintln!(
+            "error: --ffi wraps the controllers, which --only model does not generate: drop one of them"
+        );
+        return ExitCode::from(2);
+    }
     use hydrac_codegen::krate::{Home, stats_all};
     use hydrac_codegen::{CrateInput, generate_crate};
     let g = if model_only {
@@ -189,35 +196,91 @@ pub(crate) fn generate(
         ));
         emit(&text);
     }
+    // The C ABI: `<dir>-ffi/`, with --ffi or when it exists (so a committed
+    // FFI crate is kept and checked fresh by the same command).
+    let ffi_dir = {
+        let mut base = dir.file_name().unwrap_or_default().to_os_string();
+        base.push("-ffi");
+        dir.with_file_name(base)
+    };
+    let with_ffi = ffi || (!model_only && ffi_dir.join("Cargo.toml").is_file());
+    let mut files: Vec<(PathBuf, &str, &str)> = krate
+        .files
+        .iter()
+        .map(|f| (dir.join(f.path), f.path, f.contents.as_str()))
+        .collect();
+    let ffi_crate = if with_ffi {
+        let main_crate = format!("../{}", dir.file_name().unwrap_or_default().to_string_lossy());
+        let (ffi_core, ffi_inside) = core_path_for(&ffi_dir);
+        let ffi_command = if command.contains(" --ffi") {
+            command.clone()
+        } else {
+            format!("{command} --ffi")
+        };
+        let variants: Vec<_> = g.controllers.iter().map(|c| c.variant).collect();
+        let input = hydrac_codegen::ffi::FfiInput {
+            name,
+            description: g.description.as_deref(),
+            command: &ffi_command,
+            joints: &g.joints,
+            variants: &variants,
+            main_crate: &main_crate,
+            core: &ffi_core,
+            standalone: !ffi_inside,
+        };
+        match hydrac_codegen::ffi::generate_ffi_crate(&input) {
+            Ok(k) => Some(k),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(1);
+            }
+        }
+    } else {
+        None
+    };
+    if let Some(k) = &ffi_crate {
+        files.extend(
+            k.files
+                .iter()
+                .map(|f| (ffi_dir.join(&f.path), f.path.as_str(), f.contents.as_str())),
+        );
+    }
     if check {
-        let stale: Vec<&str> = krate
-            .files
+        let stale: Vec<String> = files
             .iter()
-            .filter(|f| {
-                std::fs::read_to_string(dir.join(f.path)).ok().as_deref() != Some(&f.contents)
+            .filter(|(target, _, contents)| {
+                std::fs::read_to_string(target).ok().as_deref() != Some(*contents)
             })
-            .map(|f| f.path)
+            .map(|(target, _, _)| target.display().to_string())
             .collect();
+        let checked = if with_ffi {
+            format!("{} and {}", dir.display(), ffi_dir.display())
+        } else {
+            dir.display().to_string()
+        };
         if stale.is_empty() {
-            emit(&format!("{}: up to date\n", dir.display()));
+            emit(&format!("{checked}: up to date\n"));
             return ExitCode::SUCCESS;
         }
+        let again = if with_ffi && !command.contains(" --ffi") {
+            format!("{command} --ffi")
+        } else {
+            command.clone()
+        };
         eprintln!(
-            "error: {} is stale ({} differ): run `{command}` and commit",
-            dir.display(),
+            "error: {checked} is stale ({} differ): run `{again}` and commit",
             stale.join(", ")
         );
         return ExitCode::from(1);
     }
-    for f in &krate.files {
-        let target = dir.join(f.path);
-        if std::fs::read_to_string(&target).ok().as_deref() == Some(&f.contents) {
+    for (target, _, contents) in &files {
+        if std::fs::read_to_string(target).ok().as_deref() == Some(*contents) {
             continue;
         }
         let written = target
             .parent()
             .map_or(Ok(()), std::fs::create_dir_all)
-            .and_then(|()| std::fs::write(&target, &f.contents));
+            .and_then(|()| std::fs::write(target, contents));
         if let Err(e) = written {
             eprintln!("error: cannot write {}: {e}", target.display());
             return ExitCode::from(2);
@@ -230,5 +293,15 @@ pub(crate) fn generate(
         krate.functions.len(),
         krate.controllers.len()
     ));
+    if let Some(k) = &ffi_crate {
+        emit(&format!(
+            "wrote {} (crate {}: lib{}.a, lib{}.so, {})\n",
+            ffi_dir.display(),
+            k.package,
+            k.library,
+            k.library,
+            hydrac_codegen::ffi::header_path(name)
+        ));
+    }
     ExitCode::SUCCESS
 }

@@ -154,6 +154,12 @@ enum Command {
         /// `gravity` and `joints` or `urdf`.
         #[arg(long, value_name = "PART")]
         only: Option<OnlyPart>,
+        /// Also write the C ABI: the sibling crate `DIR-ffi/` (static and
+        /// shared library of `extern "C"` init/reset/step functions) with
+        /// its C header `include/hydrac_<name>.h` (docs/ffi.md). An existing
+        /// `DIR-ffi/` is rewritten and checked without it.
+        #[arg(long)]
+        ffi: bool,
     },
     /// Simulate an experiment of the spec with a controller against the true
     /// plant and print the metrics (per joint e_max, ITAE, RMS; energies).
@@ -251,7 +257,15 @@ pub fn main_with(compiled: Vec<engines::Compiled>) -> ExitCode {
             check,
             stats,
             only,
-        } => generate_cmd::generate(&spec, out, check, stats, only == Some(OnlyPart::Model)),
+            ffi,
+        } => generate_cmd::generate(
+            &spec,
+            out,
+            check,
+            stats,
+            only == Some(OnlyPart::Model),
+            ffi,
+        ),
         Command::Sim {
             spec,
             experiment,

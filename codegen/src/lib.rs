@@ -14,6 +14,9 @@
 //!   `arc_step` of C1, C2 and the coupled valve) traced for one spec's
 //!   parameters, with the state, measurement and reference as inputs read
 //!   from their places, and emitted as an `ArcEngine` + `Controller` type.
+//! - [`ffi`]: the C ABI of a generated crate: the sibling crate
+//!   `generated/<name>-ffi/` (`extern "C"` functions, `#[repr(C)]` records)
+//!   and its C header, emitted from the same numbers.
 //! - [`emit`]: a [`Graph`] as a Rust function (quote + prettyplease).
 //! - [`krate`]: a whole generated crate (`Cargo.toml`, `src/lib.rs`,
 //!   `src/model.rs`, `src/c1.rs`, `src/c2.rs`, `src/coupled.rs`) as strings,
@@ -30,6 +33,7 @@ pub mod controller_emit;
 pub mod controller_fns;
 pub mod emit;
 pub mod expr;
+pub mod ffi;
 pub mod graph;
 pub mod krate;
 pub mod model_fns;

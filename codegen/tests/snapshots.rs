@@ -61,3 +61,35 @@ fn rig4_crate() {
 fn generation_is_deterministic() {
     assert_eq!(generated("subsea6"), generated("subsea6"));
 }
+
+/// rig4's C ABI crate: the FFI wrapper and the C header.
+#[test]
+fn rig4_ffi_crate() {
+    let rel = "spec/manipulators/rig4.yaml";
+    let path = format!("{}/../{rel}", env!("CARGO_MANIFEST_DIR"));
+    let outcome = hydrac_spec::load(std::path::Path::new(&path)).expect("read spec");
+    let checked = outcome.result.expect("shipped spec is valid");
+    let g = hydrac_spec::controller_params::generator_input(&checked).expect("model");
+    let command = format!("hydrac generate {rel} --ffi");
+    let variants: Vec<_> = g.controllers.iter().map(|c| c.variant).collect();
+    let input = hydrac_codegen::ffi::FfiInput {
+        name: &g.name,
+        description: g.description.as_deref(),
+        command: &command,
+        joints: &g.joints,
+        variants: &variants,
+        main_crate: "../rig4",
+        core: "../../core",
+        standalone: false,
+    };
+    let k = hydrac_codegen::ffi::generate_ffi_crate(&input).expect("generate");
+    assert_eq!(k.package, "hydrac-rig4-ffi");
+    let paths: Vec<&str> = k.files.iter().map(|f| f.path.as_str()).collect();
+    assert_eq!(paths, ["Cargo.toml", "src/lib.rs", "include/hydrac_rig4.h"]);
+    for f in &k.files {
+        insta::assert_snapshot!(
+            format!("rig4_ffi__{}", f.path.replace('/', "_")),
+            f.contents
+        );
+    }
+}

@@ -62,6 +62,95 @@ fn committed_crates_are_fresh() {
     );
 }
 
+/// What `hydrac generate <rel>` writes to `generated/<name>-ffi/` (the
+/// committed FFI crates are kept fresh without `--ffi`).
+fn regenerate_ffi(rel: &str) -> (String, hydrac_codegen::ffi::GeneratedFfi, String) {
+    let outcome = hydrac_spec::load(&root().join(rel)).expect("read spec");
+    let checked = outcome.result.expect("shipped spec is valid");
+    let g = hydrac_spec::controller_params::generator_input(&checked).expect("model");
+    let command = format!("hydrac generate {rel} --ffi");
+    let variants: Vec<_> = g.controllers.iter().map(|c| c.variant).collect();
+    let main_crate = format!("../{}", g.name);
+    let input = hydrac_codegen::ffi::FfiInput {
+        name: &g.name,
+        description: g.description.as_deref(),
+        command: &command,
+        joints: &g.joints,
+        variants: &variants,
+        main_crate: &main_crate,
+        core: "../../core",
+        standalone: false,
+    };
+    let krate = hydrac_codegen::ffi::generate_ffi_crate(&input).expect("generate");
+    (g.name.clone(), krate, command)
+}
+
+#[test]
+fn committed_ffi_crates_are_fresh() {
+    let mut stale = Vec::new();
+    for rel in shipped() {
+        let (name, krate, command) = regenerate_ffi(&rel);
+        for f in &krate.files {
+            let path = Path::new("generated")
+                .join(format!("{name}-ffi"))
+                .join(&f.path);
+            let committed = std::fs::read_to_string(root().join(&path)).unwrap_or_default();
+            if committed != f.contents {
+                stale.push(format!("{}: run `{command}` and commit", path.display()));
+            }
+        }
+    }
+    assert!(
+        stale.is_empty(),
+        "generated FFI code is stale:\n{}",
+        stale.join("\n")
+    );
+}
+
+#[test]
+fn check_fails_when_the_ffi_header_is_stale() {
+    let dir = std::env::temp_dir().join(format!("hydrac-fresh-ffi-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = dir.join("planar2");
+    let out_s = out.to_string_lossy().into_owned();
+    let wrote = hydrac(&[
+        "generate",
+        "spec/manipulators/planar2.yaml",
+        "-o",
+        &out_s,
+        "--ffi",
+    ]);
+    assert!(
+        wrote.status.success(),
+        "{}",
+        String::from_utf8_lossy(&wrote.stderr)
+    );
+    // Stand-alone: its own profiles, the sibling crate by a relative path.
+    let cargo = std::fs::read_to_string(dir.join("planar2-ffi/Cargo.toml")).expect("Cargo.toml");
+    assert!(
+        cargo.contains("hydrac-planar2 = { path = \"../planar2\" }")
+            && cargo.contains("[profile.release]\npanic = \"abort\"\n"),
+        "{cargo}"
+    );
+    // Without --ffi the existing FFI crate is checked too.
+    let ok = hydrac(&["generate", "--check", "spec/manipulators/planar2.yaml", "-o", &out_s]);
+    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    let header = dir.join("planar2-ffi/include/hydrac_planar2.h");
+    let text = std::fs::read_to_string(&header).expect("header");
+    std::fs::write(&header, text.replace("double q[2];", "double q[3];")).expect("edit");
+    let stale = hydrac(&["generate", "--check", "spec/manipulators/planar2.yaml", "-o", &out_s]);
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(stale.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&stale.stderr);
+    assert!(
+        err.contains("include/hydrac_planar2.h")
+            && err.contains(&format!(
+                "run `hydrac generate spec/manipulators/planar2.yaml -o {out_s} --ffi` and commit"
+            )),
+        "{err}"
+    );
+}
+
 #[test]
 fn every_generated_crate_is_a_workspace_member() {
     let manifest = std::fs::read_to_string(root().join("Cargo.toml")).expect("Cargo.toml");
@@ -70,6 +159,10 @@ fn every_generated_crate_is_a_workspace_member() {
         assert!(
             manifest.contains(&format!("\"generated/{name}\"")),
             "generated/{name} is not in the workspace members"
+        );
+        assert!(
+            manifest.contains(&format!("\"generated/{name}-ffi\"")),
+            "generated/{name}-ffi is not in the workspace members"
         );
     }
 }

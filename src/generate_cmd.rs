@@ -210,7 +210,10 @@ pub(crate) fn generate(
         .map(|f| (dir.join(f.path), f.path, f.contents.as_str()))
         .collect();
     let ffi_crate = if with_ffi {
-        let main_crate = format!("../{}", dir.file_name().unwrap_or_default().to_string_lossy());
+        let main_crate = format!(
+            "../{}",
+            dir.file_name().unwrap_or_default().to_string_lossy()
+        );
         let (ffi_core, ffi_inside) = core_path_for(&ffi_dir);
         let ffi_command = if command.contains(" --ffi") {
             command.clone()

@@ -258,14 +258,7 @@ pub fn main_with(compiled: Vec<engines::Compiled>) -> ExitCode {
             stats,
             only,
             ffi,
-        } => generate_cmd::generate(
-            &spec,
-            out,
-            check,
-            stats,
-            only == Some(OnlyPart::Model),
-            ffi,
-        ),
+        } => generate_cmd::generate(&spec, out, check, stats, only == Some(OnlyPart::Model), ffi),
         Command::Sim {
             spec,
             experiment,

@@ -85,7 +85,15 @@ fn rig4_ffi_crate() {
     let k = hydrac_codegen::ffi::generate_ffi_crate(&input).expect("generate");
     assert_eq!(k.package, "hydrac-rig4-ffi");
     let paths: Vec<&str> = k.files.iter().map(|f| f.path.as_str()).collect();
-    assert_eq!(paths, ["Cargo.toml", "src/lib.rs", "include/hydrac_rig4.h"]);
+    assert_eq!(
+        paths,
+        [
+            "Cargo.toml",
+            "src/lib.rs",
+            "src/abi.rs",
+            "include/hydrac_rig4.h"
+        ]
+    );
     for f in &k.files {
         insta::assert_snapshot!(
             format!("rig4_ffi__{}", f.path.replace('/', "_")),

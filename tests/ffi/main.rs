@@ -277,10 +277,7 @@ fn ffi_step_time() {
         let t0 = std::time::Instant::now();
         for k in 0..steps {
             let rec = &recs[k % recs.len()];
-            let (u, _) = c1.step(
-                std::hint::black_box(&rec.m),
-                std::hint::black_box(&rec.r),
-            );
+            let (u, _) = c1.step(std::hint::black_box(&rec.m), std::hint::black_box(&rec.r));
             sink += u.u_head[0];
         }
         let rust_ns = t0.elapsed().as_secs_f64() * 1e9 / steps as f64;

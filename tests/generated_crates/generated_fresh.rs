@@ -133,12 +133,28 @@ fn check_fails_when_the_ffi_header_is_stale() {
         "{cargo}"
     );
     // Without --ffi the existing FFI crate is checked too.
-    let ok = hydrac(&["generate", "--check", "spec/manipulators/planar2.yaml", "-o", &out_s]);
-    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    let ok = hydrac(&[
+        "generate",
+        "--check",
+        "spec/manipulators/planar2.yaml",
+        "-o",
+        &out_s,
+    ]);
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
     let header = dir.join("planar2-ffi/include/hydrac_planar2.h");
     let text = std::fs::read_to_string(&header).expect("header");
     std::fs::write(&header, text.replace("double q[2];", "double q[3];")).expect("edit");
-    let stale = hydrac(&["generate", "--check", "spec/manipulators/planar2.yaml", "-o", &out_s]);
+    let stale = hydrac(&[
+        "generate",
+        "--check",
+        "spec/manipulators/planar2.yaml",
+        "-o",
+        &out_s,
+    ]);
     let _ = std::fs::remove_dir_all(&dir);
     assert_eq!(stale.status.code(), Some(1));
     let err = String::from_utf8_lossy(&stale.stderr);

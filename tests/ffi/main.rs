@@ -260,7 +260,7 @@ fn ffi_step_time() {
         .expect("run");
     assert!(st.success());
     let recs = records(&std::fs::read(&trace).expect("trace"));
-    for round in 0..3 {
+    for round in 0..5 {
         let out = Command::new(&exe)
             .args(["bench", &steps.to_string()])
             .output()

@@ -4,7 +4,8 @@
 //! library `libhydrac_rig4_ffi.a` that cargo built for this test (a
 //! dev-dependency of `hydrac`); its 10,000 steps of C1 equal the generated
 //! `hydrac_rig4::C1` stepped through `hydrac_core::Controller` on the same
-//! inputs, and its error cases return their codes with the state unchanged.
+//! inputs, and its error cases return their codes with the state unchanged
+//! (also linked with the shared library `libhydrac_rig4_ffi.so`).
 //! `ffi_step_time` (ignored; run it explicitly, in release) prints the C
 //! step's time beside the Rust step's, measured in this one process.
 
@@ -28,6 +29,11 @@ fn deps_dir() -> PathBuf {
 
 /// The newest `libhydrac_rig4_ffi*.a` cargo built for this profile.
 fn static_library() -> PathBuf {
+    library(".a")
+}
+
+/// The newest `libhydrac_rig4_ffi*<suffix>` cargo built for this profile.
+fn library(suffix: &str) -> PathBuf {
     let mut found: Vec<(std::time::SystemTime, PathBuf)> = Vec::new();
     for dir in [deps_dir(), deps_dir().join("..")] {
         let Ok(entries) = std::fs::read_dir(&dir) else {
@@ -35,7 +41,7 @@ fn static_library() -> PathBuf {
         };
         for e in entries.flatten() {
             let name = e.file_name().to_string_lossy().into_owned();
-            if name.starts_with("libhydrac_rig4_ffi") && name.ends_with(".a") {
+            if name.starts_with("libhydrac_rig4_ffi") && name.ends_with(suffix) {
                 let t = e.metadata().and_then(|m| m.modified()).expect("mtime");
                 found.push((t, e.path()));
             }
@@ -44,28 +50,64 @@ fn static_library() -> PathBuf {
     found.sort();
     found.pop().map(|(_, p)| p).unwrap_or_else(|| {
         panic!(
-            "no libhydrac_rig4_ffi*.a next to {}: build it with `cargo test --test ffi` \
+            "no libhydrac_rig4_ffi*{suffix} next to {}: build it with `cargo test --test ffi` \
              (hydrac-rig4-ffi is a dev-dependency of hydrac)",
             deps_dir().display()
         )
     })
 }
 
-/// `tests/ffi/rig4_c1.c` compiled and linked into `dir/rig4_c1`.
+/// `tests/ffi/rig4_c1.c` compiled and linked with the static library into
+/// `dir/rig4_c1`.
 fn c_program(dir: &Path) -> PathBuf {
-    let exe = dir.join("rig4_c1");
+    link(dir, "rig4_c1", |c| {
+        c.arg(static_library())
+            // Rust's std in a static library on Linux (`rustc --print native-static-libs`).
+            .args([
+                "-lgcc_s",
+                "-lutil",
+                "-lrt",
+                "-lpthread",
+                "-lm",
+                "-ldl",
+                "-lc",
+            ]);
+    })
+}
+
+/// The same program linked with the shared library (found by its rpath).
+fn c_program_shared(dir: &Path) -> PathBuf {
+    let so = library(".so");
+    let so_dir = so.parent().expect("library dir").to_path_buf();
+    link(dir, "rig4_c1_shared", |c| {
+        c.arg(&so)
+            .arg(format!("-Wl,-rpath,{}", so_dir.display()))
+            .arg("-lm");
+    })
+}
+
+fn link(dir: &Path, name: &str, libraries: impl FnOnce(&mut Command)) -> PathBuf {
+    let exe = dir.join(name);
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
-    let out = Command::new(&cc)
-        .args(["-std=c11", "-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-I"])
+    let mut command = Command::new(&cc);
+    command
+        .args([
+            "-std=c11",
+            "-O2",
+            "-Wall",
+            "-Wextra",
+            "-Wpedantic",
+            "-Werror",
+            "-I",
+        ])
         .arg(root().join("generated/rig4-ffi/include"))
-        .arg(root().join("tests/ffi/rig4_c1.c"))
-        .arg(static_library())
-        // Rust's std in a static library on Linux (`rustc --print native-static-libs`).
-        .args(["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl", "-lc"])
-        .arg("-o")
-        .arg(&exe)
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run the C compiler `{cc}` ({e}): install gcc (apt-get install -y gcc) or set CC"));
+        .arg(root().join("tests/ffi/rig4_c1.c"));
+    libraries(&mut command);
+    let out = command.arg("-o").arg(&exe).output().unwrap_or_else(|e| {
+        panic!(
+            "cannot run the C compiler `{cc}` ({e}): install gcc (apt-get install -y gcc) or set CC"
+        )
+    });
     assert!(
         out.status.success(),
         "{cc} failed:\n{}",
@@ -193,6 +235,20 @@ fn c_errors_return_codes_and_leave_the_state_unchanged() {
     ] {
         assert!(stdout.contains(want), "missing `{want}` in\n{stdout}");
     }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_shared_library_links_and_checks_too() {
+    let dir = temp_dir("shared");
+    let exe = c_program_shared(&dir);
+    let out = Command::new(&exe).arg("errors").output().expect("run");
+    assert!(
+        out.status.success(),
+        "{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -1,0 +1,50 @@
+# Guest test "faults" (busybox sh, run as /test by /init): the fault
+# campaign on the kernel's CAN stack. `hydrac emulate` runs in the
+# background; per case a fresh `hydrac rig` (rig4, set1, c1, closed loop) is
+# started with its own candump observer, the fault is injected after
+# /faults-at seconds, and the driver must end in the safe state (exit 4).
+# The host checks each case's report, CSV and bus log against candump's.
+# Cases (in this order; the last two take the emulator and the interface):
+#   stop_frame      cansend of the operator stop frame 0x050#01
+#   garbage_flood   cangen: random 8-byte frames on the boom sensor id 0x182
+#   emulator_killed SIGKILL to the emulator (sensors go stale)
+#   interface_down  ip link set vcan0 down
+. /guest-lib.sh
+at=$(cat /faults-at)
+
+start_emulator() {
+  hydrac emulate /spec/rig4.yaml --iface vcan0 --experiment set1 --realtime --out "/out/emulator-$1" \
+    > "/out/emulate-$1.txt" 2>&1 &
+  emu_pid=$!
+  sleep "$(cat /rig-warmup)"
+}
+
+# run_case NAME COMMAND...: candump + driver, COMMAND after $at s.
+run_case() {
+  name=$1
+  shift
+  start_candump
+  hydrac rig /spec/rig4.yaml --iface vcan0 --experiment set1 --controller c1 --realtime \
+    --duration 6 --out "/out/$name" > "/out/$name.txt" 2>&1 &
+  rig_pid=$!
+  sleep "$at"
+  "$@"
+  wait "$rig_pid"
+  echo "$name: hydrac rig exit status $?" | tee "/out/$name.status"
+  stop_candump
+  mv /out/candump.log "/out/$name.candump.log"
+}
+
+start_emulator 1
+run_case stop_frame cansend vcan0 050#01
+run_case garbage_flood cangen vcan0 -I 182 -L 8 -D r -g 1 -n 100
+run_case emulator_killed kill -KILL "$emu_pid"
+wait "$emu_pid" 2> /dev/null
+start_emulator 2
+run_case interface_down ip link set vcan0 down
+ip link set vcan0 up
+kill -TERM "$emu_pid"
+wait "$emu_pid"
+cat /out/*.status
+# Every driver ended in the safe state (exit 4); the host checks the rest.
+[ "$(grep -c 'exit status 4$' /out/*.status | awk -F: '{ s += $2 } END { print s }')" = 4 ]

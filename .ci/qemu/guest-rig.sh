@@ -7,17 +7,18 @@
 # /rig-warmup (s), /rig-controller, /rig-extra (`--dry-run` or empty).
 . /guest-lib.sh
 duration=$(cat /rig-duration)
+spec=$(cat /rig-spec)
 controller=$(cat /rig-controller)
 extra=$(cat /rig-extra)
 start_candump
-hydrac emulate /spec/rig4.yaml --iface vcan0 --experiment set1 --realtime --out /out/emulator \
+hydrac emulate "$spec" --iface vcan0 --experiment set1 --realtime --out /out/emulator \
   > /out/emulate.txt 2>&1 &
 emu_pid=$!
 # TCG translates code on first use: let the emulator's loop warm up.
 sleep "$(cat /rig-warmup)"
 # $extra is one flag or nothing: unquoted on purpose.
 # shellcheck disable=SC2086
-hydrac rig /spec/rig4.yaml --iface vcan0 --experiment set1 --controller "$controller" --realtime \
+hydrac rig "$spec" --iface vcan0 --experiment set1 --controller "$controller" --realtime \
   --duration "$duration" $extra --out /out/rig > /out/rig.txt 2>&1
 rig_rc=$?
 # The emulator runs until SIGTERM (exit 0 then; 3 if its plant diverged).

@@ -79,86 +79,12 @@ pub fn rig4_dbc() -> (Checked, CanMap) {
 }
 
 /// Bindings of [`RIG4_DBC`].
-pub const DBC_BINDINGS: &str = "  dbc:
-    file: rig4.dbc
-    bindings:
-      operator.stop: operator_status.stop
-      rig.heartbeat: controller_heartbeat.counter
-      swing.position: swing_sensors.position
-      swing.head_pressure: swing_sensors.head_pressure
-      swing.rod_pressure: swing_sensors.rod_pressure
-      boom.position: boom_sensors.position
-      boom.head_pressure: boom_sensors.head_pressure
-      boom.rod_pressure: boom_sensors.rod_pressure
-      arm.position: arm_sensors.position
-      arm.head_pressure: arm_sensors.head_pressure
-      arm.rod_pressure: arm_sensors.rod_pressure
-      bucket.position: bucket_sensors.position
-      bucket.head_pressure: bucket_sensors.head_pressure
-      bucket.rod_pressure: bucket_sensors.rod_pressure
-      swing.head_valve: valves_swing_boom.swing_head
-      swing.rod_valve: valves_swing_boom.swing_rod
-      boom.head_valve: valves_swing_boom.boom_head
-      boom.rod_valve: valves_swing_boom.boom_rod
-      arm.head_valve: valves_arm_bucket.arm_head
-      arm.rod_valve: valves_arm_bucket.arm_rod
-      bucket.head_valve: valves_arm_bucket.bucket_head
-      bucket.rod_valve: valves_arm_bucket.bucket_rod
-";
-
+pub const DBC_BINDINGS: &str = include_str!("../fixtures/rig4_dbc_bindings.yaml");
 /// A DBC for rig4 that uses every layout option: Intel and Motorola,
 /// signed and unsigned (a signed pressure that can read below vacuum), an
 /// offset, float32 (`SIG_VALTYPE_`), 24-bit signals, an extended id, DBC
 /// ranges, an unbound signal.
-pub const RIG4_DBC: &str = r#"VERSION ""
-
-NS_ :
-
-BS_:
-
-BU_: Controller Sensors Valves Console
-
-BO_ 80 operator_status: 1 Console
- SG_ stop : 0|1@1+ (1,0) [0|1] "" Controller
-
-BO_ 96 controller_heartbeat: 1 Controller
- SG_ counter : 0|8@1+ (1,0) [0|255] "" Valves
-
-BO_ 385 swing_sensors: 8 Sensors
- SG_ position : 0|32@1- (1,0) [-10|10] "rad" Controller
- SG_ head_pressure : 39|16@0+ (1000,0) [0|20000000] "Pa" Controller
- SG_ rod_pressure : 55|16@0+ (1000,0) [0|20000000] "Pa" Controller
-
-BO_ 386 boom_sensors: 8 Sensors
- SG_ position : 7|32@0- (1e-06,0) [-10|10] "rad" Controller
- SG_ head_pressure : 32|16@1+ (1000,0) [0|20000000] "Pa" Controller
- SG_ rod_pressure : 48|16@1+ (1000,0) [0|20000000] "Pa" Controller
-
-BO_ 387 arm_sensors: 8 Sensors
- SG_ position : 0|24@1+ (1e-06,-3) [-10|10] "rad" Controller
- SG_ spare : 24|8@1+ (1,0) [0|0] "" Controller
- SG_ head_pressure : 32|16@1+ (1000,0) [0|20000000] "Pa" Controller
- SG_ rod_pressure : 48|16@1+ (1000,0) [0|20000000] "Pa" Controller
-
-BO_ 388 bucket_sensors: 8 Sensors
- SG_ position : 7|24@0- (1e-06,0) [-10|10] "rad" Controller
- SG_ head_pressure : 39|16@0- (1000,0) [-1000000|20000000] "Pa" Controller
- SG_ rod_pressure : 55|16@0+ (1000,0) [0|20000000] "Pa" Controller
-
-BO_ 513 valves_swing_boom: 8 Controller
- SG_ swing_head : 0|16@1- (3.051850947599719e-05,0) [-1|1] "" Valves
- SG_ swing_rod : 16|16@1- (3.051850947599719e-05,0) [-1|1] "" Valves
- SG_ boom_head : 32|16@1- (3.051850947599719e-05,0) [-1|1] "" Valves
- SG_ boom_rod : 48|16@1- (3.051850947599719e-05,0) [-1|1] "" Valves
-
-BO_ 2147484162 valves_arm_bucket: 8 Controller
- SG_ arm_head : 7|16@0- (3.051850947599719e-05,0) [-1|1] "" Valves
- SG_ arm_rod : 23|16@0- (3.051850947599719e-05,0) [-1|1] "" Valves
- SG_ bucket_head : 39|16@0- (3.051850947599719e-05,0) [-1|1] "" Valves
- SG_ bucket_rod : 55|16@0- (3.051850947599719e-05,0) [-1|1] "" Valves
-
-SIG_VALTYPE_ 385 position : 1;
-"#;
+pub const RIG4_DBC: &str = include_str!("../fixtures/rig4.dbc");
 
 /// The driver's logs in memory.
 #[derive(Clone, Default)]

@@ -9,11 +9,14 @@
 #   garbage_flood   cangen: random 8-byte frames on the boom sensor id 0x182
 #   emulator_killed SIGKILL to the emulator (sensors go stale)
 #   interface_down  ip link set vcan0 down
+#   sensor_nan      on the DBC-mapped rig4 (float32 swing position): swing
+#                   sensor frames whose position is NaN (cangen, 20 ms)
 . /guest-lib.sh
 at=$(cat /faults-at)
 
+spec=/spec/rig4.yaml
 start_emulator() {
-  hydrac emulate /spec/rig4.yaml --iface vcan0 --experiment set1 --realtime --out "/out/emulator-$1" \
+  hydrac emulate "$spec" --iface vcan0 --experiment set1 --realtime --out "/out/emulator-$1" \
     > "/out/emulate-$1.txt" 2>&1 &
   emu_pid=$!
   sleep "$(cat /rig-warmup)"
@@ -24,7 +27,7 @@ run_case() {
   name=$1
   shift
   start_candump
-  hydrac rig /spec/rig4.yaml --iface vcan0 --experiment set1 --controller c1 --realtime \
+  hydrac rig "$spec" --iface vcan0 --experiment set1 --controller c1 --realtime \
     --duration 6 --out "/out/$name" > "/out/$name.txt" 2>&1 &
   rig_pid=$!
   sleep "$at"
@@ -45,6 +48,13 @@ run_case interface_down ip link set vcan0 down
 ip link set vcan0 up
 kill -TERM "$emu_pid"
 wait "$emu_pid"
+spec=/spec/rig4_dbc.yaml
+start_emulator 3
+# A lone NaN frame is superseded by the next real sample within the period
+# (the driver uses the newest): a burst makes a NaN the newest.
+run_case sensor_nan cangen vcan0 -I 181 -L 8 -D FFFFFFFF00000000 -g 0.2 -n 100
+kill -TERM "$emu_pid"
+wait "$emu_pid"
 cat /out/*.status
 # Every driver ended in the safe state (exit 4); the host checks the rest.
-[ "$(grep -c 'exit status 4$' /out/*.status | awk -F: '{ s += $2 } END { print s }')" = 4 ]
+[ "$(grep -c 'exit status 4$' /out/*.status | awk -F: '{ s += $2 } END { print s }')" = 5 ]

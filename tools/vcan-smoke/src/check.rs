@@ -40,6 +40,30 @@ pub struct Options {
     /// when no stamp matches) and after the driver's last are outside its
     /// window, counted and not compared. Needs `tx_ids`.
     pub rx_window: bool,
+    /// Several processes send the received ids at the same time (a fault
+    /// injected beside the emulator): frames two CPUs deliver at once may
+    /// reach two sockets in different orders, with the same kernel time
+    /// stamp on each. Received frames are then compared in the order of
+    /// their time stamps (stable), not of their arrival. Needs `tx_ids`.
+    pub rx_by_stamp: bool,
+}
+
+/// `log` with its received-id entries (not in `tx_ids`) stably sorted by
+/// time stamp among themselves, in the places received entries held.
+fn received_by_stamp(log: &[Entry], tx_ids: &BTreeSet<FrameKey>) -> Vec<Entry> {
+    let is_rx = |e: &Entry| !tx_ids.contains(&e.frame.key());
+    let mut rx: Vec<Entry> = log.iter().filter(|e| is_rx(e)).cloned().collect();
+    rx.sort_by_key(|e| e.time_us);
+    let mut rx = rx.into_iter();
+    log.iter()
+        .map(|e| {
+            if is_rx(e) {
+                rx.next().unwrap_or_else(|| e.clone())
+            } else {
+                e.clone()
+            }
+        })
+        .collect()
 }
 
 /// Distribution of driver − observer time stamp offsets, µs.
@@ -223,6 +247,15 @@ fn trim_to_rx_window(
 
 /// Compares a driver's log with an observer's log of the same bus.
 pub fn compare(driver: &[Entry], observer: &[Entry], options: &Options) -> Report {
+    let (driver_sorted, observer_sorted);
+    let (driver, observer) = match (&options.tx_ids, options.rx_by_stamp) {
+        (Some(tx_ids), true) => {
+            driver_sorted = received_by_stamp(driver, tx_ids);
+            observer_sorted = received_by_stamp(observer, tx_ids);
+            (&driver_sorted[..], &observer_sorted[..])
+        }
+        _ => (driver, observer),
+    };
     let trimmed;
     let mut outside_window = (0, 0);
     let observer = match (&options.tx_ids, options.rx_window) {
@@ -242,8 +275,8 @@ pub fn compare(driver: &[Entry], observer: &[Entry], options: &Options) -> Repor
         unlisted: 0,
         outside_window,
     };
-    if options.rx_window && options.tx_ids.is_none() {
-        report.problem("the receive window needs the transmit ids".to_string());
+    if (options.rx_window || options.rx_by_stamp) && options.tx_ids.is_none() {
+        report.problem("the receive window and stamp order need the transmit ids".to_string());
     }
     let is_tx = |key: &FrameKey| options.tx_ids.as_ref().map(|tx| tx.contains(key));
 
@@ -441,6 +474,34 @@ mod tests {
         assert!(r.problems[0].contains("the observer never saw this id"));
     }
 
+    /// Two injectors' frames with the same kernel stamp reached the two
+    /// sockets in different orders: equal in stamp order, and a changed or
+    /// missing frame is still found.
+    #[test]
+    fn received_frames_compare_in_stamp_order() {
+        let driver = "\
+(1.000010) vcan0 201#01
+(1.000030) vcan0 181#AA
+(1.000031) vcan0 182#CC
+(1.000040) vcan0 181#BB
+";
+        let observer = "\
+(1.000011) vcan0 201#01
+(1.000031) vcan0 182#CC
+(1.000030) vcan0 181#AA
+(1.000040) vcan0 181#BB
+";
+        let mut opts = tx(&["201"]);
+        assert!(!compare(&log(driver), &log(observer), &opts).ok());
+        opts.rx_by_stamp = true;
+        let r = compare(&log(driver), &log(observer), &opts);
+        assert!(r.ok(), "{r}");
+        let changed = observer.replace("181#AA", "181#AB");
+        assert!(!compare(&log(driver), &log(&changed), &opts).ok());
+        let missing = observer.replace("(1.000031) vcan0 182#CC\n", "");
+        assert!(!compare(&log(driver), &log(&missing), &opts).ok());
+    }
+
     #[test]
     fn reordered_frames_of_one_direction_are_found() {
         // Same frames per id, but 201 and 060 swapped on the bus: per-id
@@ -524,7 +585,7 @@ mod tests {
                 ..Options::default()
             },
         );
-        assert!(r.problems[0].contains("needs the transmit ids"));
+        assert!(r.problems[0].contains("need the transmit ids"));
     }
 
     #[test]

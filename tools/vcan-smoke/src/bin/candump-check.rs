@@ -3,11 +3,13 @@
 //!
 //! ```text
 //! candump-check DRIVER_LOG OBSERVER_LOG [--tx-ids 0x201,0x060,...]
-//!               [--max-dt-us US] [--min-frames N] [--rx-window]
+//!               [--max-dt-us US] [--min-frames N] [--rx-window] [--rx-by-stamp]
 //! ```
 //!
 //! `--rx-window`: compare the received frames only over the span the driver
-//! was reading (see `vcan_smoke::check::Options::rx_window`).
+//! was reading (see `vcan_smoke::check::Options::rx_window`). `--rx-by-stamp`:
+//! compare them in kernel time stamp order, for several concurrent senders
+//! (`Options::rx_by_stamp`).
 //!
 //! Prints per-id counts, time stamp offsets and every mismatch. Exit status:
 //! 0 the logs agree, 1 they do not, 2 usage error or unreadable log.
@@ -19,7 +21,7 @@ use vcan_smoke::check::{Options, compare};
 use vcan_smoke::log::{FrameKey, parse_log};
 
 const USAGE: &str = "usage: candump-check DRIVER_LOG OBSERVER_LOG [--tx-ids ID,ID,...] \
-                     [--max-dt-us US] [--min-frames N] [--rx-window]";
+                     [--max-dt-us US] [--min-frames N] [--rx-window] [--rx-by-stamp]";
 
 fn run(args: &[String]) -> Result<bool, String> {
     let mut files = Vec::new();
@@ -53,6 +55,7 @@ fn run(args: &[String]) -> Result<bool, String> {
                     .map_err(|_| format!("--min-frames {v}: not an integer"))?;
             }
             "--rx-window" => options.rx_window = true,
+            "--rx-by-stamp" => options.rx_by_stamp = true,
             flag if flag.starts_with("--") => {
                 return Err(format!("unknown option {flag}\n{USAGE}"));
             }

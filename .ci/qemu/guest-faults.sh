@@ -11,6 +11,8 @@
 #   interface_down  ip link set vcan0 down
 #   sensor_nan      on the DBC-mapped rig4 (float32 swing position): swing
 #                   sensor frames whose position is NaN (cangen, 20 ms)
+#   joint_limit     the reference drives the swing into the rig's joint margin
+#                   (experiment past_limit of /spec/rig4_past_limit.yaml)
 . /guest-lib.sh
 at=$(cat /faults-at)
 
@@ -27,7 +29,7 @@ run_case() {
   name=$1
   shift
   start_candump
-  hydrac rig "$spec" --iface vcan0 --experiment set1 --controller c1 --realtime \
+  hydrac rig "${case_spec:-$spec}" --iface vcan0 --experiment "${experiment:-set1}" --controller c1 --realtime \
     --duration 6 --out "/out/$name" > "/out/$name.txt" 2>&1 &
   rig_pid=$!
   sleep "$at"
@@ -55,6 +57,12 @@ start_emulator 3
 run_case sensor_nan cangen vcan0 -I 181 -L 8 -D FFFFFFFF00000000 -g 0.2 -n 100
 kill -TERM "$emu_pid"
 wait "$emu_pid"
+# Last: it leaves the swing at its margin. A fresh plant at set1's start.
+spec=/spec/rig4.yaml
+start_emulator 4
+case_spec=/spec/rig4_past_limit.yaml experiment=past_limit run_case joint_limit true
+kill -TERM "$emu_pid"
+wait "$emu_pid"
 cat /out/*.status
 # Every driver ended in the safe state (exit 4); the host checks the rest.
-[ "$(grep -c 'exit status 4$' /out/*.status | awk -F: '{ s += $2 } END { print s }')" = 5 ]
+[ "$(grep -c 'exit status 4$' /out/*.status | awk -F: '{ s += $2 } END { print s }')" = 6 ]

@@ -220,8 +220,8 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
     /// Dual derivatives of the hydraulic and friction laws against central
-    /// differences (away from the kinks at x_v = 0 and q̇ = 0, where the
-    /// models are only C⁰).
+    /// differences (away from the kinks at x_v = 0, q̇ = 0 and the stroke
+    /// ends' volume clamp, where the models are only C⁰).
     #[test]
     fn hydraulics_and_friction_duals_match_central_differences(
         p in 0.2e6..9.9e6f64,
@@ -248,7 +248,10 @@ proptest! {
         let fx = |xx: f64| valve.head_flow(xx, ps, p, pt);
         let dx = valve.head_flow(Dual::variable(x), Dual::constant(ps), Dual::constant(p), Dual::constant(pt)).eps;
         close(central(&fx, x, 1e-7), dx, "∂Q_i/∂x_v")?;
-        // Chamber pressure rates w.r.t. the joint position (through V and J_h).
+        // Chamber pressure rates w.r.t. the joint position (through V and J_h),
+        // away from the volume clamp at the stroke ends (a kink too).
+        let y = a.piston_position(q);
+        prop_assume!(y > 1e-3 && y < a.geometry.stroke - 1e-3);
         let rates = |qq: Dual<f64>| {
             let (vi, vo) = a.chamber_volumes(qq);
             let yd = a.jacobian(qq) * Dual::constant(v);

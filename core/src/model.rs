@@ -183,8 +183,21 @@ impl JointModel {
     /// when the friction sits at the joint's cylinder, none otherwise.
     #[inline]
     pub fn friction_lever<S: Scalar>(&self, q: S) -> FrictionLever<S> {
-        match (self.friction_site, &self.actuator) {
-            (FrictionSite::Cylinder, Some(a)) => FrictionLever::cylinder(a.jacobian(q)),
+        match self.friction_site {
+            FrictionSite::Cylinder => {
+                self.friction_lever_with(self.actuator.as_ref().map(|a| a.jacobian(q)))
+            }
+            FrictionSite::Joint => FrictionLever::joint(),
+        }
+    }
+
+    /// [`friction_lever`](Self::friction_lever) from a `J_h(q)` already
+    /// computed (`None` for a passive joint), so a caller that has it does
+    /// not evaluate the mount again.
+    #[inline]
+    pub fn friction_lever_with<S: Scalar>(&self, jh: Option<S>) -> FrictionLever<S> {
+        match (self.friction_site, jh) {
+            (FrictionSite::Cylinder, Some(jh)) => FrictionLever::cylinder(jh),
             _ => FrictionLever::joint(),
         }
     }

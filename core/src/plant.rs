@@ -119,11 +119,13 @@ pub fn plant_derivative<S: Scalar, const N: usize>(
     };
     for (i, j) in m.joints().iter().enumerate() {
         d.q[i] = x.qd[i];
-        (sig.friction[i], d.z[i]) = j.friction_torque(x.q[i], x.qd[i], x.z[i]);
+        let jh = j.actuator.as_ref().map(|a| a.jacobian(x.q[i]));
+        (sig.friction[i], d.z[i]) =
+            j.friction
+                .joint_torque(j.friction_lever_with(jh), x.qd[i], x.z[i]);
         let mut tau = u.disturbance[i] - sig.friction[i];
-        if let Some(a) = &j.actuator {
+        if let (Some(a), Some(jh)) = (&j.actuator, jh) {
             let g = &a.geometry;
-            let jh = a.jacobian(x.q[i]);
             let (vi, vo) = a.chamber_volumes(x.q[i]);
             let y_rate = jh * x.qd[i];
             let qi = a

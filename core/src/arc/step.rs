@@ -106,7 +106,6 @@ fn channels<S: Scalar, const N: usize>(
     params: &ArcParams<N>,
     cyl: &[Option<Cylinder<S>>; N],
     lag: &[[S; LAG_CHANNELS]; N],
-    q: &[S; N],
     qd: &[S; N],
     z_model: &[S; N],
     ct_qd: &[S; N],
@@ -122,7 +121,7 @@ fn channels<S: Scalar, const N: usize>(
         let phi = mech_regressor(
             kind,
             &params.joints[i].friction,
-            j.friction_lever(q[i]),
+            j.friction_lever_with(cyl[i].map(|y| y.jh)),
             qd[i],
             z_model[i],
         );
@@ -153,7 +152,7 @@ pub fn arc_init<S: Scalar, const N: usize>(
     let qd = z;
     let cyl = cylinders(model, &m.q, &qd, m);
     let lag = measured_signals(model, &cyl, m, &gravity(model, &m.q), &z, &z);
-    let ch = channels(model, params, &cyl, &lag, &m.q, &qd, &z, &z, &z);
+    let ch = channels(model, params, &cyl, &lag, &qd, &z, &z, &z);
     let mut s = ArcState::zero();
     for (i, j) in model.joints().iter().enumerate() {
         let p = &params.joints[i];
@@ -403,7 +402,6 @@ fn adapt<S: Scalar, const N: usize>(
         params,
         cyl,
         &lag,
-        &m.q,
         qd,
         &state.z_model,
         ct_qd,
@@ -468,6 +466,7 @@ fn observer_rates<S: Scalar, const N: usize>(
     qd: &[S; N],
 ) -> (ForceInputs<S, N>, [S; N], [S; N]) {
     let Period {
+        model,
         m,
         params,
         state,
@@ -494,13 +493,14 @@ fn observer_rates<S: Scalar, const N: usize>(
         );
         e2[i] = e;
         rates.e_int[i] = e1;
+        let lever = model.joints()[i].friction_lever_with(cyl[i].map(|y| y.jh));
         if kind == FrictionKind::Lugre {
             // The observers run along the reference velocity (desired
             // compensation, DESIGN deviation): driven by the lagged, noisy
             // estimate, σ0·ẑ is a stiff spring fed back through the delay.
             (rates.z1[i], rates.z2[i]) = law::observer_rates(
                 &p.friction,
-                cx.friction_lever(i),
+                lever,
                 g.gamma1,
                 g.gamma2,
                 r.qd[i],
@@ -514,7 +514,7 @@ fn observer_rates<S: Scalar, const N: usize>(
         let friction = friction_estimate(
             kind,
             &p.friction,
-            cx.friction_lever(i),
+            lever,
             &theta[i],
             qd[i],
             state.z1[i],

@@ -22,6 +22,11 @@ use crate::model::{JointKind, JointModel, Model};
 use crate::scalar::Scalar;
 use crate::spatial::{Force, Mat3, Motion, RigidInertia, Transform, Vec3};
 
+pub mod frames;
+pub mod reference;
+
+pub use frames::{NeFrames, NeLink};
+
 /// A square matrix over the joints, row-major.
 pub type JointMatrix<S, const N: usize> = [[S; N]; N];
 
@@ -71,66 +76,246 @@ fn base_acceleration<S: Scalar, const N: usize>(m: &Model<N>, with_gravity: bool
     }
 }
 
-/// Sums body forces towards the root and projects them on the joints.
+/// `Rz(θ)ᵀ·v` from `(c, s) = (cos θ, sin θ)`.
 #[inline]
-fn backward_pass<S: Scalar, const N: usize>(
+fn rz_t<S: Scalar>(c: S, s: S, v: &Vec3<S>) -> Vec3<S> {
+    let [x, y, z] = v.0;
+    Vec3([c * x + s * y, c * y - s * x, z])
+}
+
+/// `Rz(θ)·v` from `(c, s) = (cos θ, sin θ)`.
+#[inline]
+fn rz<S: Scalar>(c: S, s: S, v: &Vec3<S>) -> Vec3<S> {
+    let [x, y, z] = v.0;
+    Vec3([c * x - s * y, s * x + c * y, z])
+}
+
+/// `v × (k·e_z)`.
+#[inline]
+fn cross_z<S: Scalar>(v: &Vec3<S>, k: S) -> Vec3<S> {
+    Vec3([v.0[1] * k, -(v.0[0] * k), S::zero()])
+}
+
+/// `U = [α]× + [ω_w]×·[ω_v]×`, so `U·x = α × x + ω_w × (ω_v × x)`: what the
+/// acceleration of a point at `x` (and the force of a first moment `x`)
+/// adds. Formed once per link for its own first moment and its children's
+/// origins; with `ω_w = ω_v` its products are shared.
+#[inline]
+fn coupling<S: Scalar>(al: &Vec3<S>, ww: &Vec3<S>, wv: &Vec3<S>) -> Mat3<S> {
+    let [a0, a1, a2] = al.0;
+    let p = |i: usize, j: usize| wv.0[i] * ww.0[j];
+    // ω_w × (ω_v × x) = ω_v·(ω_w·x) − x·(ω_w·ω_v): the diagonal is minus
+    // the other two products.
+    Mat3([
+        [-(p(1, 1) + p(2, 2)), p(0, 1) - a2, p(0, 2) + a1],
+        [p(1, 0) + a2, -(p(0, 0) + p(2, 2)), p(1, 2) - a0],
+        [p(2, 0) - a1, p(2, 1) + a0, -(p(0, 0) + p(1, 1))],
+    ])
+}
+
+/// The Newton–Euler frames of `m`: its cache, or computed now (after
+/// [`Model::joints_mut`] until the model is refreshed).
+macro_rules! ne_frames {
+    ($m:expr, $local:ident) => {
+        match $m.ne_frames() {
+            Some(f) => f,
+            None => {
+                $local = NeFrames::build($m.joints(), $m.gravity);
+                &$local
+            }
+        }
+    };
+}
+
+/// How link `i` sits in its parent at the current `q`.
+#[derive(Clone, Copy)]
+struct Placement<S> {
+    /// `C`: constant rotation.
+    rot: Mat3<S>,
+    /// `(cos, sin)` of `q + θ₀` (revolute), `(1, 0)` for prismatic.
+    cs: (S, S),
+    /// The link origin in the parent frame.
+    pos: Vec3<S>,
+}
+
+impl<S: Scalar> Placement<S> {
+    #[inline]
+    fn new(j: &JointModel, l: &NeLink, q: S) -> Self {
+        let rot = Mat3::from_f64(l.rot);
+        match j.kind {
+            JointKind::Revolute => {
+                let th = q + S::from_f64(l.theta0);
+                Placement {
+                    rot,
+                    cs: (th.cos(), th.sin()),
+                    pos: Vec3::from_f64(l.pos),
+                }
+            }
+            JointKind::Prismatic => Placement {
+                rot,
+                cs: (S::one(), S::zero()),
+                pos: Vec3::from_f64(l.pos) + Vec3::from_f64(l.axis).scale(q),
+            },
+        }
+    }
+
+    /// A parent-frame vector in the link frame.
+    #[inline]
+    fn to_child(&self, kind: JointKind, v: &Vec3<S>) -> Vec3<S> {
+        let w = self.rot.tr_mul_vec(v);
+        match kind {
+            JointKind::Revolute => rz_t(self.cs.0, self.cs.1, &w),
+            JointKind::Prismatic => w,
+        }
+    }
+
+    /// A link-frame vector in the parent frame.
+    #[inline]
+    fn to_parent(&self, kind: JointKind, v: &Vec3<S>) -> Vec3<S> {
+        match kind {
+            JointKind::Revolute => self.rot.mul_vec(&rz(self.cs.0, self.cs.1, v)),
+            JointKind::Prismatic => self.rot.mul_vec(v),
+        }
+    }
+}
+
+/// The Newton–Euler pass behind [`rnea`] (`w = None`: the second velocity
+/// is `v`) and [`passivity_rnea`] (`w = Some(..)`): link frames and
+/// regrouped inertias from [`NeFrames`], 3-vectors only — angular velocity
+/// `ω`, angular acceleration `α`, the acceleration `ã` of the link origin
+/// (no linear velocities), forces and moments about the link origin.
+///
+/// Slotine–Li in these terms (from the spatial per-body form of
+/// [`passivity_rnea`]): `α = Eα_p + e_z·a + (Eω_v,p) × e_z·w`,
+/// `ã = E(ã_p + U_p·r)`, `F = m·ã + U·h`,
+/// `N = J·α + h × ã + ½(ω_v × Jω_w + ω_w × Jω_v − J(ω_v × ω_w))`, with
+/// `U = [α]× + [ω_w]×[ω_v]×`; with `w = v` the last term is `ω × Jω`.
+fn ne_impl<S: Scalar, const N: usize>(
     m: &Model<N>,
-    xs: &[Transform<S>; N],
-    f: &mut [Force<S>; N],
+    q: &[S; N],
+    v: &[S; N],
+    w: Option<&[S; N]>,
+    acc: &[S; N],
+    with_gravity: bool,
 ) -> [S; N] {
+    let local;
+    let fr = ne_frames!(m, local);
+    let a0 = if with_gravity {
+        let g = m.gravity;
+        Mat3::<S>::from_f64(fr.base).mul_vec(&Vec3::from_f64([-g[0], -g[1], -g[2]]))
+    } else {
+        Vec3::zero()
+    };
+    let half = S::from_f64(0.5);
+    let mut place = [Placement {
+        rot: Mat3::identity(),
+        cs: (S::one(), S::zero()),
+        pos: Vec3::zero(),
+    }; N];
+    let mut wv = [Vec3::zero(); N];
+    let mut ww = [Vec3::zero(); N];
+    let mut al = [Vec3::zero(); N];
+    let mut lin = [Vec3::zero(); N];
+    let mut cpl = [Mat3::zero(); N];
+    let mut f = [Vec3::zero(); N];
+    let mut n = [Vec3::zero(); N];
+    for (i, j) in m.joints().iter().enumerate() {
+        let l = &fr.links[i];
+        let x = Placement::new(j, l, q[i]);
+        let vi = v[i];
+        let wi = w.map_or(vi, |w| w[i]);
+        // Parent quantities in the link frame (the base does not move).
+        let (pv, pw, pal, plin) = match j.parent {
+            Some(p) => {
+                let pv = x.to_child(j.kind, &wv[p]);
+                let pw = match w {
+                    Some(_) => x.to_child(j.kind, &ww[p]),
+                    None => pv,
+                };
+                let origin = lin[p] + cpl[p].mul_vec(&x.pos);
+                (
+                    pv,
+                    pw,
+                    x.to_child(j.kind, &al[p]),
+                    x.to_child(j.kind, &origin),
+                )
+            }
+            None => (
+                Vec3::zero(),
+                Vec3::zero(),
+                Vec3::zero(),
+                x.to_child(j.kind, &a0),
+            ),
+        };
+        match j.kind {
+            JointKind::Revolute => {
+                wv[i] = pv + Vec3([S::zero(), S::zero(), vi]);
+                ww[i] = pw + Vec3([S::zero(), S::zero(), wi]);
+                al[i] = pal + Vec3([S::zero(), S::zero(), acc[i]]) + cross_z(&pv, wi);
+                lin[i] = plin;
+            }
+            JointKind::Prismatic => {
+                wv[i] = pv;
+                ww[i] = pw;
+                al[i] = pal;
+                let cor = match w {
+                    Some(_) => cross_z(&pv, wi) + cross_z(&pw, vi),
+                    None => cross_z(&pv, vi + vi),
+                };
+                lin[i] = plin + Vec3([S::zero(), S::zero(), acc[i]]) + cor;
+            }
+        }
+        let (omv, omw) = (wv[i], if w.is_some() { ww[i] } else { wv[i] });
+        cpl[i] = coupling(&al[i], &omw, &omv);
+        let mass = S::from_f64(l.mass);
+        let h = Vec3::<S>::from_f64(l.first_moment);
+        let jm = Mat3::<S>::from_f64(l.inertia);
+        f[i] = lin[i].scale(mass) + cpl[i].mul_vec(&h);
+        let gyro = match w {
+            Some(_) => {
+                let jv = jm.mul_vec(&omv);
+                let jw = jm.mul_vec(&omw);
+                (omv.cross(&jw) + omw.cross(&jv) - jm.mul_vec(&omv.cross(&omw))).scale(half)
+            }
+            None => omv.cross(&jm.mul_vec(&omv)),
+        };
+        n[i] = jm.mul_vec(&al[i]) + h.cross(&lin[i]) + gyro;
+        place[i] = x;
+    }
     let mut tau = [S::zero(); N];
     for (i, j) in m.joints().iter().enumerate().rev() {
-        tau[i] = project(j, &f[i]);
+        tau[i] = match j.kind {
+            JointKind::Revolute => n[i].0[2],
+            JointKind::Prismatic => f[i].0[2],
+        };
         if let Some(p) = j.parent {
-            let fp = xs[i].transpose_apply_force(&f[i]);
+            let x = &place[i];
+            let fp = x.to_parent(j.kind, &f[i]);
+            let np = x.to_parent(j.kind, &n[i]) + x.pos.cross(&fp);
             f[p] += fp;
+            n[p] += np;
         }
     }
     tau
 }
 
 /// Recursive Newton–Euler inverse dynamics:
-/// `τ = M(q)·q̈ + C(q,q̇)·q̇ + G(q)` (gravity from `model.gravity`).
+/// `τ = M(q)·q̈ + C(q,q̇)·q̇ + G(q)` (gravity from `model.gravity`), in the
+/// link frames and regrouped inertias of [`NeFrames`] (the spatial
+/// algorithm it replaces is [`reference::rnea`]).
 pub fn rnea<S: Scalar, const N: usize>(
     m: &Model<N>,
     q: &[S; N],
     qd: &[S; N],
     qdd: &[S; N],
 ) -> [S; N] {
-    rnea_impl(m, q, qd, qdd, true)
-}
-
-fn rnea_impl<S: Scalar, const N: usize>(
-    m: &Model<N>,
-    q: &[S; N],
-    qd: &[S; N],
-    qdd: &[S; N],
-    with_gravity: bool,
-) -> [S; N] {
-    let a0 = base_acceleration::<S, N>(m, with_gravity);
-    let mut xs = [Transform::identity(); N];
-    let mut v = [Motion::zero(); N];
-    let mut a = [Motion::zero(); N];
-    let mut f = [Force::zero(); N];
-    for (i, j) in m.joints().iter().enumerate() {
-        let x = j.transform(q[i]);
-        let (vp, ap) = match j.parent {
-            Some(p) => (v[p], a[p]),
-            None => (Motion::zero(), a0),
-        };
-        let sqd = joint_motion(j, qd[i]);
-        v[i] = x.apply_motion(&vp) + sqd;
-        a[i] = x.apply_motion(&ap) + joint_motion(j, qdd[i]) + v[i].cross_motion(&sqd);
-        let inertia = link_inertia::<S>(j);
-        f[i] = inertia.mul_motion(&a[i]) + v[i].cross_force(&inertia.mul_motion(&v[i]));
-        xs[i] = x;
-    }
-    backward_pass(m, &xs, &mut f)
+    ne_impl(m, q, qd, None, qdd, true)
 }
 
 /// The Slotine–Li (passivity) inverse dynamics `M(q)·a + C(q,v)·w + G(q)` in
 /// one O(n) pass, with `C` the skew-symmetry-preserving Coriolis matrix of
-/// [`coriolis_matrix`]. With `w = v` it equals [`rnea`]`(q, v, a)`.
+/// [`coriolis_matrix`]. With `w = v` it equals [`rnea`]`(q, v, a)`. The
+/// spatial form it is derived from is [`reference::passivity_rnea`].
 pub fn passivity_rnea<S: Scalar, const N: usize>(
     m: &Model<N>,
     q: &[S; N],
@@ -138,43 +323,7 @@ pub fn passivity_rnea<S: Scalar, const N: usize>(
     w: &[S; N],
     a: &[S; N],
 ) -> [S; N] {
-    passivity_impl(m, q, v, w, a, true)
-}
-
-fn passivity_impl<S: Scalar, const N: usize>(
-    m: &Model<N>,
-    q: &[S; N],
-    v: &[S; N],
-    w: &[S; N],
-    acc: &[S; N],
-    with_gravity: bool,
-) -> [S; N] {
-    let a0 = base_acceleration::<S, N>(m, with_gravity);
-    let half = S::from_f64(0.5);
-    let mut xs = [Transform::identity(); N];
-    let mut vb = [Motion::zero(); N];
-    let mut wb = [Motion::zero(); N];
-    let mut ab = [Motion::zero(); N];
-    let mut f = [Force::zero(); N];
-    for (i, j) in m.joints().iter().enumerate() {
-        let x = j.transform(q[i]);
-        let (vp, wp, ap) = match j.parent {
-            Some(p) => (vb[p], wb[p], ab[p]),
-            None => (Motion::zero(), Motion::zero(), a0),
-        };
-        let sw = joint_motion(j, w[i]);
-        vb[i] = x.apply_motion(&vp) + joint_motion(j, v[i]);
-        wb[i] = x.apply_motion(&wp) + sw;
-        ab[i] = x.apply_motion(&ap) + joint_motion(j, acc[i]) + vb[i].cross_motion(&sw);
-        let inertia = link_inertia::<S>(j);
-        let iv = inertia.mul_motion(&vb[i]);
-        let iw = inertia.mul_motion(&wb[i]);
-        let b = vb[i].cross_force(&iw) + wb[i].cross_force(&iv)
-            - inertia.mul_motion(&vb[i].cross_motion(&wb[i]));
-        f[i] = inertia.mul_motion(&ab[i]) + b.scale(half);
-        xs[i] = x;
-    }
-    backward_pass(m, &xs, &mut f)
+    ne_impl(m, q, v, Some(w), a, true)
 }
 
 /// Gravity torques `G(q)` = [`rnea`]`(q, 0, 0)`.
@@ -190,7 +339,7 @@ pub fn bias<S: Scalar, const N: usize>(m: &Model<N>, q: &[S; N], qd: &[S; N]) ->
 
 /// Coriolis and centrifugal torques `C(q,q̇)·q̇` (no gravity).
 pub fn coriolis_torque<S: Scalar, const N: usize>(m: &Model<N>, q: &[S; N], qd: &[S; N]) -> [S; N] {
-    rnea_impl(m, q, qd, &[S::zero(); N], false)
+    ne_impl(m, q, qd, None, &[S::zero(); N], false)
 }
 
 /// Joint-space inertia matrix `M(q)` by the composite-rigid-body algorithm
@@ -239,7 +388,7 @@ pub fn coriolis_matrix<S: Scalar, const N: usize>(
     for k in 0..m.dof() {
         let mut e = [S::zero(); N];
         e[k] = S::one();
-        let col = passivity_impl(m, q, qd, &e, &z, false);
+        let col = ne_impl(m, q, qd, Some(&e), &z, false);
         for (row, ck) in c.iter_mut().zip(col) {
             row[k] = ck;
         }

@@ -18,6 +18,7 @@
 use core::fmt;
 
 use crate::cylinder::CylinderGeometry;
+use crate::dynamics::NeFrames;
 use crate::friction::{Friction, FrictionLever, FrictionSite};
 use crate::hydraulics::{Supply, Valve, clamped_volumes, cylinder_force};
 use crate::mounting::Mounting;
@@ -264,7 +265,11 @@ impl fmt::Display for ModelError {
 }
 
 /// A resolved manipulator with capacity for `N` joints.
-#[derive(Clone, Debug, PartialEq)]
+///
+/// Equality and `Debug` cover the joints, gravity and hydraulics only (not
+/// the derived Newton–Euler frames), so a generated engine's fingerprint is
+/// that of the numbers a spec gives.
+#[derive(Clone)]
 pub struct Model<const N: usize = MAX_DOF> {
     joints: [JointModel; N],
     dof: usize,
@@ -272,6 +277,29 @@ pub struct Model<const N: usize = MAX_DOF> {
     pub gravity: [f64; 3],
     /// Supply, tank and fluid.
     pub hydraulics: HydraulicSupply,
+    /// The link frames and regrouped inertias of the Newton–Euler passes,
+    /// rebuilt by every method that changes a joint; `false` after
+    /// [`Model::joints_mut`] until [`Model::refresh`].
+    ne: NeFrames<N>,
+    ne_fresh: bool,
+}
+
+impl<const N: usize> PartialEq for Model<N> {
+    fn eq(&self, o: &Self) -> bool {
+        self.joints() == o.joints() && self.gravity == o.gravity && self.hydraulics == o.hydraulics
+    }
+}
+
+impl<const N: usize> fmt::Debug for Model<N> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // As `#[derive(Debug)]` printed before the frames were cached.
+        f.debug_struct("Model")
+            .field("joints", &self.joints)
+            .field("dof", &self.dof)
+            .field("gravity", &self.gravity)
+            .field("hydraulics", &self.hydraulics)
+            .finish()
+    }
 }
 
 impl<const M: usize> Model<M> {
@@ -297,6 +325,8 @@ impl<const N: usize> Model<N> {
             dof: 0,
             gravity,
             hydraulics,
+            ne: NeFrames::EMPTY,
+            ne_fresh: true,
         }
     }
 
@@ -316,7 +346,22 @@ impl<const N: usize> Model<N> {
         }
         self.joints[i] = joint;
         self.dof += 1;
+        self.refresh();
         Ok(i)
+    }
+
+    /// Rebuilds the Newton–Euler frames from the joints (after
+    /// [`joints_mut`](Self::joints_mut); until then the dynamics build them
+    /// on every call, correct but slower).
+    pub fn refresh(&mut self) {
+        self.ne = NeFrames::build(self.joints(), self.gravity);
+        self.ne_fresh = true;
+    }
+
+    /// The cached Newton–Euler frames, `None` while stale.
+    #[inline]
+    pub fn ne_frames(&self) -> Option<&NeFrames<N>> {
+        self.ne_fresh.then_some(&self.ne)
     }
 
     /// Number of joints in use.
@@ -332,10 +377,20 @@ impl<const N: usize> Model<N> {
     }
 
     /// The joints in use, mutable (to adjust parameters; the tree order must
-    /// stay topological).
+    /// stay topological). Marks the Newton–Euler frames stale: call
+    /// [`refresh`](Self::refresh) when done, or use
+    /// [`update_joints`](Self::update_joints).
     #[inline]
     pub fn joints_mut(&mut self) -> &mut [JointModel] {
+        self.ne_fresh = false;
         &mut self.joints[..self.dof]
+    }
+
+    /// Changes the joints in `f`, then refreshes the Newton–Euler frames.
+    pub fn update_joints<R>(&mut self, f: impl FnOnce(&mut [JointModel]) -> R) -> R {
+        let r = f(&mut self.joints[..self.dof]);
+        self.refresh();
+        r
     }
 
     /// Which slots hold a joint driven by a cylinder (false for passive

@@ -269,3 +269,58 @@ proptest! {
         close(central(&|zz| l.torque(v, zz), z, 1e-9), tz, "∂T_f/∂z")?;
     }
 }
+
+/// The random model with degenerate geometry: axes along base axes, no
+/// origin rotations and some offsets zero, so parallel, intersecting and
+/// coincident axes (the re-framing's special cases) all occur.
+fn aligned_model(seed: u64, n: usize) -> Model<N> {
+    let mut model = random_model(seed, n);
+    model.update_joints(|joints| {
+        for (i, j) in joints.iter_mut().enumerate() {
+            let k = (seed as usize).wrapping_add(i * 7) % 3;
+            j.axis = [0.0; 3];
+            j.axis[k] = if (seed >> i) & 1 == 0 { 1.0 } else { -1.0 };
+            j.origin_rotation = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+            for (c, t) in j.origin_translation.iter_mut().enumerate() {
+                if (seed >> (i + c)) % 3 == 0 {
+                    *t = 0.0;
+                }
+            }
+        }
+    });
+    model
+}
+
+/// `|a − b| ≤ tol·(1 + max|b|)` entry by entry, over the first `n`.
+fn assert_equal_to(a: &[f64; N], b: &[f64; N], n: usize, tol: f64, what: &str) -> Result<(), TestCaseError> {
+    let scale = 1.0 + b[..n].iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    for i in 0..n {
+        prop_assert!((a[i] - b[i]).abs() <= tol * scale, "{} joint {}: {} vs {} (scale {})", what, i, a[i], b[i], scale);
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// The Newton–Euler passes (link frames, regrouped inertias) equal the
+    /// spatial reference they replace, on random trees and on degenerate
+    /// geometry, and without the cached frames.
+    #[test]
+    fn newton_euler_equals_the_spatial_reference((seed, n, q, v, w, a) in case(), aligned in any::<bool>()) {
+        let mut model = if aligned { aligned_model(seed, n) } else { random_model(seed, n) };
+        let want = reference::rnea(&model, &q, &v, &a);
+        assert_equal_to(&rnea(&model, &q, &v, &a), &want, n, 1e-12, "rnea")?;
+        let want_p = reference::passivity_rnea(&model, &q, &v, &w, &a);
+        assert_equal_to(&passivity_rnea(&model, &q, &v, &w, &a), &want_p, n, 1e-12, "passivity_rnea")?;
+        let want_c = reference::coriolis_torque(&model, &q, &v);
+        assert_equal_to(&coriolis_torque(&model, &q, &v), &want_c, n, 1e-12, "coriolis_torque")?;
+        // Stale frames (after joints_mut) are rebuilt per call: same numbers.
+        let fresh = rnea(&model, &q, &v, &a);
+        let _ = model.joints_mut();
+        prop_assert!(model.ne_frames().is_none());
+        prop_assert_eq!(rnea(&model, &q, &v, &a), fresh);
+        model.refresh();
+        prop_assert_eq!(rnea(&model, &q, &v, &a), fresh);
+    }
+}

@@ -60,6 +60,7 @@ pub fn true_model_from<const N: usize>(nominal: &Model<N>, checked: &Checked) ->
             a.leakage += extra_leakage;
         }
     }
+    m.refresh();
     m
 }
 

@@ -5,4 +5,5 @@
 
 mod controller_trace;
 mod fold;
+mod rnea_counts;
 mod shipped;

@@ -43,6 +43,7 @@ fn held_arm() -> Model<N> {
     let mut m = arm();
     let held = m.joints()[0].friction;
     m.joints_mut()[2].friction = held;
+    m.refresh();
     m
 }
 
@@ -56,6 +57,7 @@ fn plant(model: &Model<N>) -> Model<N> {
             l.sigma2 *= 1.2;
         }
     }
+    p.refresh();
     p
 }
 

@@ -149,6 +149,7 @@ pub fn draw_plant<const N: usize>(
         }
         joints.push(d);
     }
+    model.refresh();
     (
         model,
         disturbance,

@@ -39,6 +39,7 @@ fn frictionless(sealed: bool) -> (Model<4>, PlantState<f64, 4>) {
             a.leakage = 0.0;
         }
     }
+    m.refresh();
     let mut x = setup.initial_state();
     // Off equilibrium: the hydraulic springs start to oscillate.
     for i in 0..4 {

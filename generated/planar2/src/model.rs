@@ -7,68 +7,49 @@
 /// Inverse dynamics `τ = M(q)·q̈ + C(q,q̇)·q̇ + G(q)` (recursive Newton–Euler): joint positions `q`
 /// (rad or m), velocities `qd`, accelerations `qdd` → joint torques or forces (N·m or N).
 ///
-/// Spec `planar2`; traced from `hydrac_core::dynamics::rnea`. 48 operations after folding, CSE and
-/// DCE (18 add, 26 mul, 0 div, 0 sqrt, 4 trig, 0 other); 738 as traced.
+/// Spec `planar2`; traced from `hydrac_core::dynamics::rnea`. 29 operations after folding, CSE and
+/// DCE (11 add, 14 mul, 0 div, 0 sqrt, 4 trig, 0 other); 411 as traced.
 #[must_use]
 pub fn rnea(q: &[f64; 2], qd: &[f64; 2], qdd: &[f64; 2]) -> [f64; 2] {
     let [q0, q1] = *q;
     let [qd0, qd1] = *qd;
     let [qdd0, qdd1] = *qdd;
-    let (t0, t1) = libm::sincos(q0);
-    let t2 = -9.81 * t0;
-    let t3 = 9.81 * t1;
-    let t4 = 6.6667000000000005 * qdd0;
-    let t5 = -98.10000000000001 * t1;
-    let t6 = t4 + t5;
-    let (t7, t8) = libm::sincos(q1);
-    let t9 = qd0 * t7;
-    let t10 = qd0 * t8;
-    let t11 = qd0 + qd1;
-    let t12 = t3 - qdd0;
-    let t13 = t2 * t8;
-    let t14 = t7 * t12;
+    let t0 = q0 - 1.5707963267948966;
+    let (t2, t1) = libm::sincos(t0);
+    let t3 = -9.81 * t1;
+    let t4 = 9.81 * t2;
+    let t5 = qd0 * qd0;
+    let t6 = 20.6667 * qdd0;
+    let t7 = 235.44 * t2;
+    let t8 = t6 + t7;
+    let (t10, t9) = libm::sincos(q1);
+    let t11 = t3 - t5;
+    let t12 = qdd0 + t4;
+    let t13 = t9 * t12;
+    let t14 = t10 * t11;
     let t15 = t13 - t14;
-    let t16 = t2 * t7;
-    let t17 = t8 * t12;
-    let t18 = t16 + t17;
-    let t19 = qdd0 + qdd1;
-    let t20 = qd1 * t10;
-    let t21 = qd1 * t9;
-    let t22 = t15 + t20;
-    let t23 = t18 + t21;
-    let t24 = 4.00804286 * t19;
-    let t25 = -6.5001999999999995 * t23;
+    let t16 = qd0 + qd1;
+    let t17 = qdd0 + qdd1;
+    let t18 = t16 * t16;
+    let t19 = -6.5001999999999995 * t18;
+    let t20 = 6.5001999999999995 * t17;
+    let t21 = 4.00804286 * t17;
+    let t22 = 6.5001999999999995 * t15;
+    let t23 = t21 + t22;
+    let t24 = t10 * t19;
+    let t25 = t9 * t20;
     let t26 = t24 + t25;
-    let t27 = 14.0 * t22;
-    let t28 = 14.0 * t23;
-    let t29 = 6.5001999999999995 * t19;
-    let t30 = t28 - t29;
-    let t31 = 14.0 * t9;
-    let t32 = -14.0 * t10;
-    let t33 = 6.5001999999999995 * t11;
-    let t34 = t32 - t33;
-    let t35 = t10 * t31;
-    let t36 = t9 * t34;
-    let t37 = t35 + t36;
-    let t38 = t11 * t34;
-    let t39 = t11 * t31;
-    let t40 = t26 - t37;
-    let t41 = t27 + t38;
-    let t42 = t30 - t39;
-    let t43 = t7 * t41;
-    let t44 = t8 * t42;
-    let t45 = t43 - t44;
-    let t46 = t40 + t45;
-    let t47 = t6 + t46;
-    [t47, t40]
+    let t27 = t23 + t26;
+    let t28 = t8 + t27;
+    [t28, t23]
 }
 
 /// Slotine–Li inverse dynamics `M(q)·a + C(q,v)·w + G(q)` in one pass, with the
 /// Christoffel-consistent `C` (so `Ṁ − 2C` is skew-symmetric): the control law calls it with `v =
 /// q̇`, `w = q̇_r`, `a = q̈_r`. Equals `rnea(q, v, a)` when `w = v`.
 ///
-/// Spec `planar2`; traced from `hydrac_core::dynamics::passivity_rnea`. 78 operations after
-/// folding, CSE and DCE (29 add, 45 mul, 0 div, 0 sqrt, 4 trig, 0 other); 1164 as traced.
+/// Spec `planar2`; traced from `hydrac_core::dynamics::passivity_rnea`. 30 operations after
+/// folding, CSE and DCE (12 add, 14 mul, 0 div, 0 sqrt, 4 trig, 0 other); 546 as traced.
 #[must_use]
 pub fn passivity_rnea(
     q: &[f64; 2],
@@ -80,83 +61,35 @@ pub fn passivity_rnea(
     let [v0, v1] = *v;
     let [w0, w1] = *w;
     let [a0, a1] = *a;
-    let (t0, t1) = libm::sincos(q0);
-    let t2 = -9.81 * t0;
-    let t3 = 9.81 * t1;
-    let t4 = 6.6667000000000005 * a0;
-    let t5 = -98.10000000000001 * t1;
-    let t6 = t4 + t5;
-    let (t7, t8) = libm::sincos(q1);
-    let t9 = v0 * t7;
-    let t10 = v0 * t8;
-    let t11 = v0 + v1;
-    let t12 = w0 * t7;
-    let t13 = w0 * t8;
-    let t14 = w0 + w1;
-    let t15 = t3 - a0;
-    let t16 = t2 * t8;
-    let t17 = t7 * t15;
-    let t18 = t16 - t17;
-    let t19 = t2 * t7;
-    let t20 = t8 * t15;
-    let t21 = t19 + t20;
-    let t22 = a0 + a1;
-    let t23 = w1 * t10;
-    let t24 = w1 * t9;
-    let t25 = t18 + t23;
-    let t26 = t21 + t24;
-    let t27 = 14.0 * t9;
-    let t28 = -14.0 * t10;
-    let t29 = 6.5001999999999995 * t11;
-    let t30 = t28 - t29;
-    let t31 = 14.0 * t12;
-    let t32 = -14.0 * t13;
-    let t33 = 6.5001999999999995 * t14;
-    let t34 = t32 - t33;
-    let t35 = t10 * t31;
-    let t36 = t9 * t34;
-    let t37 = t35 + t36;
-    let t38 = t11 * t34;
-    let t39 = t11 * t31;
-    let t40 = t13 * t27;
-    let t41 = t12 * t30;
-    let t42 = t40 + t41;
-    let t43 = t14 * t30;
-    let t44 = t14 * t27;
-    let t45 = t37 + t42;
-    let t46 = t38 + t43;
-    let t47 = t39 + t44;
-    let t48 = t11 * t13;
-    let t49 = t11 * t12;
-    let t50 = t10 * t14;
-    let t51 = t9 * t14;
-    let t52 = t50 - t48;
-    let t53 = t51 - t49;
-    let t54 = -6.5001999999999995 * t53;
-    let t55 = 14.0 * t52;
-    let t56 = 14.0 * t53;
-    let t57 = t45 + t54;
-    let t58 = t46 - t55;
-    let t59 = t47 + t56;
-    let t60 = 4.00804286 * t22;
-    let t61 = -6.5001999999999995 * t26;
-    let t62 = t60 + t61;
-    let t63 = 14.0 * t25;
-    let t64 = 14.0 * t26;
-    let t65 = 6.5001999999999995 * t22;
-    let t66 = t64 - t65;
-    let t67 = -0.5 * t57;
-    let t68 = 0.5 * t58;
-    let t69 = -0.5 * t59;
-    let t70 = t62 + t67;
-    let t71 = t63 + t68;
-    let t72 = t66 + t69;
-    let t73 = t7 * t71;
-    let t74 = t8 * t72;
-    let t75 = t73 - t74;
-    let t76 = t70 + t75;
-    let t77 = t6 + t76;
-    [t77, t70]
+    let t0 = q0 - 1.5707963267948966;
+    let (t2, t1) = libm::sincos(t0);
+    let t3 = -9.81 * t1;
+    let t4 = 9.81 * t2;
+    let t5 = v0 * w0;
+    let t6 = 20.6667 * a0;
+    let t7 = 235.44 * t2;
+    let t8 = t6 + t7;
+    let (t10, t9) = libm::sincos(q1);
+    let t11 = t3 - t5;
+    let t12 = a0 + t4;
+    let t13 = t9 * t12;
+    let t14 = t10 * t11;
+    let t15 = t13 - t14;
+    let t16 = v0 + v1;
+    let t17 = w0 + w1;
+    let t18 = a0 + a1;
+    let t19 = t16 * t17;
+    let t20 = -6.5001999999999995 * t19;
+    let t21 = 6.5001999999999995 * t18;
+    let t22 = 4.00804286 * t18;
+    let t23 = 6.5001999999999995 * t15;
+    let t24 = t22 + t23;
+    let t25 = t10 * t20;
+    let t26 = t9 * t21;
+    let t27 = t25 + t26;
+    let t28 = t24 + t27;
+    let t29 = t8 + t28;
+    [t29, t24]
 }
 
 /// Joint-space inertia matrix `M(q)` (composite-rigid-body algorithm), row-major, symmetric
@@ -177,31 +110,23 @@ pub fn mass_matrix(q: &[f64; 2]) -> [[f64; 2]; 2] {
 
 /// Gravity torques `G(q) = rnea(q, 0, 0)` (N·m or N), gravity from the spec.
 ///
-/// Spec `planar2`; traced from `hydrac_core::dynamics::gravity`. 21 operations after folding, CSE
-/// and DCE (5 add, 12 mul, 0 div, 0 sqrt, 4 trig, 0 other); 738 as traced.
+/// Spec `planar2`; traced from `hydrac_core::dynamics::gravity`. 13 operations after folding, CSE
+/// and DCE (3 add, 6 mul, 0 div, 0 sqrt, 4 trig, 0 other); 411 as traced.
 #[must_use]
 pub fn gravity(q: &[f64; 2]) -> [f64; 2] {
     let [q0, q1] = *q;
-    let (t0, t1) = libm::sincos(q0);
-    let t2 = -9.81 * t0;
-    let t3 = 9.81 * t1;
-    let t4 = -98.10000000000001 * t1;
-    let (t5, t6) = libm::sincos(q1);
-    let t7 = t2 * t6;
-    let t8 = t3 * t5;
-    let t9 = t7 - t8;
-    let t10 = t2 * t5;
-    let t11 = t3 * t6;
-    let t12 = t10 + t11;
-    let t13 = -6.5001999999999995 * t12;
-    let t14 = 14.0 * t9;
-    let t15 = 14.0 * t12;
-    let t16 = t5 * t14;
-    let t17 = t6 * t15;
-    let t18 = t16 - t17;
-    let t19 = t13 + t18;
-    let t20 = t4 + t19;
-    [t20, t13]
+    let t0 = q0 - 1.5707963267948966;
+    let (t2, t1) = libm::sincos(t0);
+    let t3 = -9.81 * t1;
+    let t4 = 9.81 * t2;
+    let t5 = 235.44 * t2;
+    let (t7, t6) = libm::sincos(q1);
+    let t8 = t4 * t6;
+    let t9 = t3 * t7;
+    let t10 = t8 - t9;
+    let t11 = 6.5001999999999995 * t10;
+    let t12 = t5 + t11;
+    [t12, t11]
 }
 
 /// Pin-to-pin cylinder lengths `x(q)` of the mountings (m); 0 for a passive joint.

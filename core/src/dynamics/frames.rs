@@ -193,8 +193,16 @@ impl<const N: usize> NeFrames<N> {
                     let th = libm::atan2(xr.cross(&xl).dot(&z), xr.dot(&xl));
                     let (s, c) = (libm::sin(th), libm::cos(th));
                     let rz_minus = Mat3([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]);
-                    link.rot = snap_mat(full.mul(&rz_minus)).0;
-                    link.theta0 = snap(th);
+                    // A quarter-turn offset stays in C (a signed permutation
+                    // there costs nothing; q + θ₀ costs an addition).
+                    let quarter = libm::round(th / core::f64::consts::FRAC_PI_2);
+                    if libm::fabs(th - quarter * core::f64::consts::FRAC_PI_2) < EPS {
+                        link.rot = snap_mat(full).0;
+                        link.theta0 = 0.0;
+                    } else {
+                        link.rot = snap_mat(full.mul(&rz_minus)).0;
+                        link.theta0 = th;
+                    }
                 }
                 JointKind::Prismatic => link.rot = snap_mat(full).0,
             }

@@ -7,49 +7,48 @@
 /// Inverse dynamics `τ = M(q)·q̈ + C(q,q̇)·q̇ + G(q)` (recursive Newton–Euler): joint positions `q`
 /// (rad or m), velocities `qd`, accelerations `qdd` → joint torques or forces (N·m or N).
 ///
-/// Spec `planar2`; traced from `hydrac_core::dynamics::rnea`. 29 operations after folding, CSE and
-/// DCE (11 add, 14 mul, 0 div, 0 sqrt, 4 trig, 0 other); 411 as traced.
+/// Spec `planar2`; traced from `hydrac_core::dynamics::rnea`. 28 operations after folding, CSE and
+/// DCE (10 add, 14 mul, 0 div, 0 sqrt, 4 trig, 0 other); 411 as traced.
 #[must_use]
 pub fn rnea(q: &[f64; 2], qd: &[f64; 2], qdd: &[f64; 2]) -> [f64; 2] {
     let [q0, q1] = *q;
     let [qd0, qd1] = *qd;
     let [qdd0, qdd1] = *qdd;
-    let t0 = q0 - 1.5707963267948966;
-    let (t2, t1) = libm::sincos(t0);
-    let t3 = -9.81 * t1;
-    let t4 = 9.81 * t2;
-    let t5 = qd0 * qd0;
-    let t6 = 20.6667 * qdd0;
-    let t7 = 235.44 * t2;
-    let t8 = t6 + t7;
-    let (t10, t9) = libm::sincos(q1);
-    let t11 = t3 - t5;
-    let t12 = qdd0 + t4;
-    let t13 = t9 * t12;
-    let t14 = t10 * t11;
-    let t15 = t13 - t14;
-    let t16 = qd0 + qd1;
-    let t17 = qdd0 + qdd1;
-    let t18 = t16 * t16;
-    let t19 = -6.5001999999999995 * t18;
-    let t20 = 6.5001999999999995 * t17;
-    let t21 = 4.00804286 * t17;
-    let t22 = 6.5001999999999995 * t15;
-    let t23 = t21 + t22;
-    let t24 = t10 * t19;
-    let t25 = t9 * t20;
-    let t26 = t24 + t25;
-    let t27 = t23 + t26;
-    let t28 = t8 + t27;
-    [t28, t23]
+    let (t1, t0) = libm::sincos(q0);
+    let t2 = -9.81 * t1;
+    let t3 = -9.81 * t0;
+    let t4 = qd0 * qd0;
+    let t5 = 20.6667 * qdd0;
+    let t6 = -235.44 * t0;
+    let t7 = t5 + t6;
+    let (t9, t8) = libm::sincos(q1);
+    let t10 = t2 - t4;
+    let t11 = qdd0 + t3;
+    let t12 = t8 * t11;
+    let t13 = t9 * t10;
+    let t14 = t12 - t13;
+    let t15 = qd0 + qd1;
+    let t16 = qdd0 + qdd1;
+    let t17 = t15 * t15;
+    let t18 = -6.5001999999999995 * t17;
+    let t19 = 6.5001999999999995 * t16;
+    let t20 = 4.00804286 * t16;
+    let t21 = 6.5001999999999995 * t14;
+    let t22 = t20 + t21;
+    let t23 = t9 * t18;
+    let t24 = t8 * t19;
+    let t25 = t23 + t24;
+    let t26 = t22 + t25;
+    let t27 = t7 + t26;
+    [t27, t22]
 }
 
 /// Slotine–Li inverse dynamics `M(q)·a + C(q,v)·w + G(q)` in one pass, with the
 /// Christoffel-consistent `C` (so `Ṁ − 2C` is skew-symmetric): the control law calls it with `v =
 /// q̇`, `w = q̇_r`, `a = q̈_r`. Equals `rnea(q, v, a)` when `w = v`.
 ///
-/// Spec `planar2`; traced from `hydrac_core::dynamics::passivity_rnea`. 30 operations after
-/// folding, CSE and DCE (12 add, 14 mul, 0 div, 0 sqrt, 4 trig, 0 other); 546 as traced.
+/// Spec `planar2`; traced from `hydrac_core::dynamics::passivity_rnea`. 29 operations after
+/// folding, CSE and DCE (11 add, 14 mul, 0 div, 0 sqrt, 4 trig, 0 other); 546 as traced.
 #[must_use]
 pub fn passivity_rnea(
     q: &[f64; 2],
@@ -61,35 +60,34 @@ pub fn passivity_rnea(
     let [v0, v1] = *v;
     let [w0, w1] = *w;
     let [a0, a1] = *a;
-    let t0 = q0 - 1.5707963267948966;
-    let (t2, t1) = libm::sincos(t0);
-    let t3 = -9.81 * t1;
-    let t4 = 9.81 * t2;
-    let t5 = v0 * w0;
-    let t6 = 20.6667 * a0;
-    let t7 = 235.44 * t2;
-    let t8 = t6 + t7;
-    let (t10, t9) = libm::sincos(q1);
-    let t11 = t3 - t5;
-    let t12 = a0 + t4;
-    let t13 = t9 * t12;
-    let t14 = t10 * t11;
-    let t15 = t13 - t14;
-    let t16 = v0 + v1;
-    let t17 = w0 + w1;
-    let t18 = a0 + a1;
-    let t19 = t16 * t17;
-    let t20 = -6.5001999999999995 * t19;
-    let t21 = 6.5001999999999995 * t18;
-    let t22 = 4.00804286 * t18;
-    let t23 = 6.5001999999999995 * t15;
-    let t24 = t22 + t23;
-    let t25 = t10 * t20;
-    let t26 = t9 * t21;
-    let t27 = t25 + t26;
-    let t28 = t24 + t27;
-    let t29 = t8 + t28;
-    [t29, t24]
+    let (t1, t0) = libm::sincos(q0);
+    let t2 = -9.81 * t1;
+    let t3 = -9.81 * t0;
+    let t4 = v0 * w0;
+    let t5 = 20.6667 * a0;
+    let t6 = -235.44 * t0;
+    let t7 = t5 + t6;
+    let (t9, t8) = libm::sincos(q1);
+    let t10 = t2 - t4;
+    let t11 = a0 + t3;
+    let t12 = t8 * t11;
+    let t13 = t9 * t10;
+    let t14 = t12 - t13;
+    let t15 = v0 + v1;
+    let t16 = w0 + w1;
+    let t17 = a0 + a1;
+    let t18 = t15 * t16;
+    let t19 = -6.5001999999999995 * t18;
+    let t20 = 6.5001999999999995 * t17;
+    let t21 = 4.00804286 * t17;
+    let t22 = 6.5001999999999995 * t14;
+    let t23 = t21 + t22;
+    let t24 = t9 * t19;
+    let t25 = t8 * t20;
+    let t26 = t24 + t25;
+    let t27 = t23 + t26;
+    let t28 = t7 + t27;
+    [t28, t23]
 }
 
 /// Joint-space inertia matrix `M(q)` (composite-rigid-body algorithm), row-major, symmetric
@@ -110,23 +108,22 @@ pub fn mass_matrix(q: &[f64; 2]) -> [[f64; 2]; 2] {
 
 /// Gravity torques `G(q) = rnea(q, 0, 0)` (N·m or N), gravity from the spec.
 ///
-/// Spec `planar2`; traced from `hydrac_core::dynamics::gravity`. 13 operations after folding, CSE
-/// and DCE (3 add, 6 mul, 0 div, 0 sqrt, 4 trig, 0 other); 411 as traced.
+/// Spec `planar2`; traced from `hydrac_core::dynamics::gravity`. 12 operations after folding, CSE
+/// and DCE (2 add, 6 mul, 0 div, 0 sqrt, 4 trig, 0 other); 411 as traced.
 #[must_use]
 pub fn gravity(q: &[f64; 2]) -> [f64; 2] {
     let [q0, q1] = *q;
-    let t0 = q0 - 1.5707963267948966;
-    let (t2, t1) = libm::sincos(t0);
-    let t3 = -9.81 * t1;
-    let t4 = 9.81 * t2;
-    let t5 = 235.44 * t2;
-    let (t7, t6) = libm::sincos(q1);
-    let t8 = t4 * t6;
-    let t9 = t3 * t7;
-    let t10 = t8 - t9;
-    let t11 = 6.5001999999999995 * t10;
-    let t12 = t5 + t11;
-    [t12, t11]
+    let (t1, t0) = libm::sincos(q0);
+    let t2 = -9.81 * t1;
+    let t3 = -9.81 * t0;
+    let t4 = -235.44 * t0;
+    let (t6, t5) = libm::sincos(q1);
+    let t7 = t3 * t5;
+    let t8 = t2 * t6;
+    let t9 = t7 - t8;
+    let t10 = 6.5001999999999995 * t9;
+    let t11 = t4 + t10;
+    [t11, t10]
 }
 
 /// Pin-to-pin cylinder lengths `x(q)` of the mountings (m); 0 for a passive joint.

@@ -125,7 +125,10 @@ fn newton_euler_op_counts() {
         };
         println!("{}", row(&name, &c));
         assert!(c[1].emitted < c[0].emitted, "{name}: rnea not leaner");
-        assert!(c[3].emitted < c[2].emitted, "{name}: passivity_rnea not leaner");
+        assert!(
+            c[3].emitted < c[2].emitted,
+            "{name}: passivity_rnea not leaner"
+        );
         if name == "generic6r_dynamics" {
             assert!(
                 c[1].emitted <= 650,

@@ -304,7 +304,12 @@ fn perpendicular(u: Vec3<f64>) -> Vec3<f64> {
 /// directions): its direction (`None` when the lines coincide) and the
 /// parameter on the second line of its foot. Parallel lines take the
 /// normal through `o`.
-fn common_normal(o: Vec3<f64>, u: Vec3<f64>, t: Vec3<f64>, w: Vec3<f64>) -> (Option<Vec3<f64>>, f64) {
+fn common_normal(
+    o: Vec3<f64>,
+    u: Vec3<f64>,
+    t: Vec3<f64>,
+    w: Vec3<f64>,
+) -> (Option<Vec3<f64>>, f64) {
     let n = u.cross(&w);
     let d = t - o;
     if norm(n) > PARALLEL {
@@ -339,7 +344,11 @@ fn snap(c: f64) -> f64 {
 
 /// `v`, or 0 when it is rounding residue next to `scale`.
 fn tiny_to_zero(v: f64, scale: f64) -> f64 {
-    if libm::fabs(v) <= 1e-14 * scale { 0.0 } else { v }
+    if libm::fabs(v) <= 1e-14 * scale {
+        0.0
+    } else {
+        v
+    }
 }
 
 fn snap_vec(v: Vec3<f64>) -> Vec3<f64> {

@@ -292,10 +292,24 @@ fn aligned_model(seed: u64, n: usize) -> Model<N> {
 }
 
 /// `|a − b| ≤ tol·(1 + max|b|)` entry by entry, over the first `n`.
-fn assert_equal_to(a: &[f64; N], b: &[f64; N], n: usize, tol: f64, what: &str) -> Result<(), TestCaseError> {
+fn assert_equal_to(
+    a: &[f64; N],
+    b: &[f64; N],
+    n: usize,
+    tol: f64,
+    what: &str,
+) -> Result<(), TestCaseError> {
     let scale = 1.0 + b[..n].iter().fold(0.0_f64, |m, x| m.max(x.abs()));
     for i in 0..n {
-        prop_assert!((a[i] - b[i]).abs() <= tol * scale, "{} joint {}: {} vs {} (scale {})", what, i, a[i], b[i], scale);
+        prop_assert!(
+            (a[i] - b[i]).abs() <= tol * scale,
+            "{} joint {}: {} vs {} (scale {})",
+            what,
+            i,
+            a[i],
+            b[i],
+            scale
+        );
     }
     Ok(())
 }

@@ -161,7 +161,7 @@ impl<S: Scalar> Placement<S> {
 
     /// A parent-frame vector in the link frame.
     #[inline]
-    fn to_child(&self, kind: JointKind, v: &Vec3<S>) -> Vec3<S> {
+    fn in_child(&self, kind: JointKind, v: &Vec3<S>) -> Vec3<S> {
         let w = self.rot.tr_mul_vec(v);
         match kind {
             JointKind::Revolute => rz_t(self.cs.0, self.cs.1, &w),
@@ -171,7 +171,7 @@ impl<S: Scalar> Placement<S> {
 
     /// A link-frame vector in the parent frame.
     #[inline]
-    fn to_parent(&self, kind: JointKind, v: &Vec3<S>) -> Vec3<S> {
+    fn in_parent(&self, kind: JointKind, v: &Vec3<S>) -> Vec3<S> {
         match kind {
             JointKind::Revolute => self.rot.mul_vec(&rz(self.cs.0, self.cs.1, v)),
             JointKind::Prismatic => self.rot.mul_vec(v),
@@ -227,24 +227,24 @@ fn ne_impl<S: Scalar, const N: usize>(
         // Parent quantities in the link frame (the base does not move).
         let (pv, pw, pal, plin) = match j.parent {
             Some(p) => {
-                let pv = x.to_child(j.kind, &wv[p]);
+                let pv = x.in_child(j.kind, &wv[p]);
                 let pw = match w {
-                    Some(_) => x.to_child(j.kind, &ww[p]),
+                    Some(_) => x.in_child(j.kind, &ww[p]),
                     None => pv,
                 };
                 let origin = lin[p] + cpl[p].mul_vec(&x.pos);
                 (
                     pv,
                     pw,
-                    x.to_child(j.kind, &al[p]),
-                    x.to_child(j.kind, &origin),
+                    x.in_child(j.kind, &al[p]),
+                    x.in_child(j.kind, &origin),
                 )
             }
             None => (
                 Vec3::zero(),
                 Vec3::zero(),
                 Vec3::zero(),
-                x.to_child(j.kind, &a0),
+                x.in_child(j.kind, &a0),
             ),
         };
         match j.kind {
@@ -290,8 +290,8 @@ fn ne_impl<S: Scalar, const N: usize>(
         };
         if let Some(p) = j.parent {
             let x = &place[i];
-            let fp = x.to_parent(j.kind, &f[i]);
-            let np = x.to_parent(j.kind, &n[i]) + x.pos.cross(&fp);
+            let fp = x.in_parent(j.kind, &f[i]);
+            let np = x.in_parent(j.kind, &n[i]) + x.pos.cross(&fp);
             f[p] += fp;
             n[p] += np;
         }

@@ -282,7 +282,7 @@ fn aligned_model(seed: u64, n: usize) -> Model<N> {
             j.axis[k] = if (seed >> i) & 1 == 0 { 1.0 } else { -1.0 };
             j.origin_rotation = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
             for (c, t) in j.origin_translation.iter_mut().enumerate() {
-                if (seed >> (i + c)) % 3 == 0 {
+                if (seed >> (i + c)).is_multiple_of(3) {
                     *t = 0.0;
                 }
             }

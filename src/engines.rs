@@ -201,6 +201,7 @@ fn shipped() -> &'static [Compiled] {
             .into_iter()
             .chain(shipped!(hydrac_rig4, 4))
             .chain(shipped!(hydrac_subsea6, 6))
+            .chain(shipped!(hydrac_dual12, 12))
             .collect()
     })
 }

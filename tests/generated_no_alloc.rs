@@ -90,6 +90,7 @@ fn main() {
     check!(failures, hydrac_planar2, 2, c1 c2 coupled);
     check!(failures, hydrac_rig4, 4, c1 c2 coupled);
     check!(failures, hydrac_subsea6, 6, c1 c2 coupled);
+    check!(failures, hydrac_dual12, 12, c1 c2 coupled);
     if !failures.is_empty() {
         eprintln!("allocating generated controllers: {failures:?}");
         std::process::exit(1);

@@ -118,6 +118,7 @@ macro_rules! bench_spec {
 bench_spec!(planar2, hydrac_planar2, 2);
 bench_spec!(rig4, hydrac_rig4, 4);
 bench_spec!(subsea6, hydrac_subsea6, 6);
+bench_spec!(dual12, hydrac_dual12, 12);
 
 criterion_group! {
     name = benches;
@@ -125,6 +126,6 @@ criterion_group! {
         .warm_up_time(std::time::Duration::from_millis(500))
         .measurement_time(std::time::Duration::from_secs(2))
         .sample_size(50);
-    targets = planar2, rig4, subsea6
+    targets = planar2, rig4, subsea6, dual12
 }
 criterion_main!(benches);

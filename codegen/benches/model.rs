@@ -147,6 +147,7 @@ macro_rules! bench_spec {
 bench_spec!(planar2, hydrac_planar2, 2);
 bench_spec!(rig4, hydrac_rig4, 4);
 bench_spec!(subsea6, hydrac_subsea6, 6);
+bench_spec!(dual12, hydrac_dual12, 12);
 
-criterion_group!(benches, planar2, rig4, subsea6);
+criterion_group!(benches, planar2, rig4, subsea6, dual12);
 criterion_main!(benches);

@@ -60,6 +60,7 @@ fn rig4_crate() {
 #[test]
 fn generation_is_deterministic() {
     assert_eq!(generated("subsea6"), generated("subsea6"));
+    assert_eq!(generated("dual12"), generated("dual12"));
 }
 
 /// rig4's C ABI crate: the FFI wrapper and the C header.

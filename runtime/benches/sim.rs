@@ -1,5 +1,5 @@
 //! Real-time factor of the simulator (simulated seconds per wall second) with
-//! the PID on `set1` of planar2, rig4 and subsea6, at the default step.
+//! the PID on `set1` of planar2, rig4, subsea6 and dual12, at the default step.
 //!
 //! Each iteration simulates [`SIMULATED`] seconds (no log, metrics on). The
 //! throughput is declared as one element per simulated millisecond, so
@@ -47,6 +47,7 @@ fn benches(c: &mut Criterion) {
     bench_spec::<2>(c, "planar2");
     bench_spec::<4>(c, "rig4");
     bench_spec::<6>(c, "subsea6");
+    bench_spec::<12>(c, "dual12");
 }
 
 criterion_group!(sim, benches);

@@ -109,6 +109,7 @@ fn dynamics(c: &mut Criterion) {
     bench_model::<4>(c, "rig4", "exact");
     bench_model::<MAX_DOF>(c, "subsea6", "n12");
     bench_model::<6>(c, "subsea6", "exact");
+    bench_model::<MAX_DOF>(c, "dual12", "n12"); // 12 joints: capacity and exact DOF coincide
 }
 
 criterion_group! {

@@ -158,3 +158,4 @@ macro_rules! differential {
 differential!(planar2_generated_equals_direct, hydrac_planar2, 2);
 differential!(rig4_generated_equals_direct, hydrac_rig4, 4);
 differential!(subsea6_generated_equals_direct, hydrac_subsea6, 6);
+differential!(dual12_generated_equals_direct, hydrac_dual12, 12);

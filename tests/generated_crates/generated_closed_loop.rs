@@ -174,3 +174,4 @@ macro_rules! closed_loop {
 closed_loop!(planar2, hydrac_planar2, 2);
 closed_loop!(rig4, hydrac_rig4, 4);
 closed_loop!(subsea6, hydrac_subsea6, 6);
+closed_loop!(dual12, hydrac_dual12, 12);

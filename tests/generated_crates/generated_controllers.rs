@@ -385,3 +385,4 @@ macro_rules! spec_tests {
 spec_tests!(planar2, hydrac_planar2, 2);
 spec_tests!(rig4, hydrac_rig4, 4);
 spec_tests!(subsea6, hydrac_subsea6, 6);
+spec_tests!(dual12, hydrac_dual12, 12);

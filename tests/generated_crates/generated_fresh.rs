@@ -298,7 +298,7 @@ fn stats_print_counts_before_and_after() {
 /// 1–6 once, 7 once per actuated joint in joint order, then 8.
 #[test]
 fn committed_steps_mark_every_stage_in_order() {
-    for dir in ["planar2", "rig4", "subsea6"] {
+    for dir in ["planar2", "rig4", "subsea6", "dual12"] {
         for module in ["c1", "c2", "coupled"] {
             let path = root().join(format!("generated/{dir}/src/{module}.rs"));
             let code = std::fs::read_to_string(&path).expect("generated module");

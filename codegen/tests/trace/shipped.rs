@@ -7,7 +7,7 @@ use hydrac_codegen::{ModelFunction, TracedFunction};
 use hydrac_core::dynamics::{gravity, mass_matrix, passivity_rnea, rnea};
 use hydrac_core::{MAX_DOF, Model};
 
-const SPECS: [&str; 3] = ["planar2", "rig4", "subsea6"];
+const SPECS: [&str; 4] = ["planar2", "rig4", "subsea6", "dual12"];
 
 fn model(name: &str) -> Model {
     let path = format!(

@@ -81,6 +81,14 @@ fn subsea6_metrics_converge_when_the_step_is_halved() {
 }
 
 #[test]
+fn dual12_metrics_converge_when_the_step_is_halved() {
+    // The largest shipped spec: twelve joints on a branched tree, the
+    // slew's 300 kg·m² against the wrist roll's 0.018 kg·m².
+    let (de, di) = halving::<12>("dual12", "set1");
+    assert!(de < 0.01 && di < 0.01, "e_max {de}, ITAE {di}");
+}
+
+#[test]
 fn ros2_agrees_with_a_fine_rk4_reference() {
     // RK4 over the whole state at 64 steps per period (19.2 kHz) as the
     // independent reference, on the whole of rig4 set1.

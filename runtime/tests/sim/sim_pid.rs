@@ -1,7 +1,7 @@
 //! The baseline PID in closed loop on the shipped specs: it tracks rig4's
 //! set1 and set2 without instability, within bounds set at the measured
-//! level plus a margin (a regression fails them); planar2 and subsea6 stay
-//! stable; passive joints and diverged runs are handled.
+//! level plus a margin (a regression fails them); planar2, subsea6 and dual12
+//! stay stable; passive joints and diverged runs are handled.
 
 use std::io;
 use std::path::{Path, PathBuf};
@@ -137,6 +137,33 @@ fn pid_is_stable_on_planar2_and_subsea6() {
             (8.02e-3, 0.07),
         ],
     );
+}
+
+#[test]
+fn pid_is_stable_on_dual12() {
+    // Twelve joints on a branched tree (slew, torso, two 5-DOF arms).
+    let (r, _) = run::<12>(&load("dual12"), "set1");
+    // Measured: e_max 2.42, 4.16, 1.89, 0.89, 0.33, 1.66, 5.26, 3.22, 1.05, 0.46, 1.29, 5.40 mrad;
+    // ITAE 0.099, 0.250, 0.135, 0.048, 0.014, 0.074, 0.046, 0.122, 0.035, 0.017, 0.037, 0.053 rad·s² (+25 %).
+    check(
+        "dual12 set1",
+        &r.metrics,
+        &[
+            (3.019e-03, 0.1232), // slew
+            (5.204e-03, 0.3127), // torso
+            (2.357e-03, 0.1690), // l_shoulder_yaw
+            (1.106e-03, 0.0601), // l_shoulder_pitch
+            (4.163e-04, 0.0171), // l_elbow
+            (2.076e-03, 0.0925), // l_wrist_pitch
+            (6.575e-03, 0.0581), // l_wrist_roll
+            (4.021e-03, 0.1529), // r_shoulder_yaw
+            (1.314e-03, 0.0442), // r_shoulder_pitch
+            (5.713e-04, 0.0216), // r_elbow
+            (1.609e-03, 0.0457), // r_wrist_pitch
+            (6.746e-03, 0.0664), // r_wrist_roll
+        ],
+    );
+    assert_eq!(r.end_stop_contacts, 0);
 }
 
 #[test]

@@ -141,7 +141,7 @@ fn variants_map_and_every_shipped_spec_runs() {
         Some(ArcVariant::CoupledValve)
     );
     assert_eq!(arc_variant(Variant::Pid), None);
-    for name in ["rig4.yaml", "planar2.yaml", "subsea6.yaml"] {
+    for name in ["rig4.yaml", "planar2.yaml", "subsea6.yaml", "dual12.yaml"] {
         let c = load(name);
         let model: Model<MAX_DOF> = model_from_checked(&c).unwrap();
         let p = arc_params_for_spec(&c, &model).expect("an ARC variant");

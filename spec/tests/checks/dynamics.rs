@@ -57,7 +57,7 @@ fn models() -> &'static [(String, Model)] {
 #[test]
 fn the_shipped_specs_are_there() {
     let names: Vec<&str> = models().iter().map(|(n, _)| n.as_str()).collect();
-    for want in ["planar2", "rig4", "subsea6"] {
+    for want in ["planar2", "rig4", "subsea6", "dual12"] {
         assert!(names.contains(&want), "missing {want}: {names:?}");
     }
 }

@@ -22,7 +22,7 @@ fn check_text(name: &str, text: &str) -> Outcome {
 #[test]
 fn proposals_for_shipped_cylinders_keep_the_margin() {
     let mut proposed = 0;
-    for name in ["planar2", "rig4", "subsea6"] {
+    for name in ["planar2", "rig4", "subsea6", "dual12"] {
         let path = manipulators().join(format!("{name}.yaml"));
         let text = std::fs::read_to_string(&path).expect("shipped spec");
         let outcome = check_text(&format!("{name}.yaml"), &text);
@@ -70,8 +70,9 @@ fn proposals_for_shipped_cylinders_keep_the_margin() {
         }
     }
     // planar2's shoulder and elbow, rig4's boom, arm and bucket (swing is a
-    // rack and pinion: no pivots), subsea6's shoulder and elbow; 3 margins.
-    assert_eq!(proposed, 3 * 7, "{proposed} proposals");
+    // rack and pinion: no pivots), subsea6's shoulder and elbow, dual12's
+    // torso and both arms' shoulder pitch and elbow; 3 margins.
+    assert_eq!(proposed, 3 * 12, "{proposed} proposals");
 }
 
 /// The value after `key = ` in `text`, in metres or degrees.

@@ -28,7 +28,7 @@ fn assert_clean_but(path: &str, allowed: &[&str]) {
 fn shipped_specs_check_clean() {
     // The shipped gains are the rule's, refined by `hydrac tune`: none
     // leaves what the rule allows for the one-period latency.
-    for name in ["planar2", "rig4", "subsea6"] {
+    for name in ["planar2", "rig4", "subsea6", "dual12"] {
         assert_clean(&format!("manipulators/{name}.yaml"));
     }
 }

@@ -95,5 +95,5 @@ fn main() {
         eprintln!("allocating generated controllers: {failures:?}");
         std::process::exit(1);
     }
-    println!("test result: ok. 9 generated controllers, 0 allocations");
+    println!("test result: ok. 12 generated controllers, 0 allocations");
 }

@@ -11,6 +11,7 @@ Usage: tools/gains-table.py [HYDRAC_BINARY]            (default target/release/h
        (`hydrac sweep --runs RUNS --controllers pid,c1` per spec: e_max
        median / p90 / max, whether C1's p90 is below the PID's, C1's worst
        offside-in-band share and the flagged runs)
+       Any of these may start with `--specs a,b` (default: every shipped spec).
 """
 import json
 import os
@@ -18,6 +19,9 @@ import subprocess
 import sys
 
 ARGS = sys.argv[1:]
+SPECS = ["rig4", "planar2", "subsea6", "dual12"]
+if ARGS[:1] == ["--specs"]:
+    SPECS, ARGS = ARGS[1].split(","), ARGS[2:]
 RULE_ONLY = ARGS[:1] == ["--rule-only"]
 if RULE_ONLY:
     ARGS = ARGS[1:]
@@ -25,7 +29,6 @@ SWEEP_RUNS = None
 if ARGS[:1] == ["--sweeps"]:
     SWEEP_RUNS, ARGS = ARGS[1], ARGS[2:]
 HYDRAC = ARGS[0] if ARGS else "target/release/hydrac"
-SPECS = ["rig4", "planar2", "subsea6"]
 
 
 def without_joint_gains(text):

@@ -274,6 +274,7 @@ fn newton_euler(c: &mut Criterion) {
 bench_spec!(planar2, hydrac_planar2, 2);
 bench_spec!(rig4, hydrac_rig4, 4);
 bench_spec!(subsea6, hydrac_subsea6, 6);
+bench_spec!(dual12, hydrac_dual12, 12);
 
-criterion_group!(benches, planar2, rig4, subsea6, newton_euler);
+criterion_group!(benches, planar2, rig4, subsea6, dual12, newton_euler);
 criterion_main!(benches);

@@ -99,6 +99,7 @@ fn compare_with<const N: usize>(checked: &hydrac_spec::Checked, args: &CompareAr
             substeps: args.substeps.max(1),
             seed: args.seed,
             latency: args.latency,
+            plants: crate::engines::plants(args.engine),
             ..SimOptions::default()
         },
         keep_traces: args.out.is_some(),
@@ -107,6 +108,13 @@ fn compare_with<const N: usize>(checked: &hydrac_spec::Checked, args: &CompareAr
     };
     if !args.json {
         eprintln!("{}", engine.describe(&options.contenders));
+        eprintln!(
+            "plant: {}",
+            crate::engines::plant_label_of::<N>(
+                args.engine,
+                options.plant.as_ref().unwrap_or(checked)
+            )
+        );
         if let (Some(p), Some(path)) = (&options.plant, &args.plant) {
             eprintln!(
                 "plant: the true plant of `{}` ({}), not `{}`'s own",

@@ -18,6 +18,7 @@ use hydrac_core::arc::adaptation::AdaptationSettings;
 use hydrac_core::{Command, Controller, MAX_DOF, Measurement, Model, Reference, Telemetry};
 use hydrac_runtime::controllers::UnknownController;
 use hydrac_runtime::controllers::{Contender, ControllerFactory, DirectControllers};
+use hydrac_runtime::sim::{CompiledPlant, PlantCatalog, SimOptions, SimSetup};
 use hydrac_spec::Checked;
 use hydrac_spec::controller_params::arc_params;
 
@@ -203,6 +204,67 @@ fn shipped() -> &'static [Compiled] {
             .chain(shipped!(hydrac_subsea6, 6))
             .collect()
     })
+}
+
+/// A shipped generated plant (`generated/<name>/src/plant.rs`).
+macro_rules! shipped_plant {
+    ($name:ident, $krate:ident, $n:literal) => {
+        static $name: CompiledPlant<$n> = CompiledPlant {
+            label: stringify!($krate),
+            fingerprint: $krate::plant::FINGERPRINT,
+            evaluate: $krate::plant::evaluate_into,
+            rates: $krate::plant::rates_into,
+        };
+    };
+}
+
+shipped_plant!(PLANAR2_PLANT, hydrac_planar2, 2);
+shipped_plant!(RIG4_PLANT, hydrac_rig4, 4);
+shipped_plant!(SUBSEA6_PLANT, hydrac_subsea6, 6);
+
+/// The generated plants the CLI ships, for [`SimOptions::plants`](hydrac_runtime::sim::SimOptions::plants).
+static SHIPPED_PLANTS: [&(dyn Any + Send + Sync); 3] =
+    [&PLANAR2_PLANT, &RIG4_PLANT, &SUBSEA6_PLANT];
+
+/// The generated plants a run may use under `choice`: the shipped ones
+/// (each runs only for the spec's plant it was traced for, by
+/// fingerprint), none under `direct`.
+pub fn plants(choice: EngineChoice) -> PlantCatalog {
+    match choice {
+        EngineChoice::Generated => PlantCatalog(&SHIPPED_PLANTS),
+        EngineChoice::Direct => PlantCatalog::DIRECT,
+    }
+}
+
+/// Which plant a run of `setup` integrates under `choice`, for the
+/// `plant:` line: `generated (<crate>)` or `direct`.
+pub fn plant_label<const N: usize>(choice: EngineChoice, setup: &SimSetup<N>) -> String {
+    let options = SimOptions {
+        plants: plants(choice),
+        ..SimOptions::default()
+    };
+    match hydrac_runtime::sim::plant_code(setup, &options) {
+        Some(p) => format!("generated ({})", p.label),
+        None => "direct".to_string(),
+    }
+}
+
+/// [`plant_label`] for runs on the true plant of the spec `plant` (the
+/// spec itself, or `compare --plant`'s), without a setup.
+pub fn plant_label_of<const N: usize>(choice: EngineChoice, plant: &Checked) -> String {
+    let found = hydrac_spec::model::model_with_capacity::<N>(plant)
+        .ok()
+        .and_then(|m| {
+            hydrac_core::plant::exact_plant_fingerprint(
+                &m,
+                &hydrac_spec::controller_params::plant_structure(plant),
+            )
+        })
+        .and_then(|fp| plants(choice).find::<N>(fp));
+    match found {
+        Some(p) => format!("generated ({})", p.label),
+        None => "direct".to_string(),
+    }
 }
 
 /// The variant of a controller name (`c1`, `c2`, `coupled`), if it is one

@@ -135,6 +135,7 @@ pub(crate) fn generate(
         } else {
             Home::Standalone { core: &core }
         },
+        plant: g.plant,
     };
     let krate = match generate_crate(model, &input) {
         Ok(k) => k,

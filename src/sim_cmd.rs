@@ -77,6 +77,7 @@ fn sim_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SimArgs) -> E
     // Which engine runs the controller: on stderr, in the JSON with --json.
     if !args.json {
         eprintln!("engine: {engine}");
+        eprintln!("plant: {}", engines::plant_label(args.engine, &setup));
     }
     let stem = format!(
         "{}_{experiment}_{}",
@@ -125,6 +126,7 @@ fn sim_with<const N: usize>(checked: &hydrac_spec::Checked, args: &SimArgs) -> E
         substeps: args.substeps.max(1),
         seed: args.seed,
         latency: args.latency,
+        plants: engines::plants(args.engine),
         ..SimOptions::default()
     };
     let started = std::time::Instant::now();

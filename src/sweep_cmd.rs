@@ -294,12 +294,17 @@ fn sweep_with<const N: usize>(
         sim: SimOptions {
             substeps: args.substeps.max(1),
             latency: args.latency,
+            plants: crate::engines::plants(args.engine),
             ..SimOptions::default()
         },
     };
     let engines_text = engine.describe(&options.contenders);
     if !args.json {
         eprintln!("{engines_text}");
+        eprintln!(
+            "plant: {}",
+            crate::engines::plant_label_of::<N>(args.engine, checked)
+        );
     }
     let runs = shard.map_or(0..options.runs, |(k, n)| {
         shard::shard_runs(options.runs, k, n)

@@ -42,6 +42,11 @@ pub struct TuneArgs {
     /// Replace `controller.joint_gains` in the spec file itself.
     #[arg(long)]
     pub in_place: bool,
+    /// Which plant the candidate gains are simulated on: the shipped
+    /// generated plant where one was traced for this spec's plant (any
+    /// drawn parameters are its inputs), else the direct one.
+    #[arg(long, value_enum, default_value_t = crate::engines::EngineChoice::Generated)]
+    pub plant: crate::engines::EngineChoice,
 }
 
 /// Why `hydrac tune` has no `--shard` (its `--help`).
@@ -78,12 +83,16 @@ fn tune_with<const N: usize>(checked: &hydrac_spec::Checked, args: &TuneArgs) ->
         seed: args.seed,
         sim: SimOptions {
             latency: args.latency,
+            plants: crate::engines::plants(args.plant),
             ..SimOptions::default()
         },
     };
     eprintln!(
-        "tuning C1 of `{}`: {} plants × every experiment per evaluation, at most {} Nelder–Mead iterations (direct engine)",
-        checked.spec.name.value, options.plants, options.budget
+        "tuning C1 of `{}`: {} plants × every experiment per evaluation, at most {} Nelder–Mead iterations (direct engine; plant: {})",
+        checked.spec.name.value,
+        options.plants,
+        options.budget,
+        crate::engines::plant_label_of::<N>(args.plant, checked)
     );
     let bar = if std::io::stderr().is_terminal() {
         let b = indicatif::ProgressBar::new_spinner();

@@ -136,6 +136,7 @@ macro_rules! bench_spec {
                 joints: &gen_input.joints,
                 controllers: &gen_input.controllers,
                 home: hydrac_codegen::krate::Home::GENERATED,
+                plant: gen_input.plant,
             };
             c.bench_function(&format!("{name}/codegen"), |b| {
                 b.iter(|| generate_crate(black_box(&m12), &input).expect("generate"))

@@ -195,6 +195,8 @@ macro_rules! shape_struct {
     };
 }
 
+pub(crate) use shape_struct;
+
 shape_struct!(FilterState [] { value, rate, input });
 shape_struct!(ArcState [N] {
     velocity, measured_lag, z1, z2, z_model, d1, e1_integral, dp_head, dp_rod, dm, mode, mode_timer,

@@ -14,6 +14,8 @@ use crate::controller_fns::{
 };
 use crate::emit::{StageMarkers, format_file, function_item, stage_comments, stage_texts, wrap};
 use crate::model_fns::{self, FunctionStats, ModelFunction, TracedFunction};
+use crate::plant_fns::{TracedPlant, plant_module, trace_plant};
+use hydrac_core::plant::PlantStructure;
 
 /// What the generator needs to know besides the model.
 #[derive(Clone, Debug, PartialEq)]
@@ -34,6 +36,10 @@ pub struct CrateInput<'a, const M: usize = MAX_DOF> {
     /// Where the crate is written, for its `Cargo.toml` (unused by
     /// [`crate_tokens`]).
     pub home: Home<'a>,
+    /// The simulated plant's structure, when a plant is generated
+    /// (`src/plant.rs`; not by [`crate_tokens`]): `None` for a
+    /// dynamics-only spec.
+    pub plant: Option<PlantStructure>,
 }
 
 /// Where a generated crate lives, so it builds there: how its
@@ -83,6 +89,8 @@ pub struct GeneratedCrate {
     pub functions: Vec<TracedFunction>,
     /// The traced controllers, as emitted.
     pub controllers: Vec<TracedController>,
+    /// The traced plant, if one was generated.
+    pub plant: Option<TracedPlant>,
 }
 
 impl GeneratedCrate {
@@ -205,6 +213,18 @@ pub fn controller_stats_all<const M: usize>(
     with_exact_dof!(model, go, controllers, 1 2 3 4 5 6 7 8 9 10 11 12)
 }
 
+/// Traces the simulated plant of `model` (any capacity; the code uses the
+/// exact number of joints) with `structure`.
+pub fn trace_plant_all<const M: usize>(
+    model: &Model<M>,
+    structure: &PlantStructure,
+) -> Result<TracedPlant, GenerateError> {
+    fn go<const N: usize, const M: usize>(m: &Model<N>, s: &PlantStructure) -> TracedPlant {
+        trace_plant(m, s)
+    }
+    with_exact_dof!(model, go, structure, 1 2 3 4 5 6 7 8 9 10 11 12)
+}
+
 /// The `@generated` header of every file, as `#`-comment (TOML) or
 /// `//`-comment (Rust) lines.
 /// The generated-file banner, one line per `comment` marker (`#`, `//`).
@@ -236,6 +256,10 @@ pub fn generate_crate<const M: usize>(
     }
     let functions = trace_all(model)?;
     let controllers = trace_controllers(model, input.controllers)?;
+    let plant = match &input.plant {
+        Some(s) => Some(trace_plant_all(model, s)?),
+        None => None,
+    };
     let package = format!(
         "hydrac-{}",
         input.name.to_ascii_lowercase().replace('_', "-")
@@ -254,6 +278,12 @@ pub fn generate_crate<const M: usize>(
             contents: model_rs(input, &functions),
         },
     ];
+    if let Some(p) = &plant {
+        files.push(GeneratedFile {
+            path: "src/plant.rs",
+            contents: plant_rs(input, p),
+        });
+    }
     for c in &controllers {
         let path = match variant_names(c.variant).0 {
             "c1" => "src/c1.rs",
@@ -270,7 +300,15 @@ pub fn generate_crate<const M: usize>(
         files,
         functions,
         controllers,
+        plant,
     })
+}
+
+fn plant_rs<const M: usize>(input: &CrateInput<'_, M>, p: &TracedPlant) -> String {
+    let mut s = header(input.command, "//");
+    s.push('\n');
+    s.push_str(&spaced(&format_file(plant_module(p, input.name))));
+    s
 }
 
 fn controller_rs<const M: usize>(input: &CrateInput<'_, M>, c: &TracedController) -> String {
@@ -366,6 +404,13 @@ fn lib_rs<const M: usize>(input: &CrateInput<'_, M>) -> String {
 //!   exactly [`DOF`] joints, in the order of [`JOINTS`].
 ",
     );
+    if input.plant.is_some() {
+        s.push_str(
+            "//! - [`plant`]: the simulated plant (`evaluate_into`, `rates_into`), every parameter a
+//!   sweep varies an input.
+",
+        );
+    }
     for c in input.controllers {
         let (module, _, ty) = variant_names(c.variant);
         s.push_str(&format!(
@@ -387,6 +432,14 @@ fn lib_rs<const M: usize>(input: &CrateInput<'_, M>) -> String {
 pub mod model;
 ",
     );
+    if input.plant.is_some() {
+        s.push_str(
+            "#[allow(clippy::approx_constant, clippy::too_many_lines, clippy::excessive_precision)]
+#[rustfmt::skip]
+pub mod plant;
+",
+        );
+    }
     for c in input.controllers {
         let (module, _, _) = variant_names(c.variant);
         s.push_str(&format!(

@@ -14,12 +14,15 @@
 //!   `arc_step` of C1, C2 and the coupled valve) traced for one spec's
 //!   parameters, with the state, measurement and reference as inputs read
 //!   from their places, and emitted as an `ArcEngine` + `Controller` type.
+//! - [`plant_fns`]: the simulated plant (`plant_derivative_with` with the
+//!   orifice slopes) traced for one nominal model with every parameter a
+//!   sweep varies an input, emitted as the module `plant`.
 //! - [`ffi`]: the C ABI of a generated crate: the sibling crate
 //!   `generated/<name>-ffi/` (`extern "C"` functions, `#[repr(C)]` records)
 //!   and its C header, emitted from the same numbers.
 //! - [`emit`]: a [`Graph`] as a Rust function (quote + prettyplease).
 //! - [`krate`]: a whole generated crate (`Cargo.toml`, `src/lib.rs`,
-//!   `src/model.rs`, `src/c1.rs`, `src/c2.rs`, `src/coupled.rs`) as strings,
+//!   `src/model.rs`, `src/plant.rs`, `src/c1.rs`, `src/c2.rs`, `src/coupled.rs`) as strings,
 //!   or as one token stream for `hydrac_macros::controller!` — this crate
 //!   does no file I/O; the CLI `hydrac generate` and the tests write and
 //!   compare files.
@@ -37,6 +40,7 @@ pub mod ffi;
 pub mod graph;
 pub mod krate;
 pub mod model_fns;
+pub mod plant_fns;
 
 pub use expr::{Expr, Trace, TraceOptions};
 pub use graph::{Graph, Node, NodeId, Op, OpCounts, Stage};

@@ -18,6 +18,7 @@ fn generated(name: &str) -> GeneratedCrate {
         joints: &g.joints,
         controllers: &g.controllers,
         home: hydrac_codegen::krate::Home::GENERATED,
+        plant: g.plant,
     };
     generate_crate(&g.model, &input).expect("generate")
 }

@@ -88,10 +88,24 @@ impl Lugre {
     /// Friction torque `σ0·z + σ1·h(v)·ż + σ2·v`.
     #[inline]
     pub fn torque<S: Scalar>(&self, v: S, z: S) -> S {
+        self.torque_with(
+            [
+                S::from_f64(self.sigma0),
+                S::from_f64(self.sigma1),
+                S::from_f64(self.sigma2),
+            ],
+            v,
+            z,
+        )
+    }
+
+    /// [`torque`](Self::torque) with the coefficients `[σ0, σ1, σ2]` given
+    /// (a simulated plant's, which a sweep draws); the bristle dynamics keep
+    /// this element's `α_s`, `α_c` and velocities.
+    #[inline]
+    pub fn torque_with<S: Scalar>(&self, sigma: [S; 3], v: S, z: S) -> S {
         let zd = self.z_rate(v, z);
-        S::from_f64(self.sigma0) * z
-            + S::from_f64(self.sigma1) * self.h(v) * zd
-            + S::from_f64(self.sigma2) * v
+        sigma[0] * z + sigma[1] * self.h(v) * zd + sigma[2] * v
     }
 
     /// Steady-state bristle deflection at constant velocity, `sgn(v)·g(v)`
@@ -125,8 +139,14 @@ impl CoulombViscous {
     /// `coulomb·tanh(v/ε) + viscous·v`.
     #[inline]
     pub fn torque<S: Scalar>(&self, v: S) -> S {
-        S::from_f64(self.coulomb) * (v / S::from_f64(self.smoothing)).tanh()
-            + S::from_f64(self.viscous) * v
+        self.torque_with([S::from_f64(self.coulomb), S::from_f64(self.viscous)], v)
+    }
+
+    /// [`torque`](Self::torque) with `[coulomb, viscous]` given (the
+    /// smoothing ε stays this element's).
+    #[inline]
+    pub fn torque_with<S: Scalar>(&self, c: [S; 2], v: S) -> S {
+        c[0] * (v / S::from_f64(self.smoothing)).tanh() + c[1] * v
     }
 }
 
@@ -201,6 +221,42 @@ impl Friction {
             Friction::Lugre(l) => l.torque(v, z),
             Friction::CoulombViscous(c) => c.torque(v),
         }
+    }
+
+    /// The coefficients a simulated plant may vary, `[σ0, σ1, σ2]` (LuGre),
+    /// `[coulomb, viscous, 0]` (Coulomb + viscous) or zeros: what
+    /// [`torque_with`](Self::torque_with) takes.
+    pub fn coefficients(&self) -> [f64; 3] {
+        match self {
+            Friction::None => [0.0; 3],
+            Friction::Lugre(l) => [l.sigma0, l.sigma1, l.sigma2],
+            Friction::CoulombViscous(c) => [c.coulomb, c.viscous, 0.0],
+        }
+    }
+
+    /// [`torque`](Self::torque) with the [`coefficients`](Self::coefficients)
+    /// `c` given.
+    #[inline]
+    pub fn torque_with<S: Scalar>(&self, c: &[S; 3], v: S, z: S) -> S {
+        match self {
+            Friction::None => S::zero(),
+            Friction::Lugre(l) => l.torque_with(*c, v, z),
+            Friction::CoulombViscous(cv) => cv.torque_with([c[0], c[1]], v),
+        }
+    }
+
+    /// [`joint_torque`](Self::joint_torque) with the
+    /// [`coefficients`](Self::coefficients) `c` given.
+    #[inline]
+    pub fn joint_torque_with<S: Scalar>(
+        &self,
+        c: &[S; 3],
+        lever: FrictionLever<S>,
+        qd: S,
+        z: S,
+    ) -> (S, S) {
+        let v = lever.velocity(qd);
+        (lever.torque(self.torque_with(c, v, z)), self.z_rate(v, z))
     }
 
     /// Rate of the bristle state (0 for the stateless models).

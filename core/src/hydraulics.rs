@@ -171,7 +171,14 @@ pub fn orifice_flow<S: Scalar>(coefficient: f64, x: S, dp: S, laminar_drop: f64)
 /// Internal (cross-piston) leakage head → rod, `C_l·(P_i − P_o)`, m³/s.
 #[inline]
 pub fn leakage_flow<S: Scalar>(coefficient: f64, p_head: S, p_rod: S) -> S {
-    S::from_f64(coefficient) * (p_head - p_rod)
+    leakage_flow_with(S::from_f64(coefficient), p_head, p_rod)
+}
+
+/// [`leakage_flow`] with the coefficient given as a number of `S` (a
+/// simulated plant's, an input of the generated plant).
+#[inline]
+pub fn leakage_flow_with<S: Scalar>(coefficient: S, p_head: S, p_rod: S) -> S {
+    coefficient * (p_head - p_rod)
 }
 
 /// Chamber volumes at piston position `y`, each clamped to at least its

@@ -81,6 +81,28 @@ pub fn true_disturbance<const N: usize>(checked: &Checked) -> [f64; N] {
     d
 }
 
+/// The true plant's link mass scale (`uncertainty.plant.mass_scale`, 1
+/// when not given).
+pub fn true_mass_scale(checked: &Checked) -> f64 {
+    checked
+        .spec
+        .uncertainty
+        .plant
+        .mass_scale
+        .map_or(1.0, |s| s.si)
+}
+
+/// The true plant's payload mass, kg (0 without a payload).
+pub fn true_payload_mass(checked: &Checked) -> f64 {
+    checked
+        .spec
+        .uncertainty
+        .plant
+        .payload
+        .as_ref()
+        .map_or(0.0, |p| p.mass.si)
+}
+
 /// A link with a point mass `mass` at `com` (link frame) added.
 pub fn add_point_mass(link: &LinkInertia, mass: f64, com: [f64; 3]) -> LinkInertia {
     let total = link.mass + mass;

@@ -381,6 +381,26 @@ pub struct GeneratorInput {
     pub model: Model,
     /// [`generated_params`]: one parameter set per generated variant.
     pub controllers: Vec<ArcParams<{ hydrac_core::MAX_DOF }>>,
+    /// The simulated plant's structure ([`plant_structure`]); `None` for a
+    /// dynamics-only spec (no plant is generated).
+    pub plant: Option<hydrac_core::plant::PlantStructure>,
+}
+
+/// The structure of the spec's simulated plant beyond its nominal model:
+/// the `uncertainty.plant.payload`'s joint and centre of mass (its mass,
+/// like every other deviation, is a parameter of the generated plant).
+pub fn plant_structure(c: &Checked) -> hydrac_core::plant::PlantStructure {
+    let payload = c.spec.uncertainty.plant.payload.as_ref().and_then(|p| {
+        let joint = c
+            .joints
+            .iter()
+            .position(|j| j.name.value == p.joint.value)?;
+        Some(hydrac_core::plant::PayloadSite {
+            joint,
+            com: p.com.map(|v| v.si),
+        })
+    });
+    hydrac_core::plant::PlantStructure { payload }
 }
 
 /// The generator's input for a checked spec (see [`GeneratorInput`]).
@@ -393,6 +413,7 @@ pub fn generator_input(c: &Checked) -> Result<GeneratorInput, crate::model::From
         joints: c.joints.iter().map(|j| j.name.value.clone()).collect(),
         model,
         controllers,
+        plant: Some(plant_structure(c)),
     })
 }
 

@@ -58,6 +58,7 @@ impl CheckedDynamics {
             joints: self.joints.clone(),
             model: self.model.clone(),
             controllers: Vec::new(),
+            plant: None,
         }
     }
 }

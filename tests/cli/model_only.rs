@@ -54,6 +54,7 @@ fn a_urdf_arm_without_hydraulics_gives_the_full_specs_dynamics() {
         joints: &g.joints,
         controllers: &g.controllers,
         home: hydrac_codegen::krate::Home::GENERATED,
+        plant: g.plant,
     };
     let full = hydrac_codegen::generate_crate(&g.model, &input).expect("full crate");
     let full_model = full.file("src/model.rs").expect("model.rs");

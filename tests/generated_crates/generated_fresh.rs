@@ -37,6 +37,7 @@ fn regenerate(rel: &str) -> (String, GeneratedCrate, String) {
         joints: &g.joints,
         controllers: &g.controllers,
         home: hydrac_codegen::krate::Home::GENERATED,
+        plant: g.plant,
     };
     let krate = generate_crate(&g.model, &input).expect("generate");
     (g.name.clone(), krate, command)

@@ -80,6 +80,7 @@ fn expand(spec: &str, base: &Path, span: Span) -> TokenStream {
         controllers: &g.controllers,
         // Only `Cargo.toml` uses it; the macro expands to items.
         home: hydrac_codegen::krate::Home::GENERATED,
+        plant: None,
     };
     match hydrac_codegen::krate::crate_tokens(&g.model, &input) {
         Ok(items) => quote! { #track #items },

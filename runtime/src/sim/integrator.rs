@@ -2,8 +2,13 @@
 
 use hydrac_core::dynamics::{JointMatrix, mass_matrix};
 use hydrac_core::mounting::sweep;
-use hydrac_core::plant::{PlantInput, PlantSignals, PlantState, plant_derivative};
+use hydrac_core::plant::{
+    PlantEvaluation, PlantInput, PlantParams, PlantSignals, PlantState, orifice_slopes,
+    plant_derivative,
+};
 use hydrac_core::scalar::{Dual, derivative};
+
+use super::compiled::CompiledPlant;
 use hydrac_core::{Command, Model};
 
 use super::setup::*;
@@ -182,6 +187,11 @@ pub struct Integrator<const N: usize> {
     /// Per joint: the piston stays inside its stroke over the whole joint
     /// range, so the end-stop check can skip joints inside their limits.
     stroke_safe: [bool; N],
+    /// The generated plant and its parameters, when one runs in place of
+    /// `plant_derivative(model, …)`.
+    compiled: Option<(&'static CompiledPlant<N>, PlantParams<f64, N>)>,
+    /// The generated plant's output buffer.
+    scratch: PlantEvaluation<f64, N>,
 }
 
 impl<const N: usize> Integrator<N> {
@@ -226,7 +236,68 @@ impl<const N: usize> Integrator<N> {
             },
             end_stop_contacts: 0,
             stroke_safe,
+            compiled: None,
+            scratch: PlantEvaluation::zero(),
         }
+    }
+
+    /// Evaluates the plant with the generated code `plant` and the
+    /// parameters `params` (those of the integrated model: its β,
+    /// leakages, friction coefficients, with the mass scale and payload
+    /// mass folded into it) instead of `plant_derivative(model, …)`; the
+    /// Jacobian's frozen parts, end stops and clamps still read the model.
+    pub fn with_compiled(
+        mut self,
+        plant: &'static CompiledPlant<N>,
+        params: PlantParams<f64, N>,
+    ) -> Self {
+        self.compiled = Some((plant, params));
+        self
+    }
+
+    /// The generated plant that runs, if any.
+    pub fn compiled(&self) -> Option<&'static CompiledPlant<N>> {
+        self.compiled.map(|(p, _)| p)
+    }
+
+    /// The derivative, signals and orifice slopes at `x` under `u`.
+    fn evaluate(
+        &mut self,
+        x: &PlantState<f64, N>,
+        u: &PlantInput<f64, N>,
+    ) -> (PlantState<f64, N>, PlantSignals<f64, N>, [[f64; 2]; N]) {
+        match &self.compiled {
+            Some((c, p)) => {
+                (c.evaluate)(x, u, p, &mut self.scratch);
+                let e = &self.scratch;
+                (e.rate, e.signals, e.slopes)
+            }
+            None => {
+                let (f, sig) = plant_derivative(&self.model, x, u);
+                let slopes = orifice_slopes(&self.model, x, sig.supply_pressure);
+                (f, sig, slopes)
+            }
+        }
+    }
+
+    /// The derivative at `x` under `u`.
+    fn rates(&mut self, x: &PlantState<f64, N>, u: &PlantInput<f64, N>) -> PlantState<f64, N> {
+        match &self.compiled {
+            Some((c, p)) => {
+                (c.rates)(x, u, p, &mut self.scratch.rate);
+                self.scratch.rate
+            }
+            None => plant_derivative(&self.model, x, u).0,
+        }
+    }
+
+    /// The plant signals at `x` under `u` (the plant that runs).
+    pub fn signals(
+        &mut self,
+        x: &PlantState<f64, N>,
+        u: &PlantInput<f64, N>,
+    ) -> PlantSignals<f64, N> {
+        self.evaluate(x, u).1
     }
 
     /// Changes the step to `h` (the spool propagators follow); a no-op when
@@ -317,28 +388,21 @@ impl<const N: usize> Integrator<N> {
         }
     }
 
-    /// `∂(Ṗ_i, Ṗ_o)/∂(P_i, P_o)` of joint `i`'s chambers at `x` (volumes
-    /// frozen at the period start): the orifice slopes from the core valve
-    /// equations on `Dual`, and leakage.
-    fn pressure_jacobian(&self, x: &PlantState<f64, N>, i: usize, supply: f64) -> [[f64; 2]; 2] {
+    /// `∂(Ṗ_i, Ṗ_o)/∂(P_i, P_o)` of joint `i`'s chambers (volumes frozen at
+    /// the period start) from its orifice slopes `(∂Q_i/∂P_i, ∂Q_o/∂P_o)`
+    /// ([`orifice_slopes`]: the core valve equations on `Dual`) and leakage.
+    fn pressure_jacobian(&self, i: usize, [dqi, dqo]: [f64; 2]) -> [[f64; 2]; 2] {
         let Some(a) = &self.model.joints()[i].actuator else {
             return [[0.0; 2]; 2];
         };
-        let tank = self.model.hydraulics.tank;
-        let (xh, xr) = (
-            Dual::constant(x.spool_head[i]),
-            Dual::constant(x.spool_rod[i]),
-        );
-        let (ps, pt) = (Dual::constant(supply), Dual::constant(tank));
-        let dqi = derivative(|p| a.head_valve.head_flow(xh, ps, p, pt), x.p_head[i]).1;
-        let dqo = derivative(|p| a.rod_valve.rod_flow(xr, ps, p, pt), x.p_rod[i]).1;
         let [bi, bo] = self.frozen.beta_v[i];
         let cl = a.leakage;
         [[bi * (dqi - cl), bi * cl], [bo * cl, bo * (-dqo - cl)]]
     }
 
-    /// `W = I − c·J` at `x`, factored (see the [module docs](crate::sim)).
-    fn factor(&self, x: &PlantState<f64, N>, supply: f64, c: f64) -> Factor<N> {
+    /// `W = I − c·J` with the orifice slopes at the step's start, factored
+    /// (see the [module docs](crate::sim)).
+    fn factor(&self, slopes: &[[f64; 2]; N], c: f64) -> Factor<N> {
         let m = &self.model;
         let fr = &self.frozen;
         let mut a_eff = fr.mass;
@@ -360,7 +424,7 @@ impl<const N: usize> Integrator<N> {
             w.z1[i] = c * zv * w.z_inv[i];
             let mut d = fz * w.z1[i] + fv;
             if j.actuator.is_some() {
-                let [[a11, a12], [a21, a22]] = self.pressure_jacobian(x, i, supply);
+                let [[a11, a12], [a21, a22]] = self.pressure_jacobian(i, slopes[i]);
                 let (b11, b12, b21, b22) = (1.0 - c * a11, -c * a12, -c * a21, 1.0 - c * a22);
                 let det = b11 * b22 - b12 * b21;
                 let inv = [[b22 / det, -b12 / det], [-b21 / det, b11 / det]];
@@ -454,8 +518,8 @@ impl<const N: usize> Integrator<N> {
     ) -> PlantSignals<f64, N> {
         let h = self.h;
         let n = self.model.dof();
-        let (f0, sig) = plant_derivative(&self.model, x, u);
-        let w = self.factor(x, sig.supply_pressure, gamma * h);
+        let (f0, sig, slopes) = self.evaluate(x, u);
+        let w = self.factor(&slopes, gamma * h);
         let k1 = self.solve(&w, &f0);
         let mut y = self.spools_after_step(x, u);
         clamp_spools(&mut y, n);
@@ -465,7 +529,7 @@ impl<const N: usize> Integrator<N> {
             y.p_head[i] = y.p_head[i].max(0.0);
             y.p_rod[i] = y.p_rod[i].max(0.0);
         }
-        let (f1, _) = plant_derivative(&self.model, &y, u);
+        let f1 = self.rates(&y, u);
         let mut r2 = f1;
         axpy(&mut r2, &f1, -2.0, &k1, n);
         let k2 = self.solve(&w, &r2);
@@ -487,16 +551,15 @@ impl<const N: usize> Integrator<N> {
         u: &PlantInput<f64, N>,
     ) -> PlantSignals<f64, N> {
         let h = self.h;
-        let m = &self.model;
         let add = |a: &PlantState<f64, N>, s: f64, k: &PlantState<f64, N>| {
             let mut y = *a;
             for_each_field(&mut y, k, |y, k| *y += s * k);
             y
         };
-        let (k1, sig) = plant_derivative(m, x, u);
-        let (k2, _) = plant_derivative(m, &add(x, 0.5 * h, &k1), u);
-        let (k3, _) = plant_derivative(m, &add(x, 0.5 * h, &k2), u);
-        let (k4, _) = plant_derivative(m, &add(x, h, &k3), u);
+        let (k1, sig, _) = self.evaluate(x, u);
+        let k2 = self.rates(&add(x, 0.5 * h, &k1), u);
+        let k3 = self.rates(&add(x, 0.5 * h, &k2), u);
+        let k4 = self.rates(&add(x, h, &k3), u);
         let mut s = k1;
         for_each_field(&mut s, &k2, |s, k| *s += 2.0 * k);
         for_each_field(&mut s, &k3, |s, k| *s += 2.0 * k);
@@ -690,7 +753,7 @@ mod tests {
         let ps = plant_derivative(&setup.plant, &x, &u).1.supply_pressure;
         let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1e-9);
         for i in 0..4 {
-            let jac = integ.pressure_jacobian(&x, i, ps);
+            let jac = integ.pressure_jacobian(i, orifice_slopes(&setup.plant, &x, ps)[i]);
             let (d, _) = dual(&|xd| xd.p_head[i].eps = 1.0);
             assert!(
                 close(jac[0][0], d.p_head[i].eps) && close(jac[1][0], d.p_rod[i].eps),

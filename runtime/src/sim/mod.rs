@@ -87,11 +87,13 @@
 //! throttling, mechanical work) at every integration step, so fast flows are
 //! integrated with the state, not sampled at the control rate.
 
+mod compiled;
 mod integrator;
 pub mod observers;
 mod run;
 mod setup;
 
+pub use compiled::*;
 pub use integrator::*;
 pub use run::*;
 pub use setup::*;

@@ -3,9 +3,10 @@
 use std::io;
 
 use hydrac_core::hydraulics::inlet_demand;
-use hydrac_core::plant::{PlantSignals, PlantState, plant_derivative};
+use hydrac_core::plant::{PlantSignals, PlantState};
 use hydrac_core::{Command, Controller, Measurement, Model, Reference, Telemetry};
 
+use super::compiled::CompiledPlant;
 use super::integrator::*;
 use super::setup::*;
 use crate::metrics::{Metrics, MetricsRecorder, Sample};
@@ -111,6 +112,9 @@ pub struct RunReport<const N: usize> {
     pub end_stop_contacts: u64,
     /// The true state at the end.
     pub final_state: PlantState<f64, N>,
+    /// The generated plant that was integrated (its label), `None` for the
+    /// direct plant.
+    pub plant: Option<&'static str>,
 }
 
 /// Why a run failed.
@@ -300,6 +304,16 @@ fn check_state<const N: usize>(m: &Model<N>, x: &PlantState<f64, N>) -> Option<S
     None
 }
 
+/// The generated plant a run of `setup` under `options` integrates: the one
+/// of `options.plants` traced for the setup's plant
+/// ([`SimSetup::plant_fingerprint`]), if any.
+pub fn plant_code<const N: usize>(
+    setup: &SimSetup<N>,
+    options: &SimOptions,
+) -> Option<&'static CompiledPlant<N>> {
+    options.plants.find::<N>(setup.plant_fingerprint?)
+}
+
 /// Runs `controller` on the setup's experiment (see the [module docs](crate::sim))
 /// and reports every control instant to `observer`. The observer's `finish`
 /// is called whatever happens, so a log is flushed even after a divergence.
@@ -336,6 +350,9 @@ fn run_loop<const N: usize, C: Controller<N> + ?Sized, O: Observer<N> + ?Sized>(
         h,
         substeps,
     );
+    if let Some(code) = plant_code(setup, options) {
+        integ = integ.with_compiled(code, setup.plant_params());
+    }
     let mut noise = Gaussian::new(options.seed.unwrap_or(setup.experiment.seed));
     let mut coarse = MetricsRecorder::new(setup.metrics.clone());
     let mut fine = MetricsRecorder::new(setup.metrics.clone());
@@ -352,6 +369,7 @@ fn run_loop<const N: usize, C: Controller<N> + ?Sized, O: Observer<N> + ?Sized>(
             step: h,
             end_stop_contacts: integ.end_stop_contacts(),
             final_state: x,
+            plant: integ.compiled().map(|c| c.label),
         };
     for k in 0..=periods {
         let t = k as f64 * period;
@@ -391,9 +409,9 @@ fn run_loop<const N: usize, C: Controller<N> + ?Sized, O: Observer<N> + ?Sized>(
                     ts += step;
                 }
             }
-            sig_k.unwrap_or_else(|| plant_derivative(&setup.plant, &xk, &u).1)
+            sig_k.unwrap_or_else(|| integ.signals(&xk, &u))
         } else {
-            let sig = plant_derivative(&setup.plant, &xk, &u).1;
+            let sig = integ.signals(&xk, &u);
             let d = SampleData::new(setup, &xk, &sig, None, None);
             fine.record(&d.sample(n, t, &sig));
             sig

@@ -4,14 +4,16 @@ use std::path::Path;
 
 use hydrac_core::dynamics::gravity;
 use hydrac_core::hydraulics::Supply;
-use hydrac_core::plant::PlantState;
+use hydrac_core::plant::{PlantParams, PlantState, exact_plant_fingerprint};
 use hydrac_core::{Model, Reference};
 use hydrac_spec::Checked;
 use hydrac_spec::model::{FromSpecError, model_with_capacity};
 
 use crate::metrics::MetricsConfig;
 use crate::trajectory::{Experiment, TrajectoryError};
-use crate::true_plant::{true_disturbance, true_model_from};
+use crate::true_plant::{true_disturbance, true_mass_scale, true_model_from, true_payload_mass};
+
+use super::PlantCatalog;
 
 /// Integration steps per control period by default (600 Hz at a 300 Hz
 /// control rate).
@@ -72,6 +74,9 @@ pub struct SimOptions {
     /// Sensor-to-valve latency, s; `None` takes the spec's
     /// (`control.latency`, default one control period).
     pub latency: Option<f64>,
+    /// Generated plants to run in place of the direct one, where one was
+    /// traced for the setup's plant ([`SimSetup::plant_fingerprint`]).
+    pub plants: PlantCatalog,
 }
 
 impl Default for SimOptions {
@@ -83,6 +88,7 @@ impl Default for SimOptions {
             duration: None,
             noise: true,
             latency: None,
+            plants: PlantCatalog::DIRECT,
         }
     }
 }
@@ -140,6 +146,19 @@ pub struct SimSetup<const N: usize> {
     pub plant: Model<N>,
     /// The true constant joint disturbance per model joint.
     pub disturbance: [f64; N],
+    /// The true plant's link mass scale (`uncertainty.plant.mass_scale`),
+    /// already folded into [`plant`](Self::plant): a generated plant's
+    /// `PlantParams::mass_scale`.
+    pub mass_scale: f64,
+    /// The true plant's payload mass, kg (0 without one), already in
+    /// [`plant`](Self::plant): a generated plant's `PlantParams::payload_mass`.
+    pub payload_mass: f64,
+    /// The [`exact_plant_fingerprint`] of the plant's nominal model and
+    /// structure: the generated plant that may stand in for
+    /// [`plant`](Self::plant). Whoever replaces `plant` by a model of other
+    /// joints, links or payload site must update it ([`Self::on_plant_of`]
+    /// does); drawn parameters (β, friction, leakage) need not.
+    pub plant_fingerprint: Option<u64>,
     /// The experiment: one trajectory per actuated (tracked) joint.
     pub experiment: Experiment,
     /// Model joint index of each tracked joint, in the experiment's order.
@@ -207,11 +226,18 @@ impl<const N: usize> SimSetup<N> {
             margin,
         );
         metrics.load_sensing_max = max;
+        let plant_fingerprint = exact_plant_fingerprint(
+            &nominal,
+            &hydrac_spec::controller_params::plant_structure(checked),
+        );
         Ok(SimSetup {
             spec_name: checked.spec.name.value.clone(),
             nominal,
             plant,
             disturbance: true_disturbance::<N>(checked),
+            mass_scale: true_mass_scale(checked),
+            payload_mass: true_payload_mass(checked),
+            plant_fingerprint,
             experiment,
             tracked,
             prismatic,
@@ -248,7 +274,24 @@ impl<const N: usize> SimSetup<N> {
         let nominal = model_with_capacity::<N>(plant).map_err(SetupError::Model)?;
         self.plant = true_model_from(&nominal, plant);
         self.disturbance = true_disturbance::<N>(plant);
+        self.mass_scale = true_mass_scale(plant);
+        self.payload_mass = true_payload_mass(plant);
+        self.plant_fingerprint = exact_plant_fingerprint(
+            &nominal,
+            &hydrac_spec::controller_params::plant_structure(plant),
+        );
         Ok(())
+    }
+
+    /// The parameters a generated plant takes for [`plant`](Self::plant):
+    /// its β, leakages and friction coefficients, the true mass scale and
+    /// payload mass.
+    pub fn plant_params(&self) -> PlantParams<f64, N> {
+        PlantParams {
+            mass_scale: self.mass_scale,
+            payload_mass: self.payload_mass,
+            ..PlantParams::of(&self.plant)
+        }
     }
 
     /// Names of the tracked joints.

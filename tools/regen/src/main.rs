@@ -39,6 +39,7 @@ fn regenerate(rel: &str) -> Result<(), String> {
         joints: &g.joints,
         controllers: &g.controllers,
         home: hydrac_codegen::krate::Home::GENERATED,
+        plant: g.plant,
     };
     let krate = generate_crate(&g.model, &input).map_err(|e| e.to_string())?;
     let dir = Path::new("generated").join(&g.name);

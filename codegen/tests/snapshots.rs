@@ -1,5 +1,5 @@
 //! insta snapshots of the emitted code: the whole planar2 crate and the
-//! rig4 crate (model functions and C1), as `hydrac generate` writes them.
+//! rig4 crate (model functions, plant and C1), as `hydrac generate` writes them.
 
 use hydrac_codegen::{CrateInput, GeneratedCrate, generate_crate};
 
@@ -34,6 +34,7 @@ fn planar2_crate() {
             "Cargo.toml",
             "src/lib.rs",
             "src/model.rs",
+            "src/plant.rs",
             "src/c1.rs",
             "src/c2.rs",
             "src/coupled.rs"

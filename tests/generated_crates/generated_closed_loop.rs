@@ -20,7 +20,7 @@ const TOLERANCE: f64 = 1e-9;
 /// The direct engine's controller with every encoder reading moved by one
 /// unit in the last place: what a rounding-level difference does to the
 /// closed loop.
-struct OneUlp<const N: usize>(Box<dyn Controller<N>>);
+pub(crate) struct OneUlp<const N: usize>(Box<dyn Controller<N>>);
 
 impl<const N: usize> Controller<N> for OneUlp<N> {
     fn reset(&mut self, m: &Measurement<N>) {
@@ -75,7 +75,7 @@ fn run<const N: usize>(
 
 /// The worst relative difference of two runs' metrics (every joint's e_max,
 /// ITAE, RMS and throttling loss, and the energies).
-fn worst_difference(a: &Metrics, b: &Metrics) -> f64 {
+pub(crate) fn worst_difference(a: &Metrics, b: &Metrics) -> f64 {
     let mut pairs = vec![
         (a.supply_energy, b.supply_energy),
         (a.load_sensing_energy, b.load_sensing_energy),
@@ -107,7 +107,7 @@ fn worst_difference(a: &Metrics, b: &Metrics) -> f64 {
 /// a rounding-level difference grows over the 20 s to 1e-7..1e-6, whether
 /// it comes from the other engine or from one ulp on the readings. A
 /// generated engine that computed something else would differ by far more.
-fn tolerance(sensitivity: f64) -> f64 {
+pub(crate) fn tolerance(sensitivity: f64) -> f64 {
     if sensitivity > 1e-7 {
         (10.0 * sensitivity).min(LOOSEST)
     } else {
@@ -118,7 +118,7 @@ fn tolerance(sensitivity: f64) -> f64 {
 /// No run may differ by more than this, however sensitive its loop.
 const LOOSEST: f64 = 1e-5;
 
-fn assert_equal(spec: &str, [generated, direct, perturbed]: &[Comparison; 3]) {
+pub(crate) fn assert_equal(spec: &str, [generated, direct, perturbed]: &[Comparison; 3]) {
     let mut worst = 0.0_f64;
     let runs = generated
         .experiments

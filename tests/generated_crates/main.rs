@@ -7,3 +7,4 @@ mod generated;
 mod generated_closed_loop;
 mod generated_controllers;
 mod generated_fresh;
+mod generated_plant;

@@ -20,7 +20,7 @@ const TOLERANCE: f64 = 1e-9;
 /// The direct engine's controller with every encoder reading moved by one
 /// unit in the last place: what a rounding-level difference does to the
 /// closed loop.
-pub(crate) struct OneUlp<const N: usize>(Box<dyn Controller<N>>);
+pub(crate) struct OneUlp<const N: usize>(pub(crate) Box<dyn Controller<N>>);
 
 impl<const N: usize> Controller<N> for OneUlp<N> {
     fn reset(&mut self, m: &Measurement<N>) {

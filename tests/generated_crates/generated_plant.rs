@@ -14,7 +14,9 @@ use hydrac_core::plant::{
     PlantEvaluation, PlantInput, PlantParams, PlantState, orifice_slopes, plant_derivative,
 };
 use hydrac_runtime::compare::{CompareOptions, Comparison, compare};
-use hydrac_runtime::controllers::{Contender, DirectControllers, UnknownController};
+use hydrac_runtime::controllers::{
+    Contender, ControllerFactory, DirectControllers, UnknownController,
+};
 use hydrac_runtime::metrics::Metrics;
 use hydrac_runtime::sim::{DEFAULT_SUBSTEPS, SimOptions, SimSetup, plant_code, simulate};
 use hydrac_runtime::true_plant::add_point_mass;

@@ -6,7 +6,7 @@ use hydrac_core::plant::{
     PlantEvaluation, PlantInput, PlantParams, PlantSignals, PlantState, orifice_slopes,
     plant_derivative,
 };
-use hydrac_core::scalar::{Dual, derivative};
+use hydrac_core::scalar::Dual;
 
 use super::compiled::CompiledPlant;
 use hydrac_core::{Command, Model};
@@ -371,12 +371,12 @@ impl<const N: usize> Integrator<N> {
             // Joint-velocity slopes of the joint torque (the lever, J_h at a
             // cylinder, frozen at the period's pose like the volumes).
             let q = Dual::constant(x.q[i]);
+            // One `Dual` evaluation per seeded variable gives the slopes of
+            // both outputs (torque, bristle rate).
             let tf = |v, z| j.friction_torque(q, v, z);
-            let zz = derivative(|z| tf(Dual::constant(v), z).1, z).1;
-            let zv = derivative(|v| tf(v, Dual::constant(z)).1, v).1;
-            let fz = derivative(|z| tf(Dual::constant(v), z).0, z).1;
-            let fv = derivative(|v| tf(v, Dual::constant(z)).0, v).1;
-            fr.friction[i] = [zz, zv, fz, fv];
+            let (fz, zz) = tf(Dual::constant(v), Dual::variable(z));
+            let (fv, zv) = tf(Dual::variable(v), Dual::constant(z));
+            fr.friction[i] = [zz.eps, zv.eps, fz.eps, fv.eps];
             if let Some(a) = &j.actuator {
                 let jh = a.jacobian(x.q[i]);
                 let (vi, vo) = a.chamber_volumes(x.q[i]);

@@ -13,6 +13,8 @@
 //!
 //! - [`model`]: RNEA, Slotine–Li, `M(q)`, `G(q)`, `x(q)` and `J_h(q)` for
 //!   exactly [`DOF`] joints, in the order of [`JOINTS`].
+//! - [`plant`]: the simulated plant (`evaluate_into`, `rates_into`), every parameter a
+//!   sweep varies an input.
 //! - [`c1`]: the controller [`C1`] (`hydrac_core::Controller<12>`), its `init` and `step`.
 //! - [`c2`]: the controller [`C2`] (`hydrac_core::Controller<12>`), its `init` and `step`.
 //! - [`coupled`]: the controller [`Coupled`] (`hydrac_core::Controller<12>`), its `init` and `step`.
@@ -27,6 +29,9 @@
 #[allow(clippy::approx_constant, clippy::too_many_lines)]
 #[rustfmt::skip]
 pub mod model;
+#[allow(clippy::approx_constant, clippy::too_many_lines, clippy::excessive_precision)]
+#[rustfmt::skip]
+pub mod plant;
 #[allow(clippy::approx_constant, clippy::too_many_lines, clippy::excessive_precision)]
 #[rustfmt::skip]
 pub mod c1;

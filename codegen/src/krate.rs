@@ -215,11 +215,13 @@ pub(crate) fn header(command: &str, comment: &str) -> String {
     )
 }
 
-/// Generates the crate `generated/<name>/` for `model`.
-pub fn generate_crate<const M: usize>(
+/// The traced model functions and controllers of a crate, after checking
+/// `input` against `model`: what [`generate_crate`] formats into files and
+/// [`crate_tokens`] expands to.
+fn trace_crate<const M: usize>(
     model: &Model<M>,
     input: &CrateInput<'_, M>,
-) -> Result<GeneratedCrate, GenerateError> {
+) -> Result<(Vec<TracedFunction>, Vec<TracedController>), GenerateError> {
     if input.joints.len() != model.dof() {
         return Err(GenerateError::JointNames {
             dof: model.dof(),
@@ -234,8 +236,18 @@ pub fn generate_crate<const M: usize>(
             return Err(GenerateError::DuplicateVariant(c.variant.name()));
         }
     }
-    let functions = trace_all(model)?;
-    let controllers = trace_controllers(model, input.controllers)?;
+    Ok((
+        trace_all(model)?,
+        trace_controllers(model, input.controllers)?,
+    ))
+}
+
+/// Generates the crate `generated/<name>/` for `model`.
+pub fn generate_crate<const M: usize>(
+    model: &Model<M>,
+    input: &CrateInput<'_, M>,
+) -> Result<GeneratedCrate, GenerateError> {
+    let (functions, controllers) = trace_crate(model, input)?;
     let package = format!(
         "hydrac-{}",
         input.name.to_ascii_lowercase().replace('_', "-")
@@ -470,9 +482,11 @@ pub fn crate_tokens<const M: usize>(
     model: &Model<M>,
     input: &CrateInput<'_, M>,
 ) -> Result<proc_macro2::TokenStream, GenerateError> {
-    let krate = generate_crate(model, input)?;
-    let model_items = model_tokens(input, &krate.functions);
-    let modules = krate.controllers.iter().map(|c| {
+    // Traced only: formatting the files (syn + prettyplease over every
+    // function) is for `hydrac generate`, and was most of the macro's time.
+    let (functions, controllers) = trace_crate(model, input)?;
+    let model_items = model_tokens(input, &functions);
+    let modules = controllers.iter().map(|c| {
         let (module, engine, ty) = variant_names(c.variant);
         let (module, engine, ty) = (
             quote::format_ident!("{module}"),

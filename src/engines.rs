@@ -168,41 +168,177 @@ pub fn register(compiled: Vec<Compiled>) {
     let _ = COMPILED.set(compiled);
 }
 
-macro_rules! shipped {
-    ($krate:ident, $n:literal) => {
-        [
-            Compiled::new::<$n>(
-                ArcVariant::C1Lugre,
-                $krate::c1::FINGERPRINT,
-                stringify!($krate),
-                || Box::new($krate::c1::controller()),
-            ),
-            Compiled::new::<$n>(
-                ArcVariant::C2CoulombViscous,
-                $krate::c2::FINGERPRINT,
-                stringify!($krate),
-                || Box::new($krate::c2::controller()),
-            ),
-            Compiled::new::<$n>(
-                ArcVariant::CoupledValve,
-                $krate::coupled::FINGERPRINT,
-                stringify!($krate),
-                || Box::new($krate::coupled::controller()),
-            ),
-        ]
+/// The shipped specs' generated crates as `(crate, directory under
+/// generated/, joints)`: the one list both [`shipped`] (feature
+/// `shipped-controllers`) and `SHIPPED_FINGERPRINTS` (without it) are made
+/// from.
+macro_rules! each_shipped {
+    ($m:ident) => {
+        $m!(hydrac_planar2, planar2, 2);
+        $m!(hydrac_rig4, rig4, 4);
+        $m!(hydrac_subsea6, subsea6, 6);
     };
 }
 
 /// The generated controllers the CLI ships.
+#[cfg(feature = "shipped-controllers")]
 fn shipped() -> &'static [Compiled] {
     static SHIPPED: OnceLock<Vec<Compiled>> = OnceLock::new();
     SHIPPED.get_or_init(|| {
-        shipped!(hydrac_planar2, 2)
-            .into_iter()
-            .chain(shipped!(hydrac_rig4, 4))
-            .chain(shipped!(hydrac_subsea6, 6))
-            .collect()
+        let mut all = Vec::new();
+        macro_rules! push {
+            ($krate:ident, $dir:ident, $n:literal) => {
+                all.extend([
+                    Compiled::new::<$n>(
+                        ArcVariant::C1Lugre,
+                        $krate::c1::FINGERPRINT,
+                        stringify!($krate),
+                        || Box::new($krate::c1::controller()),
+                    ),
+                    Compiled::new::<$n>(
+                        ArcVariant::C2CoulombViscous,
+                        $krate::c2::FINGERPRINT,
+                        stringify!($krate),
+                        || Box::new($krate::c2::controller()),
+                    ),
+                    Compiled::new::<$n>(
+                        ArcVariant::CoupledValve,
+                        $krate::coupled::FINGERPRINT,
+                        stringify!($krate),
+                        || Box::new($krate::coupled::controller()),
+                    ),
+                ])
+            };
+        }
+        each_shipped!(push);
+        all
     })
+}
+
+/// Without the feature `shipped-controllers` (a `hydrac new` crate) the
+/// shipped generated crates are not compiled in.
+#[cfg(not(feature = "shipped-controllers"))]
+fn shipped() -> &'static [Compiled] {
+    &[]
+}
+
+/// The `FINGERPRINT` a generated module's source declares (its
+/// `pub const FINGERPRINT: u64 = <digits>;`), read at compile time, so a
+/// binary without the shipped crates still knows which specs they were
+/// traced for (and says so on the `engine:` line). A source without one is
+/// a compile error.
+#[cfg(any(test, not(feature = "shipped-controllers")))]
+const fn declared_fingerprint(src: &str) -> u64 {
+    let s = src.as_bytes();
+    let key = b"pub const FINGERPRINT: u64 = ";
+    let mut i = 0;
+    while i + key.len() <= s.len() {
+        let mut k = 0;
+        while k < key.len() && s[i + k] == key[k] {
+            k += 1;
+        }
+        if k == key.len() {
+            let (mut j, mut v) = (i + k, 0u64);
+            while j < s.len() && s[j].is_ascii_digit() {
+                v = v * 10 + (s[j] - b'0') as u64;
+                j += 1;
+            }
+            assert!(
+                j > i + k && j < s.len() && s[j] == b';',
+                "malformed FINGERPRINT"
+            );
+            return v;
+        }
+        i += 1;
+    }
+    panic!("a generated module without FINGERPRINT")
+}
+
+/// How many shipped generated crates there are.
+#[cfg(any(test, not(feature = "shipped-controllers")))]
+const SHIPPED_CRATES: usize = {
+    let mut n = 0;
+    macro_rules! one {
+        ($krate:ident, $dir:ident, $n:literal) => {
+            n += 1;
+        };
+    }
+    each_shipped!(one);
+    n
+};
+
+/// Every shipped generated controller as `(crate, variant, fingerprint)`,
+/// from the committed sources (`generated/<name>/src/{c1,c2,coupled}.rs`)
+/// without compiling them.
+#[cfg(any(test, not(feature = "shipped-controllers")))]
+const SHIPPED_FINGERPRINTS: [(&str, ArcVariant, u64); 3 * SHIPPED_CRATES] = {
+    let mut all = [("", ArcVariant::C1Lugre, 0u64); 3 * SHIPPED_CRATES];
+    let mut k = 0;
+    macro_rules! push {
+        ($krate:ident, $dir:ident, $n:literal) => {
+            all[k] = (
+                stringify!($krate),
+                ArcVariant::C1Lugre,
+                declared_fingerprint(include_str!(concat!(
+                    "../generated/",
+                    stringify!($dir),
+                    "/src/c1.rs"
+                ))),
+            );
+            all[k + 1] = (
+                stringify!($krate),
+                ArcVariant::C2CoulombViscous,
+                declared_fingerprint(include_str!(concat!(
+                    "../generated/",
+                    stringify!($dir),
+                    "/src/c2.rs"
+                ))),
+            );
+            all[k + 2] = (
+                stringify!($krate),
+                ArcVariant::CoupledValve,
+                declared_fingerprint(include_str!(concat!(
+                    "../generated/",
+                    stringify!($dir),
+                    "/src/coupled.rs"
+                ))),
+            );
+            k += 3;
+        };
+    }
+    each_shipped!(push);
+    assert!(k == all.len());
+    all
+};
+
+/// The `engine:` text of a law variant the direct engine runs under
+/// `choice`: `direct`, and — in a binary built without the shipped
+/// controllers (`hydrac new` crates) — why, when a shipped crate was
+/// traced for exactly this spec (`shipped`: that crate's name).
+fn direct_label(shipped: Option<&str>) -> String {
+    match shipped {
+        Some(krate) => format!(
+            "direct ({krate} is not compiled into this binary: hydrac's feature `shipped-controllers` is off)"
+        ),
+        None => "direct".to_string(),
+    }
+}
+
+/// The shipped crate traced for fingerprint `fp` and `variant` that this
+/// binary lacks (always `None` with the feature `shipped-controllers`).
+fn missing_shipped(variant: ArcVariant, fp: u64) -> Option<&'static str> {
+    #[cfg(not(feature = "shipped-controllers"))]
+    {
+        SHIPPED_FINGERPRINTS
+            .iter()
+            .find(|(_, v, f)| *v == variant && *f == fp)
+            .map(|(krate, _, _)| *krate)
+    }
+    #[cfg(feature = "shipped-controllers")]
+    {
+        let _ = (variant, fp);
+        None
+    }
 }
 
 /// The variant of a controller name (`c1`, `c2`, `coupled`), if it is one
@@ -211,6 +347,37 @@ pub fn variant_of(controller: &str) -> Option<ArcVariant> {
     hydrac_spec::controller_params::GENERATED_VARIANTS
         .into_iter()
         .find(|v| v.name() == controller)
+}
+
+/// The fingerprint compiled code of `variant` records for this spec (with
+/// its adaptation on or off): of the model and parameters at the exact
+/// joint count.
+fn fingerprint_of<const N: usize>(
+    checked: &Checked,
+    nominal: &Model<N>,
+    variant: ArcVariant,
+    adaptation: bool,
+) -> Option<u64> {
+    let mut params = arc_params(checked, nominal, variant);
+    if !adaptation {
+        params.adaptation = AdaptationSettings::OFF;
+    }
+    exact_fingerprint(nominal, &params)
+}
+
+/// The compiled controller of `variant` traced for fingerprint `fp` (a
+/// user crate's first, then the shipped ones), and its crate.
+fn compiled_with<const N: usize>(
+    variant: ArcVariant,
+    fp: u64,
+) -> Option<(Box<dyn Controller<N>>, &'static str)> {
+    COMPILED
+        .get()
+        .into_iter()
+        .flatten()
+        .chain(shipped())
+        .filter(|c| c.variant == variant && c.fingerprint == fp)
+        .find_map(|c| c.build_at::<N>().map(|b| (b, c.label)))
 }
 
 /// The generated controller for `variant` on this spec (with its
@@ -222,19 +389,30 @@ pub fn generated_controller<const N: usize>(
     variant: ArcVariant,
     adaptation: bool,
 ) -> Option<(Box<dyn Controller<N>>, &'static str)> {
-    let mut params = arc_params(checked, nominal, variant);
-    if !adaptation {
-        params.adaptation = AdaptationSettings::OFF;
-    }
-    // Compiled code records the fingerprint of the exact joint count.
-    let fp = exact_fingerprint(nominal, &params)?;
-    COMPILED
-        .get()
-        .into_iter()
-        .flatten()
-        .chain(shipped())
-        .filter(|c| c.variant == variant && c.fingerprint == fp)
-        .find_map(|c| c.build_at::<N>().map(|b| (b, c.label)))
+    compiled_with(
+        variant,
+        fingerprint_of(checked, nominal, variant, adaptation)?,
+    )
+}
+
+/// What runs the controller `name` under `choice`: the compiled controller
+/// and its crate, or (`Err`) the direct engine, with its `engine:` text
+/// ([`direct_label`]).
+fn lookup<const N: usize>(
+    choice: EngineChoice,
+    checked: &Checked,
+    nominal: &Model<N>,
+    controller: &str,
+    adaptation: bool,
+) -> Result<(Box<dyn Controller<N>>, &'static str), String> {
+    let variant = match variant_of(controller) {
+        Some(v) if choice == EngineChoice::Generated => v,
+        _ => return Err(direct_label(None)),
+    };
+    let Some(fp) = fingerprint_of(checked, nominal, variant, adaptation) else {
+        return Err(direct_label(None));
+    };
+    compiled_with(variant, fp).ok_or_else(|| direct_label(missing_shipped(variant, fp)))
 }
 
 /// The generated controller (and its crate) for the controller `name`
@@ -247,27 +425,26 @@ pub fn generated_for<const N: usize>(
     controller: &str,
     adaptation: bool,
 ) -> Option<(Box<dyn Controller<N>>, &'static str)> {
-    if choice == EngineChoice::Direct {
-        return None;
-    }
-    generated_controller(checked, nominal, variant_of(controller)?, adaptation)
+    lookup(choice, checked, nominal, controller, adaptation).ok()
 }
 
 /// The controller `name` (adaptation as the spec says) under `choice`: the
 /// generated one where it exists, else the direct engine's; with the
 /// engine that runs it, for the `engine:` line: `generated (<crate>)` or
-/// `direct`.
+/// `direct` ([`direct_label`]).
 pub fn build_named<const N: usize>(
     choice: EngineChoice,
     name: &str,
     checked: &Checked,
     nominal: &Model<N>,
 ) -> Result<(Box<dyn Controller<N>>, String), UnknownController> {
-    if let Some((c, krate)) = generated_for(choice, checked, nominal, name, true) {
-        return Ok((c, format!("generated ({krate})")));
+    match lookup(choice, checked, nominal, name, true) {
+        Ok((c, krate)) => Ok((c, format!("generated ({krate})"))),
+        Err(direct) => {
+            let c = hydrac_runtime::controllers::build::<N>(name, checked, nominal)?;
+            Ok((c, direct))
+        }
     }
-    let c = hydrac_runtime::controllers::build::<N>(name, checked, nominal)?;
-    Ok((c, "direct".to_string()))
 }
 
 /// A [`ControllerFactory`] that builds generated controllers where they
@@ -294,7 +471,7 @@ impl<'a, const N: usize> Engines<'a, N> {
         contenders
             .iter()
             .map(|c| {
-                let e = generated_for(
+                let e = lookup(
                     self.choice,
                     self.direct.checked,
                     self.direct.nominal,
@@ -303,7 +480,7 @@ impl<'a, const N: usize> Engines<'a, N> {
                 );
                 (
                     c.label,
-                    e.map_or("direct".to_string(), |(_, k)| format!("generated ({k})")),
+                    e.map_or_else(|direct| direct, |(_, k)| format!("generated ({k})")),
                 )
             })
             .collect()
@@ -368,6 +545,39 @@ mod tests {
         fn name(&self) -> &'static str {
             "echo"
         }
+    }
+
+    /// The table a binary without the shipped crates names them by is
+    /// what those crates declare.
+    #[cfg(feature = "shipped-controllers")]
+    #[test]
+    fn shipped_fingerprints_read_from_the_sources_are_the_crates() {
+        let table: Vec<(&str, ArcVariant, u64)> = SHIPPED_FINGERPRINTS.to_vec();
+        let crates: Vec<(&str, ArcVariant, u64)> = shipped()
+            .iter()
+            .map(|c| (c.label, c.variant, c.fingerprint))
+            .collect();
+        assert_eq!(table, crates);
+    }
+
+    #[test]
+    fn the_direct_engine_says_when_a_shipped_controller_is_left_out() {
+        assert_eq!(direct_label(None), "direct");
+        let line = direct_label(Some("hydrac_rig4"));
+        assert!(
+            line.starts_with("direct (hydrac_rig4 is not compiled into this binary")
+                && line.contains("shipped-controllers"),
+            "{line}"
+        );
+        // The shipped rig4 C1's fingerprint: named only where it is missing.
+        let (_, _, fp) = SHIPPED_FINGERPRINTS[3];
+        let missing = missing_shipped(ArcVariant::C1Lugre, fp);
+        if cfg!(feature = "shipped-controllers") {
+            assert_eq!(missing, None);
+        } else {
+            assert_eq!(missing, Some("hydrac_rig4"));
+        }
+        assert_eq!(missing_shipped(ArcVariant::C2CoulombViscous, fp), None);
     }
 
     #[test]

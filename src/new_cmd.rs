@@ -20,6 +20,47 @@ pub struct NewArgs {
 /// The spec the scaffold starts from.
 const TEMPLATE: &str = include_str!("../spec/manipulators/planar2.yaml");
 
+/// The crates a scaffold builds at `opt-level = 0` in both profiles: the
+/// spec language (hydrac-spec: YAML parsing, schema, validation,
+/// diagnostics — serde code run once per command — and its parsers), the
+/// code formatter of `hydrac generate` (syn, prettyplease) and the argument
+/// parser. At the profiles' opt-level they were half of a scaffold's first
+/// build (hydrac-spec alone 57 of 170 s, on the critical path); run time is
+/// the controllers', the simulator's and the rest of the CLI's, which keep
+/// it. docs/compiler.md, "Build time of a scaffolded crate".
+const UNOPTIMIZED: [&str; 12] = [
+    "hydrac-spec",
+    "serde-saphyr",
+    "annotate-snippets",
+    "schemars",
+    "miette",
+    "can-dbc",
+    "can-dbc-pest",
+    "pest",
+    "roxmltree",
+    "syn",
+    "prettyplease",
+    "clap_builder",
+];
+
+/// The scaffold's `[profile.*.package.*]` tables for [`UNOPTIMIZED`].
+fn unoptimized(root: &str) -> String {
+    let mut s = format!(
+        "# Built without optimization, which halves a first build: the spec language\n\
+         # and its parsers (run once per command), the code formatter, the argument\n\
+         # parser. The controllers, the simulator and the rest of the CLI keep the\n\
+         # profile's opt-level. See {root}/docs/compiler.md (build time).\n"
+    );
+    for profile in ["release", "dev"] {
+        for krate in UNOPTIMIZED {
+            s.push_str(&format!(
+                "[profile.{profile}.package.{krate}]\nopt-level = 0\n\n"
+            ));
+        }
+    }
+    s
+}
+
 /// This checkout, for the scaffold's path dependencies.
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
@@ -42,8 +83,10 @@ fn files(name: &str) -> Vec<(PathBuf, String)> {
          publish = false\n\
          \n\
          [dependencies]\n\
-         # hydrac's command line (sim, compare, sweep, rig, emulate, check, ...).\n\
-         hydrac = {{ path = \"{root}\" }}\n\
+         # hydrac's command line (sim, compare, sweep, rig, emulate, check, ...),\n\
+         # without the controllers generated for hydrac's own shipped specs: this\n\
+         # crate runs the ones it compiles from {name}.yaml (and the direct engine).\n\
+         hydrac = {{ path = \"{root}\", default-features = false }}\n\
          # controller!(\"{name}.yaml\"): the compiler, at build time.\n\
          hydrac-macros = {{ path = \"{root}/codegen/macros\" }}\n\
          # What the compiled code calls.\n\
@@ -57,8 +100,10 @@ fn files(name: &str) -> Vec<(PathBuf, String)> {
          opt-level = 2\n\
          debug = false\n\
          \n\
+         {unoptimized}\
          # Not a member of any enclosing workspace.\n\
-         [workspace]\n"
+         [workspace]\n",
+        unoptimized = unoptimized(&root),
     );
     let main = format!(
         "//! `{name}`: hydrac's command line with this manipulator's controllers\n\

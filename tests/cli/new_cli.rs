@@ -33,6 +33,17 @@ fn scaffolds_a_spec_and_a_crate() {
     assert!(main.contains("hydrac::main_with"));
     let cargo = std::fs::read_to_string(dir.join("Cargo.toml")).expect("Cargo.toml");
     assert!(cargo.contains("name = \"my_arm\"") && cargo.contains("[workspace]"));
+    // Build time (docs/compiler.md): the shipped specs' generated crates are
+    // not compiled into the user's crate, and the spec language is built
+    // without optimization.
+    assert!(
+        cargo.contains("default-features = false }"),
+        "hydrac with its shipped controllers:\n{cargo}"
+    );
+    for profile in ["release", "dev"] {
+        let table = format!("[profile.{profile}.package.hydrac-spec]\nopt-level = 0\n");
+        assert!(cargo.contains(&table), "no {table} in\n{cargo}");
+    }
     let spec = dir.join("my_arm.yaml");
     let check = hydrac(&["check", spec.to_str().expect("utf-8 path")]);
     assert!(

@@ -18,7 +18,9 @@ use hydrac_core::arc::adaptation::AdaptationSettings;
 use hydrac_core::{Command, Controller, MAX_DOF, Measurement, Model, Reference, Telemetry};
 use hydrac_runtime::controllers::UnknownController;
 use hydrac_runtime::controllers::{Contender, ControllerFactory, DirectControllers};
-use hydrac_runtime::sim::{CompiledPlant, PlantCatalog, SimOptions, SimSetup};
+#[cfg(feature = "shipped-controllers")]
+use hydrac_runtime::sim::CompiledPlant;
+use hydrac_runtime::sim::{PlantCatalog, SimOptions, SimSetup};
 use hydrac_spec::Checked;
 use hydrac_spec::controller_params::arc_params;
 

@@ -18,9 +18,7 @@ use hydrac_core::arc::adaptation::AdaptationSettings;
 use hydrac_core::{Command, Controller, MAX_DOF, Measurement, Model, Reference, Telemetry};
 use hydrac_runtime::controllers::UnknownController;
 use hydrac_runtime::controllers::{Contender, ControllerFactory, DirectControllers};
-#[cfg(feature = "shipped-controllers")]
-use hydrac_runtime::sim::CompiledPlant;
-use hydrac_runtime::sim::{PlantCatalog, SimOptions, SimSetup};
+use hydrac_runtime::sim::{CompiledPlant, PlantCatalog, SimOptions, SimSetup};
 use hydrac_spec::Checked;
 use hydrac_spec::controller_params::arc_params;
 
@@ -372,7 +370,12 @@ pub fn plant_label<const N: usize>(choice: EngineChoice, setup: &SimSetup<N>) ->
         plants: plants(choice),
         ..SimOptions::default()
     };
-    match hydrac_runtime::sim::plant_code(setup, &options) {
+    plant_text(hydrac_runtime::sim::plant_code(setup, &options))
+}
+
+/// The `plant:` text of the generated plant `found`, or of the direct one.
+fn plant_text<const N: usize>(found: Option<&CompiledPlant<N>>) -> String {
+    match found {
         Some(p) => format!("generated ({})", p.label),
         None => "direct".to_string(),
     }
@@ -390,10 +393,7 @@ pub fn plant_label_of<const N: usize>(choice: EngineChoice, plant: &Checked) -> 
             )
         })
         .and_then(|fp| plants(choice).find::<N>(fp));
-    match found {
-        Some(p) => format!("generated ({})", p.label),
-        None => "direct".to_string(),
-    }
+    plant_text(found)
 }
 
 /// The shipped crate traced for fingerprint `fp` and `variant` that this

@@ -7,7 +7,8 @@ use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::controller_fns::TracedController;
-use crate::emit::{StageMarkers, body_into, body_with, float_literal, wrap};
+use crate::banks::find_filter_banks;
+use crate::emit::{StageMarkers, body_into_with, body_with, float_literal, place_text, wrap};
 use crate::graph::OpCounts;
 
 /// The names of a variant's generated items: module, engine, controller
@@ -113,7 +114,12 @@ pub fn controller_module(c: &TracedController, spec: &str, markers: StageMarkers
     let init_body = body_with(&init.graph, |outs| init.output.tokens(&mut outs.iter()));
     let mut out_places = Vec::new();
     step.output.places(&quote!(out), &mut out_places);
-    let step_body = body_into(&step.graph, &out_places, markers);
+    let texts: Vec<String> = out_places.iter().map(place_text).collect();
+    let banks = find_filter_banks(&step.graph, &texts, &|p| {
+        p.starts_with("out.state.")
+            .then(|| p["out.".len()..].to_string())
+    });
+    let step_body = body_into_with(&step.graph, &out_places, markers, &banks);
     let rest = c.rest_position.iter().map(|&v| float_literal(v));
     let variant = match c.variant {
         ArcVariant::C1Lugre => quote!(ArcVariant::C1Lugre),

@@ -5,6 +5,7 @@
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 
+use crate::banks::FilterBank;
 use crate::graph::{Graph, Node, NodeId, Op, Stage};
 use crate::model_fns::{OutputShape, TracedFunction};
 
@@ -31,6 +32,8 @@ pub fn float_literal(v: f64) -> TokenStream {
 struct Names<'g> {
     graph: &'g Graph,
     temp: Vec<Option<usize>>,
+    /// Nodes read back from a place a bank call stored them to.
+    read_from: std::collections::HashMap<NodeId, TokenStream>,
 }
 
 impl<'g> Names<'g> {
@@ -47,7 +50,11 @@ impl<'g> Names<'g> {
                 _ => None,
             })
             .collect();
-        Names { graph, temp }
+        Names {
+            graph,
+            temp,
+            read_from: std::collections::HashMap::new(),
+        }
     }
 
     fn input(&self, arg: u32, index: u32) -> Ident {
@@ -55,6 +62,9 @@ impl<'g> Names<'g> {
     }
 
     fn atom(&self, id: NodeId) -> TokenStream {
+        if let Some(place) = self.read_from.get(&id) {
+            return place.clone();
+        }
         match self.graph.nodes[id.index()] {
             Node::Const(bits) => float_literal(f64::from_bits(bits)),
             Node::Input { arg, index } => match &self.graph.args[arg as usize].place {
@@ -189,6 +199,7 @@ fn lets(
     names: &Names<'_>,
     stores: &[Vec<&TokenStream>],
     markers: StageMarkers,
+    calls: &Calls,
 ) -> Vec<TokenStream> {
     let marker_at = stage_marker_nodes(graph, markers);
     let mut cos_of = std::collections::HashMap::new();
@@ -209,9 +220,20 @@ fn lets(
     }
     let mut done = vec![false; graph.nodes.len()];
     let mut out = Vec::new();
+    out.extend(calls.at_start.iter().cloned());
+    let mut marker = None;
     for (i, n) in graph.nodes.iter().enumerate() {
-        let Node::Op(op, _) = n else { continue };
-        if let Some(k) = marker_at[i] {
+        marker = marker_at[i].or(marker);
+        let after = calls.after.get(&i).into_iter().flatten().cloned();
+        let Node::Op(op, _) = n else {
+            out.extend(after);
+            continue;
+        };
+        if calls.skip[i] {
+            out.extend(after);
+            continue;
+        }
+        if let Some(k) = marker.take() {
             let k = Literal::usize_unsuffixed(k);
             let marker = format_ident!("{STAGE_MACRO}");
             out.push(quote!(#marker!(#k);));
@@ -242,8 +264,29 @@ fn lets(
                 .flatten()
                 .map(|p| quote!(#p = #t;)),
         );
+        out.extend(after);
     }
     out
+}
+
+/// Bank calls placed among the `let`s (see [`crate::banks`]).
+struct Calls {
+    /// Statements before the first `let` (banks whose inputs are all leaves).
+    at_start: Vec<TokenStream>,
+    /// Statements after node `i`'s `let` and stores.
+    after: std::collections::HashMap<usize, Vec<TokenStream>>,
+    /// Operations not emitted: computed by a call, or only used by those.
+    skip: Vec<bool>,
+}
+
+impl Calls {
+    fn none(graph: &Graph) -> Calls {
+        Calls {
+            at_start: Vec::new(),
+            after: std::collections::HashMap::new(),
+            skip: vec![false; graph.nodes.len()],
+        }
+    }
 }
 
 /// Whether emitted code marks where each traced stage begins.
@@ -331,7 +374,7 @@ pub fn stage_comments(code: &str, texts: &[String]) -> String {
 pub fn body_with(graph: &Graph, result: impl FnOnce(&[TokenStream]) -> TokenStream) -> TokenStream {
     let names = Names::new(graph);
     let destructure = destructure(graph, &names);
-    let lets = lets(graph, &names, &[], StageMarkers::Omit);
+    let lets = lets(graph, &names, &[], StageMarkers::Omit, &Calls::none(graph));
     let outs: Vec<TokenStream> = graph.outputs.iter().map(|&o| names.atom(o)).collect();
     let result = result(&outs);
     quote! {
@@ -348,12 +391,72 @@ pub fn body_with(graph: &Graph, result: impl FnOnce(&[TokenStream]) -> TokenStre
 /// spares the register allocator hundreds of spills. Panics unless there is
 /// one place per output (a bug of the caller, not of user input).
 pub fn body_into(graph: &Graph, places: &[TokenStream], markers: StageMarkers) -> TokenStream {
-    let names = Names::new(graph);
+    body_into_with(graph, places, markers, &[])
+}
+
+/// [`body_into`] with the filter banks `banks` ([`crate::banks`]) updated
+/// by one loop call each instead of unrolled: a bank's outputs are read
+/// back from the places the loop stores them to, and operations only they
+/// used are not emitted.
+pub fn body_into_with(
+    graph: &Graph,
+    places: &[TokenStream],
+    markers: StageMarkers,
+    banks: &[FilterBank],
+) -> TokenStream {
+    let mut names = Names::new(graph);
     let destructure = destructure(graph, &names);
     assert_eq!(graph.outputs.len(), places.len(), "one place per output");
+    let texts: Vec<String> = places.iter().map(place_text).collect();
+    // Outputs a bank stores, by node and place.
+    let mut banked: std::collections::HashSet<(NodeId, &str)> = std::collections::HashSet::new();
+    let mut calls = Calls::none(graph);
+    let mut is_root = vec![false; graph.nodes.len()];
+    for b in banks {
+        for (r, place) in &b.roots {
+            banked.insert((*r, place.as_str()));
+            is_root[r.index()] = true;
+            let tokens: TokenStream = place.parse().expect("a place is a valid expression");
+            names.read_from.insert(*r, tokens);
+        }
+        let ready = b.inputs.iter().map(|i| i.index()).max();
+        match ready {
+            Some(i) if matches!(graph.nodes[i], Node::Op(..)) => {
+                calls.after.entry(i).or_default().push(b.call())
+            }
+            _ => calls.at_start.push(b.call()),
+        }
+    }
     let mut stores: Vec<Vec<&TokenStream>> = vec![Vec::new(); graph.nodes.len()];
-    for (&o, place) in graph.outputs.iter().zip(places) {
-        stores[o.index()].push(place);
+    let mut live = vec![false; graph.nodes.len()];
+    for ((&o, place), text) in graph.outputs.iter().zip(places).zip(&texts) {
+        if banked.contains(&(o, text.as_str())) {
+            continue;
+        }
+        live[o.index()] = true;
+        if is_root[o.index()] {
+            // Another place of a banked value: copied after the call.
+            let from = names.atom(o);
+            let after = calls.after.entry(place_after(banks, o)).or_default();
+            after.push(quote!(#place = #from;));
+        } else {
+            stores[o.index()].push(place);
+        }
+    }
+    for b in banks {
+        for i in &b.inputs {
+            live[i.index()] = true;
+        }
+    }
+    for i in (0..graph.nodes.len()).rev() {
+        if live[i] && !is_root[i] {
+            for a in graph.nodes[i].operands() {
+                live[a.index()] = true;
+            }
+        }
+    }
+    for (i, skip) in calls.skip.iter_mut().enumerate() {
+        *skip = is_root[i] || !live[i];
     }
     // Outputs that are constants or inputs first: they need no computation.
     let leaves = graph
@@ -367,12 +470,26 @@ pub fn body_into(graph: &Graph, places: &[TokenStream], markers: StageMarkers) -
             stores[i].iter().map(move |p| quote!(#p = #v;))
         })
         .collect();
-    let lets = lets(graph, &names, &stores, markers);
+    let lets = lets(graph, &names, &stores, markers, &calls);
     quote! {
         #destructure
         #(#leaf_stores)*
         #(#lets)*
     }
+}
+
+/// A place's tokens as text without spaces (`out.state.z1[0]`).
+pub(crate) fn place_text(place: &TokenStream) -> String {
+    place.to_string().chars().filter(|c| !c.is_whitespace()).collect()
+}
+
+/// The node after which the bank computing `root` is called.
+fn place_after(banks: &[FilterBank], root: NodeId) -> usize {
+    banks
+        .iter()
+        .find(|b| b.roots.iter().any(|(r, _)| *r == root))
+        .and_then(|b| b.inputs.iter().map(|i| i.index()).max())
+        .unwrap_or(0)
 }
 
 /// The whole `pub fn` of a traced model function for spec `spec`, with its

@@ -32,6 +32,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod banks;
 pub mod controller_emit;
 pub mod controller_fns;
 pub mod emit;

@@ -39,8 +39,9 @@ macro_rules! plant {
 plant!(PLANAR2, hydrac_planar2, 2);
 plant!(RIG4, hydrac_rig4, 4);
 plant!(SUBSEA6, hydrac_subsea6, 6);
+plant!(DUAL12, hydrac_dual12, 12);
 
-static PLANTS: [&(dyn Any + Send + Sync); 3] = [&PLANAR2, &RIG4, &SUBSEA6];
+static PLANTS: [&(dyn Any + Send + Sync); 4] = [&PLANAR2, &RIG4, &SUBSEA6, &DUAL12];
 
 fn bench_spec<const N: usize>(c: &mut Criterion, name: &str, c1: fn() -> Box<dyn Controller<N>>) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../spec/manipulators");

@@ -102,19 +102,24 @@ impl SecondOrderFilter {
     /// input to `u` (first-order hold); stores `u` as the new previous input.
     #[inline]
     pub fn step<S: Scalar>(&self, s: &FilterState<S>, u: S) -> FilterState<S> {
-        let du = u - s.input;
-        let c = |a: f64| S::from_f64(a);
-        FilterState {
-            value: c(self.phi[0][0]) * s.value
-                + c(self.phi[0][1]) * s.rate
-                + c(self.hold[0]) * s.input
-                + c(self.ramp[0]) * du,
-            rate: c(self.phi[1][0]) * s.value
-                + c(self.phi[1][1]) * s.rate
-                + c(self.hold[1]) * s.input
-                + c(self.ramp[1]) * du,
-            input: u,
-        }
+        ramp_step(&self.ramp_coefficients(), s, u)
+    }
+
+    /// The coefficients of [`step`](Self::step) in the order
+    /// [`ramp_step`] reads them: `[Φ₀₀, Φ₀₁, Γ_hold₀, Γ_ramp₀, Φ₁₀, Φ₁₁,
+    /// Γ_hold₁, Γ_ramp₁]`.
+    #[inline]
+    pub fn ramp_coefficients(&self) -> [f64; 8] {
+        [
+            self.phi[0][0],
+            self.phi[0][1],
+            self.hold[0],
+            self.ramp[0],
+            self.phi[1][0],
+            self.phi[1][1],
+            self.hold[1],
+            self.ramp[1],
+        ]
     }
 
     /// One period with the stored input held constant (zero-order hold, as
@@ -131,6 +136,38 @@ impl SecondOrderFilter {
                 + c(self.hold[1]) * s.input,
             input: s.input,
         }
+    }
+}
+
+/// One first-order-hold period ([`SecondOrderFilter::step`]) with the
+/// coefficients `k` of [`SecondOrderFilter::ramp_coefficients`]: the one
+/// place the filter equation is written.
+#[inline]
+pub fn ramp_step<S: Scalar>(k: &[f64; 8], s: &FilterState<S>, u: S) -> FilterState<S> {
+    let du = u - s.input;
+    let c = |a: f64| S::from_f64(a);
+    FilterState {
+        value: c(k[0]) * s.value + c(k[1]) * s.rate + c(k[2]) * s.input + c(k[3]) * du,
+        rate: c(k[4]) * s.value + c(k[5]) * s.rate + c(k[6]) * s.input + c(k[7]) * du,
+        input: u,
+    }
+}
+
+/// A bank of filters with the same coefficients `k`
+/// ([`SecondOrderFilter::ramp_coefficients`]), one period: `next[j]` from
+/// `prev[j]` and its new input, already stored in `next[j].input`
+/// ([`ramp_step`] per element; extra elements of the longer slice are
+/// left alone).
+///
+/// Generated controllers call this for their regressor and measurement
+/// filters instead of unrolling dozens of identical updates: a straight-line
+/// step runs at the speed its machine code is fetched, and one loop here is
+/// a few hundred bytes where the unrolled updates were kilobytes. It is
+/// never inlined, for the same reason.
+#[inline(never)]
+pub fn ramp_step_bank(k: &[f64; 8], prev: &[FilterState<f64>], next: &mut [FilterState<f64>]) {
+    for (p, n) in prev.iter().zip(next.iter_mut()) {
+        *n = ramp_step(k, p, n.input);
     }
 }
 

@@ -53,7 +53,10 @@ impl FilterBank {
         let prev: TokenStream = self.prev.parse().expect("a place is a valid expression");
         let next: TokenStream = self.next.parse().expect("a place is a valid expression");
         let (prev, next) = if self.flattened {
-            (quote!(#prev.as_flattened()), quote!(#next.as_flattened_mut()))
+            (
+                quote!(#prev.as_flattened()),
+                quote!(#next.as_flattened_mut()),
+            )
         } else {
             (quote!(&#prev), quote!(&mut #next))
         };
@@ -128,11 +131,22 @@ impl Matcher<'_> {
     }
 
     /// `((k₀·x + k₁·ẋ) + k₂·u₋) + k₃·d` → `[k₀, k₁, k₂, k₃]`.
-    fn update(&self, id: NodeId, x: NodeId, xd: NodeId, prev_u: NodeId, du: NodeId) -> Option<[f64; 4]> {
+    fn update(
+        &self,
+        id: NodeId,
+        x: NodeId,
+        xd: NodeId,
+        prev_u: NodeId,
+        du: NodeId,
+    ) -> Option<[f64; 4]> {
         for (a3, m3) in self.sums(id) {
-            let Some(k3) = self.scaled(m3, du) else { continue };
+            let Some(k3) = self.scaled(m3, du) else {
+                continue;
+            };
             for (a2, m2) in self.sums(a3) {
-                let Some(k2) = self.scaled(m2, prev_u) else { continue };
+                let Some(k2) = self.scaled(m2, prev_u) else {
+                    continue;
+                };
                 for (m0, m1) in self.sums(a2) {
                     if let (Some(k0), Some(k1)) = (self.scaled(m0, x), self.scaled(m1, xd)) {
                         return Some([k0, k1, k2, k3]);
@@ -172,12 +186,16 @@ pub fn find_filter_banks(
     // Per array base: its elements by index, matched or not.
     let mut arrays: Vec<(String, Vec<(Vec<usize>, Option<Element>)>)> = Vec::new();
     for p in places {
-        let Some(element) = p.strip_suffix(".value") else { continue };
+        let Some(element) = p.strip_suffix(".value") else {
+            continue;
+        };
         let (base, indices) = split_indices(element);
         if indices.is_empty() || indices.len() > 2 {
             continue;
         }
-        let Some(prev) = prev_of(element) else { continue };
+        let Some(prev) = prev_of(element) else {
+            continue;
+        };
         let at = |s: &str| output_at.get(s).copied();
         let inp = |s: &str| input_at.get(s).copied();
         let matched = (|| {
@@ -192,9 +210,9 @@ pub fn find_filter_banks(
                 inp(&format!("{prev}.input"))?,
             );
             // The shared `u − u₋`.
-            let du = graph.nodes.iter().position(|n| {
-                matches!(*n, Node::Op(Op::Sub, [a, b, ..]) if a == input && b == prev_u)
-            })?;
+            let du = graph.nodes.iter().position(
+                |n| matches!(*n, Node::Op(Op::Sub, [a, b, ..]) if a == input && b == prev_u),
+            )?;
             let du = NodeId(du as u32);
             let kv = matcher.update(value, x, xd, prev_u, du)?;
             let kr = matcher.update(rate, x, xd, prev_u, du)?;
@@ -212,7 +230,9 @@ pub fn find_filter_banks(
     }
     let mut banks = Vec::new();
     for (base, elements) in &arrays {
-        let Some(prev_base) = prev_of(base) else { continue };
+        let Some(prev_base) = prev_of(base) else {
+            continue;
+        };
         let whole = bank_of(graph, base, &prev_base, elements, None);
         if let Some(b) = whole {
             banks.push(b);

@@ -6,8 +6,8 @@ use hydrac_core::arc::ArcVariant;
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use crate::controller_fns::TracedController;
 use crate::banks::find_filter_banks;
+use crate::controller_fns::TracedController;
 use crate::emit::{StageMarkers, body_into_with, body_with, float_literal, place_text, wrap};
 use crate::graph::OpCounts;
 

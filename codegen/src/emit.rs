@@ -480,7 +480,11 @@ pub fn body_into_with(
 
 /// A place's tokens as text without spaces (`out.state.z1[0]`).
 pub(crate) fn place_text(place: &TokenStream) -> String {
-    place.to_string().chars().filter(|c| !c.is_whitespace()).collect()
+    place
+        .to_string()
+        .chars()
+        .filter(|c| !c.is_whitespace())
+        .collect()
 }
 
 /// The node after which the bank computing `root` is called.

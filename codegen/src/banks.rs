@@ -158,6 +158,10 @@ impl Matcher<'_> {
     }
 }
 
+/// An array element's indices and its matched update (`None`: not a filter
+/// update of the banked form).
+type IndexedElement = (Vec<usize>, Option<Element>);
+
 /// The filter banks of `graph` whose outputs go to `places` (one per
 /// output, without spaces, e.g. `out.state.filter_mech[0][1].value`);
 /// `prev_of` names the previous state's place of an output array
@@ -184,7 +188,7 @@ pub fn find_filter_banks(
     }
     let matcher = Matcher { graph };
     // Per array base: its elements by index, matched or not.
-    let mut arrays: Vec<(String, Vec<(Vec<usize>, Option<Element>)>)> = Vec::new();
+    let mut arrays: Vec<(String, Vec<IndexedElement>)> = Vec::new();
     for p in places {
         let Some(element) = p.strip_suffix(".value") else {
             continue;
@@ -263,7 +267,7 @@ fn first_use(graph: &Graph, of: NodeId) -> Option<usize> {
         .map(|(i, _)| i)
 }
 
-fn bank_of<E: core::borrow::Borrow<(Vec<usize>, Option<Element>)>>(
+fn bank_of<E: core::borrow::Borrow<IndexedElement>>(
     graph: &Graph,
     base: &str,
     prev_base: &str,

@@ -3,6 +3,7 @@
 //! One test binary for these modules (each was its own binary, linked on
 //! its own against every dependency).
 
+mod banks;
 mod controller_trace;
 mod fold;
 mod rnea_counts;

@@ -11,7 +11,9 @@ of the functions the step calls) and the L1i misses, from the calls callgrind
 counted into `step_into`. Counts, not seconds: the same binary gives the same
 numbers whatever else the machine is doing.
 """
-import json, os, re, subprocess, sys, tempfile
+import os, re, subprocess, sys, tempfile
+
+from controller_bench import controller_bench_exe
 
 SPECS = ["planar2", "rig4", "subsea6", "dual12"]
 
@@ -21,17 +23,7 @@ if len(sys.argv) == 3 and sys.argv[1] == "--exe":
 elif len(sys.argv) != 1:
     sys.exit(__doc__)
 if exe is None:
-    build = subprocess.run(
-        ["cargo", "bench", "-p", "hydrac-codegen", "--bench", "controller", "--no-run",
-         "--message-format=json"],
-        check=True, capture_output=True, text=True).stdout
-    for line in build.splitlines():
-        msg = json.loads(line)
-        if msg.get("reason") == "compiler-artifact" and msg.get("executable") \
-                and msg["target"]["name"] == "controller":
-            exe = msg["executable"]
-    if exe is None:
-        sys.exit("no controller benchmark executable in cargo's output")
+    exe = controller_bench_exe()
 
 print("| spec | C1 `step_into` instructions / step | L1i misses / step |")
 print("|---|---|---|")

@@ -7,20 +7,11 @@ controller --no-run`, the optimized code the benchmark times) and prints, per
 shipped spec and controller, the size of `step_into` in bytes and its
 instruction count (`nm -S`, `objdump -d`; binutils), as a Markdown table.
 """
-import json, re, subprocess, sys
+import re, subprocess
 
-build = subprocess.run(
-    ["cargo", "bench", "-p", "hydrac-codegen", "--bench", "controller", "--no-run",
-     "--message-format=json"],
-    check=True, capture_output=True, text=True).stdout
-exe = None
-for line in build.splitlines():
-    msg = json.loads(line)
-    if msg.get("reason") == "compiler-artifact" and msg.get("executable") \
-            and msg["target"]["name"] == "controller":
-        exe = msg["executable"]
-if exe is None:
-    sys.exit("no controller benchmark executable in cargo's output")
+from controller_bench import controller_bench_exe
+
+exe = controller_bench_exe()
 
 symbols = subprocess.run(["nm", "-S", "-C", exe], check=True, capture_output=True, text=True).stdout
 rows = []

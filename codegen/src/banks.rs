@@ -256,6 +256,17 @@ pub fn find_filter_banks(
     banks
 }
 
+/// The last operation among `inputs` (by node index), after whose `let`
+/// and stores a bank reading them can be called; `None` when every input
+/// is a constant or an argument (stored before the first `let`).
+pub(crate) fn ready_after(graph: &Graph, inputs: &[NodeId]) -> Option<usize> {
+    inputs
+        .iter()
+        .map(|i| i.index())
+        .filter(|&i| matches!(graph.nodes[i], Node::Op(..)))
+        .max()
+}
+
 /// The index of the first node using `of`, if any.
 fn first_use(graph: &Graph, of: NodeId) -> Option<usize> {
     graph
@@ -289,8 +300,14 @@ fn bank_of<E: core::borrow::Borrow<IndexedElement>>(
         roots.push((m.rate, format!("{place}.rate")));
         inputs.push(m.input);
     }
+    // A filter fed by another of the same bank (a cascade) needs that
+    // one's new value before the call: not a bank. (An input that merely
+    // depends on an output is caught below: that use comes before it.)
+    if inputs.iter().any(|i| roots.iter().any(|(r, _)| r == i)) {
+        return None;
+    }
     // Every input is computed before any output is used.
-    let ready = inputs.iter().map(|i| i.index()).max().unwrap_or(0);
+    let ready = ready_after(graph, &inputs).unwrap_or(0);
     let used = roots
         .iter()
         .filter_map(|&(r, _)| first_use(graph, r))

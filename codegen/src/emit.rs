@@ -5,7 +5,7 @@
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 
-use crate::banks::FilterBank;
+use crate::banks::{FilterBank, ready_after};
 use crate::graph::{Graph, Node, NodeId, Op, Stage};
 use crate::model_fns::{OutputShape, TracedFunction};
 
@@ -220,11 +220,22 @@ fn lets(
     }
     let mut done = vec![false; graph.nodes.len()];
     let mut out = Vec::new();
-    out.extend(calls.at_start.iter().cloned());
+    // The calls that need no operation run with the first statement, after
+    // its stage mark (the stage they belong to).
+    let mut at_start = Some(calls.at_start.iter().cloned());
     let mut marker = None;
     for (i, n) in graph.nodes.iter().enumerate() {
         marker = marker_at[i].or(marker);
-        let after = calls.after.get(&i).into_iter().flatten().cloned();
+        let after: Vec<TokenStream> = calls.after.get(&i).into_iter().flatten().cloned().collect();
+        let emitted = matches!(n, Node::Op(..)) && !calls.skip[i];
+        if emitted || !after.is_empty() {
+            if let Some(k) = marker.take() {
+                let k = Literal::usize_unsuffixed(k);
+                let marker = format_ident!("{STAGE_MACRO}");
+                out.push(quote!(#marker!(#k);));
+            }
+            out.extend(at_start.take().into_iter().flatten());
+        }
         let Node::Op(op, _) = n else {
             out.extend(after);
             continue;
@@ -232,11 +243,6 @@ fn lets(
         if calls.skip[i] {
             out.extend(after);
             continue;
-        }
-        if let Some(k) = marker.take() {
-            let k = Literal::usize_unsuffixed(k);
-            let marker = format_ident!("{STAGE_MACRO}");
-            out.push(quote!(#marker!(#k);));
         }
         let t = names.atom(NodeId(i as u32));
         match pair[i] {
@@ -266,12 +272,14 @@ fn lets(
         );
         out.extend(after);
     }
+    out.extend(at_start.into_iter().flatten());
     out
 }
 
 /// Bank calls placed among the `let`s (see [`crate::banks`]).
 struct Calls {
-    /// Statements before the first `let` (banks whose inputs are all leaves).
+    /// Statements with the first one emitted (banks whose inputs are all
+    /// constants or arguments, stored before any `let`), and their copies.
     at_start: Vec<TokenStream>,
     /// Statements after node `i`'s `let` and stores.
     after: std::collections::HashMap<usize, Vec<TokenStream>>,
@@ -419,12 +427,9 @@ pub fn body_into_with(
             let tokens: TokenStream = place.parse().expect("a place is a valid expression");
             names.read_from.insert(*r, tokens);
         }
-        let ready = b.inputs.iter().map(|i| i.index()).max();
-        match ready {
-            Some(i) if matches!(graph.nodes[i], Node::Op(..)) => {
-                calls.after.entry(i).or_default().push(b.call())
-            }
-            _ => calls.at_start.push(b.call()),
+        match ready_after(graph, &b.inputs) {
+            Some(i) => calls.after.entry(i).or_default().push(b.call()),
+            None => calls.at_start.push(b.call()),
         }
     }
     let mut stores: Vec<Vec<&TokenStream>> = vec![Vec::new(); graph.nodes.len()];
@@ -437,8 +442,12 @@ pub fn body_into_with(
         if is_root[o.index()] {
             // Another place of a banked value: copied after the call.
             let from = names.atom(o);
-            let after = calls.after.entry(place_after(banks, o)).or_default();
-            after.push(quote!(#place = #from;));
+            // Behind the call, which was pushed to the same slot first.
+            let copy = quote!(#place = #from;);
+            match place_after(graph, banks, o) {
+                Some(i) => calls.after.entry(i).or_default().push(copy),
+                None => calls.at_start.push(copy),
+            }
         } else {
             stores[o.index()].push(place);
         }
@@ -487,13 +496,13 @@ pub(crate) fn place_text(place: &TokenStream) -> String {
         .collect()
 }
 
-/// The node after which the bank computing `root` is called.
-fn place_after(banks: &[FilterBank], root: NodeId) -> usize {
+/// The node after which the bank computing `root` is called (`None`: at
+/// the start, [`Calls::at_start`]).
+fn place_after(graph: &Graph, banks: &[FilterBank], root: NodeId) -> Option<usize> {
     banks
         .iter()
         .find(|b| b.roots.iter().any(|(r, _)| *r == root))
-        .and_then(|b| b.inputs.iter().map(|i| i.index()).max())
-        .unwrap_or(0)
+        .and_then(|b| ready_after(graph, &b.inputs))
 }
 
 /// The whole `pub fn` of a traced model function for spec `spec`, with its

@@ -3,8 +3,10 @@
 //! traced graph computes.
 
 use hydrac_codegen::banks::find_filter_banks;
+use hydrac_codegen::emit::{StageMarkers, body_into_with};
 use hydrac_codegen::{Expr, Graph, Trace};
 use hydrac_core::arc::filter::{FilterState, SecondOrderFilter, ramp_step, ramp_step_bank};
+use proc_macro2::TokenStream;
 
 /// The next state's place of a previous state's (`out.state.f` → `state.f`).
 fn prev_of(p: &str) -> Option<String> {
@@ -20,9 +22,21 @@ fn trace_filters(
     cols: usize,
     k: &dyn Fn(usize, usize) -> [f64; 8],
 ) -> (Graph, Vec<String>) {
+    trace_filters_fed(rows, cols, k, &|_, _, _, u| u)
+}
+
+/// [`trace_filters`] with element `[i][j]`'s input replaced by
+/// `feed(i, j, the new states traced so far, u)`.
+fn trace_filters_fed(
+    rows: usize,
+    cols: usize,
+    k: &dyn Fn(usize, usize) -> [f64; 8],
+    feed: &dyn Fn(usize, usize, &[FilterState<Expr>], Expr) -> Expr,
+) -> (Graph, Vec<String>) {
     let t = Trace::new();
     let mut outputs: Vec<Expr> = Vec::new();
     let mut places = Vec::new();
+    let mut done = Vec::new();
     for i in 0..rows {
         for j in 0..cols.max(1) {
             let ix = if cols == 0 {
@@ -36,7 +50,9 @@ fn trace_filters(
                 input: t.place(&format!("state.f{ix}.input")),
             };
             let u = Expr::constant(2.0) * s.input + t.place(&format!("w{ix}"));
+            let u = feed(i, j, &done, u);
             let next = ramp_step(&k(i, j), &s, u);
+            done.push(next);
             for (field, e) in [
                 ("input", next.input),
                 ("value", next.value),
@@ -79,10 +95,19 @@ fn rows_of_a_2d_array_with_their_own_coefficients_are_banks_of_their_own() {
     let (graph, places) = trace_filters(3, 4, &|i, _| filter_k(if i == 1 { 25.0 } else { 40.0 }));
     let banks = find_filter_banks(&graph, &places, &prev_of);
     assert_eq!(banks.len(), 3, "{banks:?}");
-    assert_eq!(banks[0].coefficients, filter_k(40.0));
-    assert_eq!(banks[1].coefficients, filter_k(25.0));
-    for b in &banks {
+    for (row, b) in banks.iter().enumerate() {
+        let omega = if row == 1 { 25.0 } else { 40.0 };
+        assert_eq!(b.coefficients, filter_k(omega), "row {row}");
         assert_eq!(b.roots.len(), 8);
+        assert!(
+            b.roots
+                .iter()
+                .all(|(_, p)| p.starts_with(&format!("out.state.f[{row}]["))),
+            "row {row}: {:?}",
+            b.roots
+        );
+        let call = b.call().to_string().replace(' ', "");
+        assert!(call.contains(&format!("&mutout.state.f[{row}]")), "{call}");
     }
     // A whole 2-D array is passed flattened.
     let (graph, places) = trace_filters(3, 4, &|_, _| filter_k(40.0));
@@ -99,21 +124,22 @@ fn a_1d_array_whose_elements_differ_stays_unrolled() {
 
 #[test]
 fn an_update_of_another_shape_is_not_a_bank() {
-    // `x⁺ = k₀·x + k₁·ẋ` without the input terms (a held, unforced filter).
+    // `u − u₋` is formed (as the banked shape forms it) but enters the
+    // value and the rate without the `k₂·u₋` term.
     let t = Trace::new();
     let mut outputs = Vec::new();
     let mut places = Vec::new();
+    let c = Expr::constant;
     for i in 0..3 {
         let x = t.place(&format!("state.f[{i}].value"));
         let xd = t.place(&format!("state.f[{i}].rate"));
-        let u = t.place(&format!("state.f[{i}].input"));
+        let prev_u = t.place(&format!("state.f[{i}].input"));
+        let u = c(2.0) * prev_u + t.place(&format!("w[{i}]"));
+        let du = u - prev_u;
         for (field, e) in [
             ("input", u),
-            (
-                "value",
-                Expr::constant(0.9) * x + Expr::constant(0.002) * xd,
-            ),
-            ("rate", Expr::constant(-3.0) * x + Expr::constant(0.8) * xd),
+            ("value", (c(0.9) * x + c(0.002) * xd) + c(0.01) * du),
+            ("rate", (c(-3.0) * x + c(0.8) * xd) + c(0.5) * du),
         ] {
             outputs.push(e);
             places.push(format!("out.state.f[{i}].{field}"));
@@ -125,8 +151,12 @@ fn an_update_of_another_shape_is_not_a_bank() {
 
 #[test]
 fn the_bank_loop_computes_the_traced_graph_bit_for_bit() {
-    let k = filter_k(40.0);
-    let (graph, places) = trace_filters(6, 0, &|_, _| k);
+    let (graph, places) = trace_filters(6, 0, &|_, _| filter_k(40.0));
+    let banks = find_filter_banks(&graph, &places, &prev_of);
+    assert_eq!(banks.len(), 1);
+    // The coefficients as the bank found them in the graph (the emitted
+    // literals), not as traced.
+    let k = banks[0].coefficients;
     // Inputs in declaration order: per element value, rate, input, w.
     let prev: Vec<FilterState<f64>> = (0..6)
         .map(|i| FilterState {
@@ -162,4 +192,40 @@ fn the_bank_loop_computes_the_traced_graph_bit_for_bit() {
             );
         }
     }
+}
+
+#[test]
+fn a_cascade_within_one_array_is_not_a_bank() {
+    // Column 1 of each row filters column 0's new value (a second stage):
+    // the loop would read column 1's input before column 0 is updated.
+    let (graph, places) = trace_filters_fed(3, 2, &|_, _| filter_k(40.0), &|_, j, done, u| {
+        if j == 1 {
+            done.last().expect("column 0 first").value
+        } else {
+            u
+        }
+    });
+    assert!(find_filter_banks(&graph, &places, &prev_of).is_empty());
+}
+
+#[test]
+fn the_call_comes_after_the_last_computed_input_is_stored() {
+    // Element 0's input is an operation; element 1's a constant the trace
+    // creates after it (constants are numbered when first used).
+    let (graph, places) = trace_filters_fed(2, 0, &|_, _| filter_k(40.0), &|i, _, _, u| {
+        if i == 1 { Expr::constant(3.5) } else { u }
+    });
+    let banks = find_filter_banks(&graph, &places, &prev_of);
+    assert_eq!(banks.len(), 1, "{banks:?}");
+    let tokens: Vec<TokenStream> = places.iter().map(|p| p.parse().unwrap()).collect();
+    let body = body_into_with(&graph, &tokens, StageMarkers::Omit, &banks)
+        .to_string()
+        .replace(' ', "");
+    let store = body
+        .find("out.state.f[0].input=")
+        .expect("element 0's input stored");
+    let call = body.find("ramp_step_bank(").expect("the bank called");
+    assert!(store < call, "{body}");
+    // The banked values are not computed unrolled.
+    assert!(!body.contains("out.state.f[0].value="), "{body}");
 }

@@ -2728,6 +2728,7 @@ pub fn step_into(
     out.state.theta_mech[10][0] = 14000.0;
     out.state.theta_mech[6][2] = 3.0;
     out.state.theta_mech[11][2] = 3.0;
+    // Stage 1: velocity estimator, cylinder kinematics and measured forces
     hydrac_core::arc::filter::ramp_step_bank(
         &[
             0.9316726801816504,
@@ -2777,7 +2778,6 @@ pub fn step_into(
     out.telemetry.qd_est[9] = out.state.velocity[9].rate;
     out.telemetry.qd_est[10] = out.state.velocity[10].rate;
     out.telemetry.qd_est[11] = out.state.velocity[11].rate;
-    // Stage 1: velocity estimator, cylinder kinematics and measured forces
     let t180 = 0.1 * m.q[0];
     let t181 = t180 + 0.17;
     let t182 = 0.00502654824574367 * t181;

@@ -529,6 +529,7 @@ pub fn step_into(
     out.state.theta_head[1][0] = 1.25e-9;
     out.state.theta_rod[0][0] = 1.25e-9;
     out.state.theta_rod[1][0] = 1.25e-9;
+    // Stage 1: velocity estimator, cylinder kinematics and measured forces
     hydrac_core::arc::filter::ramp_step_bank(
         &[
             0.8996545629675095,
@@ -549,7 +550,6 @@ pub fn step_into(
     out.state.filter_mech[1][5].input = out.state.velocity[1].rate;
     out.telemetry.qd_est[0] = out.state.velocity[0].rate;
     out.telemetry.qd_est[1] = out.state.velocity[1].rate;
-    // Stage 1: velocity estimator, cylinder kinematics and measured forces
     let (t30, t31) = libm::sincos(m.q[0]);
     let t32 = 0.24192189559966767 * t31;
     let t33 = 0.9702957262759965 * t30;

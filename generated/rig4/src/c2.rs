@@ -1041,6 +1041,7 @@ pub fn step_into(
     out.state.theta_mech[2][1] = 80.0;
     out.state.theta_mech[3][0] = 24.0;
     out.state.theta_mech[3][1] = 30.0;
+    // Stage 1: velocity estimator, cylinder kinematics and measured forces
     hydrac_core::arc::filter::ramp_step_bank(
         &[
             0.864153478185826,
@@ -1067,7 +1068,6 @@ pub fn step_into(
     out.telemetry.qd_est[1] = out.state.velocity[1].rate;
     out.telemetry.qd_est[2] = out.state.velocity[2].rate;
     out.telemetry.qd_est[3] = out.state.velocity[3].rate;
-    // Stage 1: velocity estimator, cylinder kinematics and measured forces
     let t60 = 0.15 * m.q[0];
     let t61 = t60 + 0.045;
     let t62 = 0.001963495408493621 * t61;

@@ -1050,6 +1050,7 @@ pub fn step_into(
     out.state.theta_mech[2][2] = 80.0;
     out.state.theta_mech[3][0] = 15000.0;
     out.state.theta_mech[3][2] = 30.0;
+    // Stage 1: velocity estimator, cylinder kinematics and measured forces
     hydrac_core::arc::filter::ramp_step_bank(
         &[
             0.864153478185826,
@@ -1076,7 +1077,6 @@ pub fn step_into(
     out.telemetry.qd_est[1] = out.state.velocity[1].rate;
     out.telemetry.qd_est[2] = out.state.velocity[2].rate;
     out.telemetry.qd_est[3] = out.state.velocity[3].rate;
-    // Stage 1: velocity estimator, cylinder kinematics and measured forces
     let t60 = 0.15 * m.q[0];
     let t61 = t60 + 0.045;
     let t62 = 0.001963495408493621 * t61;

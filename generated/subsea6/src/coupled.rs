@@ -1417,6 +1417,7 @@ pub fn step_into(
     out.state.theta_mech[4][1] = 50.0;
     out.state.theta_mech[5][0] = 4000.0;
     out.state.theta_mech[5][2] = 3.0;
+    // Stage 1: velocity estimator, cylinder kinematics and measured forces
     hydrac_core::arc::filter::ramp_step_bank(
         &[
             0.9316726801816504,
@@ -1449,7 +1450,6 @@ pub fn step_into(
     out.telemetry.qd_est[3] = out.state.velocity[3].rate;
     out.telemetry.qd_est[4] = out.state.velocity[4].rate;
     out.telemetry.qd_est[5] = out.state.velocity[5].rate;
-    // Stage 1: velocity estimator, cylinder kinematics and measured forces
     let t90 = 0.06 * m.q[0];
     let t91 = t90 + 0.075;
     let t92 = 0.001963495408493621 * t91;

@@ -25,13 +25,16 @@ fn trace_filters(
     trace_filters_fed(rows, cols, k, &|_, _, _, u| u)
 }
 
+/// Element `[i][j]`'s input from the new states traced before it and `u`.
+type Feed = dyn Fn(usize, usize, &[FilterState<Expr>], Expr) -> Expr;
+
 /// [`trace_filters`] with element `[i][j]`'s input replaced by
 /// `feed(i, j, the new states traced so far, u)`.
 fn trace_filters_fed(
     rows: usize,
     cols: usize,
     k: &dyn Fn(usize, usize) -> [f64; 8],
-    feed: &dyn Fn(usize, usize, &[FilterState<Expr>], Expr) -> Expr,
+    feed: &Feed,
 ) -> (Graph, Vec<String>) {
     let t = Trace::new();
     let mut outputs: Vec<Expr> = Vec::new();

@@ -186,6 +186,13 @@ pub fn find_filter_banks(
             input_at.insert(p.as_str(), NodeId(i as u32));
         }
     }
+    // Each `a − b` by its operands (hash-consing keeps one node per pair).
+    let mut difference: HashMap<(NodeId, NodeId), NodeId> = HashMap::new();
+    for (i, n) in graph.nodes.iter().enumerate() {
+        if let Node::Op(Op::Sub, [a, b, ..]) = *n {
+            difference.entry((a, b)).or_insert(NodeId(i as u32));
+        }
+    }
     let matcher = Matcher { graph };
     // Per array base: its elements by index, matched or not.
     let mut arrays: Vec<(String, Vec<IndexedElement>)> = Vec::new();
@@ -214,10 +221,7 @@ pub fn find_filter_banks(
                 inp(&format!("{prev}.input"))?,
             );
             // The shared `u − u₋`.
-            let du = graph.nodes.iter().position(
-                |n| matches!(*n, Node::Op(Op::Sub, [a, b, ..]) if a == input && b == prev_u),
-            )?;
-            let du = NodeId(du as u32);
+            let du = *difference.get(&(input, prev_u))?;
             let kv = matcher.update(value, x, xd, prev_u, du)?;
             let kr = matcher.update(rate, x, xd, prev_u, du)?;
             Some(Element {

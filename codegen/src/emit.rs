@@ -420,14 +420,19 @@ pub fn body_into_with(
     let mut banked: std::collections::HashSet<(NodeId, &str)> = std::collections::HashSet::new();
     let mut calls = Calls::none(graph);
     let mut is_root = vec![false; graph.nodes.len()];
+    // Per banked node: where its bank is called (`None`: at the start).
+    let mut call_slot: std::collections::HashMap<NodeId, Option<usize>> =
+        std::collections::HashMap::new();
     for b in banks {
+        let slot = ready_after(graph, &b.inputs);
         for (r, place) in &b.roots {
             banked.insert((*r, place.as_str()));
             is_root[r.index()] = true;
+            call_slot.insert(*r, slot);
             let tokens: TokenStream = place.parse().expect("a place is a valid expression");
             names.read_from.insert(*r, tokens);
         }
-        match ready_after(graph, &b.inputs) {
+        match slot {
             Some(i) => calls.after.entry(i).or_default().push(b.call()),
             None => calls.at_start.push(b.call()),
         }
@@ -444,7 +449,7 @@ pub fn body_into_with(
             let from = names.atom(o);
             // Behind the call, which was pushed to the same slot first.
             let copy = quote!(#place = #from;);
-            match place_after(graph, banks, o) {
+            match call_slot[&o] {
                 Some(i) => calls.after.entry(i).or_default().push(copy),
                 None => calls.at_start.push(copy),
             }
@@ -494,15 +499,6 @@ pub(crate) fn place_text(place: &TokenStream) -> String {
         .chars()
         .filter(|c| !c.is_whitespace())
         .collect()
-}
-
-/// The node after which the bank computing `root` is called (`None`: at
-/// the start, [`Calls::at_start`]).
-fn place_after(graph: &Graph, banks: &[FilterBank], root: NodeId) -> Option<usize> {
-    banks
-        .iter()
-        .find(|b| b.roots.iter().any(|(r, _)| *r == root))
-        .and_then(|b| ready_after(graph, &b.inputs))
 }
 
 /// The whole `pub fn` of a traced model function for spec `spec`, with its

@@ -28,13 +28,17 @@
 //!   `(x + y) − y → x`, `c₁·(c₂·x) → (c₁c₂)·x`, constants gathered along
 //!   sums (`(x + c₁) − c₂ → x + (c₁ − c₂)`, `c₁ − (c₂ − x) → x + (c₁ − c₂)`),
 //!   like terms combined (`c₁·x + c₂·x → (c₁ + c₂)·x`; `x + x → 2·x` is
-//!   exact), and `x/c → (1/c)·x` only when `1/c` is exact (c a power of two).
+//!   exact), and `x/c → (1/c)·x` for a constant `c` (exact when c is a
+//!   power of two, otherwise one more rounding, of `1/c`).
 //!   These reorder roundings only; the differential tests bound the effect.
 //! - After dead-code elimination, `sin(x ± c)`/`cos(x ± c)` are expanded by
 //!   angle addition where `sin x` or `cos x` is computed anyway
 //!   ([`share_shifted_trig`]): exact in
 //!   real arithmetic; in `f64` it drops the rounding of `x ± c` and adds
-//!   those of the rounded `sin c`, `cos c` and the products.
+//!   those of the rounded `sin c`, `cos c` and the products. Then
+//!   divisions by one non-constant divisor share its reciprocal
+//!   ([`share_reciprocals`]): `a/d, b/d → r·a, r·b` with `r = 1/d`, one
+//!   more rounding per quotient.
 //! - Commutative operations (`+`, `·`, min, max) order their operands
 //!   canonically, so hash-consing makes `a·b` and `b·a` one node: common
 //!   subexpression elimination comes for free. Dead code is dropped when the
@@ -48,7 +52,8 @@ use std::collections::HashMap;
 use hydrac_core::Scalar;
 
 use crate::graph::{
-    Arg, Graph, Node, NodeId, Op, OpCounts, Stage, live_subgraph, share_shifted_trig,
+    Arg, Graph, Node, NodeId, Op, OpCounts, Stage, live_subgraph, share_reciprocals,
+    share_shifted_trig,
 };
 
 /// Constants closer than this to 0 or ±1 are snapped to it.
@@ -383,7 +388,10 @@ impl Arena {
             (Some(0.0), _) => return self.constant(0.0),
             (_, Some(1.0)) => return a,
             (_, Some(-1.0)) => return self.neg(a),
-            (_, Some(y)) if y != 0.0 && is_power_of_two(libm::fabs(y)) => {
+            // A division costs a multiplication's latency several times
+            // over and cannot be pipelined; `1/c` rounds once (exact when
+            // c is a power of two), the product once more.
+            (_, Some(y)) if has_normal_reciprocal(y) => {
                 let r = self.constant(1.0 / y);
                 return self.mul(r, a);
             }
@@ -461,12 +469,10 @@ impl Arena {
     }
 }
 
-fn is_power_of_two(x: f64) -> bool {
-    let bits = x.to_bits();
-    let exponent = (bits >> 52) & 0x7ff;
-    let mantissa = bits & ((1u64 << 52) - 1);
-    // Normal numbers whose reciprocal is normal too.
-    mantissa == 0 && exponent > 1 && exponent < 0x7fe
+/// `c` and `1/c` are both normal numbers (so `x/c → (1/c)·x` neither
+/// overflows nor loses precision to a subnormal reciprocal).
+fn has_normal_reciprocal(c: f64) -> bool {
+    c.is_normal() && (1.0 / c).is_normal()
 }
 
 /// A tracing session: while it lives, [`Expr`] operations on this thread
@@ -601,7 +607,7 @@ impl Trace {
         };
         // A trace without CSE shows what sharing saves; the pass shares.
         if arena.options.cse {
-            share_shifted_trig(graph)
+            share_reciprocals(share_shifted_trig(graph))
         } else {
             graph
         }

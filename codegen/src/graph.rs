@@ -359,6 +359,83 @@ pub fn share_shifted_trig(g: Graph) -> Graph {
     if rewrite.is_empty() {
         return g;
     }
+    // The rewritten calls (and `x ± c`, if nothing else uses it) are dead
+    // after the rebuild.
+    rewrite_nodes(&g, |b, map, i, node| {
+        let (&(x, c), Node::Op(op, _)) = (rewrite.get(&i)?, node) else {
+            return None;
+        };
+        let x = map[x.index()];
+        let sin_x = b.op(Op::Sin, &[x]);
+        let cos_x = b.op(Op::Cos, &[x]);
+        let cos_c = b.constant(libm::cos(c));
+        let sin_c = b.constant(libm::sin(c));
+        Some(if op == Op::Sin {
+            let a = b.op(Op::Mul, &[cos_c, sin_x]);
+            let d = b.op(Op::Mul, &[sin_c, cos_x]);
+            b.op(Op::Add, &[a.min(d), a.max(d)])
+        } else {
+            let a = b.op(Op::Mul, &[cos_c, cos_x]);
+            let d = b.op(Op::Mul, &[sin_c, sin_x]);
+            b.op(Op::Sub, &[a, d])
+        })
+    })
+}
+
+/// The shared-reciprocal pass: where two or more divisions share a
+/// non-constant divisor `d` (or `1/d` is computed anyway), `r = 1/d` is
+/// computed once and each `a/d` becomes `r·a`. A division's latency and
+/// issue cost are several multiplications' (an `LᵀDL` solve divides every
+/// row by its pivot; a `Dual` quotient divides value and derivative by the
+/// same number). Exact in real arithmetic; in `f64` each quotient rounds
+/// twice instead of once.
+pub fn share_reciprocals(g: Graph) -> Graph {
+    let is_one = |id: NodeId| g.nodes[id.index()].constant() == Some(1.0);
+    // Divisions per non-constant divisor (`1/d` itself among them).
+    let mut divisions: HashMap<NodeId, usize> = HashMap::new();
+    for node in &g.nodes {
+        if let Node::Op(Op::Div, [_, d, ..]) = *node
+            && g.nodes[d.index()].constant().is_none()
+        {
+            *divisions.entry(d).or_default() += 1;
+        }
+    }
+    // Shared: one reciprocal then serves two quotients (or one, and itself).
+    let shared = |d: NodeId| divisions.get(&d).copied().unwrap_or(0) >= 2;
+    if !divisions.keys().any(|&d| shared(d)) {
+        return g;
+    }
+    rewrite_nodes(&g, |b, map, _, node| {
+        let Node::Op(Op::Div, [a, d, ..]) = node else {
+            return None;
+        };
+        if !shared(d) {
+            return None;
+        }
+        let one = b.constant(1.0);
+        let r = b.op(Op::Div, &[one, map[d.index()]]);
+        if is_one(a) {
+            return Some(r);
+        }
+        // Constants on the left of `·`, otherwise by id, as traced.
+        let x = map[a.index()];
+        let pair = if g.nodes[a.index()].constant().is_some() {
+            [x, r]
+        } else {
+            [x.min(r), x.max(r)]
+        };
+        Some(b.op(Op::Mul, &pair))
+    })
+}
+
+/// `g` rebuilt node by node in order, with the stage marks carried over:
+/// `rewrite(builder, map, i, node)` gives node `i`'s replacement built from
+/// the new ids in `map` (the nodes before `i`), or `None` to copy it with
+/// its operands mapped. Nodes the rewrites leave unused are dropped.
+fn rewrite_nodes(
+    g: &Graph,
+    mut rewrite: impl FnMut(&mut Builder, &[NodeId], usize, Node) -> Option<NodeId>,
+) -> Graph {
     let mut b = Builder::default();
     let mut map = vec![NodeId(0); g.nodes.len()];
     let mut stages = g.stages.clone();
@@ -368,36 +445,23 @@ pub fn share_shifted_trig(g: Graph) -> Graph {
             stages[next_stage].first = b.nodes.len() as u32;
             next_stage += 1;
         }
-        map[i] = match (rewrite.get(&i), *node) {
-            (Some(&(x, c)), Node::Op(op, _)) => {
-                let x = map[x.index()];
-                let sin_x = b.op(Op::Sin, &[x]);
-                let cos_x = b.op(Op::Cos, &[x]);
-                let cos_c = b.constant(libm::cos(c));
-                let sin_c = b.constant(libm::sin(c));
-                if op == Op::Sin {
-                    let a = b.op(Op::Mul, &[cos_c, sin_x]);
-                    let d = b.op(Op::Mul, &[sin_c, cos_x]);
-                    b.op(Op::Add, &[a.min(d), a.max(d)])
-                } else {
-                    let a = b.op(Op::Mul, &[cos_c, cos_x]);
-                    let d = b.op(Op::Mul, &[sin_c, sin_x]);
-                    b.op(Op::Sub, &[a, d])
+        map[i] = match rewrite(&mut b, &map, i, *node) {
+            Some(id) => id,
+            None => match *node {
+                Node::Op(op, args) => {
+                    let args: Vec<NodeId> =
+                        args[..op.arity()].iter().map(|a| map[a.index()]).collect();
+                    b.op(op, &args)
                 }
-            }
-            (_, Node::Op(op, args)) => {
-                let args: Vec<NodeId> = args[..op.arity()].iter().map(|a| map[a.index()]).collect();
-                b.op(op, &args)
-            }
-            (_, leaf) => b.node(leaf),
+                leaf => b.node(leaf),
+            },
         };
     }
     let outputs: Vec<NodeId> = g.outputs.iter().map(|o| map[o.index()]).collect();
     for s in &mut stages[next_stage..] {
         s.first = b.nodes.len() as u32;
     }
-    // The rewritten calls (and `x ± c`, if nothing else uses it) are dead now.
-    b.finish(&g, outputs, stages)
+    b.finish(g, outputs, stages)
 }
 
 /// Builds a graph node by node, sharing identical nodes.

@@ -12,15 +12,16 @@
 //! - [`mass_matrix`] (CRBA), [`coriolis_matrix`] (columns of the Slotine–Li
 //!   pass with `w = e_k`), [`gravity`], [`forward_dynamics`] (CRBA + the
 //!   generic [`ldlt_solve`]), [`kinetic_energy`], [`potential_energy`],
-//!   [`forward_kinematics`].
+//!   [`forward_kinematics`], [`momentum_and_rate`] (`M·q̇` and `Ṁ·q̇` in one
+//!   O(n) pass).
 //!
 //! All functions are generic over [`Scalar`], never branch on a value, and
 //! allocate nothing. Vectors are `[S; N]` with `N` the model capacity; only
 //! the first `model.dof()` entries are read or written (the rest are zero).
 
 use crate::model::{JointKind, JointModel, Model};
-use crate::scalar::Scalar;
-use crate::spatial::{Force, Mat3, Motion, RigidInertia, Transform, Vec3};
+use crate::scalar::{Dual, Scalar};
+use crate::spatial::{Force, Mat3, Motion, RigidInertia, Vec3};
 
 pub mod frames;
 pub mod reference;
@@ -342,31 +343,144 @@ pub fn coriolis_torque<S: Scalar, const N: usize>(m: &Model<N>, q: &[S; N], qd: 
     ne_impl(m, q, qd, None, &[S::zero(); N], false)
 }
 
-/// Joint-space inertia matrix `M(q)` by the composite-rigid-body algorithm
-/// (symmetric; entries beyond `dof` are zero).
-pub fn mass_matrix<S: Scalar, const N: usize>(m: &Model<N>, q: &[S; N]) -> JointMatrix<S, N> {
-    let joints = m.joints();
-    let mut xs = [Transform::identity(); N];
-    let mut ic = [RigidInertia::zero(); N];
-    for (i, j) in joints.iter().enumerate() {
-        xs[i] = j.transform(q[i]);
-        ic[i] = link_inertia(j);
+/// The generalized momentum `M(q)·q̇` and its rate at fixed `q̇`,
+/// `Ṁ(q,q̇)·q̇`: `M(q)·q̇` is the gravity-free [`rnea`]`(q, 0, q̇)`, and one
+/// such O(n) pass on duals seeded with `q̇` gives both. (Through `Ṁ` it
+/// takes one CRBA on duals and n² products.)
+pub fn momentum_and_rate<S: Scalar, const N: usize>(
+    m: &Model<N>,
+    q: &[S; N],
+    qd: &[S; N],
+) -> ([S; N], [S; N]) {
+    let mut q_dual = [Dual::constant(S::zero()); N];
+    let mut acc = [Dual::constant(S::zero()); N];
+    for i in 0..N {
+        q_dual[i] = Dual {
+            re: q[i],
+            eps: qd[i],
+        };
+        acc[i] = Dual::constant(qd[i]);
     }
-    for (i, j) in joints.iter().enumerate().rev() {
-        if let Some(p) = j.parent {
-            let child = ic[i].transform_to_parent(&xs[i]);
-            ic[p] = ic[p].add(&child);
+    let rest = [Dual::constant(S::zero()); N];
+    let p = ne_impl(m, &q_dual, &rest, None, &acc, false);
+    (p.map(|x| x.re), p.map(|x| x.eps))
+}
+
+/// `Rz(θ)·J·Rz(θ)ᵀ` of a symmetric `J`, from `(c, s) = (cos θ, sin θ)`.
+#[inline]
+fn rz_sandwich<S: Scalar>(c: S, s: S, j: &Mat3<S>) -> Mat3<S> {
+    let [[a, b, e], [_, d, f], [_, _, g]] = j.0;
+    let (cc, ss, cs) = (c * c, s * s, c * s);
+    let xx = cc * a - (cs + cs) * b + ss * d;
+    let yy = ss * a + (cs + cs) * b + cc * d;
+    let xy = cs * (a - d) + (cc - ss) * b;
+    let xz = c * e - s * f;
+    let yz = s * e + c * f;
+    Mat3([[xx, xy, xz], [xy, yy, yz], [xz, yz, g]])
+}
+
+/// `C·K·Cᵀ` of a symmetric `K` (the upper triangle, mirrored).
+#[inline]
+fn sandwich<S: Scalar>(c: &Mat3<S>, k: &Mat3<S>) -> Mat3<S> {
+    let ck = c.mul(k);
+    let mut out = Mat3::zero();
+    for a in 0..3 {
+        for b in a..3 {
+            let mut t = S::zero();
+            for i in 0..3 {
+                t += ck.0[a][i] * c.0[b][i];
+            }
+            out.0[a][b] = t;
+            out.0[b][a] = t;
         }
     }
-    let mut mm = [[S::zero(); N]; N];
+    out
+}
+
+/// Joint-space inertia matrix `M(q)` by the composite-rigid-body algorithm
+/// in the Newton–Euler frames and regrouped inertias of [`NeFrames`]
+/// (symmetric; entries beyond `dof` are zero): each link's composite mass,
+/// first moment and rotational inertia about its origin, gathered towards
+/// the root, then per joint the momentum of the composite body moving with
+/// that joint alone, carried up the chain and projected on each ancestor's
+/// axis. 3-vectors only, like [`rnea`]; the spatial algorithm it replaces is
+/// [`reference::mass_matrix`].
+pub fn mass_matrix<S: Scalar, const N: usize>(m: &Model<N>, q: &[S; N]) -> JointMatrix<S, N> {
+    let local;
+    let fr = ne_frames!(m, local);
+    let joints = m.joints();
+    let mut place = [Placement {
+        rot: Mat3::identity(),
+        cs: (S::one(), S::zero()),
+        pos: Vec3::zero(),
+    }; N];
+    let mut mass = [S::zero(); N];
+    let mut moment = [Vec3::zero(); N];
+    let mut inertia = [Mat3::zero(); N];
     for (i, j) in joints.iter().enumerate() {
-        let mut f = ic[i].mul_motion(&joint_motion(j, S::one()));
-        mm[i][i] = project(j, &f);
+        let l = &fr.links[i];
+        place[i] = Placement::new(j, l, q[i]);
+        mass[i] = S::from_f64(l.mass);
+        moment[i] = Vec3::from_f64(l.first_moment);
+        inertia[i] = Mat3::from_f64(l.inertia);
+    }
+    for (i, j) in joints.iter().enumerate().rev() {
+        let Some(p) = j.parent else { continue };
+        let x = &place[i];
+        let mi = mass[i];
+        // The child's first moment and inertia turned into the parent's
+        // axes, then shifted to its origin (r: the child origin there):
+        // J' = R·J·Rᵀ + m(|r|²·1 − r·rᵀ) + 2(r·h')·1 − (r·h'ᵀ + h'·rᵀ).
+        let h = x.in_parent(j.kind, &moment[i]);
+        let turned = match j.kind {
+            JointKind::Revolute => rz_sandwich(x.cs.0, x.cs.1, &inertia[i]),
+            JointKind::Prismatic => inertia[i],
+        };
+        let mut jp = sandwich(&x.rot, &turned);
+        let r = x.pos;
+        let diagonal = mi * r.dot(&r) + S::from_f64(2.0) * r.dot(&h);
+        for a in 0..3 {
+            for b in a..3 {
+                let mut t =
+                    jp.0[a][b] - (mi * r.0[a] * r.0[b] + (r.0[a] * h.0[b] + h.0[a] * r.0[b]));
+                if a == b {
+                    t += diagonal;
+                }
+                jp.0[a][b] = t;
+                jp.0[b][a] = t;
+            }
+        }
+        mass[p] += mi;
+        moment[p] = moment[p] + r.scale(mi) + h;
+        inertia[p] = inertia[p].add(&jp);
+    }
+    let mut mm = [[S::zero(); N]; N];
+    let axis_part = |kind: JointKind, f: &Vec3<S>, n: &Vec3<S>| match kind {
+        JointKind::Revolute => n.0[2],
+        JointKind::Prismatic => f.0[2],
+    };
+    for (i, j) in joints.iter().enumerate() {
+        // The composite body's momentum (force f, moment n about the link
+        // origin) at unit rate of joint i alone.
+        let (mut f, mut n) = match j.kind {
+            JointKind::Revolute => (
+                Vec3([-moment[i].0[1], moment[i].0[0], S::zero()]),
+                Vec3([inertia[i].0[0][2], inertia[i].0[1][2], inertia[i].0[2][2]]),
+            ),
+            JointKind::Prismatic => (
+                Vec3([S::zero(), S::zero(), mass[i]]),
+                Vec3([moment[i].0[1], -moment[i].0[0], S::zero()]),
+            ),
+        };
+        mm[i][i] = axis_part(j.kind, &f, &n);
         let mut k = i;
         while let Some(p) = joints[k].parent {
-            f = xs[k].transpose_apply_force(&f);
+            let x = &place[k];
+            let fp = x.in_parent(joints[k].kind, &f);
+            n = x.in_parent(joints[k].kind, &n) + x.pos.cross(&fp);
+            f = fp;
             k = p;
-            let e = project(&joints[k], &f);
+            let e = axis_part(joints[k].kind, &f, &n);
             mm[i][k] = e;
             mm[k][i] = e;
         }
@@ -397,49 +511,56 @@ pub fn coriolis_matrix<S: Scalar, const N: usize>(
 }
 
 /// Solves `A·x = b` for the symmetric positive definite leading `n × n`
-/// block of `a` by an LDLᵀ factorisation (no pivoting, no square roots, no
-/// branches on values). Entries of `x` beyond `n` are zero.
+/// block of `a` by an `LᵀDL` factorisation (Featherstone's, RBDA §6.5: `L`
+/// unit lower triangular, eliminated from the last row up; no pivoting, no
+/// square roots, no branches on values). Entries of `x` beyond `n` are zero.
+///
+/// Eliminating from the last index up is what a mass matrix wants: its
+/// joints number parents before children, so row `k`'s nonzeros are `k`'s
+/// ancestors and every update lands on an entry that is already nonzero —
+/// no fill-in between the branches of a tree (in `LDLᵀ` order the two arms
+/// of a dual-arm machine fill each other's block). Traced, the zeros fold
+/// away; over `f64` the work is the same as `LDLᵀ`'s.
+#[allow(clippy::needless_range_loop)] // triangular loops read best indexed
 pub fn ldlt_solve<S: Scalar, const N: usize>(
     a: &JointMatrix<S, N>,
     b: &[S; N],
     n: usize,
 ) -> [S; N] {
     let n = n.min(N);
-    // Factor in place: l[i][j] (j < i) holds L, d[j] holds D.
+    // Factor in place, lower triangle: l[k][i] (i < k) holds L, l[k][k] D.
     let mut l = *a;
-    let mut d = [S::zero(); N];
-    for j in 0..n {
-        let mut dj = l[j][j];
-        for k in 0..j {
-            dj -= l[j][k] * l[j][k] * d[k];
+    let mut row = [S::zero(); N];
+    for k in (0..n).rev() {
+        let dk = l[k][k];
+        for i in 0..k {
+            // D_k·L_ki, then L_ki.
+            row[i] = l[k][i];
+            l[k][i] = row[i] / dk;
         }
-        d[j] = dj;
-        for i in (j + 1)..n {
-            let mut s = l[i][j];
-            for k in 0..j {
-                s -= l[i][k] * l[j][k] * d[k];
+        for i in 0..k {
+            for j in 0..=i {
+                l[i][j] -= l[k][i] * row[j];
             }
-            l[i][j] = s / dj;
         }
     }
-    // L·y = b, D·z = y, Lᵀ·x = z.
-    let mut x = [S::zero(); N];
+    // Lᵀ·z = b (from the last row up), D·y = z, L·x = y.
+    let mut x = *b;
+    for v in &mut x[n..] {
+        *v = S::zero();
+    }
+    for k in (0..n).rev() {
+        for i in 0..k {
+            x[i] -= l[k][i] * x[k];
+        }
+    }
     for i in 0..n {
-        let mut s = b[i];
+        x[i] /= l[i][i];
+    }
+    for i in 0..n {
         for k in 0..i {
-            s -= l[i][k] * x[k];
+            x[i] -= l[i][k] * x[k];
         }
-        x[i] = s;
-    }
-    for i in 0..n {
-        x[i] /= d[i];
-    }
-    for i in (0..n).rev() {
-        let mut s = x[i];
-        for k in (i + 1)..n {
-            s -= l[k][i] * x[k];
-        }
-        x[i] = s;
     }
     x
 }

@@ -1,7 +1,8 @@
 //! The optimizer's rules one at a time: constant folding and snapping,
 //! identities, negation absorption, canonical operand order (CSE), DCE,
 //! operation counts, the angle-addition pass, the emitter's `sincos`,
-//! in-place stores and stage markers, and misuse of the tracing session.
+//! in-place stores and stage markers, reciprocals of constant and shared
+//! divisors, and misuse of the tracing session.
 
 use core::f64::consts::{FRAC_PI_2, PI};
 
@@ -303,6 +304,49 @@ fn a_shifted_angle_alone_keeps_its_call() {
     let [x] = t.input::<1>("x");
     let g = t.finish(&[(x + c(0.8)).sin(), x.sin(), x.cos()]);
     assert_eq!(g.counts().trig, 3);
+}
+
+#[test]
+fn dividing_by_a_constant_multiplies_by_its_reciprocal() {
+    let t = Trace::new();
+    let [x] = t.input::<1>("x");
+    let q = x / c(0.02);
+    let exact = x / c(-4.0);
+    // A denormal reciprocal would lose digits: that division stays.
+    let huge = x / c(1e308);
+    let g = t.finish(&[q, exact, huge]);
+    assert_eq!(g.counts().div, 1);
+    assert_eq!(g.counts().mul, 2);
+    for v in [-3.7, 1e-9, 0.5, 123.25] {
+        let got = g.eval(&[&[v]]);
+        assert!((got[0] - v / 0.02).abs() <= f64::EPSILON * (v / 0.02).abs());
+        assert_eq!(got[1], v / -4.0);
+        assert_eq!(got[2], v / 1e308);
+    }
+}
+
+#[test]
+fn divisions_by_one_divisor_share_its_reciprocal() {
+    let t = Trace::new();
+    let [x, y, d, e] = t.input::<4>("x");
+    let outs = [x / d, y / d, c(3.0) / d, x / e];
+    let g = t.finish(&outs);
+    // 1/d once (three quotients become products), x/e alone stays a division.
+    assert_eq!(g.counts().div, 2);
+    assert_eq!(g.counts().mul, 3);
+    for [xv, yv, dv, ev] in [[1.5, -2.0, 0.3, 7.0], [1e3, 4e-3, -9.5, 0.125]] {
+        let got = g.eval(&[&[xv, yv, dv, ev]]);
+        let want = [xv / dv, yv / dv, 3.0 / dv, xv / ev];
+        for (g, w) in got.iter().zip(want) {
+            assert!((g - w).abs() <= 2.0 * f64::EPSILON * w.abs(), "{g} vs {w}");
+        }
+        assert_eq!(got[3], want[3]);
+    }
+    // A lone division keeps its one operation.
+    let t = Trace::new();
+    let [x, d] = t.input::<2>("x");
+    let g = t.finish(&[x / d]);
+    assert_eq!((g.counts().div, g.counts().mul), (1, 0));
 }
 
 #[test]

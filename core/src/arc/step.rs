@@ -3,11 +3,11 @@
 use super::cylinder_law::{ForceDemand, cylinder_command};
 use super::law;
 use super::period::{Cylinder, Period, offside_force};
-use crate::dynamics::{gravity, ldlt_solve, mass_matrix, rnea};
+use crate::dynamics::{gravity, ldlt_solve, mass_matrix, momentum_and_rate, rnea};
 use crate::friction::FrictionLever;
 use crate::hydraulics::{cylinder_force, inlet_demand, leakage_flow};
 use crate::model::Model;
-use crate::scalar::{Dual, Scalar};
+use crate::scalar::Scalar;
 
 use super::adaptation::{initial_covariance, nominal, rls_update};
 use super::filter::{FilterState, SecondOrderFilter};
@@ -287,31 +287,18 @@ struct RigidBody<S, const N: usize> {
     ct_qd: [S; N],
 }
 
-/// Stage 3: M and Ṁ (one CRBA on duals seeded with q̇), G, C q̇ + G; the
-/// momentum M q̇ and Cᵀq̇ = Ṁ q̇ − C q̇.
+/// Stage 3: M (CRBA), G, C q̇ + G; the momentum M q̇ and its rate Ṁ q̇ (one
+/// gravity-free Newton–Euler pass on duals), and Cᵀq̇ = Ṁ q̇ − C q̇.
 fn rigid_body<S: Scalar, const N: usize>(cx: &Period<'_, S, N>, qd: &[S; N]) -> RigidBody<S, N> {
     let Period { model, m, dof, .. } = *cx;
     let q = &m.q;
-    let mut q_dual = [Dual::constant(S::zero()); N];
-    for ((d, q), v) in q_dual.iter_mut().zip(q).zip(qd) {
-        *d = Dual { re: *q, eps: *v };
-    }
-    let mm_dual = mass_matrix(model, &q_dual);
-    let mut mass = [[S::zero(); N]; N];
+    let mass = mass_matrix(model, q);
     let grav = gravity(model, q);
     let bias = rnea(model, q, qd, &zeros::<S, N>());
-    let mut momentum = zeros::<S, N>();
+    let (momentum, mdq) = momentum_and_rate(model, q, qd);
     let mut ct_qd = zeros::<S, N>();
     for i in 0..dof {
-        let mut p = S::zero();
-        let mut mdq = S::zero();
-        for k in 0..dof {
-            mass[i][k] = mm_dual[i][k].re;
-            p += mm_dual[i][k].re * qd[k];
-            mdq += mm_dual[i][k].eps * qd[k];
-        }
-        momentum[i] = p;
-        ct_qd[i] = mdq - (bias[i] - grav[i]);
+        ct_qd[i] = mdq[i] - (bias[i] - grav[i]);
     }
     RigidBody {
         mass,
@@ -622,7 +609,10 @@ pub fn arc_step<S: Scalar, const N: usize>(
     );
     let (ps, flow_head_act, flow_rod_act) = supply_and_flows(&cx, &mut next);
 
-    S::begin_stage("3: rigid-body terms M, Ṁ, G and the bias C + G", None);
+    S::begin_stage(
+        "3: rigid-body terms M, G, the bias C + G, the momentum M q̇ and its rate",
+        None,
+    );
     let rb = rigid_body(&cx, &qd);
 
     S::begin_stage("4: adaptation on filtered regressors (§6.6)", None);

@@ -1,13 +1,13 @@
-//! The spatial (Featherstone) RNEA and Slotine–Li pass that
-//! [`rnea`](super::rnea) and [`passivity_rnea`](super::passivity_rnea)
-//! replaced: 6-D motion and force vectors, Plücker transforms, the link
-//! inertias as given. Kept as the reference the property tests and the
+//! The spatial (Featherstone) RNEA, Slotine–Li pass and CRBA that
+//! [`rnea`](super::rnea), [`passivity_rnea`](super::passivity_rnea) and
+//! [`mass_matrix`](super::mass_matrix) replaced: 6-D motion and force
+//! vectors, Plücker transforms, the link inertias as given. Kept as the reference the property tests and the
 //! benchmarks compare the Newton–Euler passes with.
 
-use super::{base_acceleration, joint_motion, link_inertia, project};
+use super::{JointMatrix, base_acceleration, joint_motion, link_inertia, project};
 use crate::model::Model;
 use crate::scalar::Scalar;
-use crate::spatial::{Force, Motion, Transform};
+use crate::spatial::{Force, Motion, RigidInertia, Transform};
 
 /// Sums body forces towards the root and projects them on the joints.
 #[inline]
@@ -118,4 +118,36 @@ fn passivity_impl<S: Scalar, const N: usize>(
 /// `C(q,q̇)·q̇` by the spatial pass (no gravity).
 pub fn coriolis_torque<S: Scalar, const N: usize>(m: &Model<N>, q: &[S; N], qd: &[S; N]) -> [S; N] {
     rnea_impl(m, q, qd, &[S::zero(); N], false)
+}
+
+/// Joint-space inertia matrix `M(q)` by the composite-rigid-body algorithm,
+/// spatial (symmetric; entries beyond `dof` are zero).
+pub fn mass_matrix<S: Scalar, const N: usize>(m: &Model<N>, q: &[S; N]) -> JointMatrix<S, N> {
+    let joints = m.joints();
+    let mut xs = [Transform::identity(); N];
+    let mut ic = [RigidInertia::zero(); N];
+    for (i, j) in joints.iter().enumerate() {
+        xs[i] = j.transform(q[i]);
+        ic[i] = link_inertia(j);
+    }
+    for (i, j) in joints.iter().enumerate().rev() {
+        if let Some(p) = j.parent {
+            let child = ic[i].transform_to_parent(&xs[i]);
+            ic[p] = ic[p].add(&child);
+        }
+    }
+    let mut mm = [[S::zero(); N]; N];
+    for (i, j) in joints.iter().enumerate() {
+        let mut f = ic[i].mul_motion(&joint_motion(j, S::one()));
+        mm[i][i] = project(j, &f);
+        let mut k = i;
+        while let Some(p) = joints[k].parent {
+            f = xs[k].transpose_apply_force(&f);
+            k = p;
+            let e = project(&joints[k], &f);
+            mm[i][k] = e;
+            mm[k][i] = e;
+        }
+    }
+    mm
 }

@@ -96,6 +96,28 @@ proptest! {
     }
 
     #[test]
+    fn momentum_and_rate_match_the_mass_matrix_and_its_rate((seed, n, q, qd, _, _) in case()) {
+        let model = random_model(seed, n);
+        // Reference: M and Ṁ (CRBA on duals along q̇) times q̇.
+        let md = mass_matrix(&model, &dual_along(&q, &qd));
+        let (p, pd) = momentum_and_rate(&model, &q, &qd);
+        let vmax = qd.iter().fold(0.0_f64, |a, &b| a.max(b.abs())).max(1e-3);
+        let m_scale = scale_of(&md.map(|r| r.map(|x| x.re)));
+        let md_scale = scale_of(&md.map(|r| r.map(|x| x.eps)));
+        for i in 0..n {
+            let p_ref: f64 = (0..n).map(|k| md[i][k].re * qd[k]).sum();
+            let pd_ref: f64 = (0..n).map(|k| md[i][k].eps * qd[k]).sum();
+            prop_assert!((p[i] - p_ref).abs() <= 1e-12 * m_scale * vmax * n as f64,
+                "M q̇ [{}] = {} vs {}", i, p[i], p_ref);
+            prop_assert!((pd[i] - pd_ref).abs() <= 1e-12 * md_scale.max(m_scale * vmax) * vmax * n as f64,
+                "Ṁ q̇ [{}] = {} vs {}", i, pd[i], pd_ref);
+        }
+        for i in n..N {
+            prop_assert_eq!((p[i], pd[i]), (0.0, 0.0));
+        }
+    }
+
+    #[test]
     fn christoffel_symmetry((seed, n, q, v, w, _) in case()) {
         // The Slotine–Li C is the Christoffel one: C(q, v)·w = C(q, w)·v.
         let model = random_model(seed, n);
@@ -329,6 +351,16 @@ proptest! {
         assert_equal_to(&passivity_rnea(&model, &q, &v, &w, &a), &want_p, n, 1e-12, "passivity_rnea")?;
         let want_c = reference::coriolis_torque(&model, &q, &v);
         assert_equal_to(&coriolis_torque(&model, &q, &v), &want_c, n, 1e-12, "coriolis_torque")?;
+        // The CRBA, normwise over the whole matrix.
+        let want_m = reference::mass_matrix(&model, &q);
+        let got_m = mass_matrix(&model, &q);
+        let m_scale = scale_of(&want_m);
+        for i in 0..N {
+            for k in 0..N {
+                prop_assert!((got_m[i][k] - want_m[i][k]).abs() <= 1e-12 * m_scale,
+                    "mass_matrix ({}, {}): {} vs {} (scale {})", i, k, got_m[i][k], want_m[i][k], m_scale);
+            }
+        }
         // Stale frames (after joints_mut) are rebuilt per call: same numbers.
         let fresh = rnea(&model, &q, &v, &a);
         let _ = model.joints_mut();

@@ -94,14 +94,14 @@ pub fn passivity_rnea(
 /// positive definite (kg·m², kg·m or kg).
 ///
 /// Spec `planar2`; traced from `hydrac_core::dynamics::mass_matrix`. 5 operations after folding,
-/// CSE and DCE (2 add, 2 mul, 0 div, 0 sqrt, 1 trig, 0 other); 612 as traced.
+/// CSE and DCE (2 add, 2 mul, 0 div, 0 sqrt, 1 trig, 0 other); 267 as traced.
 #[must_use]
 pub fn mass_matrix(q: &[f64; 2]) -> [[f64; 2]; 2] {
     let [_, q1] = *q;
     let t0 = libm::cos(q1);
     let t1 = 6.5001999999999995 * t0;
-    let t2 = -13.000399999999999 * t0;
-    let t3 = 24.674742860000002 - t2;
+    let t2 = 13.000399999999999 * t0;
+    let t3 = t2 + 24.67474286;
     let t4 = t1 + 4.00804286;
     [[t3, t4], [t4, 4.00804286]]
 }

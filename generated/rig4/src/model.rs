@@ -661,142 +661,110 @@ pub fn passivity_rnea(
 /// Joint-space inertia matrix `M(q)` (composite-rigid-body algorithm), row-major, symmetric
 /// positive definite (kg·m², kg·m or kg).
 ///
-/// Spec `rig4`; traced from `hydrac_core::dynamics::mass_matrix`. 129 operations after folding, CSE
-/// and DCE (61 add, 60 mul, 0 div, 0 sqrt, 6 trig, 2 other); 1713 as traced.
+/// Spec `rig4`; traced from `hydrac_core::dynamics::mass_matrix`. 97 operations after folding, CSE
+/// and DCE (41 add, 50 mul, 0 div, 0 sqrt, 6 trig, 0 other); 955 as traced.
 #[must_use]
 pub fn mass_matrix(q: &[f64; 4]) -> [[f64; 4]; 4] {
     let [_, q1, q2, q3] = *q;
-    let (t0, t1) = libm::sincos(q1);
-    let (t2, t3) = libm::sincos(q2);
-    let (t4, t5) = libm::sincos(q3);
-    let t6 = 1.7999999999999998 * t5;
-    let t7 = 0.96 * t4;
-    let t8 = t6 + t7;
-    let t9 = 1.7999999999999998 * t4;
-    let t10 = -0.96 * t5;
-    let t11 = t9 + t10;
-    let t12 = 0.2618 * t5;
-    let t13 = 0.14400000000000002 * t4;
-    let t14 = -0.14400000000000002 * t4;
-    let t15 = t12 + t14;
-    let t16 = 0.14400000000000002 * t5;
-    let t17 = -0.48250000000000004 * t4;
-    let t18 = t16 + t17;
-    let t19 = 0.2618 * t4;
-    let t20 = t16 + t19;
-    let t21 = 0.48250000000000004 * t5;
-    let t22 = t13 + t21;
-    let t23 = t5 * t15;
-    let t24 = t4 * t18;
-    let t25 = t23 - t24;
-    let t26 = t4 * t15;
-    let t27 = t5 * t18;
-    let t28 = t26 + t27;
-    let t29 = t5 * t20;
-    let t30 = t4 * t22;
-    let t31 = t29 - t30;
-    let t32 = t4 * t20;
-    let t33 = t5 * t22;
-    let t34 = t32 + t33;
-    let t35 = 0.9 * t11;
-    let t36 = -0.9 * t8;
-    let t37 = -1.8 * t8;
-    let t38 = t37 - 9.72;
-    let t39 = t28 - t35;
-    let t40 = t31 - t35;
-    let t41 = t34 - t38;
-    let t42 = t8 + 20.8;
-    let t43 = t11 + 0.5;
-    let t44 = t25 + 0.053300000000000285;
-    let t45 = t39 - 0.2;
-    let t46 = 15.9463 - t37;
-    let t47 = t40 - 0.2;
-    let t48 = t41 + 5.7010000000000005;
-    let t49 = t3 * t42;
-    let t50 = t2 * t43;
-    let t51 = t49 - t50;
-    let t52 = t2 * t42;
-    let t53 = t3 * t43;
-    let t54 = t52 + t53;
-    let t55 = t3 * t44;
-    let t56 = t2 * t47;
-    let t57 = t55 - t56;
-    let t58 = t3 * t45;
-    let t59 = t2 * t48;
-    let t60 = t58 - t59;
-    let t61 = t2 * t44;
-    let t62 = t3 * t47;
-    let t63 = t61 + t62;
-    let t64 = t2 * t45;
-    let t65 = t3 * t48;
-    let t66 = t64 + t65;
-    let t67 = t3 * t57;
-    let t68 = t2 * t60;
-    let t69 = t67 - t68;
-    let t70 = t2 * t57;
-    let t71 = t3 * t60;
-    let t72 = t70 + t71;
-    let t73 = t3 * t63;
-    let t74 = t2 * t66;
-    let t75 = t73 - t74;
-    let t76 = t2 * t63;
-    let t77 = t3 * t66;
+    let (t1, t0) = libm::sincos(q1);
+    let (t3, t2) = libm::sincos(q2);
+    let t4 = q3 - 0.4899573262537284;
+    let (t6, t5) = libm::sincos(t4);
+    let t7 = 2.04 * t5;
+    let t8 = 2.04 * t6;
+    let t9 = t5 * t5;
+    let t10 = t6 * t6;
+    let t11 = t5 * t6;
+    let t12 = -0.3621200692041524 * t9;
+    let t13 = -0.022837370242214633 * t11;
+    let t14 = t12 - t13;
+    let t15 = -0.3621200692041524 * t10;
+    let t16 = t13 + t15;
+    let t17 = -0.3621200692041524 * t11;
+    let t18 = t9 - t10;
+    let t19 = -0.011418685121107316 * t18;
+    let t20 = t17 + t19;
+    let t21 = 1.836 * t5;
+    let t22 = 3.672 * t5;
+    let t23 = 1.836 * t6;
+    let t24 = t20 - t23;
+    let t25 = t16 + t22;
+    let t26 = t7 + 20.8;
+    let t27 = t8 + 0.5;
+    let t28 = t14 - 15.367700000000001;
+    let t29 = t24 - 0.20000000000000004;
+    let t30 = t22 + 15.9463;
+    let t31 = t2 * t26;
+    let t32 = t3 * t27;
+    let t33 = t31 - t32;
+    let t34 = t3 * t26;
+    let t35 = t2 * t27;
+    let t36 = t34 + t35;
+    let t37 = t2 * t2;
+    let t38 = t3 * t3;
+    let t39 = t2 * t3;
+    let t40 = t28 * t37;
+    let t41 = 2.0 * t39;
+    let t42 = t29 * t41;
+    let t43 = t40 - t42;
+    let t44 = t25 * t38;
+    let t45 = t43 + t44;
+    let t46 = t28 * t38;
+    let t47 = t42 + t46;
+    let t48 = t25 * t37;
+    let t49 = t47 + t48;
+    let t50 = t28 - t25;
+    let t51 = t39 * t50;
+    let t52 = t37 - t38;
+    let t53 = t29 * t52;
+    let t54 = t51 + t53;
+    let t55 = 1.2 * t33;
+    let t56 = 2.4 * t33;
+    let t57 = 1.2 * t36;
+    let t58 = t54 - t57;
+    let t59 = t49 + t56;
+    let t60 = t30 + t56;
+    let t61 = t33 + 69.15;
+    let t62 = t36 + 1.3499999999999999;
+    let t63 = t45 - 72.17;
+    let t64 = t58 - 0.7425;
+    let t65 = t60 + 72.41300000000001;
+    let t66 = t0 * t61;
+    let t67 = t1 * t62;
+    let t68 = t66 - t67;
+    let t69 = t1 * t61;
+    let t70 = t0 * t62;
+    let t71 = t69 + t70;
+    let t72 = t0 * t0;
+    let t73 = t1 * t1;
+    let t74 = t0 * t1;
+    let t75 = 2.0 * t74;
+    let t76 = t64 * t75;
+    let t77 = t63 * t73;
     let t78 = t76 + t77;
-    let t79 = t50 - t49;
-    let t80 = 1.2 * t54;
-    let t81 = 1.2 * t79;
-    let t82 = -1.2 * t51;
+    let t79 = t59 * t72;
+    let t80 = t78 + t79;
+    let t81 = 0.15 * t68;
+    let t82 = 0.35 * t71;
     let t83 = t81 + t82;
-    let t84 = t83 - 53.28;
-    let t85 = t72 - t80;
-    let t86 = t46 - t84;
-    let t87 = t75 - t80;
-    let t88 = t78 - t84;
-    let t89 = t51 + 69.15;
-    let t90 = t54 + 1.3499999999999999;
-    let t91 = t69 + 0.16250000000000053;
-    let t92 = t85 - 0.7425;
-    let t93 = t86 + 19.133000000000003;
-    let t94 = t87 - 0.7425;
-    let t95 = t88 + 19.052500000000002;
-    let t96 = t1 * t89;
-    let t97 = t0 * t90;
-    let t98 = t96 - t97;
-    let t99 = t0 * t91;
-    let t100 = t1 * t94;
-    let t101 = t99 + t100;
-    let t102 = t0 * t92;
-    let t103 = t1 * t95;
-    let t104 = t102 + t103;
-    let t105 = t0 * t101;
-    let t106 = t1 * t104;
-    let t107 = t105 + t106;
-    let t108 = t97 - t96;
-    let t109 = 0.15 * t108;
-    let t110 = -0.15 * t98;
-    let t111 = t109 + t110;
-    let t112 = t111 - 1.845;
-    let t113 = t107 - t112;
-    let t114 = t113 + 1.9600000000000002;
-    let t115 = t37 - 15.9463;
-    let t116 = t82 + t115;
-    let t117 = -t116;
-    let t118 = 0.96 * t5;
-    let t119 = -1.7999999999999998 * t4;
-    let t120 = t118 + t119;
-    let t121 = t36 - 0.49929999999999997;
-    let t122 = 0.49929999999999997 - t36;
-    let t123 = t2 * t120;
-    let t124 = t3 * t8;
-    let t125 = t123 + t124;
-    let t126 = -1.2 * t125;
-    let t127 = t121 + t126;
-    let t128 = -t127;
+    let t84 = 2.0 * t83;
+    let t85 = 0.7 * t71;
+    let t86 = t80 - t85;
+    let t87 = t84 + t86;
+    let t88 = t87 + 92.11171003460207;
+    let t89 = t30 + t55;
+    let t90 = -2.04 * t6;
+    let t91 = t21 + 0.49929999999999997;
+    let t92 = t3 * t90;
+    let t93 = t2 * t7;
+    let t94 = t92 + t93;
+    let t95 = 1.2 * t94;
+    let t96 = t91 + t95;
     [
-        [t114, 0.0, 0.0, 0.0],
-        [0.0, t93, t117, t128],
-        [0.0, t117, t46, t122],
-        [0.0, t128, t122, 0.49929999999999997],
+        [t88, 0.0, 0.0, 0.0],
+        [0.0, t65, t89, t96],
+        [0.0, t89, t30, t91],
+        [0.0, t96, t91, 0.49929999999999997],
     ]
 }
 
@@ -888,8 +856,8 @@ pub fn cylinder_lengths(q: &[f64; 4]) -> [f64; 4] {
 /// Cylinder Jacobians `J_h(q) = dx/dq` (m/rad or m/m), the derivative of the mounting's `x(q)`
 /// traced through `Dual<Expr>`; 0 for a passive joint.
 ///
-/// Spec `rig4`; traced from `hydrac_core::Model::cylinder_jacobians`. 88 operations after folding,
-/// CSE and DCE (25 add, 42 mul, 8 div, 4 sqrt, 6 trig, 3 other); 139 as traced.
+/// Spec `rig4`; traced from `hydrac_core::Model::cylinder_jacobians`. 90 operations after folding,
+/// CSE and DCE (25 add, 46 mul, 6 div, 4 sqrt, 6 trig, 3 other); 139 as traced.
 #[must_use]
 pub fn cylinder_jacobians(q: &[f64; 4]) -> [f64; 4] {
     let [_, q1, q2, q3] = *q;
@@ -926,57 +894,59 @@ pub fn cylinder_jacobians(q: &[f64; 4]) -> [f64; 4] {
     let t33 = t31 - 0.0021750000000000033;
     let t34 = 2.0 * t31;
     let t35 = 2.0 * t32;
-    let t36 = t33 / t34;
-    let t37 = t35 * t36;
-    let t38 = t32 - t37;
-    let t39 = t38 / t34;
-    let t40 = 0.046224999999999995 / t31;
-    let t41 = t32 * t40;
-    let t42 = t41 / t31;
-    let t43 = t36 * t36;
-    let t44 = t36 * t39;
-    let t45 = 2.0 * t44;
-    let t46 = t40 - t43;
-    let t47 = t42 + t45;
-    let t48 = -t47;
-    let t49 = if t46 >= 0.0 { t46 } else { 0.0 };
-    let t50 = if t46 >= 0.0 { t48 } else { 0.0 };
-    let t51 = libm::sqrt(t49);
-    let t52 = 2.0 * t51;
-    let t53 = t50 / t52;
-    let t54 = t24 * t36;
-    let t55 = t23 * t36;
-    let t56 = t24 * t39;
-    let t57 = t55 + t56;
-    let t58 = t54 - 0.14;
-    let t59 = t22 * t51;
-    let t60 = t21 * t51;
+    let t36 = 1.0 / t34;
+    let t37 = t33 * t36;
+    let t38 = t35 * t37;
+    let t39 = t32 - t38;
+    let t40 = t36 * t39;
+    let t41 = 1.0 / t31;
+    let t42 = 0.046224999999999995 * t41;
+    let t43 = t32 * t42;
+    let t44 = t41 * t43;
+    let t45 = t37 * t37;
+    let t46 = t37 * t40;
+    let t47 = 2.0 * t46;
+    let t48 = t42 - t45;
+    let t49 = t44 + t47;
+    let t50 = -t49;
+    let t51 = if t48 >= 0.0 { t48 } else { 0.0 };
+    let t52 = if t48 >= 0.0 { t50 } else { 0.0 };
+    let t53 = libm::sqrt(t51);
+    let t54 = 2.0 * t53;
+    let t55 = t52 / t54;
+    let t56 = t24 * t37;
+    let t57 = t23 * t37;
+    let t58 = t24 * t40;
+    let t59 = t57 + t58;
+    let t60 = t56 - 0.14;
     let t61 = t22 * t53;
-    let t62 = t60 + t61;
-    let t63 = t58 - t59;
-    let t64 = t57 - t62;
-    let t65 = t22 * t36;
-    let t66 = t21 * t36;
-    let t67 = t22 * t39;
-    let t68 = t66 + t67;
-    let t69 = t24 * t51;
-    let t70 = t23 * t51;
+    let t62 = t21 * t53;
+    let t63 = t22 * t55;
+    let t64 = t62 + t63;
+    let t65 = t60 - t61;
+    let t66 = t59 - t64;
+    let t67 = t22 * t37;
+    let t68 = t21 * t37;
+    let t69 = t22 * t40;
+    let t70 = t68 + t69;
     let t71 = t24 * t53;
-    let t72 = t70 + t71;
-    let t73 = t65 + t69;
-    let t74 = t68 + t72;
-    let t75 = t63 + 0.7;
-    let t76 = t73 - 0.19;
-    let t77 = t75 * t75;
-    let t78 = t64 * t75;
-    let t79 = 2.0 * t78;
-    let t80 = t76 * t76;
-    let t81 = t74 * t76;
-    let t82 = 2.0 * t81;
-    let t83 = t77 + t80;
-    let t84 = t79 + t82;
-    let t85 = libm::sqrt(t83);
-    let t86 = 2.0 * t85;
-    let t87 = t84 / t86;
-    [0.15, t8, t17, t87]
+    let t72 = t23 * t53;
+    let t73 = t24 * t55;
+    let t74 = t72 + t73;
+    let t75 = t67 + t71;
+    let t76 = t70 + t74;
+    let t77 = t65 + 0.7;
+    let t78 = t75 - 0.19;
+    let t79 = t77 * t77;
+    let t80 = t66 * t77;
+    let t81 = 2.0 * t80;
+    let t82 = t78 * t78;
+    let t83 = t76 * t78;
+    let t84 = 2.0 * t83;
+    let t85 = t79 + t82;
+    let t86 = t81 + t84;
+    let t87 = libm::sqrt(t85);
+    let t88 = 2.0 * t87;
+    let t89 = t86 / t88;
+    [0.15, t8, t17, t89]
 }

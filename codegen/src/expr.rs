@@ -28,8 +28,10 @@
 //!   `(x + y) − y → x`, `c₁·(c₂·x) → (c₁c₂)·x`, constants gathered along
 //!   sums (`(x + c₁) − c₂ → x + (c₁ − c₂)`, `c₁ − (c₂ − x) → x + (c₁ − c₂)`),
 //!   like terms combined (`c₁·x + c₂·x → (c₁ + c₂)·x`; `x + x → 2·x` is
-//!   exact), and `x/c → (1/c)·x` for a constant `c` (exact when c is a
-//!   power of two, otherwise one more rounding, of `1/c`).
+//!   exact), and `x/c → (1/c)·x` for a constant `c` whose reciprocal is a
+//!   normal number that snapping leaves alone (exact when c is a power of
+//!   two, otherwise one more rounding, of `1/c`; a divisor beyond 1e15 in
+//!   magnitude stays a division).
 //!   These reorder roundings only; the differential tests bound the effect.
 //! - After dead-code elimination, `sin(x ± c)`/`cos(x ± c)` are expanded by
 //!   angle addition where `sin x` or `cos x` is computed anyway
@@ -388,9 +390,9 @@ impl Arena {
             (Some(0.0), _) => return self.constant(0.0),
             (_, Some(1.0)) => return a,
             (_, Some(-1.0)) => return self.neg(a),
-            // A division costs a multiplication's latency several times
-            // over and cannot be pipelined; `1/c` rounds once (exact when
-            // c is a power of two), the product once more.
+            // A division costs several multiplications' latency and issue
+            // slots; `1/c` rounds once (exact when c is a power of two),
+            // the product once more.
             (_, Some(y)) if has_normal_reciprocal(y) => {
                 let r = self.constant(1.0 / y);
                 return self.mul(r, a);
@@ -469,10 +471,12 @@ impl Arena {
     }
 }
 
-/// `c` and `1/c` are both normal numbers (so `x/c → (1/c)·x` neither
-/// overflows nor loses precision to a subnormal reciprocal).
+/// `c` and `1/c` are both normal numbers and `1/c` survives snapping (so
+/// `x/c → (1/c)·x` neither overflows, nor loses precision to a subnormal
+/// reciprocal, nor becomes `0·x` for `|c| > 1e15`).
 fn has_normal_reciprocal(c: f64) -> bool {
-    c.is_normal() && (1.0 / c).is_normal()
+    let r = 1.0 / c;
+    c.is_normal() && r.is_normal() && snap(r) == r
 }
 
 /// A tracing session: while it lives, [`Expr`] operations on this thread

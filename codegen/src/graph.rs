@@ -1,7 +1,8 @@
 //! The expression graph a [`Trace`](crate::Trace) records: nodes, operations,
 //! the optimized (dead-code-free) [`Graph`] of one traced function, its
-//! operation counts and an interpreter that evaluates it exactly as the `f64`
-//! direct engine would.
+//! operation counts and an interpreter that evaluates it as the emitted code
+//! does, bit for bit (the folding and passes reassociate, so to rounding as
+//! the `f64` direct engine would), and the passes over finished graphs.
 
 use core::fmt;
 use std::collections::HashMap;
@@ -388,7 +389,8 @@ pub fn share_shifted_trig(g: Graph) -> Graph {
 /// issue cost are several multiplications' (an `LᵀDL` solve divides every
 /// row by its pivot; a `Dual` quotient divides value and derivative by the
 /// same number). Exact in real arithmetic; in `f64` each quotient rounds
-/// twice instead of once.
+/// twice instead of once — for the finite, normal divisors the IR assumes
+/// (`1/d` overflows for a subnormal `d`, where `a/d` might not).
 pub fn share_reciprocals(g: Graph) -> Graph {
     let is_one = |id: NodeId| g.nodes[id.index()].constant() == Some(1.0);
     // Divisions per non-constant divisor (`1/d` itself among them).

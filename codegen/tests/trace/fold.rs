@@ -312,16 +312,20 @@ fn dividing_by_a_constant_multiplies_by_its_reciprocal() {
     let [x] = t.input::<1>("x");
     let q = x / c(0.02);
     let exact = x / c(-4.0);
-    // A denormal reciprocal would lose digits: that division stays.
+    // A denormal reciprocal would lose digits, and one below the snapping
+    // threshold (1e-15) would become 0: those divisions stay.
     let huge = x / c(1e308);
-    let g = t.finish(&[q, exact, huge]);
-    assert_eq!(g.counts().div, 1);
+    let large = x / c(1e16);
+    let g = t.finish(&[q, exact, huge, large]);
+    assert_eq!(g.counts().div, 2);
     assert_eq!(g.counts().mul, 2);
+    assert_eq!(g.snapped, 0);
     for v in [-3.7, 1e-9, 0.5, 123.25] {
         let got = g.eval(&[&[v]]);
         assert!((got[0] - v / 0.02).abs() <= f64::EPSILON * (v / 0.02).abs());
         assert_eq!(got[1], v / -4.0);
         assert_eq!(got[2], v / 1e308);
+        assert_eq!(got[3], v / 1e16);
     }
 }
 

@@ -323,8 +323,11 @@ impl Graph {
 /// become `sin x·cos c ± cos x·sin c` and `cos x·cos c ∓ sin x·sin c` when the
 /// graph already computes `sin x` or `cos x` (a cylinder mounted at a fixed
 /// angle to its joint needs the trigonometry of the joint angle, which the
-/// dynamics computes anyway). Applied per angle `x` only where it removes
-/// more libm calls than it adds. Exact in real arithmetic; in `f64` it no
+/// dynamics computes anyway), or when `x` is shifted by two or more offsets
+/// (a leaf's Newton–Euler frame offset `θ₀` and its cylinder's mounting
+/// angle). Applied per angle `x` only where it removes more libm calls than
+/// it adds: `k` shifted calls against the `2 − have` of `sin x`, `cos x` not
+/// yet computed. Exact in real arithmetic; in `f64` it no
 /// longer rounds `x ± c` before the call.
 pub fn share_shifted_trig(g: Graph) -> Graph {
     let constant = |id: NodeId| g.nodes[id.index()].constant();
@@ -347,7 +350,7 @@ pub fn share_shifted_trig(g: Graph) -> Graph {
     let mut rewrite: HashMap<usize, (NodeId, f64)> = HashMap::new();
     for (x, calls) in &shifted_calls {
         let have = calls_of.get(x).copied().unwrap_or(0);
-        if have > 0 && calls.len() > 2_usize.saturating_sub(have) {
+        if calls.len() > 2_usize.saturating_sub(have) {
             for &i in calls {
                 if let Node::Op(_, [a, ..]) = g.nodes[i]
                     && let Some((_, c)) = shifted(a)

@@ -292,6 +292,35 @@ fn shifted_angles_reuse_the_angles_trigonometry() {
 }
 
 #[test]
+fn two_shifted_angles_share_the_angles_trigonometry() {
+    // Two shifted angles of x and no sin x or cos x: four calls become two.
+    let t = Trace::new();
+    let [x] = t.input::<1>("x");
+    let outs = [
+        (x + c(0.8)).sin(),
+        (x + c(0.8)).cos(),
+        (x - c(0.3)).sin(),
+        (x - c(0.3)).cos(),
+    ];
+    let g = t.finish(&outs);
+    assert_eq!(g.counts().trig, 2);
+    for v in [-2.5, 0.0, 0.7, 3.0] {
+        let want = [
+            libm::sin(v + 0.8),
+            libm::cos(v + 0.8),
+            libm::sin(v - 0.3),
+            libm::cos(v - 0.3),
+        ];
+        for (got, want) in g.eval(&[&[v]]).iter().zip(want) {
+            assert!(
+                (got - want).abs() <= 4.0 * f64::EPSILON,
+                "{v}: {got} vs {want}"
+            );
+        }
+    }
+}
+
+#[test]
 fn a_shifted_angle_alone_keeps_its_call() {
     // Without sin x or cos x in the graph the rewrite would add calls.
     let t = Trace::new();

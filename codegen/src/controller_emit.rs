@@ -99,8 +99,8 @@ pub fn controller_module(c: &TracedController, spec: &str, markers: StageMarkers
         "One control period (DESIGN §6), in the order of hydrac-core's `arc_step`: velocity \
          estimator; spool models and the flows of the last period; M, G, the bias, the \
          momentum M q̇ and its rate Ṁ q̇; indirect adaptation on filtered regressors (RLS \
-         with forgetting, covariance bound, projection); observer and compensation rates; desired load force by one \
-         Slotine–Li pass and its rate Ḟ_Ldc by dual numbers; per cylinder the working mode, \
+         with forgetting, covariance bound, projection); observer and compensation rates; \
+         desired load force by one Slotine–Li pass and its rate Ḟ_Ldc by dual numbers; per cylinder the working mode, \
          offside pressure regulation, working-side force tracking and the flow-to-spool \
          inversion; integration of observers and compensations. Returns the next state, the \
          spool commands and the telemetry."

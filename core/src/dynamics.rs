@@ -97,6 +97,17 @@ fn cross_z<S: Scalar>(v: &Vec3<S>, k: S) -> Vec3<S> {
     Vec3([v.0[1] * k, -(v.0[0] * k), S::zero()])
 }
 
+/// What a joint's axis takes of a force `f` and moment `n` about its link
+/// origin, in its link frame (z along the axis): the moment's z for a
+/// revolute joint, the force's z for a prismatic one.
+#[inline]
+fn axis_component<S: Scalar>(kind: JointKind, f: &Vec3<S>, n: &Vec3<S>) -> S {
+    match kind {
+        JointKind::Revolute => n.0[2],
+        JointKind::Prismatic => f.0[2],
+    }
+}
+
 /// `U = [α]× + [ω_w]×·[ω_v]×`, so `U·x = α × x + ω_w × (ω_v × x)`: what the
 /// acceleration of a point at `x` (and the force of a first moment `x`)
 /// adds. Formed once per link for its own first moment and its children's
@@ -140,6 +151,16 @@ struct Placement<S> {
 }
 
 impl<S: Scalar> Placement<S> {
+    /// The link at its parent's origin, axes aligned (an unused slot).
+    #[inline]
+    fn identity() -> Self {
+        Placement {
+            rot: Mat3::identity(),
+            cs: (S::one(), S::zero()),
+            pos: Vec3::zero(),
+        }
+    }
+
     #[inline]
     fn new(j: &JointModel, l: &NeLink, q: S) -> Self {
         let rot = Mat3::from_f64(l.rot);
@@ -208,11 +229,7 @@ fn ne_impl<S: Scalar, const N: usize>(
         Vec3::zero()
     };
     let half = S::from_f64(0.5);
-    let mut place = [Placement {
-        rot: Mat3::identity(),
-        cs: (S::one(), S::zero()),
-        pos: Vec3::zero(),
-    }; N];
+    let mut place = [Placement::identity(); N];
     let mut wv = [Vec3::zero(); N];
     let mut ww = [Vec3::zero(); N];
     let mut al = [Vec3::zero(); N];
@@ -285,10 +302,7 @@ fn ne_impl<S: Scalar, const N: usize>(
     }
     let mut tau = [S::zero(); N];
     for (i, j) in m.joints().iter().enumerate().rev() {
-        tau[i] = match j.kind {
-            JointKind::Revolute => n[i].0[2],
-            JointKind::Prismatic => f[i].0[2],
-        };
+        tau[i] = axis_component(j.kind, &f[i], &n[i]);
         if let Some(p) = j.parent {
             let x = &place[i];
             let fp = x.in_parent(j.kind, &f[i]);
@@ -409,11 +423,7 @@ pub fn mass_matrix<S: Scalar, const N: usize>(m: &Model<N>, q: &[S; N]) -> Joint
     let local;
     let fr = ne_frames!(m, local);
     let joints = m.joints();
-    let mut place = [Placement {
-        rot: Mat3::identity(),
-        cs: (S::one(), S::zero()),
-        pos: Vec3::zero(),
-    }; N];
+    let mut place = [Placement::identity(); N];
     let mut mass = [S::zero(); N];
     let mut moment = [Vec3::zero(); N];
     let mut inertia = [Mat3::zero(); N];
@@ -455,24 +465,22 @@ pub fn mass_matrix<S: Scalar, const N: usize>(m: &Model<N>, q: &[S; N]) -> Joint
         inertia[p] = inertia[p].add(&jp);
     }
     let mut mm = [[S::zero(); N]; N];
-    let axis_part = |kind: JointKind, f: &Vec3<S>, n: &Vec3<S>| match kind {
-        JointKind::Revolute => n.0[2],
-        JointKind::Prismatic => f.0[2],
-    };
     for (i, j) in joints.iter().enumerate() {
         // The composite body's momentum (force f, moment n about the link
         // origin) at unit rate of joint i alone.
         let (mut f, mut n) = match j.kind {
+            // f = e_z × h, n = J·e_z.
             JointKind::Revolute => (
                 Vec3([-moment[i].0[1], moment[i].0[0], S::zero()]),
                 Vec3([inertia[i].0[0][2], inertia[i].0[1][2], inertia[i].0[2][2]]),
             ),
+            // f = m·e_z, n = h × e_z.
             JointKind::Prismatic => (
                 Vec3([S::zero(), S::zero(), mass[i]]),
                 Vec3([moment[i].0[1], -moment[i].0[0], S::zero()]),
             ),
         };
-        mm[i][i] = axis_part(j.kind, &f, &n);
+        mm[i][i] = axis_component(j.kind, &f, &n);
         let mut k = i;
         while let Some(p) = joints[k].parent {
             let x = &place[k];
@@ -480,7 +488,7 @@ pub fn mass_matrix<S: Scalar, const N: usize>(m: &Model<N>, q: &[S; N]) -> Joint
             n = x.in_parent(joints[k].kind, &n) + x.pos.cross(&fp);
             f = fp;
             k = p;
-            let e = axis_part(joints[k].kind, &f, &n);
+            let e = axis_component(joints[k].kind, &f, &n);
             mm[i][k] = e;
             mm[k][i] = e;
         }

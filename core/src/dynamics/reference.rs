@@ -1,8 +1,9 @@
 //! The spatial (Featherstone) RNEA, Slotine–Li pass and CRBA that
 //! [`rnea`](super::rnea), [`passivity_rnea`](super::passivity_rnea) and
 //! [`mass_matrix`](super::mass_matrix) replaced: 6-D motion and force
-//! vectors, Plücker transforms, the link inertias as given. Kept as the reference the property tests and the
-//! benchmarks compare the Newton–Euler passes with.
+//! vectors, Plücker transforms, the link inertias as given. Kept as the
+//! reference the property tests and the benchmarks compare the
+//! Newton–Euler passes with.
 
 use super::{JointMatrix, base_acceleration, joint_motion, link_inertia, project};
 use crate::model::Model;

@@ -335,6 +335,7 @@ macro_rules! shipped_plant {
             fingerprint: $krate::plant::FINGERPRINT,
             evaluate: $krate::plant::evaluate_into,
             rates: $krate::plant::rates_into,
+            frozen: $krate::plant::frozen_jacobian_into,
         };
     };
 }

@@ -1,5 +1,5 @@
-//! Tracing the simulated plant of hydrac-core — [`plant_evaluation_with`]
-//! and [`plant_derivative_with`] — for one nominal model with its exact
+//! Tracing the simulated plant of hydrac-core — [`plant_evaluation_with`],
+//! [`plant_derivative_with`] and [`frozen_jacobian_with`] — for one nominal model with its exact
 //! number of joints, every parameter a simulated plant varies an input,
 //! and its emission as the module `plant` of a generated crate.
 //!
@@ -19,8 +19,8 @@
 
 use hydrac_core::Model;
 use hydrac_core::plant::{
-    PlantEvaluation, PlantInput, PlantParams, PlantSignals, PlantState, PlantStructure, ScaledBody,
-    plant_derivative_with, plant_evaluation_with,
+    FrozenJacobian, PlantEvaluation, PlantInput, PlantParams, PlantSignals, PlantState,
+    PlantStructure, ScaledBody, frozen_jacobian_with, plant_derivative_with, plant_evaluation_with,
 };
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
@@ -39,6 +39,7 @@ shape_struct!(PlantSignals [N] {
     supply_pressure, supply_flow, q_head, q_rod, force, friction, torque,
 });
 shape_struct!(PlantEvaluation [N] { rate, signals, slopes });
+shape_struct!(FrozenJacobian [N] { mass, tau_p, p_v, beta_v, friction });
 
 /// A function of the generated plant.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -49,17 +50,25 @@ pub enum PlantFunction {
     /// `rates_into(x, u, p, out)`: the derivative only
     /// ([`plant_derivative_with`]), the integrator's second stage.
     Rates,
+    /// `frozen_jacobian_into(x, p, out)`: the Jacobian parts the integrator
+    /// freezes over a control period ([`frozen_jacobian_with`]).
+    Frozen,
 }
 
 impl PlantFunction {
-    /// Both, in emission order.
-    pub const ALL: [PlantFunction; 2] = [PlantFunction::Evaluate, PlantFunction::Rates];
+    /// All three, in emission order.
+    pub const ALL: [PlantFunction; 3] = [
+        PlantFunction::Evaluate,
+        PlantFunction::Rates,
+        PlantFunction::Frozen,
+    ];
 
     /// The emitted function's name.
     pub fn name(self) -> &'static str {
         match self {
             PlantFunction::Evaluate => "evaluate_into",
             PlantFunction::Rates => "rates_into",
+            PlantFunction::Frozen => "frozen_jacobian_into",
         }
     }
 }
@@ -82,7 +91,7 @@ pub struct TracedPlant {
     pub dof: usize,
     /// The structure beyond the nominal model.
     pub structure: PlantStructure,
-    /// [`PlantFunction::Evaluate`] then [`PlantFunction::Rates`].
+    /// [`PlantFunction::ALL`], in that order.
     pub functions: Vec<TracedPlantFunction>,
     /// [`plant_fingerprint`] of the model and structure it was traced for.
     pub fingerprint: u64,
@@ -115,11 +124,12 @@ pub fn trace_plant_graph<const N: usize>(
         PlantFunction::Rates => plant_derivative_with(model, &body, &p, &x, &u)
             .0
             .flatten(&mut leaves),
+        PlantFunction::Frozen => frozen_jacobian_with(model, &body, &p, &x).flatten(&mut leaves),
     };
     (t.finish(&leaves), tree)
 }
 
-/// Traces both plant functions of `model` with `structure`.
+/// Traces every plant function of `model` with `structure`.
 ///
 /// # Panics
 /// When `model.dof() != N`.
@@ -219,6 +229,7 @@ pub fn plant_module(p: &TracedPlant, spec: &str) -> TokenStream {
     );
     let eval = &p.functions[0];
     let rates = &p.functions[1];
+    let frozen = &p.functions[2];
     let eval_docs = docs(
         &[
             "The state derivative, the plant signals and the orifice slopes `(∂Q_i/∂P_i, \
@@ -238,18 +249,34 @@ pub fn plant_module(p: &TracedPlant, spec: &str) -> TokenStream {
         ],
         false,
     );
+    let frozen_docs = docs(
+        &[
+            "The parts of the plant's Jacobian the simulator's implicit integrator freezes over a \
+             control period — the mass matrix, the cylinders' pressure and velocity couplings, \
+             the friction slopes — at state `x` with parameters `p`, written into `out` (every \
+             number of it): `hydrac_core::plant::frozen_jacobian_with`."
+                .to_string(),
+            counts_text(frozen.graph.counts(), frozen.graph.traced),
+        ],
+        false,
+    );
     let mut places = Vec::new();
     eval.output.places(&quote!(out), &mut places);
     let eval_body = body_into(&eval.graph, &places, StageMarkers::Omit);
     let mut places = Vec::new();
     rates.output.places(&quote!(out), &mut places);
     let rates_body = body_into(&rates.graph, &places, StageMarkers::Omit);
+    let mut places = Vec::new();
+    frozen.output.places(&quote!(out), &mut places);
+    let frozen_body = body_into(&frozen.graph, &places, StageMarkers::Omit);
     let fp_doc = " `hydrac_codegen::plant_fns::plant_fingerprint` of the nominal model and the \
                   plant structure this code was traced for.";
     quote! {
         #(#module_docs)*
 
-        use hydrac_core::plant::{PlantEvaluation, PlantInput, PlantParams, PlantState};
+        use hydrac_core::plant::{
+            FrozenJacobian, PlantEvaluation, PlantInput, PlantParams, PlantState,
+        };
 
         #[doc = #fp_doc]
         pub const FINGERPRINT: u64 = #fp;
@@ -272,6 +299,15 @@ pub fn plant_module(p: &TracedPlant, spec: &str) -> TokenStream {
             out: &mut PlantState<f64, #n>,
         ) {
             #rates_body
+        }
+
+        #(#frozen_docs)*
+        pub fn frozen_jacobian_into(
+            x: &PlantState<f64, #n>,
+            p: &PlantParams<f64, #n>,
+            out: &mut FrozenJacobian<f64, #n>,
+        ) {
+            #frozen_body
         }
 
         /// [`evaluate_into`] returning the evaluation.

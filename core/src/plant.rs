@@ -20,7 +20,7 @@
 //! parameter an input, it is the generated plant the simulator runs for
 //! every drawn plant of a spec.
 
-use crate::dynamics::{bias, forward_dynamics, ldlt_solve, mass_matrix};
+use crate::dynamics::{JointMatrix, bias, forward_dynamics, ldlt_solve, mass_matrix};
 use crate::hydraulics::{
     cavitation_limit, chamber_pressure_rates, cylinder_force, inlet_demand, leakage_flow_with,
     supply_flow,
@@ -145,12 +145,20 @@ impl<S: Scalar, const N: usize> PlantParams<S, N> {
 pub trait RigidBody<S: Scalar, const N: usize> {
     /// `q̈ = M(q)⁻¹·(τ − C(q,q̇)·q̇ − G(q))`.
     fn acceleration(&self, q: &[S; N], qd: &[S; N], tau: &[S; N]) -> [S; N];
+
+    /// The joint-space mass matrix `M(q)` (leading `dof × dof` block).
+    fn mass_matrix(&self, q: &[S; N]) -> JointMatrix<S, N>;
 }
 
 impl<S: Scalar, const N: usize> RigidBody<S, N> for Model<N> {
     #[inline]
     fn acceleration(&self, q: &[S; N], qd: &[S; N], tau: &[S; N]) -> [S; N] {
         forward_dynamics(self, q, qd, tau)
+    }
+
+    #[inline]
+    fn mass_matrix(&self, q: &[S; N]) -> JointMatrix<S, N> {
+        mass_matrix(self, q)
     }
 }
 
@@ -262,22 +270,15 @@ pub struct ScaledBody<'a, S, const N: usize> {
 impl<S: Scalar, const N: usize> RigidBody<S, N> for ScaledBody<'_, S, N> {
     fn acceleration(&self, q: &[S; N], qd: &[S; N], tau: &[S; N]) -> [S; N] {
         let n = self.nominal.dof();
-        let mut mm = mass_matrix(self.nominal, q);
+        let mm = RigidBody::mass_matrix(self, q);
         let mut b = bias(self.nominal, q, qd);
-        for i in 0..n {
-            b[i] = self.mass_scale * b[i];
-            for v in &mut mm[i][..n] {
-                *v = self.mass_scale * *v;
-            }
+        for v in &mut b[..n] {
+            *v = self.mass_scale * *v;
         }
         if let Some(unit) = self.payload {
-            let mp = mass_matrix(unit, q);
             let bp = bias(unit, q, qd);
             for i in 0..n {
                 b[i] += self.payload_mass * bp[i];
-                for k in 0..n {
-                    mm[i][k] += self.payload_mass * mp[i][k];
-                }
             }
         }
         let mut rhs = [S::zero(); N];
@@ -285,6 +286,25 @@ impl<S: Scalar, const N: usize> RigidBody<S, N> for ScaledBody<'_, S, N> {
             rhs[i] = tau[i] - b[i];
         }
         ldlt_solve(&mm, &rhs, n)
+    }
+
+    fn mass_matrix(&self, q: &[S; N]) -> JointMatrix<S, N> {
+        let n = self.nominal.dof();
+        let mut mm = mass_matrix(self.nominal, q);
+        for row in &mut mm[..n] {
+            for v in &mut row[..n] {
+                *v = self.mass_scale * *v;
+            }
+        }
+        if let Some(unit) = self.payload {
+            let mp = mass_matrix(unit, q);
+            for i in 0..n {
+                for k in 0..n {
+                    mm[i][k] += self.payload_mass * mp[i][k];
+                }
+            }
+        }
+        mm
     }
 }
 
@@ -451,4 +471,73 @@ pub fn plant_derivative_with<S: Scalar, B: RigidBody<S, N>, const N: usize>(
     }
     d.qd = body.acceleration(&x.q, &x.qd, &sig.torque);
     (d, sig)
+}
+
+/// The parts of the plant's Jacobian an implicit integrator freezes over a
+/// control period (the simulator's W-method), at the period's state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrozenJacobian<S, const N: usize> {
+    /// The mass matrix `M(q)`.
+    pub mass: JointMatrix<S, N>,
+    /// Per joint `∂τ/∂(P_i, P_o) = (J_h·A_i, −J_h·A_o)` (zero if passive).
+    pub tau_p: [[S; 2]; N],
+    /// Per joint `∂(Ṗ_i, Ṗ_o)/∂q̇ = (−β/V_i·A_i·J_h, β/V_o·A_o·J_h)`.
+    pub p_v: [[S; 2]; N],
+    /// Per joint `(β/V_i, β/V_o)`.
+    pub beta_v: [[S; 2]; N],
+    /// Per joint `(∂ż/∂z, ∂ż/∂q̇, ∂T_f/∂z, ∂T_f/∂q̇)`.
+    pub friction: [[S; 4]; N],
+}
+
+impl<S: Scalar, const N: usize> FrozenJacobian<S, N> {
+    /// All zero.
+    pub fn zero() -> Self {
+        let z2 = [[S::zero(); 2]; N];
+        FrozenJacobian {
+            mass: [[S::zero(); N]; N],
+            tau_p: z2,
+            p_v: z2,
+            beta_v: z2,
+            friction: [[S::zero(); 4]; N],
+        }
+    }
+}
+
+/// The [`FrozenJacobian`] of the plant [`plant_derivative_with`] evaluates
+/// (same `m`, `body`, `p`) at the positions, velocities and bristle states
+/// of `x`: the mass matrix of `body`, the cylinders' pressure and velocity
+/// couplings with the volumes at `x.q`, and the friction slopes by `Dual`
+/// (the lever `J_h` held at `x.q`, like the volumes).
+pub fn frozen_jacobian_with<S: Scalar, B: RigidBody<S, N>, const N: usize>(
+    m: &Model<N>,
+    body: &B,
+    p: &PlantParams<S, N>,
+    x: &PlantState<S, N>,
+) -> FrozenJacobian<S, N> {
+    let beta = p.bulk_modulus;
+    let mut fr = FrozenJacobian::zero();
+    fr.mass = body.mass_matrix(&x.q);
+    for (i, j) in m.joints().iter().enumerate() {
+        let (v, z) = (x.qd[i], x.z[i]);
+        let jh = j.actuator.as_ref().map(|a| a.jacobian(x.q[i]));
+        let lever = j.friction_lever_with(jh.map(Dual::constant));
+        let c = p.friction[i].map(Dual::constant);
+        // One `Dual` evaluation per seeded variable gives the slopes of both
+        // outputs (torque, bristle rate).
+        let tf = |v, z| j.friction.joint_torque_with(&c, lever, v, z);
+        let (fz, zz) = tf(Dual::constant(v), Dual::variable(z));
+        let (fv, zv) = tf(Dual::variable(v), Dual::constant(z));
+        fr.friction[i] = [zz.eps, zv.eps, fz.eps, fv.eps];
+        if let (Some(a), Some(jh)) = (&j.actuator, jh) {
+            let (vi, vo) = a.chamber_volumes(x.q[i]);
+            let (ai, ao) = (
+                S::from_f64(a.geometry.head_area()),
+                S::from_f64(a.geometry.rod_side_area()),
+            );
+            fr.tau_p[i] = [jh * ai, -(jh * ao)];
+            fr.beta_v[i] = [beta / vi, beta / vo];
+            fr.p_v[i] = [-(beta / vi) * ai * jh, beta / vo * ao * jh];
+        }
+    }
+    fr
 }

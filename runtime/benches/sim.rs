@@ -32,6 +32,7 @@ macro_rules! plant {
             fingerprint: $krate::plant::FINGERPRINT,
             evaluate: $krate::plant::evaluate_into,
             rates: $krate::plant::rates_into,
+            frozen: $krate::plant::frozen_jacobian_into,
         };
     };
 }

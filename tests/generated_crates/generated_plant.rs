@@ -1,7 +1,8 @@
 //! The generated plants (`generated/<name>/src/plant.rs`) against the
 //! direct plant (hydrac-core's `plant_derivative` over `f64` on a model
 //! with the parameters folded in, as the simulator's true plant is built):
-//! per evaluation at random states, inputs and parameters; in closed loop
+//! per evaluation (and per frozen Jacobian of the integrator) at random
+//! states, inputs and parameters; in closed loop
 //! on every shipped spec; and the integrator's step-halving accuracy on
 //! the generated plant.
 
@@ -11,7 +12,8 @@ use hydrac::engines::{EngineChoice, plants};
 use hydrac_core::Model;
 use hydrac_core::friction::Friction;
 use hydrac_core::plant::{
-    PlantEvaluation, PlantInput, PlantParams, PlantState, orifice_slopes, plant_derivative,
+    FrozenJacobian, PlantEvaluation, PlantInput, PlantParams, PlantState, frozen_jacobian_with,
+    orifice_slopes, plant_derivative,
 };
 use hydrac_runtime::compare::{CompareOptions, Comparison, compare};
 use hydrac_runtime::controllers::{
@@ -110,6 +112,47 @@ fn numbers<const N: usize>(e: &PlantEvaluation<f64, N>) -> Vec<(String, Vec<f64>
     ]
 }
 
+/// Every number of a frozen Jacobian, in a fixed order, with its name.
+fn frozen_numbers<const N: usize>(f: &FrozenJacobian<f64, N>) -> Vec<(String, Vec<f64>)> {
+    let v = |name: &str, a: Vec<f64>| (name.to_string(), a);
+    vec![
+        v("M", f.mass.iter().flatten().copied().collect()),
+        v("∂τ/∂P", f.tau_p.iter().flatten().copied().collect()),
+        v("∂Ṗ/∂q̇", f.p_v.iter().flatten().copied().collect()),
+        v("β/V", f.beta_v.iter().flatten().copied().collect()),
+        v(
+            "∂(ż, T_f)/∂z",
+            f.friction.iter().flat_map(|r| [r[0], r[2]]).collect(),
+        ),
+        v(
+            "∂(ż, T_f)/∂q̇",
+            f.friction.iter().flat_map(|r| [r[1], r[3]]).collect(),
+        ),
+    ]
+}
+
+/// The worst difference of each named field's numbers, relative to the
+/// field's largest magnitude; panics above 1e-12.
+fn field_difference(
+    what: &str,
+    generated: &[(String, Vec<f64>)],
+    direct: &[(String, Vec<f64>)],
+) -> f64 {
+    let mut worst = 0.0_f64;
+    for ((name, g), (_, want)) in generated.iter().zip(direct) {
+        let scale = want.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        for (k, (a, b)) in g.iter().zip(want).enumerate() {
+            let e = if a == b { 0.0 } else { (a - b).abs() / scale };
+            assert!(
+                e <= 1e-12,
+                "{what}: {name}[{k}] generated {a:e}, direct {b:e} ({e:.1e})"
+            );
+            worst = worst.max(e);
+        }
+    }
+    worst
+}
+
 /// The worst difference of generated and direct over `cases` random
 /// states, inputs and parameters, each number relative to the largest
 /// magnitude of its field (a field's entries share units and scale; an
@@ -122,6 +165,7 @@ fn differential<const N: usize>(spec: &str, plant: &hydrac_runtime::sim::Compile
     let ps = nominal.hydraulics.supply.max_pressure();
     let mut d = Draw(0x9e37_79b9_7f4a_7c15);
     let mut worst = 0.0_f64;
+    let mut worst_frozen = 0.0_f64;
     let cases = 400;
     for case in 0..cases {
         let mut p = base;
@@ -186,20 +230,28 @@ fn differential<const N: usize>(spec: &str, plant: &hydrac_runtime::sim::Compile
             rates, generated.rate,
             "{spec} case {case}: rates_into ≠ evaluate_into"
         );
-        for ((name, g), (_, want)) in numbers(&generated).iter().zip(numbers(&direct)) {
-            let scale = want.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
-            for (k, (a, b)) in g.iter().zip(&want).enumerate() {
-                let e = if a == b { 0.0 } else { (a - b).abs() / scale };
-                assert!(
-                    e <= 1e-12,
-                    "{spec} case {case}: {name}[{k}] generated {a:e}, direct {b:e} ({e:.1e})"
-                );
-                worst = worst.max(e);
-            }
-        }
+        let what = format!("{spec} case {case}");
+        worst = worst.max(field_difference(
+            &what,
+            &numbers(&generated),
+            &numbers(&direct),
+        ));
+        // The integrator's frozen Jacobian: generated (the drawn numbers as
+        // inputs) against the direct plant's, of the folded model.
+        let mut frozen = FrozenJacobian::<f64, N>::zero();
+        frozen.mass = [[f64::NAN; N]; N];
+        frozen.friction = [[f64::NAN; 4]; N];
+        (plant.frozen)(&x, &p, &mut frozen);
+        let direct_frozen = frozen_jacobian_with(&model, &model, &PlantParams::of(&model), &x);
+        worst_frozen = worst_frozen.max(field_difference(
+            &format!("{what} (frozen Jacobian)"),
+            &frozen_numbers(&frozen),
+            &frozen_numbers(&direct_frozen),
+        ));
     }
     eprintln!(
-        "{spec}: generated vs direct plant, {cases} cases, worst relative difference {worst:.2e}"
+        "{spec}: generated vs direct plant, {cases} cases, worst relative difference {worst:.2e} \
+         (frozen Jacobian {worst_frozen:.2e})"
     );
     worst
 }

@@ -5,7 +5,7 @@
 
 use core::any::Any;
 
-use hydrac_core::plant::{PlantEvaluation, PlantInput, PlantParams, PlantState};
+use hydrac_core::plant::{FrozenJacobian, PlantEvaluation, PlantInput, PlantParams, PlantState};
 
 /// `evaluate_into` of a generated plant.
 pub type EvaluateFn<const N: usize> = fn(
@@ -19,6 +19,10 @@ pub type EvaluateFn<const N: usize> = fn(
 pub type RatesFn<const N: usize> =
     fn(&PlantState<f64, N>, &PlantInput<f64, N>, &PlantParams<f64, N>, &mut PlantState<f64, N>);
 
+/// `frozen_jacobian_into` of a generated plant.
+pub type FrozenFn<const N: usize> =
+    fn(&PlantState<f64, N>, &PlantParams<f64, N>, &mut FrozenJacobian<f64, N>);
+
 /// A generated plant of exactly `N` joints.
 #[derive(Clone, Copy, Debug)]
 pub struct CompiledPlant<const N: usize> {
@@ -30,6 +34,8 @@ pub struct CompiledPlant<const N: usize> {
     pub evaluate: EvaluateFn<N>,
     /// Its `rates_into`.
     pub rates: RatesFn<N>,
+    /// Its `frozen_jacobian_into`.
+    pub frozen: FrozenFn<N>,
 }
 
 /// The generated plants a run may use (of any joint count, as

@@ -1,12 +1,11 @@
 //! The integrator: ROS2 Rosenbrock–W with the per-joint analytic Jacobian, exact spool propagation, end stops and clamps (RK4 as reference).
 
-use hydrac_core::dynamics::{JointMatrix, mass_matrix};
+use hydrac_core::dynamics::JointMatrix;
 use hydrac_core::mounting::sweep;
 use hydrac_core::plant::{
-    PlantEvaluation, PlantInput, PlantParams, PlantSignals, PlantState, orifice_slopes,
-    plant_derivative,
+    FrozenJacobian, PlantEvaluation, PlantInput, PlantParams, PlantSignals, PlantState,
+    frozen_jacobian_with, orifice_slopes, plant_derivative,
 };
-use hydrac_core::scalar::Dual;
 
 use super::compiled::CompiledPlant;
 use hydrac_core::{Command, Model};
@@ -63,20 +62,6 @@ pub fn expm2(a: [[f64; 2]; 2], t: f64) -> [[f64; 2]; 2] {
 /// `u` constant: `[x − u, ẋ] ← Φ·[x − u, ẋ]`.
 fn spool_propagator(omega: f64, zeta: f64, h: f64) -> [[f64; 2]; 2] {
     expm2([[0.0, 1.0], [-omega * omega, -2.0 * zeta * omega]], h)
-}
-
-/// Parts of the solver's Jacobian frozen over a control period.
-#[derive(Debug, Clone, Copy)]
-struct Frozen<const N: usize> {
-    mass: JointMatrix<f64, N>,
-    /// `∂τ/∂(P_i, P_o) = (J_h·A_i, −J_h·A_o)`.
-    tau_p: [[f64; 2]; N],
-    /// `∂(Ṗ_i, Ṗ_o)/∂q̇ = (−β/V_i·A_i·J_h, β/V_o·A_o·J_h)`.
-    p_v: [[f64; 2]; N],
-    /// `(β/V_i, β/V_o)`.
-    beta_v: [[f64; 2]; N],
-    /// `(∂ż/∂z, ∂ż/∂q̇, ∂T_f/∂z, ∂T_f/∂q̇)`.
-    friction: [[f64; 4]; N],
 }
 
 /// Per-step factorization of `W` (see the [module docs](crate::sim)).
@@ -182,7 +167,7 @@ pub struct Integrator<const N: usize> {
     spool_rod: [[[f64; 2]; 2]; N],
     refresh_every: u64,
     steps: u64,
-    frozen: Frozen<N>,
+    frozen: FrozenJacobian<f64, N>,
     end_stop_contacts: u64,
     /// Per joint: the piston stays inside its stroke over the whole joint
     /// range, so the end-stop check can skip joints inside their limits.
@@ -227,13 +212,7 @@ impl<const N: usize> Integrator<N> {
             spool_rod,
             refresh_every: u64::from(refresh_every.max(1)),
             steps: 0,
-            frozen: Frozen {
-                mass: [[0.0; N]; N],
-                tau_p: [[0.0; 2]; N],
-                p_v: [[0.0; 2]; N],
-                beta_v: [[0.0; 2]; N],
-                friction: [[0.0; 4]; N],
-            },
+            frozen: FrozenJacobian::zero(),
             end_stop_contacts: 0,
             stroke_safe,
             compiled: None,
@@ -244,8 +223,9 @@ impl<const N: usize> Integrator<N> {
     /// Evaluates the plant with the generated code `plant` and the
     /// parameters `params` (those of the integrated model: its β,
     /// leakages, friction coefficients, with the mass scale and payload
-    /// mass folded into it) instead of `plant_derivative(model, …)`; the
-    /// Jacobian's frozen parts, end stops and clamps still read the model.
+    /// mass folded into it) instead of `plant_derivative(model, …)`, and
+    /// the Jacobian's frozen parts with its `frozen_jacobian_into`; the
+    /// pressure block's leakage, end stops and clamps still read the model.
     pub fn with_compiled(
         mut self,
         plant: &'static CompiledPlant<N>,
@@ -360,30 +340,15 @@ impl<const N: usize> Integrator<N> {
         sig
     }
 
-    /// Recomputes the Jacobian parts that are frozen over a control period.
+    /// Recomputes the Jacobian parts that are frozen over a control period
+    /// (core's `frozen_jacobian_with`: of the generated plant with its
+    /// parameters when one runs, else of the model).
     fn refresh(&mut self, x: &PlantState<f64, N>) {
-        let m = &self.model;
-        let beta = m.hydraulics.bulk_modulus;
-        let fr = &mut self.frozen;
-        fr.mass = mass_matrix(m, &x.q);
-        for (i, j) in m.joints().iter().enumerate() {
-            let (v, z) = (x.qd[i], x.z[i]);
-            // Joint-velocity slopes of the joint torque (the lever, J_h at a
-            // cylinder, frozen at the period's pose like the volumes).
-            let q = Dual::constant(x.q[i]);
-            // One `Dual` evaluation per seeded variable gives the slopes of
-            // both outputs (torque, bristle rate).
-            let tf = |v, z| j.friction_torque(q, v, z);
-            let (fz, zz) = tf(Dual::constant(v), Dual::variable(z));
-            let (fv, zv) = tf(Dual::variable(v), Dual::constant(z));
-            fr.friction[i] = [zz.eps, zv.eps, fz.eps, fv.eps];
-            if let Some(a) = &j.actuator {
-                let jh = a.jacobian(x.q[i]);
-                let (vi, vo) = a.chamber_volumes(x.q[i]);
-                let (ai, ao) = (a.geometry.head_area(), a.geometry.rod_side_area());
-                fr.tau_p[i] = [jh * ai, -jh * ao];
-                fr.beta_v[i] = [beta / vi, beta / vo];
-                fr.p_v[i] = [-beta / vi * ai * jh, beta / vo * ao * jh];
+        match &self.compiled {
+            Some((c, p)) => (c.frozen)(x, p, &mut self.frozen),
+            None => {
+                let m = &self.model;
+                self.frozen = frozen_jacobian_with(m, m, &PlantParams::of(m), x);
             }
         }
     }
@@ -680,6 +645,8 @@ fn for_each_field<const N: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use hydrac_core::dynamics::mass_matrix;
+    use hydrac_core::scalar::Dual;
     use std::path::Path;
 
     #[test]

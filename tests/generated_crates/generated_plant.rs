@@ -238,9 +238,13 @@ fn differential<const N: usize>(spec: &str, plant: &hydrac_runtime::sim::Compile
         ));
         // The integrator's frozen Jacobian: generated (the drawn numbers as
         // inputs) against the direct plant's, of the folded model.
-        let mut frozen = FrozenJacobian::<f64, N>::zero();
-        frozen.mass = [[f64::NAN; N]; N];
-        frozen.friction = [[f64::NAN; 4]; N];
+        let mut frozen = FrozenJacobian::<f64, N> {
+            mass: [[f64::NAN; N]; N],
+            tau_p: [[f64::NAN; 2]; N],
+            p_v: [[f64::NAN; 2]; N],
+            beta_v: [[f64::NAN; 2]; N],
+            friction: [[f64::NAN; 4]; N],
+        };
         (plant.frozen)(&x, &p, &mut frozen);
         let direct_frozen = frozen_jacobian_with(&model, &model, &PlantParams::of(&model), &x);
         worst_frozen = worst_frozen.max(field_difference(
@@ -269,7 +273,7 @@ fn generated_plants_equal_the_direct_plant_at_random_states_inputs_and_parameter
             differential::<$n>($spec, plant);
         )*};
     }
-    each!("planar2" 2, "rig4" 4, "subsea6" 6);
+    each!("planar2" 2, "rig4" 4, "subsea6" 6, "dual12" 12);
 }
 
 #[test]

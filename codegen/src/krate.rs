@@ -418,8 +418,9 @@ fn lib_rs<const M: usize>(input: &CrateInput<'_, M>) -> String {
     );
     if input.plant.is_some() {
         s.push_str(
-            "//! - [`plant`]: the simulated plant (`evaluate_into`, `rates_into`), every parameter a
-//!   sweep varies an input.
+            "//! - [`plant`]: the simulated plant (`evaluate_into`, `rates_into`) and its
+//!   integrator's frozen Jacobian (`frozen_jacobian_into`), every parameter a sweep
+//!   varies an input.
 ",
         );
     }

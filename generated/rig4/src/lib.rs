@@ -12,8 +12,9 @@
 //!
 //! - [`model`]: RNEA, Slotine–Li, `M(q)`, `G(q)`, `x(q)` and `J_h(q)` for
 //!   exactly [`DOF`] joints, in the order of [`JOINTS`].
-//! - [`plant`]: the simulated plant (`evaluate_into`, `rates_into`), every parameter a
-//!   sweep varies an input.
+//! - [`plant`]: the simulated plant (`evaluate_into`, `rates_into`) and its
+//!   integrator's frozen Jacobian (`frozen_jacobian_into`), every parameter a sweep
+//!   varies an input.
 //! - [`c1`]: the controller [`C1`] (`hydrac_core::Controller<4>`), its `init` and `step`.
 //! - [`c2`]: the controller [`C2`] (`hydrac_core::Controller<4>`), its `init` and `step`.
 //! - [`coupled`]: the controller [`Coupled`] (`hydrac_core::Controller<4>`), its `init` and `step`.

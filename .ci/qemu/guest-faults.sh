@@ -1,6 +1,8 @@
 # Guest test "faults" (busybox sh, run as /test by /init): the fault
 # campaign on the kernel's CAN stack. `hydrac emulate` runs in the
-# background; per case a fresh `hydrac rig` (rig4, set1, c1, closed loop) is
+# background, started afresh at set1's start before the emulator-kill case,
+# the interface case, the DBC-mapped case and the joint-limit case; per case
+# a fresh `hydrac rig` (rig4, set1, c1, closed loop) is
 # started with its own candump observer, the fault is injected after
 # /faults-at seconds, and the driver must end in the safe state (exit 4).
 # The host checks each case's report, CSV and bus log against candump's.
@@ -43,15 +45,21 @@ run_case() {
 start_emulator 1
 run_case stop_frame cansend vcan0 050#01
 run_case garbage_flood cangen vcan0 -I 182 -L 8 -D r -g 1 -n 100
+kill -TERM "$emu_pid"
+wait "$emu_pid"
+# A fresh plant at set1's start: the flood's case may end late (a
+# pressure or joint limit seconds after the flood, on a starved host),
+# with the swing away from the start pose the next driver checks.
+start_emulator 2
 run_case emulator_killed kill -KILL "$emu_pid"
 wait "$emu_pid" 2> /dev/null
-start_emulator 2
+start_emulator 3
 run_case interface_down ip link set vcan0 down
 ip link set vcan0 up
 kill -TERM "$emu_pid"
 wait "$emu_pid"
 spec=/spec/rig4_dbc.yaml
-start_emulator 3
+start_emulator 4
 # A lone NaN frame is superseded by the next real sample within the period
 # (the driver uses the newest): a burst makes a NaN the newest.
 run_case sensor_nan cangen vcan0 -I 181 -L 8 -D FFFFFFFF00000000 -g 0.2 -n 100
@@ -59,7 +67,7 @@ kill -TERM "$emu_pid"
 wait "$emu_pid"
 # Last: it leaves the swing at its margin. A fresh plant at set1's start.
 spec=/spec/rig4.yaml
-start_emulator 4
+start_emulator 5
 case_spec=/spec/rig4_past_limit.yaml experiment=past_limit run_case joint_limit true
 kill -TERM "$emu_pid"
 wait "$emu_pid"

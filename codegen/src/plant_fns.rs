@@ -212,7 +212,8 @@ pub fn plant_module(p: &TracedPlant, spec: &str) -> TokenStream {
             format!(
                 "The simulated plant of `{spec}` (DESIGN §5): rigid body, cylinders, chambers, \
                  valves, spools, leakage and friction, traced from \
-                 `hydrac_core::plant::plant_derivative_with` for exactly {} joints with {payload}.",
+                 `hydrac_core::plant::plant_derivative_with` (and the integrator's frozen Jacobian \
+                 from `frozen_jacobian_with`) for exactly {} joints with {payload}.",
                 p.dof
             ),
             "Every parameter a simulated plant varies is an input, not a constant: \

@@ -213,13 +213,6 @@ impl JointModel {
             .velocity(crate::arc::DEFAULT_SMOOTHING)
             .abs()
     }
-
-    /// The joint friction torque and the bristle rate at `(q, q̇, z)`
-    /// (see [`Friction::joint_torque`]).
-    #[inline]
-    pub fn friction_torque<S: Scalar>(&self, q: S, qd: S, z: S) -> (S, S) {
-        self.friction.joint_torque(self.friction_lever(q), qd, z)
-    }
 }
 
 /// Fluid and supply data shared by all cylinders.

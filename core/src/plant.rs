@@ -18,7 +18,9 @@
 //! nominal links × `mass_scale` plus a point payload). [`plant_derivative`]
 //! is that derivative with the model's own numbers. Traced with every
 //! parameter an input, it is the generated plant the simulator runs for
-//! every drawn plant of a spec.
+//! every drawn plant of a spec; [`frozen_jacobian_with`] is the same
+//! plant's Jacobian parts the simulator's implicit integrator freezes over
+//! a control period, traced alike.
 
 use crate::dynamics::{JointMatrix, bias, forward_dynamics, ldlt_solve, mass_matrix};
 use crate::hydraulics::{
@@ -141,7 +143,8 @@ impl<S: Scalar, const N: usize> PlantParams<S, N> {
     }
 }
 
-/// The rigid-body part of a plant: joint accelerations from joint torques.
+/// The rigid-body part of a plant: joint accelerations from joint torques,
+/// and its mass matrix (the simulator's frozen Jacobian).
 pub trait RigidBody<S: Scalar, const N: usize> {
     /// `q̈ = M(q)⁻¹·(τ − C(q,q̇)·q̇ − G(q))`.
     fn acceleration(&self, q: &[S; N], qd: &[S; N], tau: &[S; N]) -> [S; N];
@@ -477,9 +480,10 @@ pub fn plant_derivative_with<S: Scalar, B: RigidBody<S, N>, const N: usize>(
 /// control period (the simulator's W-method), at the period's state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrozenJacobian<S, const N: usize> {
-    /// The mass matrix `M(q)`.
+    /// The body's mass matrix `M(q)` ([`RigidBody::mass_matrix`]).
     pub mass: JointMatrix<S, N>,
-    /// Per joint `∂τ/∂(P_i, P_o) = (J_h·A_i, −J_h·A_o)` (zero if passive).
+    /// Per joint `∂τ/∂(P_i, P_o) = (J_h·A_i, −J_h·A_o)` (this and the next
+    /// two are zero for a passive joint).
     pub tau_p: [[S; 2]; N],
     /// Per joint `∂(Ṗ_i, Ṗ_o)/∂q̇ = (−β/V_i·A_i·J_h, β/V_o·A_o·J_h)`.
     pub p_v: [[S; 2]; N],

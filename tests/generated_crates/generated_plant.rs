@@ -120,14 +120,10 @@ fn frozen_numbers<const N: usize>(f: &FrozenJacobian<f64, N>) -> Vec<(String, Ve
         v("∂τ/∂P", f.tau_p.iter().flatten().copied().collect()),
         v("∂Ṗ/∂q̇", f.p_v.iter().flatten().copied().collect()),
         v("β/V", f.beta_v.iter().flatten().copied().collect()),
-        v(
-            "∂(ż, T_f)/∂z",
-            f.friction.iter().flat_map(|r| [r[0], r[2]]).collect(),
-        ),
-        v(
-            "∂(ż, T_f)/∂q̇",
-            f.friction.iter().flat_map(|r| [r[1], r[3]]).collect(),
-        ),
+        v("∂ż/∂z", f.friction.iter().map(|r| r[0]).collect()),
+        v("∂ż/∂q̇", f.friction.iter().map(|r| r[1]).collect()),
+        v("∂T_f/∂z", f.friction.iter().map(|r| r[2]).collect()),
+        v("∂T_f/∂q̇", f.friction.iter().map(|r| r[3]).collect()),
     ]
 }
 

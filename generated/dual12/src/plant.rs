@@ -2,8 +2,9 @@
 // Do not edit: change the spec or hydrac-codegen and run that command again.
 
 //! The simulated plant of `dual12` (DESIGN §5): rigid body, cylinders, chambers, valves, spools,
-//! leakage and friction, traced from `hydrac_core::plant::plant_derivative_with` for exactly 12
-//! joints with a payload in the link of joint 6 at [0.2, 0, 0] m (its mass is `p.payload_mass`).
+//! leakage and friction, traced from `hydrac_core::plant::plant_derivative_with` (and the
+//! integrator's frozen Jacobian from `frozen_jacobian_with`) for exactly 12 joints with a payload
+//! in the link of joint 6 at [0.2, 0, 0] m (its mass is `p.payload_mass`).
 //!
 //! Every parameter a simulated plant varies is an input, not a constant: `p: &PlantParams` carries
 //! the bulk modulus, each cylinder's leakage, each friction element's coefficients, the links' mass

@@ -2,9 +2,9 @@
 // Do not edit: change the spec or hydrac-codegen and run that command again.
 
 //! The simulated plant of `rig4` (DESIGN §5): rigid body, cylinders, chambers, valves, spools,
-//! leakage and friction, traced from `hydrac_core::plant::plant_derivative_with` for exactly 4
-//! joints with a payload in the link of joint 3 at [0.25, 0, -0.05] m (its mass is
-//! `p.payload_mass`).
+//! leakage and friction, traced from `hydrac_core::plant::plant_derivative_with` (and the
+//! integrator's frozen Jacobian from `frozen_jacobian_with`) for exactly 4 joints with a payload in
+//! the link of joint 3 at [0.25, 0, -0.05] m (its mass is `p.payload_mass`).
 //!
 //! Every parameter a simulated plant varies is an input, not a constant: `p: &PlantParams` carries
 //! the bulk modulus, each cylinder's leakage, each friction element's coefficients, the links' mass

@@ -168,6 +168,8 @@ pub struct Integrator<const N: usize> {
     refresh_every: u64,
     steps: u64,
     frozen: FrozenJacobian<f64, N>,
+    /// The model's own plant parameters (the direct refresh's).
+    own_params: PlantParams<f64, N>,
     end_stop_contacts: u64,
     /// Per joint: the piston stays inside its stroke over the whole joint
     /// range, so the end-stop check can skip joints inside their limits.
@@ -203,6 +205,7 @@ impl<const N: usize> Integrator<N> {
                     && r.max_length <= g.extended_length();
             }
         }
+        let own_params = PlantParams::of(&model);
         Integrator {
             model,
             disturbance,
@@ -213,6 +216,7 @@ impl<const N: usize> Integrator<N> {
             refresh_every: u64::from(refresh_every.max(1)),
             steps: 0,
             frozen: FrozenJacobian::zero(),
+            own_params,
             end_stop_contacts: 0,
             stroke_safe,
             compiled: None,
@@ -348,7 +352,7 @@ impl<const N: usize> Integrator<N> {
             Some((c, p)) => (c.frozen)(x, p, &mut self.frozen),
             None => {
                 let m = &self.model;
-                self.frozen = frozen_jacobian_with(m, m, &PlantParams::of(m), x);
+                self.frozen = frozen_jacobian_with(m, m, &self.own_params, x);
             }
         }
     }

@@ -199,6 +199,15 @@ impl<S: Scalar> Placement<S> {
             JointKind::Prismatic => self.rot.mul_vec(v),
         }
     }
+
+    /// A force `f` and moment `n` about this link's origin as the force and
+    /// moment about the parent's origin, in the parent's axes.
+    #[inline]
+    fn wrench_in_parent(&self, kind: JointKind, f: &Vec3<S>, n: &Vec3<S>) -> (Vec3<S>, Vec3<S>) {
+        let fp = self.in_parent(kind, f);
+        let np = self.in_parent(kind, n) + self.pos.cross(&fp);
+        (fp, np)
+    }
 }
 
 /// The Newton–Euler pass behind [`rnea`] (`w = None`: the second velocity
@@ -304,9 +313,7 @@ fn ne_impl<S: Scalar, const N: usize>(
     for (i, j) in m.joints().iter().enumerate().rev() {
         tau[i] = axis_component(j.kind, &f[i], &n[i]);
         if let Some(p) = j.parent {
-            let x = &place[i];
-            let fp = x.in_parent(j.kind, &f[i]);
-            let np = x.in_parent(j.kind, &n[i]) + x.pos.cross(&fp);
+            let (fp, np) = place[i].wrench_in_parent(j.kind, &f[i], &n[i]);
             f[p] += fp;
             n[p] += np;
         }
@@ -483,10 +490,7 @@ pub fn mass_matrix<S: Scalar, const N: usize>(m: &Model<N>, q: &[S; N]) -> Joint
         mm[i][i] = axis_component(j.kind, &f, &n);
         let mut k = i;
         while let Some(p) = joints[k].parent {
-            let x = &place[k];
-            let fp = x.in_parent(joints[k].kind, &f);
-            n = x.in_parent(joints[k].kind, &n) + x.pos.cross(&fp);
-            f = fp;
+            (f, n) = place[k].wrench_in_parent(joints[k].kind, &f, &n);
             k = p;
             let e = axis_component(joints[k].kind, &f, &n);
             mm[i][k] = e;

@@ -228,48 +228,42 @@ pub fn plant_module(p: &TracedPlant, spec: &str) -> TokenStream {
         ],
         true,
     );
-    let eval = &p.functions[0];
-    let rates = &p.functions[1];
-    let frozen = &p.functions[2];
-    let eval_docs = docs(
-        &[
+    let [
+        (eval_docs, eval_body),
+        (rates_docs, rates_body),
+        (frozen_docs, frozen_body),
+    ] = [
+        (
+            &p.functions[0],
             "The state derivative, the plant signals and the orifice slopes `(∂Q_i/∂P_i, \
              ∂Q_o/∂P_o)` at state `x` under input `u` with parameters `p`, written into `out` \
-             (every number of it): `hydrac_core::plant::plant_evaluation_with`."
-                .to_string(),
-            counts_text(eval.graph.counts(), eval.graph.traced),
-        ],
-        false,
-    );
-    let rates_docs = docs(
-        &[
+             (every number of it): `hydrac_core::plant::plant_evaluation_with`.",
+        ),
+        (
+            &p.functions[1],
             "The state derivative alone (`hydrac_core::plant::plant_derivative_with`), written \
-             into `out` (every number of it)."
-                .to_string(),
-            counts_text(rates.graph.counts(), rates.graph.traced),
-        ],
-        false,
-    );
-    let frozen_docs = docs(
-        &[
+             into `out` (every number of it).",
+        ),
+        (
+            &p.functions[2],
             "The parts of the plant's Jacobian the simulator's implicit integrator freezes over a \
              control period — the mass matrix, the cylinders' pressure and velocity couplings, \
              the friction slopes — at state `x` with parameters `p`, written into `out` (every \
-             number of it): `hydrac_core::plant::frozen_jacobian_with`."
-                .to_string(),
-            counts_text(frozen.graph.counts(), frozen.graph.traced),
-        ],
-        false,
-    );
-    let mut places = Vec::new();
-    eval.output.places(&quote!(out), &mut places);
-    let eval_body = body_into(&eval.graph, &places, StageMarkers::Omit);
-    let mut places = Vec::new();
-    rates.output.places(&quote!(out), &mut places);
-    let rates_body = body_into(&rates.graph, &places, StageMarkers::Omit);
-    let mut places = Vec::new();
-    frozen.output.places(&quote!(out), &mut places);
-    let frozen_body = body_into(&frozen.graph, &places, StageMarkers::Omit);
+             number of it): `hydrac_core::plant::frozen_jacobian_with`.",
+        ),
+    ]
+    .map(|(f, summary)| {
+        let docs = docs(
+            &[
+                summary.to_string(),
+                counts_text(f.graph.counts(), f.graph.traced),
+            ],
+            false,
+        );
+        let mut places = Vec::new();
+        f.output.places(&quote!(out), &mut places);
+        (docs, body_into(&f.graph, &places, StageMarkers::Omit))
+    });
     let fp_doc = " `hydrac_codegen::plant_fns::plant_fingerprint` of the nominal model and the \
                   plant structure this code was traced for.";
     quote! {

@@ -214,10 +214,43 @@ struct JointAcc {
     prev: [f64; 5],
 }
 
+/// Which metrics a [`MetricsRecorder`] accumulates (the others stay at
+/// their start values in its [`Metrics`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MetricParts {
+    /// Tracking and regulation: e_max, ITAE, RMS, non-finite errors, mode
+    /// switches, offside statistics (read `error`, `mode`, the pressures
+    /// and `offside_setpoint`).
+    pub tracking: bool,
+    /// Energy and valves: work, throttling loss, supply and load-sensing
+    /// energy, spool saturation and travel (read `velocity`, `torque`, the
+    /// edges, the supply and `spool`).
+    pub energy: bool,
+}
+
+impl MetricParts {
+    /// Every metric.
+    pub const ALL: Self = Self {
+        tracking: true,
+        energy: true,
+    };
+    /// Tracking and regulation only (the simulator's control instants).
+    pub const TRACKING: Self = Self {
+        tracking: true,
+        energy: false,
+    };
+    /// Energy and valves only (the simulator's integration steps).
+    pub const ENERGY: Self = Self {
+        tracking: false,
+        energy: true,
+    };
+}
+
 /// Accumulates [`Metrics`] one sample at a time.
 #[derive(Debug, Clone)]
 pub struct MetricsRecorder {
     config: MetricsConfig,
+    parts: MetricParts,
     joints: Vec<JointAcc>,
     samples: usize,
     t_start: f64,
@@ -233,11 +266,19 @@ fn at<T: Copy + Default>(s: &[T], k: usize) -> T {
 }
 
 impl MetricsRecorder {
-    /// A recorder for as many joints as `config.offside_setpoint` has.
+    /// A recorder of every metric for as many joints as
+    /// `config.offside_setpoint` has.
     pub fn new(config: MetricsConfig) -> Self {
+        Self::with_parts(config, MetricParts::ALL)
+    }
+
+    /// A recorder of `parts` of the metrics (the simulator keeps one for
+    /// the control instants and one for the integration steps).
+    pub fn with_parts(config: MetricsConfig, parts: MetricParts) -> Self {
         let n = config.offside_setpoint.len();
         MetricsRecorder {
             config,
+            parts,
             joints: vec![JointAcc::default(); n],
             samples: 0,
             t_start: 0.0,
@@ -263,79 +304,91 @@ impl MetricsRecorder {
         }
         let trap = |prev: f64, now: f64| 0.5 * (prev + now) * dt;
         let cfg = &self.config;
+        let MetricParts { tracking, energy } = self.parts;
         for (k, j) in self.joints.iter_mut().enumerate() {
-            let e = at(s.error, k);
-            let ae = e.abs();
-            if !e.is_finite() {
-                j.non_finite += 1;
-            }
-            // NaN propagates into e_max: a diverged run must not look good.
-            if first || ae > j.e_max || (ae.is_nan() && !j.e_max.is_nan()) {
-                j.e_max = ae;
-                j.e_max_time = t;
-            }
-            let power = at(s.torque, k) * at(s.velocity, k);
-            let flows = at(s.edge_flow, k);
-            let drops = at(s.edge_drop, k);
-            let throttle = (flows[0] * drops[0]).abs() + (flows[1] * drops[1]).abs();
-            let now = [t * ae, e * e, power, power.max(0.0), throttle];
-            if !first {
-                j.itae += trap(j.prev[0], now[0]);
-                j.e2 += trap(j.prev[1], now[1]);
-                j.work += trap(j.prev[2], now[2]);
-                j.work_positive += trap(j.prev[3], now[3]);
-                j.throttling += trap(j.prev[4], now[4]);
-            }
-            j.prev = now;
-
-            let mode = at(s.mode, k);
-            if !first && mode != 0 && j.mode_prev != 0 && mode != j.mode_prev {
-                j.mode_switches += 1;
-            }
-            if mode != 0 {
-                j.mode_prev = mode;
-            }
-            if let Some(&x) = s.spool.get(k) {
-                let sat = x[0].abs() >= SPOOL_SATURATED || x[1].abs() >= SPOOL_SATURATED;
+            if tracking {
+                let e = at(s.error, k);
+                let ae = e.abs();
+                if !e.is_finite() {
+                    j.non_finite += 1;
+                }
+                // NaN propagates into e_max: a diverged run must not look good.
+                if first || ae > j.e_max || (ae.is_nan() && !j.e_max.is_nan()) {
+                    j.e_max = ae;
+                    j.e_max_time = t;
+                }
+                let now = [t * ae, e * e];
                 if !first {
-                    if j.saturated_prev {
-                        j.saturated_time += dt;
-                    }
-                    j.travel += (x[0] - j.spool_prev[0]).abs() + (x[1] - j.spool_prev[1]).abs();
+                    j.itae += trap(j.prev[0], now[0]);
+                    j.e2 += trap(j.prev[1], now[1]);
                 }
-                j.saturated_prev = sat;
-                j.spool_prev = x;
-            }
+                j.prev[..2].copy_from_slice(&now);
 
-            let p_c = match s.offside_setpoint.get(k) {
-                Some(&p) if p > 0.0 => p,
-                _ => cfg.offside_setpoint[k],
-            };
-            let offside = match at(s.mode, k) {
-                MODE_HEAD_WORKING => Some(at(s.p_rod, k)),
-                MODE_ROD_WORKING => Some(at(s.p_head, k)),
-                _ => None,
-            };
-            if let Some(p) = offside
-                && t >= cfg.offside_start
-            {
-                let dev = p - p_c;
-                j.off_n += 1;
-                if dev.abs() <= cfg.offside_band {
-                    j.off_within += 1;
+                let mode = at(s.mode, k);
+                if !first && mode != 0 && j.mode_prev != 0 && mode != j.mode_prev {
+                    j.mode_switches += 1;
                 }
-                j.off_abs += dev.abs();
-                j.off_signed += dev;
-                j.off_max = j.off_max.max(dev.abs());
+                if mode != 0 {
+                    j.mode_prev = mode;
+                }
+
+                let p_c = match s.offside_setpoint.get(k) {
+                    Some(&p) if p > 0.0 => p,
+                    _ => cfg.offside_setpoint[k],
+                };
+                let offside = match mode {
+                    MODE_HEAD_WORKING => Some(at(s.p_rod, k)),
+                    MODE_ROD_WORKING => Some(at(s.p_head, k)),
+                    _ => None,
+                };
+                if let Some(p) = offside
+                    && t >= cfg.offside_start
+                {
+                    let dev = p - p_c;
+                    j.off_n += 1;
+                    if dev.abs() <= cfg.offside_band {
+                        j.off_within += 1;
+                    }
+                    j.off_abs += dev.abs();
+                    j.off_signed += dev;
+                    j.off_max = j.off_max.max(dev.abs());
+                }
+            }
+            if energy {
+                let power = at(s.torque, k) * at(s.velocity, k);
+                let flows = at(s.edge_flow, k);
+                let drops = at(s.edge_drop, k);
+                let throttle = (flows[0] * drops[0]).abs() + (flows[1] * drops[1]).abs();
+                let now = [power, power.max(0.0), throttle];
+                if !first {
+                    j.work += trap(j.prev[2], now[0]);
+                    j.work_positive += trap(j.prev[3], now[1]);
+                    j.throttling += trap(j.prev[4], now[2]);
+                }
+                j.prev[2..].copy_from_slice(&now);
+
+                if let Some(&x) = s.spool.get(k) {
+                    let sat = x[0].abs() >= SPOOL_SATURATED || x[1].abs() >= SPOOL_SATURATED;
+                    if !first {
+                        if j.saturated_prev {
+                            j.saturated_time += dt;
+                        }
+                        j.travel += (x[0] - j.spool_prev[0]).abs() + (x[1] - j.spool_prev[1]).abs();
+                    }
+                    j.saturated_prev = sat;
+                    j.spool_prev = x;
+                }
             }
         }
-        let p_ls = (s.demand_pressure + cfg.load_sensing_margin).min(cfg.load_sensing_max);
-        let now = [s.supply_pressure * s.supply_flow, p_ls * s.supply_flow];
-        if !first {
-            self.supply += trap(self.prev_supply[0], now[0]);
-            self.load_sensing += trap(self.prev_supply[1], now[1]);
+        if energy {
+            let p_ls = (s.demand_pressure + cfg.load_sensing_margin).min(cfg.load_sensing_max);
+            let now = [s.supply_pressure * s.supply_flow, p_ls * s.supply_flow];
+            if !first {
+                self.supply += trap(self.prev_supply[0], now[0]);
+                self.load_sensing += trap(self.prev_supply[1], now[1]);
+            }
+            self.prev_supply = now;
         }
-        self.prev_supply = now;
         self.t_prev = t;
         self.samples += 1;
     }

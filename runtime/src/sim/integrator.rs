@@ -80,28 +80,26 @@ struct Factor<const N: usize> {
     a: Ldlt<N>,
 }
 
-/// An LDLᵀ factorization of the leading `n × n` block: unit lower `l`
-/// (below the diagonal) and `d`.
+/// An LDLᵀ factorization: unit lower `l` (below the diagonal) and `d`.
 #[derive(Debug, Clone, Copy)]
 struct Ldlt<const N: usize> {
     l: JointMatrix<f64, N>,
     d: [f64; N],
-    n: usize,
 }
 
-/// Factors the symmetric leading `n × n` block of `a` (no pivoting; `a` is
-/// positive definite here: a mass matrix plus a non-negative diagonal).
+/// Factors the symmetric `a` (no pivoting; `a` is positive definite here: a
+/// mass matrix plus a non-negative diagonal, identity past the joints in use).
 #[allow(clippy::needless_range_loop)] // triangular loops read best with indices
-fn ldlt_factor<const N: usize>(a: &JointMatrix<f64, N>, n: usize) -> Ldlt<N> {
+fn ldlt_factor<const N: usize>(a: &JointMatrix<f64, N>) -> Ldlt<N> {
     let mut l = *a;
     let mut d = [0.0; N];
-    for j in 0..n {
+    for j in 0..N {
         let mut dj = l[j][j];
         for k in 0..j {
             dj -= l[j][k] * l[j][k] * d[k];
         }
         d[j] = dj;
-        for i in (j + 1)..n {
+        for i in (j + 1)..N {
             let mut s = l[i][j];
             for k in 0..j {
                 s -= l[i][k] * l[j][k] * d[k];
@@ -109,28 +107,28 @@ fn ldlt_factor<const N: usize>(a: &JointMatrix<f64, N>, n: usize) -> Ldlt<N> {
             l[i][j] = s / dj;
         }
     }
-    Ldlt { l, d, n }
+    Ldlt { l, d }
 }
 
 impl<const N: usize> Ldlt<N> {
     /// Solves `A·x = b`.
     #[allow(clippy::needless_range_loop)]
     fn solve(&self, b: &[f64; N]) -> [f64; N] {
-        let (l, n) = (&self.l, self.n);
+        let l = &self.l;
         let mut x = [0.0; N];
-        for i in 0..n {
+        for i in 0..N {
             let mut s = b[i];
             for k in 0..i {
                 s -= l[i][k] * x[k];
             }
             x[i] = s;
         }
-        for i in 0..n {
+        for i in 0..N {
             x[i] /= self.d[i];
         }
-        for i in (0..n).rev() {
+        for i in (0..N).rev() {
             let mut s = x[i];
-            for k in (i + 1)..n {
+            for k in (i + 1)..N {
                 s -= l[k][i] * x[k];
             }
             x[i] = s;
@@ -156,6 +154,40 @@ fn spool_propagators<const N: usize>(model: &Model<N>, h: f64) -> SpoolPropagato
 /// Head and rod spool propagators per joint.
 type SpoolPropagators<const N: usize> = ([[[f64; 2]; 2]; N], [[[f64; 2]; 2]; N]);
 
+/// The per-joint numbers a ROS2 step reads, gathered once: the step's loops
+/// then run over all `N` slots (unrolled at the capacity) instead of
+/// walking the model's joints, and slots past `dof` stay at rest.
+#[derive(Debug, Clone, Copy)]
+struct JointConstants<const N: usize> {
+    /// Joints in use.
+    dof: usize,
+    /// A cylinder drives the joint.
+    actuated: [bool; N],
+    /// Its cross-piston leakage coefficient (0 without a cylinder).
+    leakage: [f64; N],
+    /// Its head and rod valves' command saturation (0 without a cylinder).
+    saturation: [[f64; 2]; N],
+}
+
+impl<const N: usize> JointConstants<N> {
+    fn of(model: &Model<N>) -> Self {
+        let mut c = JointConstants {
+            dof: model.dof(),
+            actuated: [false; N],
+            leakage: [0.0; N],
+            saturation: [[0.0; 2]; N],
+        };
+        for (i, j) in model.joints().iter().enumerate() {
+            if let Some(a) = &j.actuator {
+                c.actuated[i] = true;
+                c.leakage[i] = a.leakage;
+                c.saturation[i] = [a.head_valve.saturation, a.rod_valve.saturation];
+            }
+        }
+        c
+    }
+}
+
 /// Integrates the plant with a fixed step (see the [module docs](crate::sim)).
 #[derive(Debug, Clone)]
 pub struct Integrator<const N: usize> {
@@ -165,6 +197,7 @@ pub struct Integrator<const N: usize> {
     h: f64,
     spool_head: [[[f64; 2]; 2]; N],
     spool_rod: [[[f64; 2]; 2]; N],
+    joints: JointConstants<N>,
     refresh_every: u64,
     steps: u64,
     frozen: FrozenJacobian<f64, N>,
@@ -206,6 +239,7 @@ impl<const N: usize> Integrator<N> {
             }
         }
         let own_params = PlantParams::of(&model);
+        let joints = JointConstants::of(&model);
         Integrator {
             model,
             disturbance,
@@ -213,6 +247,7 @@ impl<const N: usize> Integrator<N> {
             h,
             spool_head,
             spool_rod,
+            joints,
             refresh_every: u64::from(refresh_every.max(1)),
             steps: 0,
             frozen: FrozenJacobian::zero(),
@@ -244,35 +279,42 @@ impl<const N: usize> Integrator<N> {
         self.compiled.map(|(p, _)| p)
     }
 
-    /// The derivative, signals and orifice slopes at `x` under `u`.
-    fn evaluate(
-        &mut self,
-        x: &PlantState<f64, N>,
-        u: &PlantInput<f64, N>,
-    ) -> (PlantState<f64, N>, PlantSignals<f64, N>, [[f64; 2]; N]) {
+    /// The derivative, signals and orifice slopes at `x` under `u`, into
+    /// `self.scratch` (the ROS2 step reads them there, uncopied).
+    fn evaluate_to_scratch(&mut self, x: &PlantState<f64, N>, u: &PlantInput<f64, N>) {
         match &self.compiled {
-            Some((c, p)) => {
-                (c.evaluate)(x, u, p, &mut self.scratch);
-                let e = &self.scratch;
-                (e.rate, e.signals, e.slopes)
-            }
+            Some((c, p)) => (c.evaluate)(x, u, p, &mut self.scratch),
             None => {
                 let (f, sig) = plant_derivative(&self.model, x, u);
-                let slopes = orifice_slopes(&self.model, x, sig.supply_pressure);
-                (f, sig, slopes)
+                self.scratch.rate = f;
+                self.scratch.signals = sig;
+                self.scratch.slopes = orifice_slopes(&self.model, x, sig.supply_pressure);
             }
         }
     }
 
+    /// The derivative at `x` under `u`, into `self.scratch.rate`.
+    fn rates_to_scratch(&mut self, x: &PlantState<f64, N>, u: &PlantInput<f64, N>) {
+        match &self.compiled {
+            Some((c, p)) => (c.rates)(x, u, p, &mut self.scratch.rate),
+            None => self.scratch.rate = plant_derivative(&self.model, x, u).0,
+        }
+    }
+
+    /// The derivative and signals at `x` under `u`.
+    fn evaluate(
+        &mut self,
+        x: &PlantState<f64, N>,
+        u: &PlantInput<f64, N>,
+    ) -> (PlantState<f64, N>, PlantSignals<f64, N>) {
+        self.evaluate_to_scratch(x, u);
+        (self.scratch.rate, self.scratch.signals)
+    }
+
     /// The derivative at `x` under `u`.
     fn rates(&mut self, x: &PlantState<f64, N>, u: &PlantInput<f64, N>) -> PlantState<f64, N> {
-        match &self.compiled {
-            Some((c, p)) => {
-                (c.rates)(x, u, p, &mut self.scratch.rate);
-                self.scratch.rate
-            }
-            None => plant_derivative(&self.model, x, u).0,
-        }
+        self.rates_to_scratch(x, u);
+        self.scratch.rate
     }
 
     /// The plant signals at `x` under `u` (the plant that runs).
@@ -281,7 +323,8 @@ impl<const N: usize> Integrator<N> {
         x: &PlantState<f64, N>,
         u: &PlantInput<f64, N>,
     ) -> PlantSignals<f64, N> {
-        self.evaluate(x, u).1
+        self.evaluate_to_scratch(x, u);
+        self.scratch.signals
     }
 
     /// Changes the step to `h` (the spool propagators follow); a no-op when
@@ -361,19 +404,20 @@ impl<const N: usize> Integrator<N> {
     /// the period start) from its orifice slopes `(∂Q_i/∂P_i, ∂Q_o/∂P_o)`
     /// ([`orifice_slopes`]: the core valve equations on `Dual`) and leakage.
     fn pressure_jacobian(&self, i: usize, [dqi, dqo]: [f64; 2]) -> [[f64; 2]; 2] {
-        let Some(a) = &self.model.joints()[i].actuator else {
+        if !self.joints.actuated[i] {
             return [[0.0; 2]; 2];
-        };
+        }
         let [bi, bo] = self.frozen.beta_v[i];
-        let cl = a.leakage;
+        let cl = self.joints.leakage[i];
         [[bi * (dqi - cl), bi * cl], [bo * cl, bo * (-dqo - cl)]]
     }
 
     /// `W = I − c·J` with the orifice slopes at the step's start, factored
-    /// (see the [module docs](crate::sim)).
+    /// (see the [module docs](crate::sim)). Slots past `dof` get an identity
+    /// row, so their increments are zero.
     fn factor(&self, slopes: &[[f64; 2]; N], c: f64) -> Factor<N> {
-        let m = &self.model;
         let fr = &self.frozen;
+        let dof = self.joints.dof;
         let mut a_eff = fr.mass;
         let mut w = Factor {
             c,
@@ -384,15 +428,14 @@ impl<const N: usize> Integrator<N> {
             a: Ldlt {
                 l: [[0.0; N]; N],
                 d: [0.0; N],
-                n: 0,
             },
         };
-        for (i, j) in m.joints().iter().enumerate() {
+        for i in 0..dof.min(N) {
             let [zz, zv, fz, fv] = fr.friction[i];
             w.z_inv[i] = 1.0 / (1.0 - c * zz);
             w.z1[i] = c * zv * w.z_inv[i];
             let mut d = fz * w.z1[i] + fv;
-            if j.actuator.is_some() {
+            if self.joints.actuated[i] {
                 let [[a11, a12], [a21, a22]] = self.pressure_jacobian(i, slopes[i]);
                 let (b11, b12, b21, b22) = (1.0 - c * a11, -c * a12, -c * a21, 1.0 - c * a22);
                 let det = b11 * b22 - b12 * b21;
@@ -409,21 +452,26 @@ impl<const N: usize> Integrator<N> {
             }
             a_eff[i][i] += c * d;
         }
-        w.a = ldlt_factor(&a_eff, m.dof());
+        for i in dof..N {
+            a_eff[i] = [0.0; N];
+            for row in a_eff.iter_mut() {
+                row[i] = 0.0;
+            }
+            a_eff[i][i] = 1.0;
+        }
+        w.a = ldlt_factor(&a_eff);
         w
     }
 
-    /// Solves `W·k = r` for the non-spool components (spool entries of the
-    /// result are zero).
-    fn solve(&self, w: &Factor<N>, r: &PlantState<f64, N>) -> PlantState<f64, N> {
-        let m = &self.model;
-        let n = m.dof();
+    /// Solves `W·k = r` for the non-spool components into `k` (its spool
+    /// entries are left as they are: the step never reads them).
+    fn solve(&self, w: &Factor<N>, r: &PlantState<f64, N>, k: &mut PlantState<f64, N>) {
         let fr = &self.frozen;
         let c = w.c;
         let mut p0 = [[0.0; 2]; N];
         let mut z0 = [0.0; N];
         let mut rhs = [0.0; N];
-        for i in 0..n {
+        for i in 0..N {
             let inv = &w.p_inv[i];
             p0[i] = [
                 inv[0][0] * r.p_head[i] + inv[0][1] * r.p_rod[i],
@@ -431,42 +479,41 @@ impl<const N: usize> Integrator<N> {
             ];
             z0[i] = r.z[i] * w.z_inv[i];
             let mut s = 0.0;
-            for l in 0..n {
+            for l in 0..N {
                 s += fr.mass[i][l] * r.qd[l];
             }
             let [t0, t1] = fr.tau_p[i];
             rhs[i] = s + c * (t0 * p0[i][0] + t1 * p0[i][1] - fr.friction[i][2] * z0[i]);
         }
         let kv = w.a.solve(&rhs);
-        let mut k = PlantState::zero();
-        for i in 0..n {
+        for i in 0..N {
             k.qd[i] = kv[i];
             k.q[i] = r.q[i] + c * kv[i];
             k.z[i] = z0[i] + w.z1[i] * kv[i];
             k.p_head[i] = p0[i][0] + w.p1[i][0] * kv[i];
             k.p_rod[i] = p0[i][1] + w.p1[i][1] * kv[i];
         }
-        k
     }
 
-    /// The exact spool states one step on under `u`.
+    /// `x` with its spool states one step on under `u` (exact).
     fn spools_after_step(
         &self,
         x: &PlantState<f64, N>,
         u: &PlantInput<f64, N>,
     ) -> PlantState<f64, N> {
         let mut y = *x;
-        for (i, j) in self.model.joints().iter().enumerate() {
-            if let Some(a) = &j.actuator {
+        for i in 0..N {
+            if self.joints.actuated[i] {
+                let [sh, sr] = self.joints.saturation[i];
                 let (xh, vh) = propagate(
                     &self.spool_head[i],
-                    a.head_valve.saturate(u.u_head[i]),
+                    u.u_head[i].clamp(-sh, sh),
                     x.spool_head[i],
                     x.spool_head_rate[i],
                 );
                 let (xr, vr) = propagate(
                     &self.spool_rod[i],
-                    a.rod_valve.saturate(u.u_rod[i]),
+                    u.u_rod[i].clamp(-sr, sr),
                     x.spool_rod[i],
                     x.spool_rod_rate[i],
                 );
@@ -486,30 +533,34 @@ impl<const N: usize> Integrator<N> {
         gamma: f64,
     ) -> PlantSignals<f64, N> {
         let h = self.h;
-        let n = self.model.dof();
-        let (f0, sig, slopes) = self.evaluate(x, u);
-        let w = self.factor(&slopes, gamma * h);
-        let k1 = self.solve(&w, &f0);
+        self.evaluate_to_scratch(x, u);
+        let sig = self.scratch.signals;
+        let w = self.factor(&self.scratch.slopes, gamma * h);
+        let mut k1 = PlantState::zero();
+        self.solve(&w, &self.scratch.rate, &mut k1);
+        // The spools' end states; `axpy` leaves them and writes the rest.
         let mut y = self.spools_after_step(x, u);
-        clamp_spools(&mut y, n);
-        let spools = y;
-        axpy(&mut y, x, h, &k1, n);
-        for i in 0..n {
+        clamp_spools(&mut y);
+        axpy(&mut y, x, h, &k1);
+        for i in 0..N {
             y.p_head[i] = y.p_head[i].max(0.0);
             y.p_rod[i] = y.p_rod[i].max(0.0);
         }
-        let f1 = self.rates(&y, u);
-        let mut r2 = f1;
-        axpy(&mut r2, &f1, -2.0, &k1, n);
-        let k2 = self.solve(&w, &r2);
-        let x0 = *x;
-        *x = spools;
-        for i in 0..n {
-            x.q[i] = x0.q[i] + h * (1.5 * k1.q[i] + 0.5 * k2.q[i]);
-            x.qd[i] = x0.qd[i] + h * (1.5 * k1.qd[i] + 0.5 * k2.qd[i]);
-            x.z[i] = x0.z[i] + h * (1.5 * k1.z[i] + 0.5 * k2.z[i]);
-            x.p_head[i] = x0.p_head[i] + h * (1.5 * k1.p_head[i] + 0.5 * k2.p_head[i]);
-            x.p_rod[i] = x0.p_rod[i] + h * (1.5 * k1.p_rod[i] + 0.5 * k2.p_rod[i]);
+        self.rates_to_scratch(&y, u);
+        // r₂ = f(y) − 2·k₁, in place of f(y).
+        add_scaled(&mut self.scratch.rate, -2.0, &k1);
+        let mut k2 = PlantState::zero();
+        self.solve(&w, &self.scratch.rate, &mut k2);
+        x.spool_head = y.spool_head;
+        x.spool_head_rate = y.spool_head_rate;
+        x.spool_rod = y.spool_rod;
+        x.spool_rod_rate = y.spool_rod_rate;
+        for i in 0..N {
+            x.q[i] += h * (1.5 * k1.q[i] + 0.5 * k2.q[i]);
+            x.qd[i] += h * (1.5 * k1.qd[i] + 0.5 * k2.qd[i]);
+            x.z[i] += h * (1.5 * k1.z[i] + 0.5 * k2.z[i]);
+            x.p_head[i] += h * (1.5 * k1.p_head[i] + 0.5 * k2.p_head[i]);
+            x.p_rod[i] += h * (1.5 * k1.p_rod[i] + 0.5 * k2.p_rod[i]);
         }
         sig
     }
@@ -525,7 +576,7 @@ impl<const N: usize> Integrator<N> {
             for_each_field(&mut y, k, |y, k| *y += s * k);
             y
         };
-        let (k1, sig, _) = self.evaluate(x, u);
+        let (k1, sig) = self.evaluate(x, u);
         let k2 = self.rates(&add(x, 0.5 * h, &k1), u);
         let k3 = self.rates(&add(x, 0.5 * h, &k2), u);
         let k4 = self.rates(&add(x, h, &k3), u);
@@ -539,9 +590,8 @@ impl<const N: usize> Integrator<N> {
 
     /// Spool travel, cavitation and end stops after a step.
     fn limit(&mut self, x: &mut PlantState<f64, N>) {
-        let n = self.model.dof();
-        clamp_spools(x, n);
-        for i in 0..n {
+        clamp_spools(x);
+        for i in 0..N {
             x.p_head[i] = x.p_head[i].max(0.0);
             x.p_rod[i] = x.p_rod[i].max(0.0);
         }
@@ -592,8 +642,8 @@ fn propagate(phi: &[[f64; 2]; 2], u: f64, x: f64, v: f64) -> (f64, f64) {
     )
 }
 
-fn clamp_spools<const N: usize>(x: &mut PlantState<f64, N>, n: usize) {
-    for i in 0..n {
+fn clamp_spools<const N: usize>(x: &mut PlantState<f64, N>) {
+    for i in 0..N {
         for (p, v) in [
             (&mut x.spool_head[i], &mut x.spool_head_rate[i]),
             (&mut x.spool_rod[i], &mut x.spool_rod_rate[i]),
@@ -606,20 +656,30 @@ fn clamp_spools<const N: usize>(x: &mut PlantState<f64, N>, n: usize) {
     }
 }
 
-/// `y = x + s·k` on the non-spool components of the first `n` joints.
+/// `y = x + s·k` on the non-spool components.
 fn axpy<const N: usize>(
     y: &mut PlantState<f64, N>,
     x: &PlantState<f64, N>,
     s: f64,
     k: &PlantState<f64, N>,
-    n: usize,
 ) {
-    for i in 0..n {
+    for i in 0..N {
         y.q[i] = x.q[i] + s * k.q[i];
         y.qd[i] = x.qd[i] + s * k.qd[i];
         y.z[i] = x.z[i] + s * k.z[i];
         y.p_head[i] = x.p_head[i] + s * k.p_head[i];
         y.p_rod[i] = x.p_rod[i] + s * k.p_rod[i];
+    }
+}
+
+/// `y ← y + s·k` on the non-spool components.
+fn add_scaled<const N: usize>(y: &mut PlantState<f64, N>, s: f64, k: &PlantState<f64, N>) {
+    for i in 0..N {
+        y.q[i] += s * k.q[i];
+        y.qd[i] += s * k.qd[i];
+        y.z[i] += s * k.z[i];
+        y.p_head[i] += s * k.p_head[i];
+        y.p_rod[i] += s * k.p_rod[i];
     }
 }
 
@@ -770,7 +830,7 @@ mod tests {
             row[i] += 10.0 * i as f64;
         }
         let b = [1.0, -2.0, 0.5, 3.0];
-        let ours = ldlt_factor(&a, 4).solve(&b);
+        let ours = ldlt_factor(&a).solve(&b);
         let core = hydrac_core::dynamics::ldlt_solve(&a, &b, 4);
         for (x, y) in ours.iter().zip(core) {
             assert!((x - y).abs() < 1e-12 * y.abs().max(1.0));

@@ -9,7 +9,7 @@ use hydrac_core::{Command, Controller, Measurement, Model, Reference, Telemetry}
 use super::compiled::CompiledPlant;
 use super::integrator::*;
 use super::setup::*;
-use crate::metrics::{Metrics, MetricsRecorder, Sample};
+use crate::metrics::{MetricParts, Metrics, MetricsRecorder, Sample};
 use crate::noise::Gaussian;
 
 /// What an observer sees at every control instant.
@@ -163,12 +163,15 @@ struct SampleData<const N: usize> {
 }
 
 impl<const N: usize> SampleData<N> {
+    /// The inputs of the recorder's part: with `tracking` (the reference
+    /// and the telemetry at a control instant) those of
+    /// [`MetricParts::TRACKING`], else those of [`MetricParts::ENERGY`];
+    /// the others stay zero.
     fn new(
         setup: &SimSetup<N>,
         x: &PlantState<f64, N>,
         sig: &PlantSignals<f64, N>,
-        q_d: Option<&[f64; N]>,
-        tel: Option<&Telemetry<N>>,
+        tracking: Option<(&[f64; N], &Telemetry<N>)>,
     ) -> Self {
         let m = &setup.plant;
         let tank = m.hydraulics.tank;
@@ -186,16 +189,17 @@ impl<const N: usize> SampleData<N> {
             spool: [[0.0; 2]; N],
             demand: 0.0,
         };
-        for (k, &i) in setup.tracked.iter().enumerate() {
-            if let Some(qd) = q_d {
+        if let Some((qd, t)) = tracking {
+            for (k, &i) in setup.tracked.iter().enumerate() {
                 s.error[k] = x.q[i] - qd[i];
-            }
-            if let Some(t) = tel {
                 s.mode[k] = t.mode[i];
                 s.setpoint[k] = t.offside_setpoint[i];
+                s.p_head[k] = x.p_head[i];
+                s.p_rod[k] = x.p_rod[i];
             }
-            s.p_head[k] = x.p_head[i];
-            s.p_rod[k] = x.p_rod[i];
+            return s;
+        }
+        for (k, &i) in setup.tracked.iter().enumerate() {
             s.velocity[k] = x.qd[i];
             // J_h·F_L = net torque + friction − disturbance.
             s.torque[k] = sig.torque[i] + sig.friction[i] - setup.disturbance[i];
@@ -354,8 +358,9 @@ fn run_loop<const N: usize, C: Controller<N> + ?Sized, O: Observer<N> + ?Sized>(
         integ = integ.with_compiled(code, setup.plant_params());
     }
     let mut noise = Gaussian::new(options.seed.unwrap_or(setup.experiment.seed));
-    let mut coarse = MetricsRecorder::new(setup.metrics.clone());
-    let mut fine = MetricsRecorder::new(setup.metrics.clone());
+    // Tracking at the control instants, energies at every step (`merge`).
+    let mut coarse = MetricsRecorder::with_parts(setup.metrics.clone(), MetricParts::TRACKING);
+    let mut fine = MetricsRecorder::with_parts(setup.metrics.clone(), MetricParts::ENERGY);
     let n = setup.tracked.len();
     let mut x = setup.initial_state();
     let hold = x.q;
@@ -403,7 +408,7 @@ fn run_loop<const N: usize, C: Controller<N> + ?Sized, O: Observer<N> + ?Sized>(
                 for _ in 0..steps {
                     let before = x;
                     let sig = integ.step(&mut x, u);
-                    let d = SampleData::new(setup, &before, &sig, None, None);
+                    let d = SampleData::new(setup, &before, &sig, None);
                     fine.record(&d.sample(n, ts, &sig));
                     sig_k.get_or_insert(sig);
                     ts += step;
@@ -412,11 +417,11 @@ fn run_loop<const N: usize, C: Controller<N> + ?Sized, O: Observer<N> + ?Sized>(
             sig_k.unwrap_or_else(|| integ.signals(&xk, &u))
         } else {
             let sig = integ.signals(&xk, &u);
-            let d = SampleData::new(setup, &xk, &sig, None, None);
+            let d = SampleData::new(setup, &xk, &sig, None);
             fine.record(&d.sample(n, t, &sig));
             sig
         };
-        let d = SampleData::new(setup, &xk, &sig_k, Some(&r.q), Some(&tel));
+        let d = SampleData::new(setup, &xk, &sig_k, Some((&r.q, &tel)));
         coarse.record(&d.sample(n, t, &sig_k));
         observer
             .period(&SimInstant {

@@ -104,3 +104,38 @@ fn the_log_has_runlog_layout() {
         String::from_utf8(reference).unwrap()
     );
 }
+
+/// rig4's run at capacity 6 (two slots past its joints) and at 4.
+fn run_at<const N: usize>(c: &Checked) -> hydrac_runtime::sim::RunReport<N> {
+    let setup = SimSetup::<N>::from_checked(c, "set1", &manipulators()).unwrap();
+    let mut pid = controllers::build::<N>("pid", c, &setup.nominal).unwrap();
+    let options = SimOptions {
+        duration: Some(2.0),
+        ..SimOptions::default()
+    };
+    simulate(&setup, &mut *pid, &options, &mut ()).unwrap()
+}
+
+#[test]
+fn slots_past_the_joints_change_nothing() {
+    // The integrator's loops run over every slot of the capacity: the
+    // slots past the model's joints must stay at rest and leave the
+    // joints' numbers bit for bit as at the exact capacity.
+    let c = load("rig4");
+    let (exact, wide) = (run_at::<4>(&c), run_at::<6>(&c));
+    assert_eq!(exact.metrics, wide.metrics);
+    assert_eq!(exact.steps, wide.steps);
+    let (a, b) = (&exact.final_state, &wide.final_state);
+    for (x, y) in [
+        (&a.q[..], &b.q[..]),
+        (&a.qd[..], &b.qd[..]),
+        (&a.z[..], &b.z[..]),
+        (&a.p_head[..], &b.p_head[..]),
+        (&a.p_rod[..], &b.p_rod[..]),
+        (&a.spool_head[..], &b.spool_head[..]),
+        (&a.spool_rod[..], &b.spool_rod[..]),
+    ] {
+        assert_eq!(x, &y[..4]);
+        assert!(y[4..].iter().all(|v| *v == 0.0), "{y:?}");
+    }
+}

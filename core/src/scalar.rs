@@ -49,6 +49,18 @@ pub trait Scalar:
     /// Cosine (radians).
     fn cos(self) -> Self;
 
+    /// Sine and cosine of one angle (for `f64` one argument reduction for
+    /// both, the same numbers as `sin` and `cos`).
+    fn sin_cos(self) -> (Self, Self) {
+        (self.sin(), self.cos())
+    }
+
+    /// Cosine and sine of one angle: [`Scalar::sin_cos`] taken in the other
+    /// order, so that a traced `Dual` cosine records its nodes as before.
+    fn cos_sin(self) -> (Self, Self) {
+        (self.cos(), self.sin())
+    }
+
     /// Natural exponential.
     fn exp(self) -> Self;
 
@@ -110,6 +122,15 @@ impl Scalar for f64 {
     #[inline]
     fn cos(self) -> Self {
         libm::cos(self)
+    }
+    #[inline]
+    fn sin_cos(self) -> (Self, Self) {
+        libm::sincos(self)
+    }
+    #[inline]
+    fn cos_sin(self) -> (Self, Self) {
+        let (s, c) = libm::sincos(self);
+        (c, s)
     }
     #[inline]
     fn exp(self) -> Self {
@@ -292,18 +313,35 @@ impl<S: Scalar> Scalar for Dual<S> {
 
     #[inline]
     fn sin(self) -> Self {
+        let (s, c) = self.re.sin_cos();
         Dual {
-            re: self.re.sin(),
-            eps: self.eps * self.re.cos(),
+            re: s,
+            eps: self.eps * c,
         }
     }
 
     #[inline]
     fn cos(self) -> Self {
+        let (c, s) = self.re.cos_sin();
         Dual {
-            re: self.re.cos(),
-            eps: -(self.eps * self.re.sin()),
+            re: c,
+            eps: -(self.eps * s),
         }
+    }
+
+    #[inline]
+    fn sin_cos(self) -> (Self, Self) {
+        let (s, c) = self.re.sin_cos();
+        (
+            Dual {
+                re: s,
+                eps: self.eps * c,
+            },
+            Dual {
+                re: c,
+                eps: -(self.eps * s),
+            },
+        )
     }
 
     #[inline]

@@ -36,8 +36,10 @@ impl Gaussian {
         }
         let r = libm::sqrt(-2.0 * libm::log(self.uniform()));
         let phi = 2.0 * core::f64::consts::PI * self.uniform();
-        self.spare = Some(r * libm::sin(phi));
-        r * libm::cos(phi)
+        // One argument reduction for both: the same numbers as sin and cos.
+        let (sin, cos) = libm::sincos(phi);
+        self.spare = Some(r * sin);
+        r * cos
     }
 }
 

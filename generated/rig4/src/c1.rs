@@ -821,7 +821,7 @@ pub fn init(m: &ArcMeasurement<f64, 4>) -> ArcState<f64, 4> {
 /// compensations. Returns the next state, the spool commands and the telemetry.
 ///
 /// Traced from `hydrac_core::arc::arc_step`. 4701 operations after folding, CSE and DCE (1803 add,
-/// 2339 mul, 64 div, 26 sqrt, 22 trig, 447 other); 16754 as traced.
+/// 2339 mul, 64 div, 26 sqrt, 22 trig, 447 other); 16752 as traced.
 #[must_use]
 pub fn step(
     state: &ArcState<f64, 4>,

@@ -819,7 +819,7 @@ pub fn init(m: &ArcMeasurement<f64, 4>) -> ArcState<f64, 4> {
 /// compensations. Returns the next state, the spool commands and the telemetry.
 ///
 /// Traced from `hydrac_core::arc::arc_step`. 4298 operations after folding, CSE and DCE (1703 add,
-/// 2164 mul, 48 div, 26 sqrt, 14 trig, 343 other); 16110 as traced.
+/// 2164 mul, 48 div, 26 sqrt, 14 trig, 343 other); 16108 as traced.
 #[must_use]
 pub fn step(
     state: &ArcState<f64, 4>,

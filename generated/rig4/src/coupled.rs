@@ -816,7 +816,7 @@ pub fn init(m: &ArcMeasurement<f64, 4>) -> ArcState<f64, 4> {
 /// compensations. Returns the next state, the spool commands and the telemetry.
 ///
 /// Traced from `hydrac_core::arc::arc_step`. 4458 operations after folding, CSE and DCE (1751 add,
-/// 2300 mul, 52 div, 34 sqrt, 22 trig, 299 other); 16486 as traced.
+/// 2300 mul, 52 div, 34 sqrt, 22 trig, 299 other); 16484 as traced.
 #[must_use]
 pub fn step(
     state: &ArcState<f64, 4>,

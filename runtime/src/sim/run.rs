@@ -163,50 +163,57 @@ struct SampleData<const N: usize> {
 }
 
 impl<const N: usize> SampleData<N> {
-    /// The inputs of the recorder's part: with `tracking` (the reference
-    /// and the telemetry at a control instant) those of
-    /// [`MetricParts::TRACKING`], else those of [`MetricParts::ENERGY`];
-    /// the others stay zero.
-    fn new(
+    const ZERO: Self = SampleData {
+        error: [0.0; N],
+        p_head: [0.0; N],
+        p_rod: [0.0; N],
+        mode: [0; N],
+        setpoint: [0.0; N],
+        velocity: [0.0; N],
+        torque: [0.0; N],
+        flow: [[0.0; 2]; N],
+        drop: [[0.0; 2]; N],
+        spool: [[0.0; 2]; N],
+        demand: 0.0,
+    };
+
+    /// Writes the inputs of [`MetricParts::TRACKING`] at a control instant
+    /// (the others stay as they are: zero in a buffer only this fills).
+    fn fill_tracking(
+        &mut self,
+        setup: &SimSetup<N>,
+        x: &PlantState<f64, N>,
+        q_d: &[f64; N],
+        tel: &Telemetry<N>,
+    ) {
+        for (k, &i) in setup.tracked.iter().enumerate() {
+            self.error[k] = x.q[i] - q_d[i];
+            self.mode[k] = tel.mode[i];
+            self.setpoint[k] = tel.offside_setpoint[i];
+            self.p_head[k] = x.p_head[i];
+            self.p_rod[k] = x.p_rod[i];
+        }
+    }
+
+    /// Writes the inputs of [`MetricParts::ENERGY`] at a step's start (the
+    /// others stay as they are: zero in a buffer only this fills).
+    fn fill_energy(
+        &mut self,
         setup: &SimSetup<N>,
         x: &PlantState<f64, N>,
         sig: &PlantSignals<f64, N>,
-        tracking: Option<(&[f64; N], &Telemetry<N>)>,
-    ) -> Self {
+    ) {
         let m = &setup.plant;
         let tank = m.hydraulics.tank;
         let ps = sig.supply_pressure;
-        let mut s = SampleData {
-            error: [0.0; N],
-            p_head: [0.0; N],
-            p_rod: [0.0; N],
-            mode: [0; N],
-            setpoint: [0.0; N],
-            velocity: [0.0; N],
-            torque: [0.0; N],
-            flow: [[0.0; 2]; N],
-            drop: [[0.0; 2]; N],
-            spool: [[0.0; 2]; N],
-            demand: 0.0,
-        };
-        if let Some((qd, t)) = tracking {
-            for (k, &i) in setup.tracked.iter().enumerate() {
-                s.error[k] = x.q[i] - qd[i];
-                s.mode[k] = t.mode[i];
-                s.setpoint[k] = t.offside_setpoint[i];
-                s.p_head[k] = x.p_head[i];
-                s.p_rod[k] = x.p_rod[i];
-            }
-            return s;
-        }
         for (k, &i) in setup.tracked.iter().enumerate() {
-            s.velocity[k] = x.qd[i];
+            self.velocity[k] = x.qd[i];
             // J_h·F_L = net torque + friction − disturbance.
-            s.torque[k] = sig.torque[i] + sig.friction[i] - setup.disturbance[i];
-            s.flow[k] = [sig.q_head[i], sig.q_rod[i]];
-            s.spool[k] = [x.spool_head[i], x.spool_rod[i]];
+            self.torque[k] = sig.torque[i] + sig.friction[i] - setup.disturbance[i];
+            self.flow[k] = [sig.q_head[i], sig.q_rod[i]];
+            self.spool[k] = [x.spool_head[i], x.spool_rod[i]];
             let (ph, pr) = (x.p_head[i], x.p_rod[i]);
-            s.drop[k] = [
+            self.drop[k] = [
                 if x.spool_head[i] >= 0.0 {
                     ps - ph
                 } else {
@@ -219,13 +226,13 @@ impl<const N: usize> SampleData<N> {
                 },
             ];
         }
+        self.demand = 0.0;
         for (i, j) in m.joints().iter().enumerate() {
             if j.actuator.is_some() {
                 let d = inlet_demand(x.spool_head[i], x.p_head[i], x.spool_rod[i], x.p_rod[i]);
-                s.demand = s.demand.max(d);
+                self.demand = self.demand.max(d);
             }
         }
-        s
     }
 
     fn sample(&self, n: usize, time: f64, sig: &PlantSignals<f64, N>) -> Sample<'_> {
@@ -361,6 +368,7 @@ fn run_loop<const N: usize, C: Controller<N> + ?Sized, O: Observer<N> + ?Sized>(
     // Tracking at the control instants, energies at every step (`merge`).
     let mut coarse = MetricsRecorder::with_parts(setup.metrics.clone(), MetricParts::TRACKING);
     let mut fine = MetricsRecorder::with_parts(setup.metrics.clone(), MetricParts::ENERGY);
+    let (mut coarse_data, mut fine_data) = (SampleData::ZERO, SampleData::ZERO);
     let n = setup.tracked.len();
     let mut x = setup.initial_state();
     let hold = x.q;
@@ -408,8 +416,8 @@ fn run_loop<const N: usize, C: Controller<N> + ?Sized, O: Observer<N> + ?Sized>(
                 for _ in 0..steps {
                     let before = x;
                     let sig = integ.step(&mut x, u);
-                    let d = SampleData::new(setup, &before, &sig, None);
-                    fine.record(&d.sample(n, ts, &sig));
+                    fine_data.fill_energy(setup, &before, &sig);
+                    fine.record(&fine_data.sample(n, ts, &sig));
                     sig_k.get_or_insert(sig);
                     ts += step;
                 }
@@ -417,12 +425,12 @@ fn run_loop<const N: usize, C: Controller<N> + ?Sized, O: Observer<N> + ?Sized>(
             sig_k.unwrap_or_else(|| integ.signals(&xk, &u))
         } else {
             let sig = integ.signals(&xk, &u);
-            let d = SampleData::new(setup, &xk, &sig, None);
-            fine.record(&d.sample(n, t, &sig));
+            fine_data.fill_energy(setup, &xk, &sig);
+            fine.record(&fine_data.sample(n, t, &sig));
             sig
         };
-        let d = SampleData::new(setup, &xk, &sig_k, Some((&r.q, &tel)));
-        coarse.record(&d.sample(n, t, &sig_k));
+        coarse_data.fill_tracking(setup, &xk, &r.q, &tel);
+        coarse.record(&coarse_data.sample(n, t, &sig_k));
         observer
             .period(&SimInstant {
                 setup,

@@ -8,7 +8,7 @@ use hydrac_core::plant::{
 };
 
 use super::compiled::CompiledPlant;
-use hydrac_core::{Command, Model};
+use hydrac_core::{Command, Model, Scalar};
 
 use super::setup::*;
 
@@ -165,7 +165,9 @@ struct JointConstants<const N: usize> {
     actuated: [bool; N],
     /// Its cross-piston leakage coefficient (0 without a cylinder).
     leakage: [f64; N],
-    /// Its head and rod valves' command saturation (0 without a cylinder).
+    /// Its head and rod valves' command saturation (0 without a cylinder),
+    /// applied as `Valve::saturate` does (`Scalar::clamp`: no panic, a NaN
+    /// command saturates).
     saturation: [[f64; 2]; N],
 }
 
@@ -507,13 +509,13 @@ impl<const N: usize> Integrator<N> {
                 let [sh, sr] = self.joints.saturation[i];
                 let (xh, vh) = propagate(
                     &self.spool_head[i],
-                    u.u_head[i].clamp(-sh, sh),
+                    Scalar::clamp(u.u_head[i], -sh, sh),
                     x.spool_head[i],
                     x.spool_head_rate[i],
                 );
                 let (xr, vr) = propagate(
                     &self.spool_rod[i],
-                    u.u_rod[i].clamp(-sr, sr),
+                    Scalar::clamp(u.u_rod[i], -sr, sr),
                     x.spool_rod[i],
                     x.spool_rod_rate[i],
                 );

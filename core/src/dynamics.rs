@@ -169,7 +169,7 @@ impl<S: Scalar> Placement<S> {
                 let th = q + S::from_f64(l.theta0);
                 Placement {
                     rot,
-                    cs: (th.cos(), th.sin()),
+                    cs: th.cos_sin(),
                     pos: Vec3::from_f64(l.pos),
                 }
             }

@@ -204,7 +204,7 @@ impl<S: Scalar> Mat3<S> {
     /// frame to the fixed one.
     #[inline]
     pub fn axis_angle(axis: [f64; 3], angle: S) -> Self {
-        let (s, c) = (angle.sin(), angle.cos());
+        let (s, c) = angle.sin_cos();
         let t = S::one() - c;
         let a = axis.map(S::from_f64);
         let mut r = Self::zero();

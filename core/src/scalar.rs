@@ -197,6 +197,24 @@ impl<S: Scalar> Dual<S> {
             eps: S::zero(),
         }
     }
+
+    /// `sin(self)` from the sine `s` and cosine `c` of its value.
+    #[inline]
+    fn sin_from(self, s: S, c: S) -> Self {
+        Dual {
+            re: s,
+            eps: self.eps * c,
+        }
+    }
+
+    /// `cos(self)` from the sine `s` and cosine `c` of its value.
+    #[inline]
+    fn cos_from(self, s: S, c: S) -> Self {
+        Dual {
+            re: c,
+            eps: -(self.eps * s),
+        }
+    }
 }
 
 /// Value and derivative of `f` at `x`: returns `(f(x), f'(x))`, computed exactly
@@ -314,34 +332,19 @@ impl<S: Scalar> Scalar for Dual<S> {
     #[inline]
     fn sin(self) -> Self {
         let (s, c) = self.re.sin_cos();
-        Dual {
-            re: s,
-            eps: self.eps * c,
-        }
+        self.sin_from(s, c)
     }
 
     #[inline]
     fn cos(self) -> Self {
         let (c, s) = self.re.cos_sin();
-        Dual {
-            re: c,
-            eps: -(self.eps * s),
-        }
+        self.cos_from(s, c)
     }
 
     #[inline]
     fn sin_cos(self) -> (Self, Self) {
         let (s, c) = self.re.sin_cos();
-        (
-            Dual {
-                re: s,
-                eps: self.eps * c,
-            },
-            Dual {
-                re: c,
-                eps: -(self.eps * s),
-            },
-        )
+        (self.sin_from(s, c), self.cos_from(s, c))
     }
 
     #[inline]

@@ -159,8 +159,6 @@ type SpoolPropagators<const N: usize> = ([[[f64; 2]; 2]; N], [[[f64; 2]; 2]; N])
 /// walking the model's joints, and slots past `dof` stay at rest.
 #[derive(Debug, Clone, Copy)]
 struct JointConstants<const N: usize> {
-    /// Joints in use.
-    dof: usize,
     /// A cylinder drives the joint.
     actuated: [bool; N],
     /// Its cross-piston leakage coefficient (0 without a cylinder).
@@ -174,7 +172,6 @@ struct JointConstants<const N: usize> {
 impl<const N: usize> JointConstants<N> {
     fn of(model: &Model<N>) -> Self {
         let mut c = JointConstants {
-            dof: model.dof(),
             actuated: [false; N],
             leakage: [0.0; N],
             saturation: [[0.0; 2]; N],
@@ -419,7 +416,7 @@ impl<const N: usize> Integrator<N> {
     /// row, so their increments are zero.
     fn factor(&self, slopes: &[[f64; 2]; N], c: f64) -> Factor<N> {
         let fr = &self.frozen;
-        let dof = self.joints.dof;
+        let dof = self.model.dof();
         let mut a_eff = fr.mass;
         let mut w = Factor {
             c,
@@ -432,7 +429,7 @@ impl<const N: usize> Integrator<N> {
                 d: [0.0; N],
             },
         };
-        for i in 0..dof.min(N) {
+        for i in 0..dof {
             let [zz, zv, fz, fv] = fr.friction[i];
             w.z_inv[i] = 1.0 / (1.0 - c * zz);
             w.z1[i] = c * zv * w.z_inv[i];
@@ -540,10 +537,11 @@ impl<const N: usize> Integrator<N> {
         let w = self.factor(&self.scratch.slopes, gamma * h);
         let mut k1 = PlantState::zero();
         self.solve(&w, &self.scratch.rate, &mut k1);
-        // The spools' end states; `axpy` leaves them and writes the rest.
+        // `x` with the spools' end states; `add_scaled` leaves those and
+        // steps the rest.
         let mut y = self.spools_after_step(x, u);
         clamp_spools(&mut y);
-        axpy(&mut y, x, h, &k1);
+        add_scaled(&mut y, h, &k1);
         for i in 0..N {
             y.p_head[i] = y.p_head[i].max(0.0);
             y.p_rod[i] = y.p_rod[i].max(0.0);
@@ -655,22 +653,6 @@ fn clamp_spools<const N: usize>(x: &mut PlantState<f64, N>) {
                 *v = 0.0;
             }
         }
-    }
-}
-
-/// `y = x + s·k` on the non-spool components.
-fn axpy<const N: usize>(
-    y: &mut PlantState<f64, N>,
-    x: &PlantState<f64, N>,
-    s: f64,
-    k: &PlantState<f64, N>,
-) {
-    for i in 0..N {
-        y.q[i] = x.q[i] + s * k.q[i];
-        y.qd[i] = x.qd[i] + s * k.qd[i];
-        y.z[i] = x.z[i] + s * k.z[i];
-        y.p_head[i] = x.p_head[i] + s * k.p_head[i];
-        y.p_rod[i] = x.p_rod[i] + s * k.p_rod[i];
     }
 }
 
